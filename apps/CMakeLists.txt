@@ -1,0 +1,7 @@
+# The wayfind program: wires sources, stack and feedback together.
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc)
+target_link_libraries(wayfind PRIVATE wayfind::scenes wayfind::sim wayfind::stack
+                                      wayfind::feedback wayfind::sensors CLI11::CLI11)
+target_compile_definitions(wayfind PRIVATE WAYFIND_VERSION="${PROJECT_VERSION}")
+add_dependencies(wayfind wayfind_scene_data)
+wayfind_warnings(wayfind)

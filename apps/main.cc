@@ -1,0 +1,25 @@
+// wayfind: the command-line program. Subcommands are registered by the modules that work.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "wayfind - navigation aid for blind pedestrians and smart wheelchairs from RGB-D and tilt,\n"
+      "with a simulation harness (scenes, rendering, sensor noise)."};
+  app.set_version_flag("--version", std::string("wayfind ") + WAYFIND_VERSION);
+  app.require_subcommand(1);
+  wayfind::apps::RegisterScenes(app);
+  wayfind::apps::RegisterRender(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help, version or the parse error
+    return code == 0 ? 0 : 2;      // usage errors exit 2
+  }
+  return wayfind::apps::ExitCode();
+}

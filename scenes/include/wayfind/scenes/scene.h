@@ -1,0 +1,167 @@
+// Scenes: worlds built from procedural elements and meshes, with ground truth.
+//
+// World frame W (REP-103): x forward, y left, z up, metres. An element's `position` is its
+// origin in W and `yaw_deg` its rotation about +z (degrees, counter-clockwise seen from above).
+// Every triangle carries a SurfaceClass and an instance id; the class ids below are the label
+// format of rendered label images and of datasets (docs/labels.md).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace wayfind::scenes {
+
+/// Ground-truth class ids. Stable: they are written into label images.
+enum class SurfaceClass : uint8_t {
+  kBackground = 0,  // no surface (the pixel sees nothing)
+  kFloor = 1,
+  kWall = 2,
+  kCeiling = 3,
+  kRamp = 4,
+  kStairTread = 5,
+  kStairRiser = 6,
+  kObstacle = 7,
+  kBump = 8,
+  kDoor = 9,
+  kRough = 10,  // rough ground (grass, gravel) beside a smooth path
+};
+inline constexpr int kNumClasses = 11;
+
+std::string_view ClassName(SurfaceClass c);
+/// Parses a class name ("floor", "stair_tread", ...); nullopt when unknown.
+std::optional<SurfaceClass> ClassFromName(std::string_view name);
+
+/// Procedural texture of a surface for the colour camera.
+enum class Texture : uint8_t { kNone = 0, kChecker = 1, kSpeckle = 2, kCarpet = 3, kStripes = 4 };
+std::optional<Texture> TextureFromName(std::string_view name);
+
+struct Material {
+  Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  // linear RGB in [0, 1]
+  Texture texture = Texture::kNone;
+  float texture_scale = 0.3f;  // metres per texture period
+};
+
+/// One triangle in the world frame W, counter-clockwise seen from its front side.
+struct Triangle {
+  Eigen::Vector3f v[3];
+  SurfaceClass cls = SurfaceClass::kBackground;
+  uint16_t instance = 0;  // 0 = none; one id per element (and per mesh part)
+  uint16_t material = 0;  // index into Scene::materials
+};
+
+struct Pose2 {
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+};
+
+// ---- Analytic truth, all in the world frame W. ----
+
+struct StairTruth {
+  uint16_t instance = 0;
+  int steps = 0;          // number of risers
+  double riser_m = 0.0;   // height of one step
+  double tread_m = 0.0;   // depth of one tread
+  double width_m = 0.0;
+  double nosing_m = 0.0;
+  bool up = true;                  // seen when walking along `direction_W`
+  Eigen::Vector3d first_edge_W;    // centre of the first edge met walking along direction_W:
+                                   // bottom of the first riser (up) or the top nosing (down)
+  Eigen::Vector3d direction_W;     // horizontal unit vector of travel onto the stair
+};
+
+struct RampTruth {
+  uint16_t instance = 0;
+  double slope_deg = 0.0;
+  double rise_m = 0.0;
+  double run_m = 0.0;
+  double width_m = 0.0;
+  bool up = true;
+  Eigen::Vector3d start_W;  // centre of the lower (up) or upper (down) edge where it begins
+  Eigen::Vector3d end_W;    // centre of the far edge
+};
+
+struct ObstacleTruth {
+  uint16_t instance = 0;
+  std::string kind;                  // "box", "cylinder", "bump", "mesh"
+  Eigen::Vector3d center_W;          // centre of the bounding box
+  Eigen::Vector3d size_m;            // extent along the element's own x, y, z
+  double yaw_rad = 0.0;
+  double height_m = 0.0;             // top above the floor it stands on
+  bool traversable = false;          // bumps: true
+};
+
+struct DropoffTruth {
+  uint16_t instance = 0;
+  std::string kind;  // "edge" or "hole"
+  Eigen::Vector3d edge_a_W;  // the edge (for a hole: its nearest side) as a segment
+  Eigen::Vector3d edge_b_W;
+  double drop_m = 0.0;
+};
+
+struct SceneTruth {
+  std::vector<StairTruth> stairs;
+  std::vector<RampTruth> ramps;
+  std::vector<ObstacleTruth> obstacles;  // bumps included, with traversable = true
+  std::vector<DropoffTruth> dropoffs;
+};
+
+struct ElementInfo {
+  std::string type;
+  uint16_t instance = 0;
+  int line = 0;  // 1-based line in the scene file
+  size_t triangles = 0;
+};
+
+/// A built scene: immutable triangles, materials, truth and named poses.
+struct Scene {
+  std::string name;
+  std::string description;
+  std::string source_path;  // file it was loaded from, if any
+  std::vector<Triangle> triangles;
+  std::vector<Material> materials;
+  SceneTruth truth;
+  std::map<std::string, Pose2> poses;  // "start", "goal", ...
+  std::vector<ElementInfo> elements;
+
+  /// Axis-aligned bounds of all triangles in W.
+  void Bounds(Eigen::Vector3f& lo, Eigen::Vector3f& hi) const;
+  /// Triangle count per class.
+  std::vector<size_t> ClassHistogram() const;
+};
+
+/// Thrown for bad scene input: the message names the file, the line and the field.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Loads and builds a scene file. Mesh paths are relative to the file. Throws SceneError.
+Scene LoadScene(const std::string& path);
+/// Builds a scene from YAML text; `origin` names the text in messages, `base_dir` resolves meshes.
+Scene LoadSceneFromString(const std::string& yaml, const std::string& origin,
+                          const std::string& base_dir);
+
+/// Writes the triangles as Wavefront OBJ with one `usemtl <class name>` per class and an
+/// `o inst<id>` object per instance, plus a sibling .mtl file with the material colours.
+void ExportObj(const Scene& scene, const std::string& obj_path);
+
+/// Human-readable summary (elements, triangle counts by class, truth, poses).
+std::string Summarize(const Scene& scene);
+
+/// Directory holding the bundled scenes: $WAYFIND_SCENE_DIR, else next to the executable
+/// (../share/wayfind/scenes), else the source tree's scenes/data. Empty when none exists.
+std::string BundledSceneDir();
+/// Names (file stems) of bundled scenes, sorted.
+std::vector<std::string> ListBundledScenes();
+/// A path, or the name of a bundled scene, to a loadable path. Throws SceneError if neither.
+std::string ResolveScene(const std::string& path_or_name);
+
+}  // namespace wayfind::scenes

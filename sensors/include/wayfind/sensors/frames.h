@@ -1,0 +1,99 @@
+// Frame types shared by the simulator, real sensors and the perception stack.
+//
+// Frames and units follow ROS REP-103:
+//   - camera optical frame C: z forward, x right, y down; metres.
+//   - world frame W: x forward, y left, z up; metres.
+//   - IMU/body frame S (attitude sensor): x forward, y left, z up; angles in radians.
+// Depth is the z coordinate in the optical frame (not the range along the ray), stored as
+// uint16 millimetres with 0 = no reading, as OpenNI2 delivers it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace wayfind::sensors {
+
+/// Time in nanoseconds since the start of a session (simulated or real clock).
+using TimestampNs = int64_t;
+
+/// Pinhole intrinsics of a camera, in pixels. Pixel (u, v) has its centre at integer coordinates.
+struct Intrinsics {
+  int width = 640;
+  int height = 480;
+  double fx = 525.0;
+  double fy = 525.0;
+  double cx = 319.5;
+  double cy = 239.5;
+
+  /// Kinect v1: 640x480 with the 57 x 43 deg field of view of reference.md.
+  static Intrinsics KinectV1();
+  /// Kinect v2 depth: 512x424, 70.6 x 60 deg.
+  static Intrinsics KinectV2();
+  /// From image size and full horizontal / vertical fields of view in degrees.
+  static Intrinsics FromFov(int width, int height, double hfov_deg, double vfov_deg);
+  /// Empty string when valid, otherwise the reason.
+  std::string Validate() const;
+};
+
+/// Depth image: row-major uint16 millimetres, 0 = no reading. Optical frame z.
+struct DepthImage {
+  int width = 0;
+  int height = 0;
+  std::vector<uint16_t> mm;
+  void Resize(int w, int h) {
+    width = w;
+    height = h;
+    mm.assign(static_cast<size_t>(w) * h, 0);
+  }
+  uint16_t at(int u, int v) const { return mm[static_cast<size_t>(v) * width + u]; }
+  uint16_t& at(int u, int v) { return mm[static_cast<size_t>(v) * width + u]; }
+  bool empty() const { return mm.empty(); }
+};
+
+/// Colour image: row-major interleaved RGB, 8 bits per channel.
+struct ColorImage {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;
+  void Resize(int w, int h) {
+    width = w;
+    height = h;
+    rgb.assign(static_cast<size_t>(w) * h * 3, 0);
+  }
+  bool empty() const { return rgb.empty(); }
+};
+
+/// One RGB-D frame. Colour, when present, is registered to depth (same pixel grid).
+struct RgbdFrame {
+  TimestampNs stamp_ns = 0;
+  uint64_t sequence = 0;
+  Intrinsics intrinsics;
+  DepthImage depth;
+  ColorImage color;  // may be empty
+};
+
+/// One sample of an attitude/IMU sensor, in its body frame S (x forward, y left, z up).
+struct ImuSample {
+  TimestampNs stamp_ns = 0;
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  // specific force, gravity included
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();  // angular rate
+  /// Attitude as roll, pitch, yaw in radians (Z-Y-X order: R = Rz(yaw) Ry(pitch) Rx(roll)),
+  /// when the sensor reports it (the JY-901 does; a bare IMU does not).
+  std::optional<Eigen::Vector3d> rpy_rad;
+};
+
+/// Roll and pitch of the body from a static accelerometer reading (reference.md):
+/// roll = atan2(ay, az), pitch = atan2(-ax, sqrt(ay^2 + az^2)).
+Eigen::Vector2d TiltFromAccel(const Eigen::Vector3d& accel_mps2);
+
+/// R_WS from roll, pitch, yaw (Z-Y-X).
+Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw);
+/// Inverse of RotationFromRpy; pitch in [-pi/2, pi/2].
+Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R);
+
+}  // namespace wayfind::sensors

@@ -1,0 +1,31 @@
+// PNG reading and writing (libpng), deterministic bytes for identical inputs.
+// Writers write to "<path>.tmp" and rename, so a crash never leaves half a file.
+// All functions throw std::runtime_error with the path on failure.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "wayfind/sensors/frames.h"
+
+namespace wayfind::sensors {
+
+void WriteDepthPng(const std::string& path, const DepthImage& depth);
+void WriteColorPng(const std::string& path, const ColorImage& color);
+/// 16-bit single-channel image (instance ids), row-major.
+void WriteGray16Png(const std::string& path, int width, int height,
+                    const std::vector<uint16_t>& pixels);
+/// 8-bit single-channel image (labels), row-major.
+void WriteGray8Png(const std::string& path, int width, int height,
+                   const std::vector<uint8_t>& pixels);
+
+/// Reads a 16-bit single-channel PNG as is (no unit conversion).
+DepthImage ReadDepthPng(const std::string& path);
+/// Reads an 8-bit RGB or RGBA or gray PNG into RGB.
+ColorImage ReadColorPng(const std::string& path);
+
+/// Writes `data` to path via a temporary file and rename.
+void WriteFileAtomic(const std::string& path, const std::string& data);
+
+}  // namespace wayfind::sensors

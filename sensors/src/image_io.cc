@@ -1,0 +1,171 @@
+#include "wayfind/sensors/image_io.h"
+
+#include <png.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+
+namespace wayfind::sensors {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using FilePtr = std::unique_ptr<FILE, FileCloser>;
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error(path + ": " + what);
+}
+
+// Writes rows of `bit_depth` bits, `channels` channels. Big-endian for 16-bit as PNG requires.
+void WritePng(const std::string& path, int w, int h, int channels, int bit_depth,
+              const uint8_t* data) {
+  const std::string tmp = path + ".tmp";
+  {
+    FilePtr f(std::fopen(tmp.c_str(), "wb"));
+    if (!f) Fail(path, "cannot open for writing");
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    if (!png || !info) {
+      png_destroy_write_struct(&png, &info);
+      Fail(path, "libpng init failed");
+    }
+    if (setjmp(png_jmpbuf(png))) {
+      png_destroy_write_struct(&png, &info);
+      Fail(path, "libpng write error");
+    }
+    png_init_io(png, f.get());
+    const int color_type = channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB;
+    png_set_IHDR(png, info, w, h, bit_depth, color_type, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_compression_level(png, 1);
+    png_write_info(png, info);
+    if (bit_depth == 16) png_set_swap(png);  // our buffers are little-endian uint16
+    const size_t stride = static_cast<size_t>(w) * channels * (bit_depth / 8);
+    for (int y = 0; y < h; ++y) {
+      png_write_row(png, const_cast<png_bytep>(data + y * stride));
+    }
+    png_write_end(png, nullptr);
+    png_destroy_write_struct(&png, &info);
+    if (std::fflush(f.get()) != 0) Fail(path, "write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) Fail(path, "rename failed: " + ec.message());
+}
+
+struct Decoded {
+  int w = 0, h = 0, channels = 0, bit_depth = 0;
+  std::vector<uint8_t> data;
+};
+
+Decoded ReadPng(const std::string& path, bool want16) {
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) Fail(path, "cannot open");
+  uint8_t sig[8];
+  if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
+    Fail(path, "not a PNG file");
+  }
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    Fail(path, "libpng init failed");
+  }
+  Decoded d;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    Fail(path, "corrupt PNG");
+  }
+  png_init_io(png, f.get());
+  png_set_sig_bytes(png, 8);
+  png_read_info(png, info);
+  d.w = static_cast<int>(png_get_image_width(png, info));
+  d.h = static_cast<int>(png_get_image_height(png, info));
+  const int ct = png_get_color_type(png, info);
+  const int bd = png_get_bit_depth(png, info);
+  if (want16) {
+    if (ct != PNG_COLOR_TYPE_GRAY || bd != 16) {
+      png_destroy_read_struct(&png, &info, nullptr);
+      Fail(path, "expected a 16-bit single-channel PNG");
+    }
+    png_set_swap(png);
+  } else {
+    if (bd == 16) png_set_strip_16(png);
+    if (ct == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if (ct == PNG_COLOR_TYPE_GRAY || ct == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+    if (ct & PNG_COLOR_MASK_ALPHA) png_set_strip_alpha(png);
+    if (ct == PNG_COLOR_TYPE_GRAY && bd < 8) png_set_expand_gray_1_2_4_to_8(png);
+  }
+  png_read_update_info(png, info);
+  d.channels = png_get_channels(png, info);
+  d.bit_depth = png_get_bit_depth(png, info);
+  const size_t stride = png_get_rowbytes(png, info);
+  d.data.resize(stride * d.h);
+  for (int y = 0; y < d.h; ++y) png_read_row(png, d.data.data() + y * stride, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return d;
+}
+
+}  // namespace
+
+void WriteDepthPng(const std::string& path, const DepthImage& depth) {
+  WritePng(path, depth.width, depth.height, 1, 16,
+           reinterpret_cast<const uint8_t*>(depth.mm.data()));
+}
+
+void WriteColorPng(const std::string& path, const ColorImage& color) {
+  WritePng(path, color.width, color.height, 3, 8, color.rgb.data());
+}
+
+void WriteGray8Png(const std::string& path, int width, int height,
+                   const std::vector<uint8_t>& pixels) {
+  if (pixels.size() != static_cast<size_t>(width) * height) Fail(path, "size mismatch");
+  WritePng(path, width, height, 1, 8, pixels.data());
+}
+
+void WriteGray16Png(const std::string& path, int width, int height,
+                    const std::vector<uint16_t>& pixels) {
+  if (pixels.size() != static_cast<size_t>(width) * height) Fail(path, "size mismatch");
+  WritePng(path, width, height, 1, 16, reinterpret_cast<const uint8_t*>(pixels.data()));
+}
+
+DepthImage ReadDepthPng(const std::string& path) {
+  Decoded d = ReadPng(path, true);
+  DepthImage out;
+  out.Resize(d.w, d.h);
+  std::memcpy(out.mm.data(), d.data.data(), out.mm.size() * 2);
+  return out;
+}
+
+ColorImage ReadColorPng(const std::string& path) {
+  Decoded d = ReadPng(path, false);
+  if (d.channels != 3) Fail(path, "unsupported channel layout");
+  ColorImage out;
+  out.width = d.w;
+  out.height = d.h;
+  out.rgb = std::move(d.data);
+  return out;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& data) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) Fail(path, "cannot open for writing");
+    f.write(data.data(), static_cast<std::streamsize>(data.size()));
+    f.flush();
+    if (!f) Fail(path, "write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) Fail(path, "rename failed: " + ec.message());
+}
+
+}  // namespace wayfind::sensors

@@ -1,0 +1,13 @@
+# wayfind::sim - OSMesa renderer, sensor noise models, IMU model, JY-901 encoder.
+# Implements the sensors/ interfaces; links sensors and scenes.
+add_library(wayfind_sim
+  src/renderer.cc
+  src/noise.cc
+  src/imu.cc
+  src/camera.cc)
+add_library(wayfind::sim ALIAS wayfind_sim)
+target_include_directories(wayfind_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wayfind_sim
+  PUBLIC wayfind::sensors wayfind::scenes
+  PRIVATE PkgConfig::OSMESA yaml-cpp)
+wayfind_warnings(wayfind_sim)

@@ -1,0 +1,51 @@
+// A simulated RGB-D camera: the renderer plus a noise model, producing the same
+// sensors::RgbdFrame a real camera does, and the ground-truth labels beside it.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+#include "wayfind/sim/noise.h"
+#include "wayfind/sim/renderer.h"
+
+namespace wayfind::sim {
+
+struct CameraConfig {
+  std::string model = "kinect1";  // name for reports
+  sensors::Intrinsics intrinsics = sensors::Intrinsics::KinectV1();
+  NoiseKind noise = NoiseKind::kKinectV1;
+  KinectV1Params kinect1;
+  KinectV2Params kinect2;
+  bool color = true;
+};
+
+/// "kinect1" (640x480, 57 x 43 deg), "kinect2" (512x424, 70.6 x 60 deg), or a YAML file with
+/// width, height, fx, fy, cx, cy. Throws std::invalid_argument with the reason.
+sensors::Intrinsics IntrinsicsFor(const std::string& camera);
+
+class SimCamera {
+ public:
+  /// `renderer` must outlive the camera and hold the scene already uploaded.
+  SimCamera(Renderer& renderer, const CameraConfig& config, uint64_t seed);
+
+  /// Renders and applies noise at camera pose X_WC (optical frame C in world W).
+  /// `frame` buffers are reused. Labels of the clean view are in view() afterwards.
+  void Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,
+               sensors::RgbdFrame& frame);
+
+  /// The clean rendering of the last capture (depth, colour, class and instance ids).
+  const RenderedView& view() const { return view_; }
+  const CameraConfig& config() const { return config_; }
+
+ private:
+  Renderer& renderer_;
+  CameraConfig config_;
+  std::mt19937_64 rng_;
+  RenderedView view_;
+  std::vector<float> projector_depth_;
+  std::vector<float> scratch_;
+  uint64_t sequence_ = 0;
+};
+
+}  // namespace wayfind::sim

@@ -1,0 +1,73 @@
+// Headless rendering of a scene with OSMesa (Mesa's llvmpipe): metric depth, colour,
+// per-pixel class and instance ids, and surface normals. No GL header is included here.
+//
+// Frames: the camera pose is X_WC, the optical frame C (z forward, x right, y down) in the
+// world W (x forward, y left, z up). Depth is the z coordinate of the surface in C, in metres
+// (not the window z-buffer value, not the range along the ray); 0 where the ray hits nothing.
+// Normals are unit vectors in C, turned to face the camera.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "wayfind/scenes/scene.h"
+#include "wayfind/sensors/frames.h"
+
+namespace wayfind::sim {
+
+struct RenderRequest {
+  bool color = true;
+  bool labels = true;
+  bool normals = false;
+};
+
+/// One rendered view. Row-major, image rows top to bottom.
+struct RenderedView {
+  int width = 0;
+  int height = 0;
+  std::vector<float> depth_m;      // z in C; 0 = no surface
+  std::vector<uint8_t> rgb;        // 3 bytes a pixel (when requested)
+  std::vector<uint8_t> cls;        // scenes::SurfaceClass ids (when labels requested)
+  std::vector<uint16_t> instance;  // element instance ids (when labels requested)
+  std::vector<float> normal_C;     // 3 floats a pixel (when normals requested)
+};
+
+/// Owns one offscreen OSMesa context. Not thread-safe; one per thread.
+class Renderer {
+ public:
+  /// Creates the context; throws std::runtime_error with the reason when OSMesa fails.
+  Renderer();
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Uploads the scene's triangles once; later frames only move the camera.
+  void Upload(const scenes::Scene& scene);
+
+  /// Renders from camera pose X_WC with intrinsics k. Reuses `out`'s buffers.
+  void Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
+              const RenderRequest& request, RenderedView& out);
+
+  /// Depth only (the projector pass of the structured-light model).
+  void RenderDepth(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
+                   std::vector<float>& depth_m);
+
+  /// GL renderer string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
+  std::string description() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Camera body frame B (x forward, y left, z up) to optical frame C: R_BC.
+Eigen::Matrix3d OpticalFromBody();
+/// X_WC from a body pose in W: position and roll, pitch, yaw in radians (Z-Y-X; positive
+/// pitch looks down).
+Eigen::Isometry3d CameraPoseFromBody(const Eigen::Vector3d& p_W, double roll, double pitch,
+                                     double yaw);
+
+}  // namespace wayfind::sim

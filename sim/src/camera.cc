@@ -1,0 +1,85 @@
+#include "wayfind/sim/camera.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace wayfind::sim {
+
+sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
+  if (camera == "kinect1") return sensors::Intrinsics::KinectV1();
+  if (camera == "kinect2") return sensors::Intrinsics::KinectV2();
+  if (!std::filesystem::is_regular_file(camera)) {
+    throw std::invalid_argument("unknown camera '" + camera +
+                                "': use kinect1, kinect2 or an intrinsics YAML file");
+  }
+  sensors::Intrinsics k;
+  try {
+    const YAML::Node n = YAML::LoadFile(camera);
+    for (const char* key : {"width", "height", "fx", "fy", "cx", "cy"}) {
+      if (!n[key]) throw std::invalid_argument(camera + ": missing field '" + key + "'");
+    }
+    k.width = n["width"].as<int>();
+    k.height = n["height"].as<int>();
+    k.fx = n["fx"].as<double>();
+    k.fy = n["fy"].as<double>();
+    k.cx = n["cx"].as<double>();
+    k.cy = n["cy"].as<double>();
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(camera + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (const std::string err = k.Validate(); !err.empty()) {
+    throw std::invalid_argument(camera + ": " + err);
+  }
+  return k;
+}
+
+SimCamera::SimCamera(Renderer& renderer, const CameraConfig& config, uint64_t seed)
+    : renderer_(renderer), config_(config), rng_(seed) {
+  if (const std::string err = config.intrinsics.Validate(); !err.empty()) {
+    throw std::invalid_argument("camera intrinsics: " + err);
+  }
+}
+
+void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,
+                        sensors::RgbdFrame& frame) {
+  const sensors::Intrinsics& k = config_.intrinsics;
+  RenderRequest req;
+  req.color = config_.color;
+  req.labels = true;
+  req.normals = config_.noise != NoiseKind::kIdeal;
+  renderer_.Render(X_WC, k, req, view_);
+  CleanDepth in;
+  in.k = &k;
+  in.depth_m = &view_.depth_m;
+  in.normal_C = &view_.normal_C;
+  switch (config_.noise) {
+    case NoiseKind::kIdeal:
+      ApplyIdeal(in, frame.depth);
+      break;
+    case NoiseKind::kKinectV1:
+      if (config_.kinect1.shadow) {
+        Eigen::Isometry3d X_WP = X_WC * Eigen::Translation3d(config_.kinect1.baseline_m, 0, 0);
+        renderer_.RenderDepth(X_WP, k, projector_depth_);
+        in.projector_depth_m = &projector_depth_;
+      }
+      ApplyKinectV1(in, config_.kinect1, rng_, frame.depth, scratch_);
+      break;
+    case NoiseKind::kKinectV2:
+      ApplyKinectV2(in, config_.kinect2, rng_, frame.depth);
+      break;
+  }
+  frame.stamp_ns = stamp_ns;
+  frame.sequence = sequence_++;
+  frame.intrinsics = k;
+  if (config_.color) {
+    frame.color.width = k.width;
+    frame.color.height = k.height;
+    frame.color.rgb = view_.rgb;
+  } else {
+    frame.color = {};
+  }
+}
+
+}  // namespace wayfind::sim

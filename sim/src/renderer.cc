@@ -1,0 +1,392 @@
+#define GL_GLEXT_PROTOTYPES 1
+#include "wayfind/sim/renderer.h"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace wayfind::sim {
+namespace {
+
+constexpr float kNear = 0.05f;
+constexpr float kFar = 200.0f;
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos_W;
+layout(location = 1) in vec3 a_normal_W;
+layout(location = 2) in vec3 a_color;
+layout(location = 3) in vec2 a_tex;       // texture kind, scale (m)
+layout(location = 4) in uint a_label;     // class | instance << 8
+uniform mat3 u_R_CW;
+uniform vec3 u_t_CW;
+uniform vec4 u_proj;                      // 2fx/W, 2(cx+.5)/W-1, 2fy/H, 2(cy+.5)/H-1
+uniform vec2 u_zmap;                      // (f+n)/(f-n), -2fn/(f-n)
+out vec3 v_pos_C;
+out vec3 v_pos_W;
+flat out vec3 v_normal_C;
+flat out vec3 v_color;
+flat out vec2 v_tex;
+flat out uint v_label;
+void main() {
+  vec3 p = u_R_CW * a_pos_W + u_t_CW;     // optical frame: z forward, y down
+  v_pos_C = p;
+  v_pos_W = a_pos_W;
+  v_normal_C = u_R_CW * a_normal_W;
+  v_color = a_color;
+  v_tex = a_tex;
+  v_label = a_label;
+  // Image rows map to GL rows directly (row 0 = top), so no flip is needed on read-back.
+  gl_Position = vec4(u_proj.x * p.x + u_proj.y * p.z, u_proj.z * p.y + u_proj.w * p.z,
+                     u_zmap.x * p.z + u_zmap.y, p.z);
+}
+)";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec3 v_pos_C;
+in vec3 v_pos_W;
+flat in vec3 v_normal_C;
+flat in vec3 v_color;
+flat in vec2 v_tex;
+flat in uint v_label;
+uniform vec3 u_up_C;
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out float o_depth;
+layout(location = 2) out uint o_label;
+layout(location = 3) out vec4 o_normal;
+float hash(vec3 c) { return fract(sin(dot(c, vec3(12.9898, 78.233, 37.719))) * 43758.5453); }
+float vnoise(vec3 p) {
+  vec3 i = floor(p); vec3 f = fract(p); f = f * f * (3.0 - 2.0 * f);
+  float a = mix(mix(hash(i), hash(i + vec3(1,0,0)), f.x), mix(hash(i + vec3(0,1,0)), hash(i + vec3(1,1,0)), f.x), f.y);
+  float b = mix(mix(hash(i + vec3(0,0,1)), hash(i + vec3(1,0,1)), f.x), mix(hash(i + vec3(0,1,1)), hash(i + vec3(1,1,1)), f.x), f.y);
+  return mix(a, b, f.z);
+}
+void main() {
+  vec3 n = normalize(v_normal_C);
+  if (dot(n, v_pos_C) > 0.0) n = -n;
+  int kind = int(v_tex.x + 0.5);
+  float s = v_tex.y;
+  vec3 p = v_pos_W;
+  float k = 1.0;
+  if (kind == 1) {
+    k = mod(floor(p.x / s) + floor(p.y / s) + floor(p.z / s), 2.0) < 0.5 ? 0.72 : 1.0;
+  } else if (kind == 2) {
+    k = 0.82 + 0.36 * hash(floor(p / (0.02 * s)));
+  } else if (kind == 3) {
+    k = 0.7 + 0.35 * vnoise(p / (0.15 * s)) + 0.15 * hash(floor(p / 0.004));
+  } else if (kind == 4) {
+    k = fract((p.x + p.y + p.z) / s) < 0.5 ? 0.8 : 1.0;
+  }
+  float head = abs(dot(n, normalize(-v_pos_C)));
+  float over = max(dot(n, u_up_C), 0.0);
+  o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
+  o_depth = v_pos_C.z;
+  o_label = v_label;
+  o_normal = vec4(n * 0.5 + 0.5, 1.0);
+}
+)";
+
+const char* kDepthFragmentShader = R"(#version 330 core
+in vec3 v_pos_C;
+layout(location = 1) out float o_depth;
+void main() { o_depth = v_pos_C.z; }
+)";
+
+GLuint Compile(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader compile failed: ") + log);
+  }
+  return s;
+}
+
+GLuint Link(const char* vs, const char* fs) {
+  GLuint p = glCreateProgram();
+  GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader link failed: ") + log);
+  }
+  return p;
+}
+
+struct Vertex {
+  float pos[3];
+  float normal[3];
+  float color[3];
+  float tex[2];
+  uint32_t label;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  OSMesaContext ctx = nullptr;
+  std::vector<uint8_t> dummy;  // default framebuffer (unused; rendering goes to the FBO)
+  GLuint program = 0, depth_program = 0;
+  GLuint vao = 0, vbo = 0;
+  GLsizei vertex_count = 0;
+  GLuint fbo = 0, rb_depth = 0;
+  GLuint tex[4] = {0, 0, 0, 0};
+  int fbo_w = 0, fbo_h = 0;
+  std::vector<uint32_t> label_buf;
+  std::vector<uint8_t> normal_buf;
+  std::vector<uint8_t> rgba_buf;
+
+  void MakeCurrent() {
+    if (!OSMesaMakeCurrent(ctx, dummy.data(), GL_UNSIGNED_BYTE, 4, 4)) {
+      throw std::runtime_error("OSMesaMakeCurrent failed");
+    }
+  }
+
+  void EnsureFbo(int w, int h) {
+    if (w == fbo_w && h == fbo_h) return;
+    if (fbo) {
+      glDeleteFramebuffers(1, &fbo);
+      glDeleteTextures(4, tex);
+      glDeleteRenderbuffers(1, &rb_depth);
+    }
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenTextures(4, tex);
+    const GLenum internal[4] = {GL_RGBA8, GL_R32F, GL_R32UI, GL_RGBA8};
+    const GLenum format[4] = {GL_RGBA, GL_RED, GL_RED_INTEGER, GL_RGBA};
+    const GLenum type[4] = {GL_UNSIGNED_BYTE, GL_FLOAT, GL_UNSIGNED_INT, GL_UNSIGNED_BYTE};
+    for (int i = 0; i < 4; ++i) {
+      glBindTexture(GL_TEXTURE_2D, tex[i]);
+      glTexImage2D(GL_TEXTURE_2D, 0, internal[i], w, h, 0, format[i], type[i], nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_TEXTURE_2D, tex[i], 0);
+    }
+    glGenRenderbuffers(1, &rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("offscreen framebuffer incomplete");
+    }
+    fbo_w = w;
+    fbo_h = h;
+  }
+
+  void SetCamera(GLuint prog, const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k) {
+    const Eigen::Matrix3f R_CW = X_WC.rotation().transpose().cast<float>();
+    const Eigen::Vector3f t_CW = (-(X_WC.rotation().transpose() * X_WC.translation())).cast<float>();
+    glUseProgram(prog);
+    glUniformMatrix3fv(glGetUniformLocation(prog, "u_R_CW"), 1, GL_FALSE, R_CW.data());
+    glUniform3fv(glGetUniformLocation(prog, "u_t_CW"), 1, t_CW.data());
+    const float W = static_cast<float>(k.width), H = static_cast<float>(k.height);
+    glUniform4f(glGetUniformLocation(prog, "u_proj"), static_cast<float>(2 * k.fx / W),
+                static_cast<float>(2 * (k.cx + 0.5) / W - 1), static_cast<float>(2 * k.fy / H),
+                static_cast<float>(2 * (k.cy + 0.5) / H - 1));
+    glUniform2f(glGetUniformLocation(prog, "u_zmap"), (kFar + kNear) / (kFar - kNear),
+                -2 * kFar * kNear / (kFar - kNear));
+    const GLint up = glGetUniformLocation(prog, "u_up_C");
+    if (up >= 0) {
+      const Eigen::Vector3f up_C = R_CW * Eigen::Vector3f::UnitZ();
+      glUniform3fv(up, 1, up_C.data());
+    }
+  }
+
+  void Draw(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k, bool depth_only) {
+    if (const std::string err = k.Validate(); !err.empty()) {
+      throw std::invalid_argument("render: bad intrinsics: " + err);
+    }
+    MakeCurrent();
+    EnsureFbo(k.width, k.height);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, k.width, k.height);
+    const GLenum all[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                           GL_COLOR_ATTACHMENT3};
+    const GLenum depth_bufs[4] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE, GL_NONE};
+    glDrawBuffers(4, depth_only ? depth_bufs : all);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    glDisable(GL_DITHER);
+    const float zero[4] = {0, 0, 0, 0};
+    const GLuint uzero[4] = {0, 0, 0, 0};
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    glClearBufferfv(GL_COLOR, 1, zero);
+    if (!depth_only) {
+      glClearBufferfv(GL_COLOR, 0, zero);
+      glClearBufferuiv(GL_COLOR, 2, uzero);
+      glClearBufferfv(GL_COLOR, 3, zero);
+    }
+    const GLuint prog = depth_only ? depth_program : program;
+    SetCamera(prog, X_WC, k);
+    glBindVertexArray(vao);
+    glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+    glFinish();
+  }
+
+  void Read(int attachment, GLenum format, GLenum type, void* dst) {
+    glReadBuffer(GL_COLOR_ATTACHMENT0 + attachment);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, fbo_w, fbo_h, format, type, dst);
+  }
+};
+
+Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
+  impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!impl_->ctx) throw std::runtime_error("OSMesa: cannot create an OpenGL 3.3 core context");
+  impl_->dummy.assign(4 * 4 * 4, 0);
+  impl_->MakeCurrent();
+  impl_->program = Link(kVertexShader, kFragmentShader);
+  impl_->depth_program = Link(kVertexShader, kDepthFragmentShader);
+  glGenVertexArrays(1, &impl_->vao);
+  glGenBuffers(1, &impl_->vbo);
+}
+
+Renderer::~Renderer() {
+  if (!impl_->ctx) return;
+  impl_->MakeCurrent();
+  if (impl_->fbo) {
+    glDeleteFramebuffers(1, &impl_->fbo);
+    glDeleteTextures(4, impl_->tex);
+    glDeleteRenderbuffers(1, &impl_->rb_depth);
+  }
+  glDeleteBuffers(1, &impl_->vbo);
+  glDeleteVertexArrays(1, &impl_->vao);
+  glDeleteProgram(impl_->program);
+  glDeleteProgram(impl_->depth_program);
+  OSMesaDestroyContext(impl_->ctx);
+}
+
+std::string Renderer::description() const {
+  impl_->MakeCurrent();
+  const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  return r ? r : "unknown";
+}
+
+void Renderer::Upload(const scenes::Scene& scene) {
+  impl_->MakeCurrent();
+  std::vector<Vertex> verts;
+  verts.reserve(scene.triangles.size() * 3);
+  for (const auto& t : scene.triangles) {
+    Eigen::Vector3f n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+    const float len = n.norm();
+    n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
+    const scenes::Material& m = scene.materials.at(t.material);
+    for (const auto& v : t.v) {
+      Vertex x{};
+      for (int i = 0; i < 3; ++i) {
+        x.pos[i] = v[i];
+        x.normal[i] = n[i];
+        x.color[i] = m.color[i];
+      }
+      x.tex[0] = static_cast<float>(m.texture);
+      x.tex[1] = m.texture_scale;
+      x.label = static_cast<uint32_t>(t.cls) | (static_cast<uint32_t>(t.instance) << 8);
+      verts.push_back(x);
+    }
+  }
+  glBindVertexArray(impl_->vao);
+  glBindBuffer(GL_ARRAY_BUFFER, impl_->vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
+               verts.data(), GL_STATIC_DRAW);
+  const auto off = [](size_t o) { return reinterpret_cast<const void*>(o); };
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, pos)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, normal)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, color)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, tex)));
+  glEnableVertexAttribArray(4);
+  glVertexAttribIPointer(4, 1, GL_UNSIGNED_INT, sizeof(Vertex), off(offsetof(Vertex, label)));
+  impl_->vertex_count = static_cast<GLsizei>(verts.size());
+}
+
+void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
+                      const RenderRequest& req, RenderedView& out) {
+  impl_->Draw(X_WC, k, false);
+  const size_t n = static_cast<size_t>(k.width) * k.height;
+  out.width = k.width;
+  out.height = k.height;
+  out.depth_m.resize(n);
+  impl_->Read(1, GL_RED, GL_FLOAT, out.depth_m.data());
+  if (req.color) {
+    out.rgb.resize(n * 3);
+    impl_->Read(0, GL_RGB, GL_UNSIGNED_BYTE, out.rgb.data());
+  } else {
+    out.rgb.clear();
+  }
+  if (req.labels) {
+    impl_->label_buf.resize(n);
+    impl_->Read(2, GL_RED_INTEGER, GL_UNSIGNED_INT, impl_->label_buf.data());
+    out.cls.resize(n);
+    out.instance.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t l = impl_->label_buf[i];
+      out.cls[i] = static_cast<uint8_t>(l & 0xff);
+      out.instance[i] = static_cast<uint16_t>(l >> 8);
+    }
+  } else {
+    out.cls.clear();
+    out.instance.clear();
+  }
+  if (req.normals) {
+    impl_->normal_buf.resize(n * 3);
+    impl_->Read(3, GL_RGB, GL_UNSIGNED_BYTE, impl_->normal_buf.data());
+    out.normal_C.resize(n * 3);
+    for (size_t i = 0; i < n * 3; ++i) out.normal_C[i] = impl_->normal_buf[i] / 127.5f - 1.0f;
+  } else {
+    out.normal_C.clear();
+  }
+}
+
+void Renderer::RenderDepth(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
+                           std::vector<float>& depth_m) {
+  impl_->Draw(X_WC, k, true);
+  depth_m.resize(static_cast<size_t>(k.width) * k.height);
+  impl_->Read(1, GL_RED, GL_FLOAT, depth_m.data());
+}
+
+Eigen::Matrix3d OpticalFromBody() {
+  Eigen::Matrix3d R_BC;
+  R_BC << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return R_BC;
+}
+
+Eigen::Isometry3d CameraPoseFromBody(const Eigen::Vector3d& p_W, double roll, double pitch,
+                                     double yaw) {
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = sensors::RotationFromRpy(roll, pitch, yaw) * OpticalFromBody();
+  X_WC.translation() = p_W;
+  return X_WC;
+}
+
+}  // namespace wayfind::sim

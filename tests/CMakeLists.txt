@@ -1,0 +1,60 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(WAYFIND_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
+
+# Unit tests: one executable per module, labelled "unit" (run under the sanitizers in CI).
+function(wayfind_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE WAYFIND_SHARED_DIR="${WAYFIND_SHARED_DIR}")
+  wayfind_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS unit
+                       ENVIRONMENT "WAYFIND_SCENE_DIR=${WAYFIND_SCENE_DIR_BUILD}"
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+wayfind_unit_test(sensors_test sensors_test.cc)
+target_link_libraries(sensors_test PRIVATE wayfind::sensors)
+
+wayfind_unit_test(scenes_test scenes_test.cc)
+target_link_libraries(scenes_test PRIVATE wayfind::scenes PkgConfig::ASSIMP)
+add_dependencies(scenes_test wayfind_scene_data)
+
+wayfind_unit_test(stack_test stack_test.cc)
+target_link_libraries(stack_test PRIVATE wayfind::stack)
+
+wayfind_unit_test(feedback_test feedback_test.cc)
+target_link_libraries(feedback_test PRIVATE wayfind::feedback)
+
+wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc)
+target_link_libraries(sim_test PRIVATE wayfind::sim wayfind::scenes)
+add_dependencies(sim_test wayfind_scene_data)
+
+# Dependency direction: stack/ and feedback/ never include sim/ or scenes/.
+add_test(NAME dependency_direction
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
+add_test(NAME dependency_direction_catches_violation
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/bad_deps -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
+set_tests_properties(dependency_direction dependency_direction_catches_violation PROPERTIES LABELS unit)
+set_tests_properties(dependency_direction_catches_violation PROPERTIES WILL_FAIL TRUE)
+
+# The program, as a user runs it.
+set(WF $<TARGET_FILE:wayfind>)
+add_test(NAME cli_version COMMAND ${WF} --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "wayfind ${PROJECT_VERSION}")
+add_test(NAME cli_help COMMAND ${WF} --help)
+set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "scenes.*render")
+add_test(NAME cli_scenes_list COMMAND ${WF} scenes list)
+set_tests_properties(cli_scenes_list PROPERTIES PASS_REGULAR_EXPRESSION "stairs_down")
+add_test(NAME cli_scenes_check_all COMMAND ${WF} scenes check all)
+set_tests_properties(cli_scenes_check_all PROPERTIES PASS_REGULAR_EXPRESSION "stairs #[0-9]+: 5 steps down")
+add_test(NAME cli_scenes_check_bad
+         COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>scenes$<SEMICOLON>check$<SEMICOLON>${CMAKE_CURRENT_SOURCE_DIR}/fixtures/bad_width.yaml
+                 -DEXPECT_CODE=1 -DEXPECT_ERR=bad_width.yaml:4:.*width -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli_scenes_export
+         COMMAND ${WF} scenes export stairs_up --obj ${CMAKE_CURRENT_BINARY_DIR}/stairs_up.obj)
+set_tests_properties(cli_scenes_export PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*stairs_up.obj")
+add_test(NAME cli_unknown_subcommand
+         COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>fly -DEXPECT_CODE=2 -DEXPECT_ERR=subcommand
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)

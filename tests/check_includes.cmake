@@ -1,0 +1,15 @@
+# Fails when a file under stack/ or feedback/ includes a header of sim/ or scenes/, or when
+# their CMakeLists link those targets. Run as: cmake -DROOT=<source dir> -P check_includes.cmake
+file(GLOB_RECURSE files ${ROOT}/stack/* ${ROOT}/feedback/*)
+set(bad "")
+foreach(f ${files})
+  file(STRINGS ${f} lines REGEX "#include[ \t]*[<\"]wayfind/(sim|scenes)/|wayfind::(sim|scenes)|wayfind_(sim|scenes)")
+  foreach(l ${lines})
+    list(APPEND bad "${f}: ${l}")
+  endforeach()
+endforeach()
+if(bad)
+  list(JOIN bad "\n" msg)
+  message(FATAL_ERROR "stack/ and feedback/ must not use sim/ or scenes/:\n${msg}")
+endif()
+message(STATUS "dependency direction ok: ${ROOT}/stack and feedback use neither sim nor scenes")

@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "wayfind/sensors/frames.h"
+#include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/jy901.h"
+
+namespace wayfind::sensors {
+namespace {
+
+TEST(Intrinsics, KinectModelsMatchTheirFieldOfView) {
+  const auto k1 = Intrinsics::KinectV1();
+  EXPECT_EQ(k1.width, 640);
+  EXPECT_NEAR(2 * std::atan(0.5 * k1.width / k1.fx) * 180 / M_PI, 57.0, 1e-9);
+  EXPECT_NEAR(2 * std::atan(0.5 * k1.height / k1.fy) * 180 / M_PI, 43.0, 1e-9);
+  const auto k2 = Intrinsics::KinectV2();
+  EXPECT_EQ(k2.width, 512);
+  EXPECT_EQ(k2.height, 424);
+  EXPECT_TRUE(k2.Validate().empty());
+  Intrinsics bad;
+  bad.fx = -1;
+  EXPECT_FALSE(bad.Validate().empty());
+}
+
+TEST(Tilt, FromStaticAccelerometer) {
+  const double roll = 0.2, pitch = -0.35;
+  const Eigen::Matrix3d R_WS = RotationFromRpy(roll, pitch, 1.0);
+  const Eigen::Vector3d f_S = R_WS.transpose() * Eigen::Vector3d(0, 0, 9.81);
+  const auto t = TiltFromAccel(f_S);
+  EXPECT_NEAR(t[0], roll, 1e-12);
+  EXPECT_NEAR(t[1], pitch, 1e-12);
+  const auto rpy = RpyFromRotation(R_WS);
+  EXPECT_NEAR(rpy[0], roll, 1e-12);
+  EXPECT_NEAR(rpy[1], pitch, 1e-12);
+  EXPECT_NEAR(rpy[2], 1.0, 1e-12);
+}
+
+TEST(ImageIo, DepthAndColorRoundTrip) {
+  const auto dir = std::filesystem::temp_directory_path() / "wayfind_png";
+  std::filesystem::create_directories(dir);
+  DepthImage d;
+  d.Resize(7, 5);
+  for (size_t i = 0; i < d.mm.size(); ++i) d.mm[i] = static_cast<uint16_t>(i * 997);
+  WriteDepthPng((dir / "d.png").string(), d);
+  const DepthImage r = ReadDepthPng((dir / "d.png").string());
+  EXPECT_EQ(r.width, 7);
+  EXPECT_EQ(r.mm, d.mm);
+  EXPECT_FALSE(std::filesystem::exists(dir / "d.png.tmp"));
+  ColorImage c;
+  c.Resize(3, 2);
+  for (size_t i = 0; i < c.rgb.size(); ++i) c.rgb[i] = static_cast<uint8_t>(i * 40);
+  WriteColorPng((dir / "c.png").string(), c);
+  EXPECT_EQ(ReadColorPng((dir / "c.png").string()).rgb, c.rgb);
+  EXPECT_THROW(ReadDepthPng((dir / "c.png").string()), std::runtime_error);  // 8-bit RGB
+  EXPECT_THROW(ReadDepthPng((dir / "missing.png").string()), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, ReadsTheRealFrames) {
+  const std::string root = WAYFIND_SHARED_DIR "/data/real/";
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no ../shared beside the checkout";
+  const DepthImage d = ReadDepthPng(root + "cape_tunnel/depth_0.png");
+  EXPECT_EQ(d.width, 640);
+  EXPECT_EQ(d.height, 480);
+  size_t valid = 0;
+  for (auto v : d.mm) valid += v > 0;
+  EXPECT_GT(valid, d.mm.size() * 8 / 10);  // README: 85% valid
+}
+
+std::vector<uint8_t> AnglePacket(double r, double p, double y) {
+  const int16_t w[4] = {static_cast<int16_t>(std::lround(r / 180 * 32768)),
+                        static_cast<int16_t>(std::lround(p / 180 * 32768)),
+                        static_cast<int16_t>(std::lround(y / 180 * 32768)), 2500};
+  return EncodeJy901Packet(0x53, w);
+}
+
+TEST(Jy901, DecodesAnglesAccelAndRate) {
+  Jy901Parser parser;
+  std::vector<uint8_t> bytes;
+  const int16_t acc[4] = {0, 0, 2048, 0};  // 1 g on z
+  const int16_t gyr[4] = {1638, 0, 0, 0};  // 100 deg/s about x
+  for (auto b : EncodeJy901Packet(0x51, acc)) bytes.push_back(b);
+  for (auto b : EncodeJy901Packet(0x52, gyr)) bytes.push_back(b);
+  for (auto b : AnglePacket(10.0, -20.0, 170.0)) bytes.push_back(b);
+  std::vector<ImuSample> out;
+  parser.Feed(bytes, 42, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].stamp_ns, 42);
+  EXPECT_NEAR(out[0].accel_mps2.z(), 9.80665, 1e-3);
+  EXPECT_NEAR(out[0].gyro_radps.x() * 180 / M_PI, 100.0, 0.1);
+  ASSERT_TRUE(out[0].rpy_rad.has_value());
+  EXPECT_NEAR((*out[0].rpy_rad)[0] * 180 / M_PI, 10.0, 0.01);
+  EXPECT_NEAR((*out[0].rpy_rad)[1] * 180 / M_PI, -20.0, 0.01);
+  EXPECT_NEAR((*out[0].rpy_rad)[2] * 180 / M_PI, 170.0, 0.01);
+}
+
+TEST(Jy901, ResynchronisesAfterGarbageAndDropsBadChecksums) {
+  Jy901Parser parser;
+  std::vector<uint8_t> bytes = {0x00, 0x55, 0x13, 0x55};  // garbage, with false headers
+  auto good = AnglePacket(1, 2, 3);
+  auto bad = AnglePacket(4, 5, 6);
+  bad[10] ^= 0xff;
+  bytes.insert(bytes.end(), bad.begin(), bad.end());
+  bytes.insert(bytes.end(), good.begin(), good.end());
+  std::vector<ImuSample> out;
+  // Feed one byte at a time: the parser keeps its state across calls.
+  for (auto b : bytes) parser.Feed(std::span<const uint8_t>(&b, 1), 0, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR((*out[0].rpy_rad)[2] * 180 / M_PI, 3.0, 0.01);
+  EXPECT_GE(parser.checksum_errors(), 1u);
+}
+
+TEST(Jy901, RandomisedInputNeverYieldsAnAngleOutOfRange) {
+  std::mt19937_64 rng(1234);
+  std::uniform_int_distribution<int> byte(0, 255), len(1, 64), kind(0, 3);
+  Jy901Parser parser;
+  std::vector<ImuSample> out;
+  size_t samples = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::vector<uint8_t> chunk;
+    if (kind(rng) == 0) {
+      const int16_t w[4] = {static_cast<int16_t>(byte(rng) << 8 | byte(rng)),
+                            static_cast<int16_t>(byte(rng) << 8 | byte(rng)),
+                            static_cast<int16_t>(byte(rng) << 8 | byte(rng)), 0};
+      chunk = EncodeJy901Packet(static_cast<uint8_t>(0x51 + byte(rng) % 3), w);
+    } else {
+      chunk.resize(len(rng));
+      for (auto& b : chunk) b = static_cast<uint8_t>(byte(rng) < 40 ? 0x55 : byte(rng));
+    }
+    parser.Feed(chunk, i, out);
+    for (const auto& s : out) {
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_GE((*s.rpy_rad)[k], -M_PI);
+        ASSERT_LE((*s.rpy_rad)[k], M_PI);
+      }
+    }
+    samples += out.size();
+    out.clear();
+  }
+  EXPECT_GT(samples, 1000u);
+}
+
+}  // namespace
+}  // namespace wayfind::sensors
