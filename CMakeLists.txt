@@ -50,6 +50,10 @@ add_subdirectory(stack)
 add_subdirectory(feedback)
 add_subdirectory(apps)
 
+if(WAYFIND_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
 if(WAYFIND_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -107,7 +107,8 @@ int Run(const RenderArgs& a) {
     sensors::WriteGray8Png((out / "labels.png").string(), view.width, view.height, view.cls);
     sensors::WriteGray16Png((out / "instances.png").string(), view.width, view.height,
                             view.instance);
-    sensors::WriteColorPng((out / "depth_preview.png").string(), sensors::ColorizeDepth(frame.depth));
+    sensors::WriteColorPng((out / "depth_preview.png").string(),
+                           sensors::ColorizeDepth(frame.depth));
     sensors::WriteColorPng((out / "labels_preview.png").string(),
                            sensors::ColorizeLabels(view.width, view.height, view.cls));
     const auto& k = frame.intrinsics;

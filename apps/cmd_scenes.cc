@@ -37,7 +37,9 @@ void RegisterScenes(CLI::App& app) {
 
   static std::vector<std::string> check_files;
   auto* check = scenes->add_subcommand("check", "Parse, validate and summarise scene files");
-  check->add_option("FILE", check_files, "Scene files or bundled scene names; 'all' for every bundled scene")
+  check
+      ->add_option("FILE", check_files,
+                   "Scene files or bundled scene names; 'all' for every bundled scene")
       ->required();
   check->callback([] {
     std::vector<std::string> files;
@@ -60,9 +62,11 @@ void RegisterScenes(CLI::App& app) {
   });
 
   static std::string export_file, export_obj;
-  auto* exp = scenes->add_subcommand("export", "Export a scene's triangles as OBJ (classes as materials)");
+  auto* exp =
+      scenes->add_subcommand("export", "Export a scene's triangles as OBJ (classes as materials)");
   exp->add_option("FILE", export_file, "Scene file or bundled scene name")->required();
-  exp->add_option("--obj", export_obj, "Output OBJ path (an .mtl is written beside it)")->required();
+  exp->add_option("--obj", export_obj, "Output OBJ path (an .mtl is written beside it)")
+      ->required();
   exp->callback([] {
     try {
       const auto s = scenes::LoadScene(scenes::ResolveScene(export_file));

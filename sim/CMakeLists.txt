@@ -11,3 +11,5 @@ target_link_libraries(wayfind_sim
   PUBLIC wayfind::sensors wayfind::scenes
   PRIVATE PkgConfig::OSMESA yaml-cpp)
 wayfind_warnings(wayfind_sim)
+# The per-row noise arithmetic is written to be vectorised.
+set_source_files_properties(src/noise.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

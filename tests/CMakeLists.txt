@@ -58,3 +58,18 @@ set_tests_properties(cli_scenes_export PROPERTIES PASS_REGULAR_EXPRESSION "wrote
 add_test(NAME cli_unknown_subcommand
          COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>fly -DEXPECT_CODE=2 -DEXPECT_ERR=subcommand
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# Every source is clang-formatted (.clang-format at the top).
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE WAYFIND_FORMATTED CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/sensors/*.cc ${PROJECT_SOURCE_DIR}/sensors/*.h
+    ${PROJECT_SOURCE_DIR}/scenes/*.cc ${PROJECT_SOURCE_DIR}/scenes/*.h
+    ${PROJECT_SOURCE_DIR}/sim/*.cc ${PROJECT_SOURCE_DIR}/sim/*.h
+    ${PROJECT_SOURCE_DIR}/stack/*.cc ${PROJECT_SOURCE_DIR}/stack/*.h
+    ${PROJECT_SOURCE_DIR}/feedback/*.cc ${PROJECT_SOURCE_DIR}/feedback/*.h
+    ${PROJECT_SOURCE_DIR}/apps/*.cc ${PROJECT_SOURCE_DIR}/apps/*.h
+    ${PROJECT_SOURCE_DIR}/bench/*.cc ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/tests/*.h)
+  add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${WAYFIND_FORMATTED})
+  set_tests_properties(clang_format PROPERTIES LABELS unit)
+endif()

@@ -253,27 +253,35 @@ TEST_P(BadInput, IsRejectedWithLineAndField) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadInput,
     ::testing::Values(
-        BadCase{"unknown_key", "elements:\n  - type: corridor\n    length: 3\n    width: 2\n    colour: [1,0,0]\n", ":5:", "colour"},
-        BadCase{"wrong_type", "elements:\n  - type: corridor\n    length: long\n    width: 2\n", ":3:", "length"},
-        BadCase{"negative_width", "elements:\n  - type: corridor\n    length: 3\n    width: -2\n", ":4:", "width"},
+        BadCase{"unknown_key",
+                "elements:\n  - type: corridor\n    length: 3\n    width: 2\n    colour: [1,0,0]\n",
+                ":5:", "colour"},
+        BadCase{"wrong_type", "elements:\n  - type: corridor\n    length: long\n    width: 2\n",
+                ":3:", "length"},
+        BadCase{"negative_width", "elements:\n  - type: corridor\n    length: 3\n    width: -2\n",
+                ":4:", "width"},
         BadCase{"zero_riser", "elements:\n  - type: stairs\n    riser: 0\n", ":3:", "riser"},
-        BadCase{"missing_mesh", "elements:\n  - type: mesh\n    file: nowhere.obj\n", ":3:", "file"},
+        BadCase{"missing_mesh", "elements:\n  - type: mesh\n    file: nowhere.obj\n",
+                ":3:", "file"},
         BadCase{"not_yaml", "elements: [\n  - type: {\n", ":", "YAML"},
         BadCase{"not_a_map", "- just\n- a list\n", ":1:", "map"},
         BadCase{"unknown_type", "elements:\n  - type: spaceship\n", ":2:", "type"},
-        BadCase{"missing_field", "elements:\n  - type: box\n    position: [0, 0, 0]\n", ":2:", "size"},
-        BadCase{"bad_class", "elements:\n  - type: box\n    size: [1, 1, 1]\n    appearance:\n      lava: {color: [1, 0, 0]}\n", ":5:", "lava"},
+        BadCase{"missing_field", "elements:\n  - type: box\n    position: [0, 0, 0]\n",
+                ":2:", "size"},
+        BadCase{"bad_class",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\n    appearance:\n      lava: "
+                "{color: [1, 0, 0]}\n",
+                ":5:", "lava"},
         BadCase{"short_vector", "elements:\n  - type: box\n    size: [1, 1]\n", ":3:", "size"},
-        BadCase{"tall_bump", "elements:\n  - type: bump\n    length: 1\n    height: 0.3\n", ":4:", "height"},
+        BadCase{"tall_bump", "elements:\n  - type: bump\n    length: 1\n    height: 0.3\n",
+                ":4:", "height"},
         BadCase{"empty_elements", "elements: []\n", ":1:", "elements"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(BadInputMesh, MeshWithoutTrianglesIsRejected) {
   const auto dir = std::filesystem::temp_directory_path() / "wayfind_empty_mesh";
   std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "points.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n";
-  }
+  { std::ofstream(dir / "points.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n"; }
   try {
     LoadSceneFromString("elements:\n  - type: mesh\n    file: points.obj\n", "test.yaml",
                         dir.string());

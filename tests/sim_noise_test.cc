@@ -44,9 +44,8 @@ TEST_F(NoiseTest, FrontoParallelWallStdMatchesSigmaAndShowsDisparitySteps) {
     std::vector<int> count(kPatch * kPatch, 0);
     std::set<uint16_t> distinct;
     sensors::DepthImage out;
-    std::vector<float> scratch;
     for (int f = 0; f < kFrames; ++f) {
-      ApplyKinectV1(in, p, rng, out, scratch);
+      ApplyKinectV1(in, p, rng, out);
       for (int j = 0; j < kPatch; ++j) {
         for (int i = 0; i < kPatch; ++i) {
           const uint16_t mm = out.at(300 + i, 220 + j);
@@ -100,7 +99,8 @@ TEST_F(NoiseTest, ProjectorShadowFallsOnTheLeftOfABoxBeforeAWall) {
   const auto& k = cfg.intrinsics;
   const int v = static_cast<int>(k.cy);
   // The box spans y in [-0.2, 0.2] at x = 1.5: u from cx - fx 0.2 / 1.5 to cx + fx 0.2 / 1.5.
-  const int left = static_cast<int>(k.cx - k.fx * 0.2 / 1.5), right = static_cast<int>(k.cx + k.fx * 0.2 / 1.5);
+  const int left = static_cast<int>(k.cx - k.fx * 0.2 / 1.5),
+            right = static_cast<int>(k.cx + k.fx * 0.2 / 1.5);
   int left_holes = 0, right_holes = 0;
   for (int u = left - 25; u < left - 1; ++u) left_holes += frame.depth.at(u, v) == 0;
   for (int u = right + 2; u < right + 26; ++u) right_holes += frame.depth.at(u, v) == 0;

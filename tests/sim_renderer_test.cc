@@ -64,7 +64,9 @@ TEST_F(RendererTest, BoxSilhouetteLandsOnItsProjectedPixels) {
       const bool inside = u > u0 + 1 && u < u1 - 1 && v > v0 + 1 && v < v1 - 1;
       const bool outside = u < u0 - 1 || u > u1 + 1 || v < v0 - 1 || v > v1 + 1;
       const auto c = static_cast<SurfaceClass>(view.cls[v * k.width + u]);
-      if (inside && (c != SurfaceClass::kObstacle || std::abs(view.depth_m[v * k.width + u] - 2.75) > 1e-3)) ++wrong;
+      if (inside &&
+          (c != SurfaceClass::kObstacle || std::abs(view.depth_m[v * k.width + u] - 2.75) > 1e-3))
+        ++wrong;
       if (outside && c != SurfaceClass::kBackground) ++wrong;
     }
   }
@@ -90,7 +92,8 @@ TEST_F(RendererTest, TreadAndRiserLabelsAreExactOnARenderedStair) {
       const auto c = static_cast<SurfaceClass>(view.cls[i]);
       if (c != SurfaceClass::kStairTread && c != SurfaceClass::kStairRiser) continue;
       const double z = view.depth_m[i];
-      const Eigen::Vector3d p_W = X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+      const Eigen::Vector3d p_W =
+          X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
       if (c == SurfaceClass::kStairTread) {
         ++treads;
         const double level = p_W.z() / 0.17;

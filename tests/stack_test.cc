@@ -12,8 +12,8 @@ TEST(Preprocess, PlaneAtKnownDistanceBackProjects) {
   sensors::DepthImage d;
   d.Resize(k.width, k.height);
   for (auto& v : d.mm) v = 2000;
-  d.at(10, 10) = 0;       // no reading
-  d.at(20, 10) = 100;     // too near
+  d.at(10, 10) = 0;    // no reading
+  d.at(20, 10) = 100;  // too near
   OrganizedCloud cloud;
   DepthToCloud(d, k, {}, cloud);
   EXPECT_EQ(cloud.width, 640);

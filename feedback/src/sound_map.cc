@@ -15,7 +15,9 @@ std::optional<Beep> BeepFor(Side side, double d) {
                                     {2.5, 550},   {3.0, 500}, {3.5, 450}};
   for (const Band& b : kBands) {
     if (d < b.upper_m) {
-      const Ear ear = side == Side::kLeft ? Ear::kLeft : side == Side::kRight ? Ear::kRight : Ear::kBoth;
+      const Ear ear = side == Side::kLeft    ? Ear::kLeft
+                      : side == Side::kRight ? Ear::kRight
+                                             : Ear::kBoth;
       return Beep{b.hz, ear};
     }
   }

@@ -137,8 +137,8 @@ void TransformTriangles(std::vector<Triangle>& tris, size_t first, double yaw_ra
   for (size_t i = first; i < tris.size(); ++i) {
     for (auto& v : tris[i].v) {
       const double x = v.x(), y = v.y();
-      v = Vector3f(static_cast<float>(c * x - s * y + t.x()), static_cast<float>(s * x + c * y + t.y()),
-                   static_cast<float>(v.z() + t.z()));
+      v = Vector3f(static_cast<float>(c * x - s * y + t.x()),
+                   static_cast<float>(s * x + c * y + t.y()), static_cast<float>(v.z() + t.z()));
     }
   }
 }

@@ -21,17 +21,39 @@ constexpr double kDeg = M_PI / 180.0;
 Material DefaultMaterial(SurfaceClass c) {
   Material m;
   switch (c) {
-    case SurfaceClass::kFloor: m.color = {0.62f, 0.58f, 0.52f}; break;
-    case SurfaceClass::kWall: m.color = {0.85f, 0.84f, 0.78f}; break;
-    case SurfaceClass::kCeiling: m.color = {0.95f, 0.95f, 0.95f}; break;
-    case SurfaceClass::kRamp: m.color = {0.55f, 0.6f, 0.65f}; break;
-    case SurfaceClass::kStairTread: m.color = {0.6f, 0.45f, 0.35f}; break;
-    case SurfaceClass::kStairRiser: m.color = {0.75f, 0.7f, 0.6f}; break;
-    case SurfaceClass::kObstacle: m.color = {0.7f, 0.25f, 0.2f}; break;
-    case SurfaceClass::kBump: m.color = {0.9f, 0.8f, 0.1f}; break;
-    case SurfaceClass::kDoor: m.color = {0.45f, 0.3f, 0.2f}; break;
-    case SurfaceClass::kRough: m.color = {0.25f, 0.5f, 0.2f}; m.texture = Texture::kCarpet; break;
-    default: break;
+    case SurfaceClass::kFloor:
+      m.color = {0.62f, 0.58f, 0.52f};
+      break;
+    case SurfaceClass::kWall:
+      m.color = {0.85f, 0.84f, 0.78f};
+      break;
+    case SurfaceClass::kCeiling:
+      m.color = {0.95f, 0.95f, 0.95f};
+      break;
+    case SurfaceClass::kRamp:
+      m.color = {0.55f, 0.6f, 0.65f};
+      break;
+    case SurfaceClass::kStairTread:
+      m.color = {0.6f, 0.45f, 0.35f};
+      break;
+    case SurfaceClass::kStairRiser:
+      m.color = {0.75f, 0.7f, 0.6f};
+      break;
+    case SurfaceClass::kObstacle:
+      m.color = {0.7f, 0.25f, 0.2f};
+      break;
+    case SurfaceClass::kBump:
+      m.color = {0.9f, 0.8f, 0.1f};
+      break;
+    case SurfaceClass::kDoor:
+      m.color = {0.45f, 0.3f, 0.2f};
+      break;
+    case SurfaceClass::kRough:
+      m.color = {0.25f, 0.5f, 0.2f};
+      m.texture = Texture::kCarpet;
+      break;
+    default:
+      break;
   }
   return m;
 }
@@ -117,7 +139,8 @@ class Builder {
         m.texture = *TextureFromName(
             cf.Choice("texture", {"none", "checker", "speckle", "carpet", "stripes"}, "none"));
       }
-      if (cf.Has("texture_scale")) m.texture_scale = static_cast<float>(cf.Positive("texture_scale"));
+      if (cf.Has("texture_scale"))
+        m.texture_scale = static_cast<float>(cf.Positive("texture_scale"));
       cf.Finish();
       mb.material_for[static_cast<int>(*cls)] = Intern(m);
       af.Take(cname);
@@ -143,11 +166,10 @@ class Builder {
 
   void Element(const YAML::Node& node, const std::string& where) {
     Fields f(node, origin_, where);
-    const std::string type = f.Choice(
-        "type",
-        {"corridor", "doorway", "ramp", "stairs", "box", "cylinder", "bump", "dropoff", "rough",
-         "mesh", "floor", "wall"},
-        "");
+    const std::string type = f.Choice("type",
+                                      {"corridor", "doorway", "ramp", "stairs", "box", "cylinder",
+                                       "bump", "dropoff", "rough", "mesh", "floor", "wall"},
+                                      "");
     pos_ = f.Vec3("position", Vector3d::Zero());
     yaw_ = f.Number("yaw_deg", 0.0) * kDeg;
     const size_t first = scene_.triangles.size();
@@ -280,7 +302,8 @@ class Builder {
         const int seg = 8;
         const float r = static_cast<float>(size.z()), hl = static_cast<float>(size.y() / 2);
         for (int i = 0; i < seg; ++i) {
-          const float a0 = static_cast<float>(M_PI * i / seg), a1 = static_cast<float>(M_PI * (i + 1) / seg);
+          const float a0 = static_cast<float>(M_PI * i / seg),
+                      a1 = static_cast<float>(M_PI * (i + 1) / seg);
           const Vector3f p0(r * std::cos(a0), 0, r * std::sin(a0));
           const Vector3f p1(r * std::cos(a1), 0, r * std::sin(a1));
           mb.Quad({p0.x(), -hl, p0.z()}, {p1.x(), -hl, p1.z()}, {p1.x(), hl, p1.z()},
@@ -333,14 +356,15 @@ class Builder {
         const float hw = static_cast<float>(f.Positive("width") / 2);
         const float before = static_cast<float>(f.NonNegative("length", 0.0));
         const float after = static_cast<float>(f.Positive("lower_length", 2.0));
-        if (before > 0) mb.Quad({-before, -hw, 0}, {0, -hw, 0}, {0, hw, 0}, {-before, hw, 0}, C::kFloor);
+        if (before > 0)
+          mb.Quad({-before, -hw, 0}, {0, -hw, 0}, {0, hw, 0}, {-before, hw, 0}, C::kFloor);
         mb.Quad({0, -hw, -d}, {0, hw, -d}, {0, hw, 0}, {0, -hw, 0}, C::kWall);  // faces +x
         mb.Quad({0, -hw, -d}, {after, -hw, -d}, {after, hw, -d}, {0, hw, -d}, C::kFloor);
         t.edge_a_W = ToWorld(Vector3d(0, -hw, 0));
         t.edge_b_W = ToWorld(Vector3d(0, hw, 0));
       } else {
-        const Vector3d size = f.Vec3("size");         // floor patch around the hole
-        const Vector3d hole = f.Vec3("hole");         // hole x, y extent (z ignored)
+        const Vector3d size = f.Vec3("size");  // floor patch around the hole
+        const Vector3d hole = f.Vec3("hole");  // hole x, y extent (z ignored)
         if (size.x() <= 0 || size.y() <= 0) f.Fail("size", "x and y must be positive");
         if (hole.x() <= 0 || hole.y() <= 0 || hole.x() >= size.x() || hole.y() >= size.y()) {
           f.Fail("hole", "x and y must be positive and smaller than the floor patch");

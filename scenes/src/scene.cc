@@ -12,7 +12,7 @@
 namespace wayfind::scenes {
 namespace {
 constexpr std::array<std::string_view, kNumClasses> kClassNames = {
-    "background", "floor",    "wall", "ceiling", "ramp",  "stair_tread",
+    "background",  "floor",    "wall", "ceiling", "ramp", "stair_tread",
     "stair_riser", "obstacle", "bump", "door",    "rough"};
 }  // namespace
 
@@ -79,8 +79,7 @@ std::string Summarize(const Scene& s) {
   for (const auto& st : s.truth.stairs) {
     o << "  stairs #" << st.instance << ": " << st.steps << " steps " << (st.up ? "up" : "down")
       << ", riser " << st.riser_m << " m, tread " << st.tread_m << " m, first edge at ["
-      << st.first_edge_W.x() << ", " << st.first_edge_W.y() << ", " << st.first_edge_W.z()
-      << "]\n";
+      << st.first_edge_W.x() << ", " << st.first_edge_W.y() << ", " << st.first_edge_W.z() << "]\n";
   }
   for (const auto& r : s.truth.ramps) {
     o << "  ramp #" << r.instance << ": " << (r.up ? "up" : "down") << " " << r.slope_deg
@@ -111,8 +110,9 @@ std::string BundledSceneDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    for (const fs::path& cand : {exe.parent_path() / ".." / "share" / "wayfind" / "scenes",
-                                exe.parent_path() / ".." / ".." / "share" / "wayfind" / "scenes"}) {
+    for (const fs::path& cand :
+         {exe.parent_path() / ".." / "share" / "wayfind" / "scenes",
+          exe.parent_path() / ".." / ".." / "share" / "wayfind" / "scenes"}) {
       if (fs::is_directory(cand, ec)) return fs::weakly_canonical(cand, ec).string();
     }
   }
@@ -142,7 +142,8 @@ std::string ResolveScene(const std::string& path_or_name) {
     const fs::path p = fs::path(dir) / (path_or_name + ".yaml");
     if (fs::is_regular_file(p, ec)) return p.string();
   }
-  throw SceneError(path_or_name + ": no such scene file or bundled scene (see 'wayfind scenes list')");
+  throw SceneError(path_or_name +
+                   ": no such scene file or bundled scene (see 'wayfind scenes list')");
 }
 
 }  // namespace wayfind::scenes

@@ -64,7 +64,7 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
         renderer_.RenderDepth(X_WP, k, projector_depth_);
         in.projector_depth_m = &projector_depth_;
       }
-      ApplyKinectV1(in, config_.kinect1, rng_, frame.depth, scratch_);
+      ApplyKinectV1(in, config_.kinect1, rng_, frame.depth);
       break;
     case NoiseKind::kKinectV2:
       ApplyKinectV2(in, config_.kinect2, rng_, frame.depth);

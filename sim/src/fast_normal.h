@@ -11,7 +11,7 @@ namespace wayfind::sim::internal {
 
 class FastNormal {
  public:
-  explicit FastNormal(uint64_t seed) : state_(seed) {}
+  explicit FastNormal(uint64_t seed) : state_(seed), t_(table().data()) {}
 
   uint64_t NextU64() {
     uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
@@ -26,7 +26,7 @@ class FastNormal {
     const uint32_t i = bits >> (32 - kBits);
     const float frac = static_cast<float>(bits & ((1u << (32 - kBits)) - 1)) *
                        (1.0f / static_cast<float>(1u << (32 - kBits)));
-    return table()[i] + frac * (table()[i + 1] - table()[i]);
+    return t_[i] + frac * (t_[i + 1] - t_[i]);
   }
   float Normal() { return FromBits(static_cast<uint32_t>(NextU64() >> 32)); }
   /// Two normals from one 64-bit draw.
@@ -51,8 +51,8 @@ class FastNormal {
     static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
                                -2.400758277161838e+00, -2.549732539343734e+00,
                                4.374664141464968e+00,  2.938163982698783e+00};
-    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                               2.445134137142996e+00, 3.754408661907416e+00};
+    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                               3.754408661907416e+00};
     const double pl = 0.02425;
     if (p < pl) {
       const double q = std::sqrt(-2 * std::log(p));
@@ -80,6 +80,7 @@ class FastNormal {
   }
 
   uint64_t state_;
+  const float* t_;
 };
 
 }  // namespace wayfind::sim::internal

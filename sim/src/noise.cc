@@ -9,9 +9,9 @@
 namespace wayfind::sim {
 namespace {
 
-uint16_t ToMm(double z) {
-  const double mm = std::round(z * 1000.0);
-  return mm <= 0 || mm > 65535 ? 0 : static_cast<uint16_t>(mm);
+uint16_t ToMm(float z) {
+  const float mm = z * 1000.0f + 0.5f;
+  return mm < 1.0f || mm >= 65536.0f ? 0 : static_cast<uint16_t>(mm);
 }
 
 void CheckInput(const CleanDepth& in) {
@@ -26,7 +26,7 @@ void CheckInput(const CleanDepth& in) {
   }
 }
 
-// Cosine of the incidence angle at pixel i (1 when no normals are given).
+// Cosine of the incidence angle at pixel i (1 when no normals are given). Kinect v2 path.
 inline float CosIncidence(const CleanDepth& in, int u, int v, size_t i) {
   if (!in.normal_C || in.normal_C->empty()) return 1.0f;
   const float* n = in.normal_C->data() + 3 * i;
@@ -69,94 +69,111 @@ void ApplyIdeal(const CleanDepth& in, sensors::DepthImage& out) {
   for (size_t i = 0; i < out.mm.size(); ++i) out.mm[i] = ToMm((*in.depth_m)[i]);
 }
 
+namespace {
+inline int FloorInt(float x) { return static_cast<int>(x + 1024.0f) - 1024; }
+}  // namespace
+
 void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_64& rng,
-                   sensors::DepthImage& out, std::vector<float>& scratch) {
+                   sensors::DepthImage& out) {
   CheckInput(in);
   const int W = in.k->width, H = in.k->height;
   const std::vector<float>& D = *in.depth_m;
   const bool shadow = p.shadow && in.projector_depth_m && !in.projector_depth_m->empty();
+  const bool normals = in.normal_C && !in.normal_C->empty();
   const float fb = static_cast<float>(in.k->fx * p.baseline_m);  // disparity = fb / z (px)
   const float step = static_cast<float>(p.disparity_subpixel);
+  const float inv_step = 1.0f / step;
+  const float inv_fb = 1.0f / fb;
   const float cos_graze = static_cast<float>(std::cos(p.grazing_max_deg * M_PI / 180.0));
   const float rel = static_cast<float>(p.discontinuity_rel);
   const float zmin = static_cast<float>(p.min_range_m), zmax = static_cast<float>(p.max_range_m);
   const float sl = static_cast<float>(p.lateral_sigma_px);
+  const float axial = p.axial_noise ? 1.0f : 0.0f;
+  const float fx_inv = static_cast<float>(1.0 / in.k->fx);
+  const float cx = static_cast<float>(in.k->cx);
   internal::FastNormal g(rng());
   out.width = W;
   out.height = H;
   out.mm.resize(static_cast<size_t>(W) * H);
-  scratch.resize(static_cast<size_t>(W) * H);  // clean depth after lateral shift (0 = none)
-
-  // 1. Lateral shift with bilinear resampling; dropout at discontinuities and surface edges.
+  // Per-row work arrays: the first pass is scalar (random draws, resampling), the second is
+  // branch-free arithmetic the compiler vectorises.
+  std::vector<float> zr(W), nr(W), cr(W), zq(W);
   for (int v = 0; v < H; ++v) {
+    const float ry = static_cast<float>((v - in.k->cy) / in.k->fy);
+    const float ry2 = ry * ry + 1.0f;
+    const size_t row = static_cast<size_t>(v) * W;
+    // 1. Lateral shift with bilinear resampling; no reading across a discontinuity or at a
+    //    surface's edge (a neighbour sees nothing). zr = 0 marks no reading.
     for (int u = 0; u < W; ++u) {
       float du, dv;
       g.Normal2(du, dv);
+      nr[u] = g.Normal();
       const float x = u + sl * du, y = v + sl * dv;
-      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      const int x0 = FloorInt(x), y0 = FloorInt(y);
       float z = 0;
       if (x0 >= 0 && y0 >= 0 && x0 + 1 < W && y0 + 1 < H) {
         const float* r0 = D.data() + static_cast<size_t>(y0) * W + x0;
         const float* r1 = r0 + W;
-        const float a = r0[0], b = r0[1], c = r1[0], d = r1[1];
-        const float lo = std::min(std::min(a, b), std::min(c, d));
-        const float hi = std::max(std::max(a, b), std::max(c, d));
+        const float a = r0[0], b = r0[1], c4 = r1[0], d4 = r1[1];
+        const float lo = std::min(std::min(a, b), std::min(c4, d4));
+        const float hi = std::max(std::max(a, b), std::max(c4, d4));
         if (lo > 0 && hi - lo <= rel * lo) {
           const float fx = x - x0, fy = y - y0;
-          z = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+          z = (a * (1 - fx) + b * fx) * (1 - fy) + (c4 * (1 - fx) + d4 * fx) * fy;
         }
       }
-      scratch[static_cast<size_t>(v) * W + u] = z;
+      zr[u] = z;
     }
-  }
-  // 2. Shadow, grazing angle, axial noise in disparity, 1/8-px quantisation, range.
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const size_t i = static_cast<size_t>(v) * W + u;
-      float z = scratch[i];
-      const float n01 = g.Normal();
-      if (z <= 0) {
-        out.mm[i] = 0;
-        continue;
+    // 2. Incidence angle (cosine) from the normals.
+    if (normals) {
+      const float* n = in.normal_C->data() + 3 * row;
+      for (int u = 0; u < W; ++u) {
+        const float rx = (static_cast<float>(u) - cx) * fx_inv;
+        const float c =
+            std::abs(n[3 * u] * rx + n[3 * u + 1] * ry + n[3 * u + 2]) / std::sqrt(rx * rx + ry2);
+        cr[u] = std::min(1.0f, c);
       }
+    } else {
+      std::fill(cr.begin(), cr.end(), 1.0f);
+    }
+    // 3. Axial noise added in disparity, then 1/8-px quantisation. Nguyen's sigma is the
+    //    measured total, part of which is the quantisation itself (variance step^2 / 12), so
+    //    only the rest is added. Angle term via acos(c) ~ sqrt(1 - c) (1.5707288 - 0.2121144 c
+    //    + 0.0742610 c^2 - 0.0187293 c^3) (Abramowitz & Stegun 4.4.45, 7e-5 rad).
+    for (int u = 0; u < W; ++u) {
+      const float z = std::max(zr[u], 0.05f);  // no reading (0) is masked in step 4
+      const float c = std::max(cr[u], cos_graze);
+      const float th = std::sqrt(1.0f - c) *
+                       (1.5707288f + c * (-0.2121144f + c * (0.0742610f - 0.0187293f * c)));
+      const float rest = 1.5707963f - th;
+      const float zb = z - 0.4f;
+      const float sz =
+          0.0012f + 0.0019f * zb * zb + 0.0001f / std::sqrt(z) * th * th / (rest * rest);
+      const float dz = z * z * step * inv_fb;  // depth step of one disparity step
+      const float add = axial * std::sqrt(std::max(0.0f, sz * sz - dz * dz * (1.0f / 12.0f)));
+      const float disp0 = fb / z;
+      const float disp = disp0 + add * disp0 * disp0 * inv_fb * nr[u];  // d(disp) = disp^2/(fb) dz
+      const float dq =
+          std::max(static_cast<float>(static_cast<int>(disp * inv_step + 0.5f)) * step, step);
+      zq[u] = fb / dq;
+    }
+    // 4. Validity: resampling, grazing angle, projector shadow, range.
+    const float* prow = shadow ? in.projector_depth_m->data() + row : nullptr;
+    uint16_t* o = out.mm.data() + row;
+    for (int u = 0; u < W; ++u) {
+      o[u] = 0;
+      const float z = zr[u];
+      if (!(z > 0) || cr[u] < cos_graze || zq[u] < zmin || zq[u] > zmax) continue;
       if (shadow) {
         // The projector sits at +baseline along x of C with the same orientation and
-        // intrinsics: this point lands on the projector's row v at u - f b / z.
-        const float zc = D[i] > 0 ? D[i] : z;
-        const float up = u - fb / zc;
-        const int u0 = static_cast<int>(std::floor(up));
-        bool lit = true;
+        // intrinsics, so this point lands on its row v at u - f b / z.
+        const int u0 = FloorInt(u - fb / z);
         if (u0 >= 0 && u0 + 1 < W) {
-          const float* pr = in.projector_depth_m->data() + static_cast<size_t>(v) * W;
-          const float zp = std::max(pr[u0], pr[u0 + 1]);
-          lit = zp <= 0 || zc <= zp + std::max(0.01f, 0.02f * zc);
-        }
-        if (!lit) {
-          out.mm[i] = 0;
-          continue;
+          const float zp = std::max(prow[u0], prow[u0 + 1]);
+          if (zp > 0 && z > zp + std::max(0.01f, 0.02f * z)) continue;
         }
       }
-      const float c = CosIncidence(in, u, v, i);
-      if (c < cos_graze) {
-        out.mm[i] = 0;
-        continue;
-      }
-      if (p.axial_noise) {
-        // Nguyen's sigma is the measured total; part of it is the quantisation itself
-        // (variance step^2 / 12), so only the rest is added before quantising.
-        const double theta = std::acos(static_cast<double>(c));
-        const double sz = NguyenAxialSigma(z, theta);
-        const double dz = DisparityStep(z, in.k->fx, p);
-        const double add = std::sqrt(std::max(0.0, sz * sz - dz * dz / 12.0));
-        z += static_cast<float>(add) * n01;
-      }
-      if (z <= 0) {
-        out.mm[i] = 0;
-        continue;
-      }
-      const float disp = std::round(fb / z / step) * step;
-      z = disp > 0 ? fb / disp : 0;
-      out.mm[i] = (z < zmin || z > zmax) ? 0 : ToMm(z);
+      o[u] = static_cast<uint16_t>(std::min(65535.0f, zq[u] * 1000.0f + 0.5f));
     }
   }
 }

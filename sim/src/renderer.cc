@@ -1,9 +1,9 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "wayfind/sim/renderer.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -45,7 +45,9 @@ void main() {
 }
 )";
 
-const char* kFragmentShader = R"(#version 330 core
+// Variants are compiled with WITH_COLOR / WITH_NORMALS defined: colour shading is the costly
+// part on llvmpipe, so frames that do not need it skip it.
+const char* kFragmentShader = R"(
 in vec3 v_pos_C;
 in vec3 v_pos_W;
 flat in vec3 v_normal_C;
@@ -67,6 +69,12 @@ float vnoise(vec3 p) {
 void main() {
   vec3 n = normalize(v_normal_C);
   if (dot(n, v_pos_C) > 0.0) n = -n;
+  o_depth = v_pos_C.z;
+  o_label = v_label;
+#ifdef WITH_NORMALS
+  o_normal = vec4(n * 0.5 + 0.5, 1.0);
+#endif
+#ifdef WITH_COLOR
   int kind = int(v_tex.x + 0.5);
   float s = v_tex.y;
   vec3 p = v_pos_W;
@@ -83,9 +91,7 @@ void main() {
   float head = abs(dot(n, normalize(-v_pos_C)));
   float over = max(dot(n, u_up_C), 0.0);
   o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
-  o_depth = v_pos_C.z;
-  o_label = v_label;
-  o_normal = vec4(n * 0.5 + 0.5, 1.0);
+#endif
 }
 )";
 
@@ -109,9 +115,9 @@ GLuint Compile(GLenum type, const char* src) {
   return s;
 }
 
-GLuint Link(const char* vs, const char* fs) {
+GLuint Link(const char* vs, const std::string& fs) {
   GLuint p = glCreateProgram();
-  GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs.c_str());
   glAttachShader(p, v);
   glAttachShader(p, f);
   glLinkProgram(p);
@@ -140,7 +146,8 @@ struct Vertex {
 struct Renderer::Impl {
   OSMesaContext ctx = nullptr;
   std::vector<uint8_t> dummy;  // default framebuffer (unused; rendering goes to the FBO)
-  GLuint program = 0, depth_program = 0;
+  GLuint program[2][2] = {{0, 0}, {0, 0}};  // [color][normals]
+  GLuint depth_program = 0;
   GLuint vao = 0, vbo = 0;
   GLsizei vertex_count = 0;
   GLuint fbo = 0, rb_depth = 0;
@@ -189,7 +196,8 @@ struct Renderer::Impl {
 
   void SetCamera(GLuint prog, const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k) {
     const Eigen::Matrix3f R_CW = X_WC.rotation().transpose().cast<float>();
-    const Eigen::Vector3f t_CW = (-(X_WC.rotation().transpose() * X_WC.translation())).cast<float>();
+    const Eigen::Vector3f t_CW =
+        (-(X_WC.rotation().transpose() * X_WC.translation())).cast<float>();
     glUseProgram(prog);
     glUniformMatrix3fv(glGetUniformLocation(prog, "u_R_CW"), 1, GL_FALSE, R_CW.data());
     glUniform3fv(glGetUniformLocation(prog, "u_t_CW"), 1, t_CW.data());
@@ -206,7 +214,8 @@ struct Renderer::Impl {
     }
   }
 
-  void Draw(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k, bool depth_only) {
+  void Draw(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k, bool depth_only,
+            const RenderRequest& req = {}) {
     if (const std::string err = k.Validate(); !err.empty()) {
       throw std::invalid_argument("render: bad intrinsics: " + err);
     }
@@ -217,7 +226,8 @@ struct Renderer::Impl {
     const GLenum all[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
                            GL_COLOR_ATTACHMENT3};
     const GLenum depth_bufs[4] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE, GL_NONE};
-    glDrawBuffers(4, depth_only ? depth_bufs : all);
+    GLenum bufs[4] = {req.color ? all[0] : GL_NONE, all[1], all[2], req.normals ? all[3] : GL_NONE};
+    glDrawBuffers(4, depth_only ? depth_bufs : bufs);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDisable(GL_CULL_FACE);
@@ -233,7 +243,7 @@ struct Renderer::Impl {
       glClearBufferuiv(GL_COLOR, 2, uzero);
       glClearBufferfv(GL_COLOR, 3, zero);
     }
-    const GLuint prog = depth_only ? depth_program : program;
+    const GLuint prog = depth_only ? depth_program : program[req.color][req.normals];
     SetCamera(prog, X_WC, k);
     glBindVertexArray(vao);
     glDrawArrays(GL_TRIANGLES, 0, vertex_count);
@@ -263,7 +273,14 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
   if (!impl_->ctx) throw std::runtime_error("OSMesa: cannot create an OpenGL 3.3 core context");
   impl_->dummy.assign(4 * 4 * 4, 0);
   impl_->MakeCurrent();
-  impl_->program = Link(kVertexShader, kFragmentShader);
+  for (int c = 0; c < 2; ++c) {
+    for (int n = 0; n < 2; ++n) {
+      const std::string defs = std::string("#version 330 core\n") +
+                               (c ? "#define WITH_COLOR\n" : "") +
+                               (n ? "#define WITH_NORMALS\n" : "");
+      impl_->program[c][n] = Link(kVertexShader, defs + kFragmentShader);
+    }
+  }
   impl_->depth_program = Link(kVertexShader, kDepthFragmentShader);
   glGenVertexArrays(1, &impl_->vao);
   glGenBuffers(1, &impl_->vbo);
@@ -279,7 +296,9 @@ Renderer::~Renderer() {
   }
   glDeleteBuffers(1, &impl_->vbo);
   glDeleteVertexArrays(1, &impl_->vao);
-  glDeleteProgram(impl_->program);
+  for (auto& row : impl_->program) {
+    for (GLuint p : row) glDeleteProgram(p);
+  }
   glDeleteProgram(impl_->depth_program);
   OSMesaDestroyContext(impl_->ctx);
 }
@@ -332,7 +351,7 @@ void Renderer::Upload(const scenes::Scene& scene) {
 
 void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
                       const RenderRequest& req, RenderedView& out) {
-  impl_->Draw(X_WC, k, false);
+  impl_->Draw(X_WC, k, false, req);
   const size_t n = static_cast<size_t>(k.width) * k.height;
   out.width = k.width;
   out.height = k.height;

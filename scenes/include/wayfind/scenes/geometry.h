@@ -26,7 +26,7 @@ struct MeshBuilder {
 };
 
 struct StairParams {
-  int steps = 5;          // risers
+  int steps = 5;  // risers
   double riser = 0.17;
   double tread = 0.29;
   double width = 1.2;

@@ -66,15 +66,15 @@ struct Pose2 {
 
 struct StairTruth {
   uint16_t instance = 0;
-  int steps = 0;          // number of risers
-  double riser_m = 0.0;   // height of one step
-  double tread_m = 0.0;   // depth of one tread
+  int steps = 0;         // number of risers
+  double riser_m = 0.0;  // height of one step
+  double tread_m = 0.0;  // depth of one tread
   double width_m = 0.0;
   double nosing_m = 0.0;
-  bool up = true;                  // seen when walking along `direction_W`
-  Eigen::Vector3d first_edge_W;    // centre of the first edge met walking along direction_W:
-                                   // bottom of the first riser (up) or the top nosing (down)
-  Eigen::Vector3d direction_W;     // horizontal unit vector of travel onto the stair
+  bool up = true;                // seen when walking along `direction_W`
+  Eigen::Vector3d first_edge_W;  // centre of the first edge met walking along direction_W:
+                                 // bottom of the first riser (up) or the top nosing (down)
+  Eigen::Vector3d direction_W;   // horizontal unit vector of travel onto the stair
 };
 
 struct RampTruth {
@@ -90,17 +90,17 @@ struct RampTruth {
 
 struct ObstacleTruth {
   uint16_t instance = 0;
-  std::string kind;                  // "box", "cylinder", "bump", "mesh"
-  Eigen::Vector3d center_W;          // centre of the bounding box
-  Eigen::Vector3d size_m;            // extent along the element's own x, y, z
+  std::string kind;          // "box", "cylinder", "bump", "mesh"
+  Eigen::Vector3d center_W;  // centre of the bounding box
+  Eigen::Vector3d size_m;    // extent along the element's own x, y, z
   double yaw_rad = 0.0;
-  double height_m = 0.0;             // top above the floor it stands on
-  bool traversable = false;          // bumps: true
+  double height_m = 0.0;     // top above the floor it stands on
+  bool traversable = false;  // bumps: true
 };
 
 struct DropoffTruth {
   uint16_t instance = 0;
-  std::string kind;  // "edge" or "hole"
+  std::string kind;          // "edge" or "hole"
   Eigen::Vector3d edge_a_W;  // the edge (for a hole: its nearest side) as a segment
   Eigen::Vector3d edge_b_W;
   double drop_m = 0.0;

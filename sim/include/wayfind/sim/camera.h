@@ -44,7 +44,6 @@ class SimCamera {
   std::mt19937_64 rng_;
   RenderedView view_;
   std::vector<float> projector_depth_;
-  std::vector<float> scratch_;
   uint64_t sequence_ = 0;
 };
 

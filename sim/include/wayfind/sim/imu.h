@@ -16,11 +16,11 @@ namespace wayfind::sim {
 
 struct ImuNoiseParams {
   double rate_hz = 100.0;
-  double accel_noise_density = 4e-3;     // m/s^2/sqrt(Hz), typical MEMS (reference.md)
-  double gyro_noise_density = 3.4e-4;    // rad/s/sqrt(Hz), typical MEMS (reference.md)
-  double accel_bias_random_walk = 6e-5;  // m/s^3/sqrt(Hz), Kalibr's typical MEMS value
-  double gyro_bias_random_walk = 4e-6;   // rad/s^2/sqrt(Hz), Kalibr's typical MEMS value
-  double angle_noise_deg = 0.05;         // attitude output white noise (JY-901 static accuracy)
+  double accel_noise_density = 4e-3;         // m/s^2/sqrt(Hz), typical MEMS (reference.md)
+  double gyro_noise_density = 3.4e-4;        // rad/s/sqrt(Hz), typical MEMS (reference.md)
+  double accel_bias_random_walk = 6e-5;      // m/s^3/sqrt(Hz), Kalibr's typical MEMS value
+  double gyro_bias_random_walk = 4e-6;       // rad/s^2/sqrt(Hz), Kalibr's typical MEMS value
+  double angle_noise_deg = 0.05;             // attitude output white noise (JY-901 static accuracy)
   double angle_bias_random_walk_deg = 0.01;  // deg/sqrt(s): slow drift of the fused attitude
   /// Empty when valid, else the reason.
   std::string Validate() const;

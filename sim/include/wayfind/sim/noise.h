@@ -17,15 +17,15 @@ enum class NoiseKind { kIdeal, kKinectV1, kKinectV2 };
 NoiseKind NoiseKindFromName(const std::string& name);
 
 struct KinectV1Params {
-  double min_range_m = 0.5;  // issue default 0.5-4.5 m (reference.md: 0.8-4.0 default mode)
-  double max_range_m = 4.5;  // set 8.0 for the low-accuracy far readings
+  double min_range_m = 0.5;   // issue default 0.5-4.5 m (reference.md: 0.8-4.0 default mode)
+  double max_range_m = 4.5;   // set 8.0 for the low-accuracy far readings
   double baseline_m = 0.075;  // projector-camera baseline (reference.md)
   double disparity_subpixel = 1.0 / 8.0;  // disparity resolved to 1/8 px (reference.md)
   double lateral_sigma_px = 0.5;          // simkinect: 0.5 px Gaussian shift (Handa 2014)
   double grazing_max_deg = 80.0;          // no reading beyond this incidence angle
   double discontinuity_rel = 0.04;        // neighbours differing by > 4% of z: no reading
   bool axial_noise = true;
-  bool shadow = true;                     // projector shadow (needs the projector depth)
+  bool shadow = true;  // projector shadow (needs the projector depth)
 };
 
 struct KinectV2Params {
@@ -60,9 +60,9 @@ void ApplyIdeal(const CleanDepth& in, sensors::DepthImage& out);
 
 /// Kinect v1 structured light: lateral shift with bilinear resampling, discontinuity and
 /// grazing-angle dropout, projector shadow, axial noise in the disparity domain, 1/8-px
-/// disparity quantisation, range limits. `scratch` is reused between frames.
+/// disparity quantisation, range limits.
 void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_64& rng,
-                   sensors::DepthImage& out, std::vector<float>& scratch);
+                   sensors::DepthImage& out);
 
 /// Kinect v2 time of flight: axial noise, flying pixels at depth edges, grazing dropout, range.
 void ApplyKinectV2(const CleanDepth& in, const KinectV2Params& p, std::mt19937_64& rng,

@@ -12,9 +12,9 @@
 namespace wayfind::stack {
 
 struct PreprocessParams {
-  double min_depth_m = 0.4;   // readings nearer than this are dropped
-  double max_depth_m = 8.0;   // and beyond this
-  int downsample = 1;         // keep every n-th pixel in u and v (the guide paper uses ~5)
+  double min_depth_m = 0.4;  // readings nearer than this are dropped
+  double max_depth_m = 8.0;  // and beyond this
+  int downsample = 1;        // keep every n-th pixel in u and v (the guide paper uses ~5)
   /// Empty when valid, else the reason.
   std::string Validate() const;
 };
@@ -22,7 +22,7 @@ struct PreprocessParams {
 struct OrganizedCloud {
   int width = 0;
   int height = 0;
-  sensors::Intrinsics intrinsics;  // of the (downsampled) grid
+  sensors::Intrinsics intrinsics;         // of the (downsampled) grid
   std::vector<Eigen::Vector3f> points_C;  // row-major; NaN where invalid
   int valid = 0;
 };

@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+add_executable(sim_benchmark sim_benchmark.cc)
+target_link_libraries(sim_benchmark PRIVATE wayfind::sim wayfind::scenes benchmark::benchmark)
+add_dependencies(sim_benchmark wayfind_scene_data)
+wayfind_warnings(sim_benchmark)
