@@ -1,5 +1,5 @@
 # The wayfind program: wires sources, stack and feedback together.
-add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc)
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc)
 target_link_libraries(wayfind PRIVATE wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11)
 target_compile_definitions(wayfind PRIVATE WAYFIND_VERSION="${PROJECT_VERSION}")

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   wayfind::apps::RegisterScenes(app);
   wayfind::apps::RegisterRender(app);
+  wayfind::apps::RegisterDataset(app);
 
   try {
     app.parse(argc, argv);

@@ -4,12 +4,15 @@ add_library(wayfind_sim
   src/renderer.cc
   src/noise.cc
   src/imu.cc
-  src/camera.cc)
+  src/camera.cc
+  src/world.cc
+  src/scenario.cc
+  src/dataset.cc)
 add_library(wayfind::sim ALIAS wayfind_sim)
 target_include_directories(wayfind_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wayfind_sim
   PUBLIC wayfind::sensors wayfind::scenes
-  PRIVATE PkgConfig::OSMESA yaml-cpp)
+  PRIVATE PkgConfig::OSMESA PkgConfig::BULLET yaml-cpp nlohmann_json::nlohmann_json)
 wayfind_warnings(wayfind_sim)
 # The per-row noise arithmetic is written to be vectorised.
 set_source_files_properties(src/noise.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

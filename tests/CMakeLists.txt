@@ -27,7 +27,7 @@ target_link_libraries(stack_test PRIVATE wayfind::stack)
 wayfind_unit_test(feedback_test feedback_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 
-wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc)
+wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc)
 target_link_libraries(sim_test PRIVATE wayfind::sim wayfind::scenes)
 add_dependencies(sim_test wayfind_scene_data)
 
@@ -73,3 +73,11 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${WAYFIND_FORMATTED})
   set_tests_properties(clang_format PROPERTIES LABELS unit)
 endif()
+
+# Datasets: a kill -9 and a rerun give the same bytes as one uninterrupted run.
+add_test(NAME dataset_resume_after_kill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dataset_resume_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/resume)
+set_tests_properties(dataset_resume_after_kill PROPERTIES PASS_REGULAR_EXPRESSION "identical")
+add_test(NAME cli_dataset_bad_shard
+         COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>dataset$<SEMICOLON>all$<SEMICOLON>--out$<SEMICOLON>${CMAKE_CURRENT_BINARY_DIR}/x$<SEMICOLON>--shard$<SEMICOLON>3/2
+                 -DEXPECT_CODE=2 -DEXPECT_ERR=shard -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)

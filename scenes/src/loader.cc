@@ -8,7 +8,7 @@
 #include "mesh_import.h"
 #include "wayfind/scenes/geometry.h"
 #include "wayfind/scenes/scene.h"
-#include "yaml_fields.h"
+#include "wayfind/scenes/yaml_fields.h"
 
 namespace wayfind::scenes {
 namespace {

@@ -1,4 +1,4 @@
-#include "yaml_fields.h"
+#include "wayfind/scenes/yaml_fields.h"
 
 #include <cmath>
 #include <sstream>

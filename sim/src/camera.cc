@@ -36,10 +36,19 @@ sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
 }
 
 SimCamera::SimCamera(Renderer& renderer, const CameraConfig& config, uint64_t seed)
-    : renderer_(renderer), config_(config), rng_(seed) {
+    : renderer_(renderer), config_(config), seed_(seed), rng_(seed) {
   if (const std::string err = config.intrinsics.Validate(); !err.empty()) {
     throw std::invalid_argument("camera intrinsics: " + err);
   }
+}
+
+void SimCamera::CaptureFrame(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,
+                             uint64_t index, sensors::RgbdFrame& frame) {
+  std::seed_seq seq{static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32),
+                    static_cast<uint32_t>(index), static_cast<uint32_t>(index >> 32)};
+  rng_.seed(seq);
+  sequence_ = index;
+  Capture(X_WC, stamp_ns, frame);
 }
 
 void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,

@@ -33,6 +33,10 @@ class SimCamera {
   /// `frame` buffers are reused. Labels of the clean view are in view() afterwards.
   void Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,
                sensors::RgbdFrame& frame);
+  /// The same for frame number `index`: its noise comes from a generator seeded with
+  /// (seed, index) alone, so any frame can be made again without the frames before it.
+  void CaptureFrame(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns, uint64_t index,
+                    sensors::RgbdFrame& frame);
 
   /// The clean rendering of the last capture (depth, colour, class and instance ids).
   const RenderedView& view() const { return view_; }
@@ -41,6 +45,7 @@ class SimCamera {
  private:
   Renderer& renderer_;
   CameraConfig config_;
+  uint64_t seed_;
   std::mt19937_64 rng_;
   RenderedView view_;
   std::vector<float> projector_depth_;

@@ -1,5 +1,6 @@
-// Validated access to a YAML map: every error names the origin, the line and the field;
-// keys not asked for are rejected by Finish().
+// Validated access to a YAML map (scene and scenario files): every error names the origin,
+// the line and the field;
+// keys not asked for are rejected by Finish(). Throws SceneError.
 #pragma once
 
 #include <yaml-cpp/yaml.h>

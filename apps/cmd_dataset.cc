@@ -1,0 +1,120 @@
+// wayfind dataset: benchmark sequences from scenarios (TUM RGB-D layout, see sim/dataset.h).
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "wayfind/sim/dataset.h"
+
+namespace wayfind::apps {
+namespace {
+
+struct DatasetArgs {
+  std::vector<std::string> scenarios;
+  std::string out;
+  int64_t frames = -1;
+  std::string shard;
+};
+
+void Progress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
+              double fps) {
+  static const bool tty = isatty(2);
+  if (!tty && done != total && done % 30 != 0) return;
+  const int width = 30;
+  const int fill = total ? static_cast<int>(width * done / total) : width;
+  std::cerr << (tty ? "\r" : "") << "[" << seq << "/" << nseq << "] " << name << " ["
+            << std::string(fill, '=') << std::string(width - fill, ' ') << "] " << done << "/"
+            << total << " frames, " << static_cast<int>(fps) << " fps" << (tty ? "   " : "\n")
+            << std::flush;
+}
+
+int Run(const DatasetArgs& a) {
+  std::vector<std::string> names;
+  for (const auto& s : a.scenarios) {
+    if (s == "all") {
+      for (const auto& n : sim::ListBundledScenarios()) names.push_back(n);
+    } else {
+      names.push_back(s);
+    }
+  }
+  if (!a.shard.empty()) {
+    int i = 0, n = 0;
+    char slash = 0;
+    std::istringstream ss(a.shard);
+    if (!(ss >> i >> slash >> n) || slash != '/' || !ss.eof() || n < 1 || i < 0 || i >= n) {
+      std::cerr << "error: --shard must be i/N with 0 <= i < N, got '" << a.shard << "'\n";
+      return 2;
+    }
+    names = sim::ShardOf(names, i, n);
+  }
+  std::vector<sim::Scenario> scenarios;
+  for (const auto& n : names) {
+    try {
+      scenarios.push_back(sim::LoadScenario(n));
+    } catch (const scenes::SceneError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(a.out, ec);
+  if (ec) {
+    std::cerr << "error: cannot create " << a.out << ": " << ec.message() << "\n";
+    return 3;
+  }
+  uint64_t total_rendered = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t k = 0; k < scenarios.size(); ++k) {
+    const auto& sc = scenarios[k];
+    sim::DatasetOptions opt;
+    opt.max_frames = a.frames;
+    const auto ts = std::chrono::steady_clock::now();
+    opt.progress = [&](uint64_t done, uint64_t total) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+      Progress(sc.name, k + 1, scenarios.size(), done, total, s > 0 ? done / s : 0);
+    };
+    try {
+      const auto r = sim::WriteSequence(sc, (std::filesystem::path(a.out) / sc.name).string(), opt);
+      if (r.skipped) {
+        std::cerr << "[" << k + 1 << "/" << scenarios.size() << "] " << sc.name
+                  << ": complete already\n";
+        continue;
+      }
+      total_rendered += r.frames_rendered;
+      std::cerr << (isatty(2) ? "\n" : "");
+      std::cout << sc.name << ": " << r.frames << " frames (" << r.frames_rendered
+                << " rendered now), " << r.events.size() << " events\n";
+    } catch (const std::exception& e) {
+      std::cerr << "\nerror: " << sc.name << ": " << e.what() << "\n";
+      return 3;
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "dataset in " << a.out << ": " << scenarios.size() << " sequences, "
+            << total_rendered << " frames rendered in " << s << " s ("
+            << (s > 0 ? total_rendered / s : 0) << " frames/s)\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterDataset(CLI::App& app) {
+  static DatasetArgs args;
+  auto* cmd = app.add_subcommand(
+      "dataset",
+      "Generate benchmark sequences (TUM RGB-D layout, labels, IMU, truth) from scenarios");
+  cmd->add_option("SCENARIO", args.scenarios,
+                  "Scenario files or bundled names; 'all' for every bundled one")
+      ->required();
+  cmd->add_option("--out", args.out, "Output folder (one sub-folder per sequence)")->required();
+  cmd->add_option("--frames", args.frames,
+                  "Camera frames per sequence (default: the whole duration)");
+  cmd->add_option("--shard", args.shard,
+                  "Only shard i of N (0-based) of the scenario list, as i/N");
+  cmd->callback([] { SetExitCode(Run(args)); });
+}
+
+}  // namespace wayfind::apps

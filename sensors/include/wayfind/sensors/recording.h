@@ -1,0 +1,70 @@
+// Recorded sequences and single real frames as sources.
+//
+// TumSequence reads a folder in the TUM RGB-D layout (ours from `wayfind dataset`, or a public
+// TUM sequence): associations.txt (or depth.txt with rgb.txt matched by nearest time stamp),
+// depth PNGs at 1/5000 m (converted to millimetres), colour PNGs, intrinsics from camera.yaml
+// (or given), and IMU samples from imu0/data.csv + imu0/attitude.csv (EuRoC) or
+// accelerometer.txt. Throws std::runtime_error naming the file and line on bad input.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wayfind/sensors/sources.h"
+
+namespace wayfind::sensors {
+
+struct TumFrameEntry {
+  TimestampNs stamp_ns = 0;
+  std::string depth_path;  // absolute or relative to the sequence folder
+  std::string rgb_path;    // may be empty
+};
+
+class TumSequence final : public RgbdSource {
+ public:
+  /// `intrinsics` overrides camera.yaml; one of the two must be there.
+  explicit TumSequence(const std::string& dir, std::optional<Intrinsics> intrinsics = std::nullopt);
+  bool Next(RgbdFrame& frame) override;
+  Intrinsics intrinsics() const override { return k_; }
+  std::string description() const override { return "TUM sequence " + dir_; }
+  size_t size() const { return frames_.size(); }
+  /// The IMU samples of the sequence, in time order.
+  const std::vector<ImuSample>& imu_samples() const { return imu_; }
+  /// Depth PNG unit: 5000 per metre in TUM sequences.
+  double depth_per_metre() const { return depth_per_metre_; }
+
+ private:
+  std::string dir_;
+  Intrinsics k_;
+  double depth_per_metre_ = 5000.0;
+  std::vector<TumFrameEntry> frames_;
+  std::vector<ImuSample> imu_;
+  size_t next_ = 0;
+};
+
+/// The IMU samples of a TumSequence as an ImuSource.
+class TumImu final : public ImuSource {
+ public:
+  explicit TumImu(const TumSequence& seq) : samples_(seq.imu_samples()) {}
+  std::optional<ImuSample> Next() override {
+    if (next_ >= samples_.size()) return std::nullopt;
+    return samples_[next_++];
+  }
+  std::string description() const override { return "recorded IMU"; }
+
+ private:
+  const std::vector<ImuSample>& samples_;
+  size_t next_ = 0;
+};
+
+/// One real depth frame (and optional colour) with given intrinsics. `depth_per_metre` is
+/// 1000 for millimetre PNGs and 5000 for TUM ones; values become millimetres.
+RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, const Intrinsics& k,
+                        const std::string& color_png = "");
+
+/// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy).
+Intrinsics ReadCameraYaml(const std::string& path);
+
+}  // namespace wayfind::sensors

@@ -1,0 +1,221 @@
+#include "wayfind/sim/dataset.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "wayfind/sensors/image_io.h"
+
+namespace wayfind::sim {
+namespace fs = std::filesystem;
+namespace {
+
+// A text file written as it goes under "<path>.tmp" and renamed by Close().
+class StreamFile {
+ public:
+  explicit StreamFile(std::string path)
+      : path_(std::move(path)), out_(path_ + ".tmp", std::ios::trunc) {
+    if (!out_) throw std::runtime_error(path_ + ": cannot open for writing");
+  }
+  std::ofstream& out() { return out_; }
+  void Close() {
+    out_.close();
+    if (!out_) throw std::runtime_error(path_ + ": write failed");
+    fs::rename(path_ + ".tmp", path_);
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json TruthJson(const scenes::Scene& s) {
+  nlohmann::json j;
+  j["frame"] = "world W of the scene: x forward, y left, z up; metres";
+  j["scene"] = s.name;
+  j["stairs"] = nlohmann::json::array();
+  for (const auto& t : s.truth.stairs) {
+    j["stairs"].push_back({{"instance", t.instance},
+                           {"steps", t.steps},
+                           {"riser_m", t.riser_m},
+                           {"tread_m", t.tread_m},
+                           {"width_m", t.width_m},
+                           {"nosing_m", t.nosing_m},
+                           {"direction", t.up ? "up" : "down"},
+                           {"first_edge_W", Vec(t.first_edge_W)},
+                           {"direction_W", Vec(t.direction_W)}});
+  }
+  j["ramps"] = nlohmann::json::array();
+  for (const auto& r : s.truth.ramps) {
+    j["ramps"].push_back({{"instance", r.instance},
+                          {"slope_deg", r.slope_deg},
+                          {"rise_m", r.rise_m},
+                          {"run_m", r.run_m},
+                          {"width_m", r.width_m},
+                          {"direction", r.up ? "up" : "down"},
+                          {"start_W", Vec(r.start_W)},
+                          {"end_W", Vec(r.end_W)}});
+  }
+  j["obstacles"] = nlohmann::json::array();
+  for (const auto& o : s.truth.obstacles) {
+    j["obstacles"].push_back({{"instance", o.instance},
+                              {"kind", o.kind},
+                              {"center_W", Vec(o.center_W)},
+                              {"size_m", Vec(o.size_m)},
+                              {"yaw_rad", o.yaw_rad},
+                              {"height_m", o.height_m},
+                              {"traversable", o.traversable}});
+  }
+  j["dropoffs"] = nlohmann::json::array();
+  for (const auto& d : s.truth.dropoffs) {
+    j["dropoffs"].push_back({{"instance", d.instance},
+                             {"kind", d.kind},
+                             {"edge_a_W", Vec(d.edge_a_W)},
+                             {"edge_b_W", Vec(d.edge_b_W)},
+                             {"drop_m", d.drop_m}});
+  }
+  return j;
+}
+
+std::string CameraYaml(const Scenario& s) {
+  const auto& k = s.camera.intrinsics;
+  std::ostringstream o;
+  o.precision(10);
+  o << "# depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres\n"
+    << "model: " << s.camera_name << "\nnoise: " << s.noise_name << "\nwidth: " << k.width
+    << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy << "\ncx: " << k.cx
+    << "\ncy: " << k.cy << "\ndepth_scale: 5000\nrate_hz: " << s.camera_rate_hz << "\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string TumStamp(sensors::TimestampNs ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%lld.%06lld", static_cast<long long>(ns / 1000000000),
+                static_cast<long long>((ns % 1000000000) / 1000));
+  return buf;
+}
+
+std::vector<std::string> ShardOf(const std::vector<std::string>& items, int i, int n) {
+  if (n < 1 || i < 0 || i >= n) throw std::invalid_argument("shard must be i/N with 0 <= i < N");
+  std::vector<std::string> out;
+  for (size_t k = static_cast<size_t>(i); k < items.size(); k += static_cast<size_t>(n)) {
+    out.push_back(items[k]);
+  }
+  return out;
+}
+
+SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
+                             const DatasetOptions& opt) {
+  SequenceResult result;
+  const fs::path dir(dir_str);
+  if (fs::exists(dir / ".complete")) {
+    result.skipped = true;
+    return result;
+  }
+  for (const char* sub : {"rgb", "depth", "labels", "imu0"}) fs::create_directories(dir / sub);
+  const uint64_t expected_from_duration =
+      static_cast<uint64_t>(std::floor(sc.duration_s * sc.camera_rate_hz + 1e-9));
+  const uint64_t expected = opt.max_frames >= 0
+                                ? std::min<uint64_t>(expected_from_duration, opt.max_frames)
+                                : expected_from_duration;
+  StreamFile rgb_txt((dir / "rgb.txt").string()), depth_txt((dir / "depth.txt").string()),
+      assoc((dir / "associations.txt").string()), gt((dir / "groundtruth.txt").string()),
+      acc((dir / "accelerometer.txt").string()), imu_csv((dir / "imu0" / "data.csv").string()),
+      att_csv((dir / "imu0" / "attitude.csv").string());
+  const std::string head = "# wayfind scenario " + sc.name + "\n";
+  rgb_txt.out() << "# color images\n" << head << "# timestamp filename\n";
+  depth_txt.out() << "# depth images (value / 5000 = metres)\n" << head << "# timestamp filename\n";
+  assoc.out() << "# timestamp depth timestamp rgb\n";
+  gt.out() << "# ground truth trajectory of the optical centre in the scene's world frame\n"
+           << head << "# timestamp tx ty tz qx qy qz qw\n";
+  acc.out() << "# accelerometer data (IMU frame: x forward, y left, z up)\n"
+            << head << "# timestamp ax ay az\n";
+  imu_csv.out() << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+                   "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+  att_csv.out() << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
+  for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) {
+    f->out().setf(std::ios::fixed);
+    f->out().precision(9);
+  }
+
+  ScenarioRun run(sc, true);
+  ScenarioRun::Output what;
+  sensors::DepthImage tum_depth;
+  auto frame_path = [&](const char* sub, const std::string& stamp) {
+    return (dir / sub / (stamp + ".png")).string();
+  };
+  while (result.frames < expected) {
+    // Whether the next camera frame exists already decides if it is rendered.
+    const sensors::TimestampNs next_stamp = static_cast<sensors::TimestampNs>(
+        std::llround(static_cast<double>((result.frames + 1) *
+                                         std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
+                     1e9 / sc.physics_rate_hz));
+    const std::string next = TumStamp(next_stamp);
+    run.set_render_frames(!fs::exists(frame_path("depth", next)));
+    if (!run.Advance(what)) break;
+    const std::string stamp = TumStamp(run.stamp_ns());
+    if (what == ScenarioRun::Output::kImu) {
+      const auto& s = run.imu();
+      const auto& a = s.accel_mps2;
+      const auto& w = s.gyro_radps;
+      acc.out() << stamp << " " << a.x() << " " << a.y() << " " << a.z() << "\n";
+      imu_csv.out() << s.stamp_ns << "," << w.x() << "," << w.y() << "," << w.z() << "," << a.x()
+                    << "," << a.y() << "," << a.z() << "\n";
+      if (s.rpy_rad) {
+        att_csv.out() << s.stamp_ns << "," << (*s.rpy_rad)[0] << "," << (*s.rpy_rad)[1] << ","
+                      << (*s.rpy_rad)[2] << "\n";
+      }
+      continue;
+    }
+    if (stamp != next) throw std::logic_error("dataset: camera clock out of step");
+    const std::string rgb_name = "rgb/" + stamp + ".png", depth_name = "depth/" + stamp + ".png";
+    if (run.frame().depth.width > 0 && !run.frame().depth.mm.empty() &&
+        !fs::exists(frame_path("depth", stamp))) {
+      const auto& f = run.frame();
+      sensors::WriteColorPng(frame_path("rgb", stamp), f.color);
+      sensors::WriteGray8Png(frame_path("labels", stamp), f.depth.width, f.depth.height,
+                             run.view().cls);
+      tum_depth.Resize(f.depth.width, f.depth.height);
+      for (size_t i = 0; i < f.depth.mm.size(); ++i) {
+        tum_depth.mm[i] = static_cast<uint16_t>(std::min<uint32_t>(65535u, f.depth.mm[i] * 5u));
+      }
+      sensors::WriteDepthPng(frame_path("depth", stamp), tum_depth);  // last: marks the frame done
+      ++result.frames_rendered;
+    }
+    rgb_txt.out() << stamp << " " << rgb_name << "\n";
+    depth_txt.out() << stamp << " " << depth_name << "\n";
+    assoc.out() << stamp << " " << depth_name << " " << stamp << " " << rgb_name << "\n";
+    const auto& X = run.X_WC();
+    const Eigen::Quaterniond q(X.linear());
+    gt.out() << stamp << " " << X.translation().x() << " " << X.translation().y() << " "
+             << X.translation().z() << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w()
+             << "\n";
+    ++result.frames;
+    if (opt.progress) opt.progress(result.frames, expected);
+  }
+  for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) f->Close();
+  result.events = run.events();
+  nlohmann::json ev = nlohmann::json::array();
+  for (const auto& e : run.events()) {
+    ev.push_back(
+        {{"t", e.t}, {"kind", EventName(e.kind)}, {"where_W", Vec(e.where_W)}, {"what", e.what}});
+  }
+  sensors::WriteFileAtomic((dir / "events.json").string(), ev.dump(2) + "\n");
+  sensors::WriteFileAtomic((dir / "camera.yaml").string(), CameraYaml(sc));
+  sensors::WriteFileAtomic((dir / "truth.json").string(), TruthJson(sc.scene).dump(2) + "\n");
+  sensors::WriteFileAtomic((dir / "scenario.yaml").string(), sc.text);
+  sensors::WriteFileAtomic((dir / ".complete").string(),
+                           std::to_string(result.frames) + " frames\n");
+  return result;
+}
+
+}  // namespace wayfind::sim

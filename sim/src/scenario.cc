@@ -1,0 +1,310 @@
+#include "wayfind/sim/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "wayfind/scenes/yaml_fields.h"
+
+namespace wayfind::sim {
+namespace {
+
+using scenes::SceneError;
+using scenes::internal::Fields;
+constexpr double kDeg = M_PI / 180.0;
+
+// A pose given as the name of a scene pose or as {position, yaw_deg}.
+void PoseField(Fields& f, const std::string& key, const scenes::Scene& scene,
+               const std::string& origin, Eigen::Vector3d& pos, double* yaw) {
+  const YAML::Node n = f.Take(key);
+  if (n.IsScalar()) {
+    const auto it = scene.poses.find(n.Scalar());
+    if (it == scene.poses.end()) f.Fail(key, "scene has no pose named '" + n.Scalar() + "'");
+    pos = it->second.position_W;
+    if (yaw) *yaw = it->second.yaw_rad;
+    return;
+  }
+  Fields pf(n, origin, f.where() + "." + key);
+  pos = pf.Vec3("position");
+  const double y = pf.Number("yaw_deg", 0.0) * kDeg;
+  if (yaw) *yaw = y;
+  pf.Finish();
+}
+
+}  // namespace
+
+Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin,
+                                const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream m;
+    m << origin << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg;
+    throw SceneError(m.str());
+  }
+  if (!root.IsMap()) throw SceneError(origin + ":1: not a scenario: expected a YAML map");
+  Scenario s;
+  s.text = yaml;
+  Fields top(root, origin, "scenario");
+  s.name = top.String("name", std::filesystem::path(origin).stem().string());
+  s.scene_ref = top.String("scene");
+  {
+    const std::filesystem::path rel = std::filesystem::path(base_dir) / s.scene_ref;
+    std::string path;
+    try {
+      path =
+          std::filesystem::is_regular_file(rel) ? rel.string() : scenes::ResolveScene(s.scene_ref);
+    } catch (const SceneError& e) {
+      top.Fail("scene", e.what());
+    }
+    s.scene = scenes::LoadScene(path);
+  }
+  s.duration_s = top.Positive("duration", 10.0);
+  s.seed = static_cast<uint64_t>(top.Integer("seed", 1, 0, 1 << 30));
+  s.physics_rate_hz = top.Positive("physics_rate_hz", 600.0);
+  if (s.duration_s > 3600) top.Fail("duration", "at most 3600 s");
+
+  const YAML::Node wn = top.Take("walker");
+  if (!wn) top.Fail("walker", "missing required field");
+  Fields w(wn, origin, "walker");
+  const std::string type = w.Choice("type", {"pedestrian", "wheelchair"}, "pedestrian");
+  s.walker = type == "wheelchair" ? WalkerParams::Wheelchair() : WalkerParams::Pedestrian();
+  auto& wp = s.walker;
+  wp.speed_mps = w.Positive("speed", wp.speed_mps);
+  if (wp.speed_mps > 3.0) w.Fail("speed", "at most 3 m/s");
+  wp.camera_height_m = w.Positive("camera_height", wp.camera_height_m);
+  wp.camera_pitch_deg = w.Number("camera_pitch_deg", wp.camera_pitch_deg);
+  if (std::abs(wp.camera_pitch_deg) > 89) w.Fail("camera_pitch_deg", "must be within +-89 deg");
+  wp.step_height_m = w.Positive("step_height", wp.step_height_m);
+  wp.max_climb_deg = w.Positive("max_climb_deg", wp.max_climb_deg);
+  if (w.Has("gait")) {
+    Fields g(w.Take("gait"), origin, "walker.gait");
+    wp.gait.frequency_hz = g.Positive("frequency_hz", wp.gait.frequency_hz);
+    wp.gait.bob_m = g.NonNegative("bob_m", wp.gait.bob_m);
+    wp.gait.sway_m = g.NonNegative("sway_m", wp.gait.sway_m);
+    wp.gait.pitch_deg = g.NonNegative("pitch_deg", wp.gait.pitch_deg);
+    wp.gait.roll_deg = g.NonNegative("roll_deg", wp.gait.roll_deg);
+    g.Finish();
+  }
+  if (!w.Has("start")) w.Fail("start", "missing required field");
+  PoseField(w, "start", s.scene, origin, s.start_W, &s.start_yaw_rad);
+  if (w.Has("waypoints")) {
+    const YAML::Node list = w.Take("waypoints");
+    if (!list.IsSequence()) w.Fail("waypoints", "expected a list of [x, y, z]");
+    for (size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].IsSequence() || list[i].size() != 3)
+        w.Fail("waypoints", "expected [x, y, z] items");
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k) {
+        try {
+          p[k] = list[i][k].as<double>();
+        } catch (const YAML::Exception&) {
+          w.Fail("waypoints", "expected numbers");
+        }
+      }
+      s.waypoints_W.push_back(p);
+    }
+  }
+  if (w.Has("goal")) {
+    Eigen::Vector3d g;
+    PoseField(w, "goal", s.scene, origin, g, nullptr);
+    s.waypoints_W.push_back(g);
+  }
+  w.Finish();
+
+  if (top.Has("sensors")) {
+    Fields sf(top.Take("sensors"), origin, "sensors");
+    s.camera_name = sf.String("camera", "kinect1");
+    s.noise_name = sf.Choice("noise", {"ideal", "kinect1", "kinect2"}, "kinect1");
+    try {
+      const std::string cam =
+          std::filesystem::is_regular_file(std::filesystem::path(base_dir) / s.camera_name)
+              ? (std::filesystem::path(base_dir) / s.camera_name).string()
+              : s.camera_name;
+      s.camera.intrinsics = IntrinsicsFor(cam);
+    } catch (const std::invalid_argument& e) {
+      sf.Fail("camera", e.what());
+    }
+    s.camera.noise = NoiseKindFromName(s.noise_name);
+    s.camera_rate_hz = sf.Positive("camera_rate_hz", 30.0);
+    s.imu.rate_hz = sf.Positive("imu_rate_hz", 100.0);
+    s.camera.kinect1.max_range_m = sf.Positive("max_range", s.camera.kinect1.max_range_m);
+    s.camera.color = sf.Bool("color", true);
+    sf.Finish();
+  } else {
+    s.camera.noise = NoiseKindFromName(s.noise_name);
+  }
+  s.camera.model = s.camera_name;
+  for (const auto& [key, rate] :
+       {std::pair<const char*, double>{"sensors.camera_rate_hz", s.camera_rate_hz},
+        {"sensors.imu_rate_hz", s.imu.rate_hz}}) {
+    const double ratio = s.physics_rate_hz / rate;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
+      top.Fail("physics_rate_hz", std::string("must be a whole multiple of ") + key);
+    }
+  }
+  top.Finish();
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path_or_name) {
+  std::string path = path_or_name;
+  if (!std::filesystem::is_regular_file(path)) {
+    const std::string dir = scenes::BundledSceneDir();
+    const auto p = std::filesystem::path(dir) / "scenarios" / (path_or_name + ".yaml");
+    if (dir.empty() || !std::filesystem::is_regular_file(p)) {
+      throw SceneError(path_or_name + ": no such scenario file or bundled scenario");
+    }
+    path = p.string();
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Scenario s =
+      LoadScenarioFromString(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  s.source_path = path;
+  return s;
+}
+
+std::vector<std::string> ListBundledScenarios() {
+  std::vector<std::string> names;
+  const std::string dir = scenes::BundledSceneDir();
+  const auto sdir = std::filesystem::path(dir) / "scenarios";
+  if (dir.empty() || !std::filesystem::is_directory(sdir)) return names;
+  for (const auto& e : std::filesystem::directory_iterator(sdir)) {
+    if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// ---- The run ----
+
+ScenarioRun::ScenarioRun(const Scenario& s, bool render)
+    : scenario_(s), imu_model_(s.imu, s.seed * 7919 + 17) {
+  world_ = std::make_unique<PhysicsWorld>(s.scene);
+  walker_ = s.walker.type == WalkerParams::Type::kWheelchair
+                ? MakeWheelchair(*world_, s.walker, s.start_W, s.start_yaw_rad)
+                : MakePedestrian(*world_, s.walker, s.start_W, s.start_yaw_rad);
+  walker_->SetWaypoints(s.waypoints_W);
+  if (render) {
+    renderer_ = std::make_unique<Renderer>();
+    renderer_->Upload(s.scene);
+    camera_ = std::make_unique<SimCamera>(*renderer_, s.camera, s.seed);
+  }
+  camera_every_ = std::llround(s.physics_rate_hz / s.camera_rate_hz);
+  imu_every_ = std::llround(s.physics_rate_hz / s.imu.rate_hz);
+  steps_total_ = std::llround(s.duration_s * s.physics_rate_hz);
+  imu_poses_.push_back(walker_->CameraBodyPose());
+}
+
+ScenarioRun::~ScenarioRun() = default;
+
+const RenderedView& ScenarioRun::view() const {
+  static const RenderedView kEmpty;
+  return camera_ ? camera_->view() : kEmpty;
+}
+
+void ScenarioRun::Physics() {
+  const double dt = 1.0 / scenario_.physics_rate_hz;
+  ++step_;
+  walker_->Step(time_s(), dt, events_);
+  imu_poses_.push_back(walker_->CameraBodyPose());
+  while (imu_poses_.size() > 3) imu_poses_.pop_front();
+}
+
+bool ScenarioRun::Advance(Output& what) {
+  // Outputs due at the current step come IMU first, then camera (same stamp).
+  while (true) {
+    if (pending_imu_) {
+      pending_imu_ = false;
+      const double dt = 1.0 / scenario_.physics_rate_hz;
+      ImuTruth truth;
+      truth.stamp_ns = stamp_ns_;
+      const Eigen::Isometry3d& X = imu_poses_.back();
+      truth.R_WS = X.linear();
+      if (imu_poses_.size() >= 2) {
+        const Eigen::Isometry3d& P = imu_poses_[imu_poses_.size() - 2];
+        const Eigen::AngleAxisd d(P.linear().transpose() * X.linear());
+        truth.omega_S = d.axis() * d.angle() / dt;
+      }
+      if (imu_poses_.size() >= 3) {
+        truth.accel_W = (imu_poses_[2].translation() - 2 * imu_poses_[1].translation() +
+                         imu_poses_[0].translation()) /
+                        (dt * dt);
+      }
+      imu_ = imu_model_.Measure(truth);
+      what = Output::kImu;
+      return true;
+    }
+    if (pending_camera_) {
+      pending_camera_ = false;
+      X_WC_ = walker_->CameraBodyPose();
+      X_WC_.linear() = X_WC_.linear() * OpticalFromBody();
+      if (camera_ && render_frames_) {
+        camera_->CaptureFrame(X_WC_, stamp_ns_, camera_count_, frame_);
+      } else {
+        frame_.stamp_ns = stamp_ns_;
+        frame_.sequence = camera_count_;
+        frame_.intrinsics = scenario_.camera.intrinsics;
+      }
+      ++camera_count_;
+      what = Output::kCamera;
+      return true;
+    }
+    if (step_ >= steps_total_) return false;
+    Physics();
+    stamp_ns_ = static_cast<sensors::TimestampNs>(
+        std::llround(static_cast<double>(step_) * 1e9 / scenario_.physics_rate_hz));
+    pending_imu_ = step_ % imu_every_ == 0;
+    pending_camera_ = step_ % camera_every_ == 0;
+  }
+}
+
+bool SimSensors::Camera::Next(sensors::RgbdFrame& frame) {
+  s_.camera_used_ = true;
+  ScenarioRun::Output what;
+  while (!s_.ended_ && s_.run_.Advance(what)) {
+    if (what == ScenarioRun::Output::kImu) {
+      s_.imu_queue_.push_back(s_.run_.imu());
+      continue;
+    }
+    frame = s_.run_.frame();
+    return true;
+  }
+  s_.ended_ = true;
+  return false;
+}
+
+sensors::Intrinsics SimSensors::Camera::intrinsics() const {
+  return s_.run_.scenario().camera.intrinsics;
+}
+
+std::string SimSensors::Camera::description() const {
+  return "simulated " + s_.run_.scenario().camera_name + " in scenario " + s_.run_.scenario().name;
+}
+
+std::optional<sensors::ImuSample> SimSensors::Imu::Next() {
+  // With the camera in use, samples arrive as it reads frames; alone, the IMU drives the run.
+  if (s_.imu_queue_.empty() && !s_.ended_ && !s_.camera_used_) {
+    ScenarioRun::Output what;
+    while (s_.run_.Advance(what)) {
+      if (what == ScenarioRun::Output::kImu) {
+        s_.imu_queue_.push_back(s_.run_.imu());
+        break;
+      }
+    }
+    if (s_.imu_queue_.empty()) s_.ended_ = true;
+  }
+  if (s_.imu_queue_.empty()) return std::nullopt;
+  auto x = s_.imu_queue_.front();
+  s_.imu_queue_.pop_front();
+  return x;
+}
+
+}  // namespace wayfind::sim
