@@ -9,6 +9,7 @@ namespace wayfind::apps {
 void RegisterScenes(CLI::App& app);
 void RegisterRender(CLI::App& app);
 void RegisterDataset(CLI::App& app);
+void RegisterEval(CLI::App& app);
 
 void SetExitCode(int code);
 int ExitCode();

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterScenes(app);
   wayfind::apps::RegisterRender(app);
   wayfind::apps::RegisterDataset(app);
+  wayfind::apps::RegisterEval(app);
 
   try {
     app.parse(argc, argv);

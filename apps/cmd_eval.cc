@@ -1,0 +1,501 @@
+// wayfind eval: runs the stack on a dataset folder with labels and truth; prints a table and
+// writes JSON and pseudo-coloured segmentation images.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "commands.h"
+#include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/recording.h"
+#include "wayfind/sensors/visualize.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct EvalArgs {
+  std::vector<std::string> datasets;
+  std::string method = "cells";
+  std::string params;
+  std::string json_out;
+  std::string images;
+  bool verbose = false;
+  bool no_imu = false;
+  double within_m = 4.0;
+};
+
+struct Pose {
+  sensors::TimestampNs t;
+  Eigen::Isometry3d X_WC;
+};
+
+std::vector<Pose> ReadGroundTruth(const std::string& path) {
+  std::vector<Pose> out;
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string ts;
+    double tx, ty, tz, qx, qy, qz, qw;
+    if (!(ss >> ts >> tx >> ty >> tz >> qx >> qy >> qz >> qw))
+      throw std::runtime_error(path + ": bad line: " + line);
+    const auto dot = ts.find('.');
+    std::string frac = dot == std::string::npos ? "" : ts.substr(dot + 1);
+    frac.resize(9, '0');
+    Pose p;
+    p.t = std::stoll(ts.substr(0, dot)) * 1000000000LL + std::stoll(frac);
+    p.X_WC = Eigen::Isometry3d::Identity();
+    p.X_WC.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+    p.X_WC.translation() = Eigen::Vector3d(tx, ty, tz);
+    out.push_back(p);
+  }
+  return out;
+}
+
+Eigen::Vector3d V(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+struct Stats {
+  std::vector<double> v;
+  void Add(double x) { v.push_back(x); }
+  double Quantile(double q) const {
+    if (v.empty()) return std::nan("");
+    std::vector<double> s = v;
+    std::sort(s.begin(), s.end());
+    return s[std::min(s.size() - 1, static_cast<size_t>(q * (s.size() - 1) + 0.5))];
+  }
+  double Mean() const {
+    if (v.empty()) return std::nan("");
+    double a = 0;
+    for (double x : v) a += x;
+    return a / v.size();
+  }
+  double Max() const { return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end()); }
+};
+
+struct Counter {
+  int hit = 0, total = 0;
+  double Rate() const { return total ? static_cast<double>(hit) / total : std::nan(""); }
+};
+
+struct Totals {
+  // Pixel confusion per class id 0..11 (truth x predicted).
+  std::map<std::pair<int, int>, long> confusion;
+  Counter stairs_detect, stairs_count_visible, stairs_direction, ramps_detect, obstacles_recall,
+      obstacles_precision, bumps_as_bumps, cable_not_obstacle, dropoffs_detect, frames_valid;
+  Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err;
+  std::map<std::string, Stats> stage_ms;
+  int frames = 0;
+};
+
+// Truth label id of docs/labels.md -> the stack's label id space (same ids; rough counts as
+// floor-like ground, door as wall).
+int TruthToStack(int c) {
+  if (c == 9) return 2;
+  if (c == 10) return 1;
+  return c;
+}
+
+int Run(const EvalArgs& a) {
+  stack::StackParams params;
+  try {
+    if (!a.params.empty()) params = stack::LoadStackParams(a.params);
+    params.method = stack::PlaneMethodFromName(a.method);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  std::unique_ptr<stack::Stack> st;
+  try {
+    st = std::make_unique<stack::Stack>(params);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  Totals T;
+  json per_seq = json::array();
+  for (const auto& ds : a.datasets) {
+    std::vector<std::string> seqs;
+    if (fs::exists(fs::path(ds) / "associations.txt")) {
+      seqs.push_back(ds);
+    } else if (fs::is_directory(ds)) {
+      for (const auto& e : fs::directory_iterator(ds)) {
+        if (fs::exists(e.path() / "associations.txt")) seqs.push_back(e.path().string());
+      }
+      std::sort(seqs.begin(), seqs.end());
+    }
+    if (seqs.empty()) {
+      std::cerr << "error: " << ds << ": no dataset sequence (associations.txt) found\n";
+      return 1;
+    }
+    for (const auto& seq_dir : seqs) {
+      std::unique_ptr<sensors::TumSequence> seq;
+      std::vector<Pose> gt;
+      json truth;
+      try {
+        seq = std::make_unique<sensors::TumSequence>(seq_dir);
+        gt = ReadGroundTruth((fs::path(seq_dir) / "groundtruth.txt").string());
+        std::ifstream tf(fs::path(seq_dir) / "truth.json");
+        if (!tf) throw std::runtime_error(seq_dir + "/truth.json: cannot open");
+        tf >> truth;
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return 1;
+      }
+      const auto& imu = seq->imu_samples();
+      size_t imu_i = 0;
+      sensors::RgbdFrame frame;
+      size_t fi = 0;
+      const std::string name = fs::path(seq_dir).filename().string();
+      Counter seq_stairs;
+      while (seq->Next(frame)) {
+        if (fi >= gt.size()) break;
+        const Pose& pose = gt[fi++];
+        std::optional<sensors::ImuSample> att;
+        while (imu_i < imu.size() && imu[imu_i].stamp_ns <= frame.stamp_ns + 1000)
+          att = imu[imu_i++];
+        if (a.no_imu) att.reset();
+        const stack::SceneReport& r = st->Process(frame, att);
+        ++T.frames;
+        T.frames_valid.total++;
+        if (r.valid) T.frames_valid.hit++;
+        T.stage_ms["preprocess"].Add(r.times.preprocess_ms);
+        T.stage_ms["level"].Add(r.times.level_ms);
+        T.stage_ms["normals"].Add(r.times.normals_ms);
+        T.stage_ms["planes"].Add(r.times.planes_ms);
+        T.stage_ms["stairs"].Add(r.times.stairs_ms);
+        T.stage_ms["obstacles"].Add(r.times.obstacles_ms);
+        T.stage_ms["terrain"].Add(r.times.terrain_ms);
+        T.stage_ms["smoothness"].Add(r.times.smoothness_ms);
+        T.stage_ms["total"].Add(r.times.total_ms);
+        // Truth labels at the processed resolution.
+        const std::string stamp = [&] {
+          char b[32];
+          std::snprintf(b, sizeof b, "%lld.%06lld",
+                        static_cast<long long>(frame.stamp_ns / 1000000000),
+                        static_cast<long long>((frame.stamp_ns % 1000000000) / 1000));
+          return std::string(b);
+        }();
+        const sensors::ColorImage lab_rgb =
+            sensors::ReadColorPng((fs::path(seq_dir) / "labels" / (stamp + ".png")).string());
+        const int s = params.preprocess.downsample;
+        const sensors::Intrinsics& k = frame.intrinsics;
+        // World -> G: origin at the camera, yaw of the optical axis.
+        const Eigen::Vector3d c_W = pose.X_WC.translation();
+        const Eigen::Vector3d ax = pose.X_WC.linear().col(2);
+        const double yaw = std::atan2(ax.y(), ax.x());
+        const Eigen::Matrix3d R_GW =
+            Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        auto toG = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(R_GW * (p - c_W)); };
+        for (int v = 0; v < r.label_height; ++v) {
+          for (int u = 0; u < r.label_width; ++u) {
+            const int us = u * s, vs = v * s;
+            const uint16_t mm = frame.depth.at(us, vs);
+            if (mm == 0 || mm > a.within_m * 1000) continue;
+            const int tc = TruthToStack(lab_rgb.rgb[3 * (static_cast<size_t>(vs) * k.width + us)]);
+            const int pc = r.labels[static_cast<size_t>(v) * r.label_width + u];
+            T.confusion[{tc, pc}]++;
+          }
+        }
+        // Stairs: levels visible within 3 m, from the truth labels back-projected.
+        for (const auto& stj : truth["stairs"]) {
+          const double riser = stj["riser_m"].get<double>();
+          const bool up = stj["direction"] == "up";
+          const Eigen::Vector3d edge_G = toG(V(stj["first_edge_W"]));
+          std::map<int, int> level_px;
+          const double base_z = V(stj["first_edge_W"]).z();
+          for (int v = 0; v < k.height; v += 2) {
+            for (int u = 0; u < k.width; u += 2) {
+              const size_t i = static_cast<size_t>(v) * k.width + u;
+              const int tc = lab_rgb.rgb[3 * i];
+              if (tc != 5 && tc != 1) continue;
+              const double z = frame.depth.mm[i] * 1e-3;
+              if (z <= 0) continue;
+              const Eigen::Vector3d p_W =
+                  pose.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+              const Eigen::Vector3d pg = toG(p_W);
+              const double dist = std::hypot(pg.x(), pg.y());
+              if (dist > 4.0) continue;
+              const int lvl = static_cast<int>(std::lround((p_W.z() - base_z) / riser));
+              if ((up && lvl >= 1) || (!up && lvl <= -1))
+                level_px[lvl * 2 + (dist <= 3.0 ? 1 : 0)]++;
+            }
+          }
+          // Levels seen within 4 m (what the stack should count), and within 3 m (which
+          // frames count for detection).
+          std::map<int, int> within4, within3;
+          for (const auto& [key, px] : level_px) {
+            const int lvl = key >= 0 ? key / 2 : -((-key + 1) / 2);
+            within4[lvl] += px;
+            if (key & 1) within3[lvl] += px;
+          }
+          int visible = 0, visible3 = 0;
+          for (const auto& [lvl, px] : within4) visible += px >= 40;
+          for (const auto& [lvl, px] : within3) visible3 += px >= 40;
+          const double truth_dist = edge_G.x();
+          if (visible3 >= 2 && truth_dist > 0) {
+            T.stairs_detect.total++;
+            if (r.stairs.found) {
+              T.stairs_detect.hit++;
+              T.stairs_direction.total++;
+              T.stairs_direction.hit += r.stairs.up == up;
+              T.stairs_count_visible.total++;
+              T.stairs_count_visible.hit += r.stairs.steps == visible;
+              T.riser_err.Add(std::abs(r.stairs.riser_m - riser));
+              if (r.stairs.tread_m > 0)
+                T.tread_err.Add(std::abs(r.stairs.tread_m - stj["tread_m"].get<double>()));
+              T.stair_dist_err.Add(std::abs(r.stairs.distance_m - truth_dist));
+            }
+            seq_stairs.total++;
+            seq_stairs.hit += r.stairs.found;
+          }
+          if (a.verbose) {
+            std::cout << name << " " << stamp << " stairs truth " << visible << " visible "
+                      << (up ? "up" : "down") << " at " << truth_dist << " m; found "
+                      << r.stairs.found << " " << r.stairs.steps << " "
+                      << (r.stairs.up ? "up" : "down") << " riser " << r.stairs.riser_m << " tread "
+                      << r.stairs.tread_m << " at " << r.stairs.distance_m << " m\n";
+          }
+        }
+        // Ramps within 3 m with ramp pixels in view.
+        long ramp_px = 0;
+        for (size_t i = 0; i < frame.depth.mm.size(); i += 4)
+          ramp_px += lab_rgb.rgb[3 * i] == 4 && frame.depth.mm[i] > 0;
+        for (const auto& rj : truth["ramps"]) {
+          const Eigen::Vector3d s0 = toG(V(rj["start_W"])), s1 = toG(V(rj["end_W"]));
+          const double near = std::min(s0.x(), s1.x());
+          if (near < 3.0 && std::max(s0.x(), s1.x()) > 0.3 && ramp_px > 300) {
+            T.ramps_detect.total++;
+            if (r.ramp.found) {
+              T.ramps_detect.hit++;
+              T.slope_err.Add(std::abs(r.ramp.slope_deg - rj["slope_deg"].get<double>()));
+            }
+            if (a.verbose) {
+              std::cout << name << " " << stamp << " ramp truth " << rj["slope_deg"].get<double>()
+                        << " deg; found " << r.ramp.found << " " << r.ramp.slope_deg << " deg "
+                        << (r.ramp.up ? "up" : "down") << "\n";
+            }
+            break;
+          }
+        }
+        // Obstacles and bumps within 3 m, centre in the image.
+        std::vector<bool> matched(r.obstacles.size(), false);
+        for (const auto& oj : truth["obstacles"]) {
+          const Eigen::Vector3d c_G = toG(V(oj["center_W"]));
+          const Eigen::Vector3d size = V(oj["size_m"]);
+          const double near = c_G.x() - std::max(size.x(), size.y()) / 2;
+          const Eigen::Vector3d c_C = pose.X_WC.inverse() * V(oj["center_W"]);
+          const double u = k.fx * c_C.x() / c_C.z() + k.cx, v = k.fy * c_C.y() / c_C.z() + k.cy;
+          const bool bump = oj["traversable"].get<bool>();
+          auto hits = [&](const stack::ObstacleReport& o) {
+            return c_G.x() > o.min_G.x() - 0.3 && c_G.x() < o.max_G.x() + 0.3 &&
+                   c_G.y() > o.min_G.y() - 0.3 && c_G.y() < o.max_G.y() + 0.3;
+          };
+          // Any report on a true obstacle is a true positive, seen whole or not.
+          for (size_t q = 0; q < r.obstacles.size(); ++q) {
+            if (hits(r.obstacles[q])) matched[q] = true;
+          }
+          if (near > 3.0 || near < 0.3 || c_C.z() <= 0 || u < 0 || v < 0 || u >= k.width ||
+              v >= k.height)
+            continue;
+          bool as_obstacle = false;
+          for (size_t q = 0; q < r.obstacles.size(); ++q) {
+            if (hits(r.obstacles[q])) {
+              as_obstacle = true;
+              matched[q] = true;
+              if (!bump)
+                T.obstacle_pos_err.Add((r.obstacles[q].center_G.head<2>() - c_G.head<2>()).norm());
+            }
+          }
+          bool as_bump = std::any_of(r.bumps.begin(), r.bumps.end(), hits);
+          if (bump) {
+            T.bumps_as_bumps.total++;
+            T.bumps_as_bumps.hit += as_bump;
+            T.cable_not_obstacle.total++;
+            T.cable_not_obstacle.hit += !as_obstacle;
+          } else if (oj["height_m"].get<double>() >= 0.1) {
+            T.obstacles_recall.total++;
+            T.obstacles_recall.hit += as_obstacle;
+          }
+          if (a.verbose) {
+            std::cout << name << " " << stamp << " " << oj["kind"].get<std::string>() << " h "
+                      << oj["height_m"].get<double>() << " at " << c_G.transpose() << ": obstacle "
+                      << as_obstacle << " bump " << as_bump << "\n";
+          }
+        }
+        for (size_t q = 0; q < r.obstacles.size(); ++q) {
+          if (r.obstacles[q].distance_m > 3.0) continue;
+          T.obstacles_precision.total++;
+          T.obstacles_precision.hit += matched[q];
+          if (a.verbose && !matched[q]) {
+            std::cout << name << " " << stamp << " unmatched obstacle at "
+                      << r.obstacles[q].center_G.transpose() << " h " << r.obstacles[q].height_m
+                      << " w " << r.obstacles[q].width_m << " pts " << r.obstacles[q].points
+                      << "\n";
+          }
+        }
+        // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
+        for (const auto& dj : truth["dropoffs"]) {
+          const Eigen::Vector3d e = toG((V(dj["edge_a_W"]) + V(dj["edge_b_W"])) / 2);
+          if (e.x() > 0.3 && e.x() < 3.0 && std::abs(e.y()) < 1.0) {
+            T.dropoffs_detect.total++;
+            T.dropoffs_detect.hit += r.dropoff.found;
+          }
+        }
+        if (!a.images.empty() && fi % 30 == 1) {
+          fs::create_directories(a.images);
+          const sensors::ColorImage pred =
+              sensors::ColorizeLabels(r.label_width, r.label_height, r.labels);
+          std::vector<uint8_t> tl(static_cast<size_t>(r.label_width) * r.label_height);
+          for (int v = 0; v < r.label_height; ++v)
+            for (int u = 0; u < r.label_width; ++u)
+              tl[static_cast<size_t>(v) * r.label_width + u] = static_cast<uint8_t>(
+                  TruthToStack(lab_rgb.rgb[3 * (static_cast<size_t>(v * s) * k.width + u * s)]));
+          const sensors::ColorImage tru =
+              sensors::ColorizeLabels(r.label_width, r.label_height, tl);
+          sensors::ColorImage both;
+          both.Resize(2 * r.label_width, r.label_height);
+          for (int v = 0; v < r.label_height; ++v) {
+            std::copy_n(tru.rgb.begin() + 3 * v * r.label_width, 3 * r.label_width,
+                        both.rgb.begin() + 3 * (2 * v * r.label_width));
+            std::copy_n(pred.rgb.begin() + 3 * v * r.label_width, 3 * r.label_width,
+                        both.rgb.begin() + 3 * (2 * v * r.label_width + r.label_width));
+          }
+          sensors::WriteColorPng((fs::path(a.images) / (name + "_" + stamp + ".png")).string(),
+                                 both);
+        }
+      }
+      per_seq.push_back({{"sequence", name},
+                         {"frames", fi},
+                         {"stair_frames", seq_stairs.total},
+                         {"stairs_found", seq_stairs.hit}});
+    }
+  }
+  // Metrics.
+  auto tp = [&](int c) { return T.confusion[{c, c}]; };
+  auto row = [&](int c) {
+    long s = 0;
+    for (const auto& [kk, n] : T.confusion)
+      if (kk.first == c) s += n;
+    return s;
+  };
+  auto col = [&](int c) {
+    long s = 0;
+    for (const auto& [kk, n] : T.confusion)
+      if (kk.second == c) s += n;
+    return s;
+  };
+  const double fp = col(1) ? static_cast<double>(tp(1)) / col(1) : std::nan("");
+  const double fr = row(1) ? static_cast<double>(tp(1)) / row(1) : std::nan("");
+  json out;
+  out["method"] = a.method;
+  out["frames"] = T.frames;
+  out["frames_valid"] = T.frames_valid.Rate();
+  out["floor"] = {{"precision", fp},
+                  {"recall", fr},
+                  {"f1", 2 * fp * fr / (fp + fr)},
+                  {"iou", static_cast<double>(tp(1)) / std::max(1L, row(1) + col(1) - tp(1))}};
+  json iou;
+  for (int c = 1; c <= 8; ++c) {
+    const long u = row(c) + col(c) - tp(c);
+    if (u > 0) iou[stack::LabelName(static_cast<stack::Label>(c))] = static_cast<double>(tp(c)) / u;
+  }
+  out["iou"] = iou;
+  out["stairs"] = {{"frames_with_2_steps_within_3m", T.stairs_detect.total},
+                   {"detection_rate", T.stairs_detect.Rate()},
+                   {"step_count_exact_rate", T.stairs_count_visible.Rate()},
+                   {"direction_right_rate", T.stairs_direction.Rate()},
+                   {"riser_error_m_mean", T.riser_err.Mean()},
+                   {"riser_error_m_p95", T.riser_err.Quantile(0.95)},
+                   {"tread_error_m_mean", T.tread_err.Mean()},
+                   {"distance_error_m_mean", T.stair_dist_err.Mean()}};
+  out["ramps"] = {{"frames_within_3m", T.ramps_detect.total},
+                  {"detection_rate", T.ramps_detect.Rate()},
+                  {"slope_error_deg_mean", T.slope_err.Mean()},
+                  {"slope_error_deg_p95", T.slope_err.Quantile(0.95)}};
+  out["obstacles"] = {{"cases_within_3m", T.obstacles_recall.total},
+                      {"recall", T.obstacles_recall.Rate()},
+                      {"precision", T.obstacles_precision.Rate()},
+                      {"position_error_m_mean", T.obstacle_pos_err.Mean()},
+                      {"bumps_reported_as_bumps", T.bumps_as_bumps.Rate()},
+                      {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
+                      {"bump_cases", T.bumps_as_bumps.total}};
+  out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
+                     {"detection_rate", T.dropoffs_detect.Rate()}};
+  json times;
+  for (const auto& [kname, s] : T.stage_ms)
+    times[kname] = {{"median_ms", s.Quantile(0.5)}, {"p95_ms", s.Quantile(0.95)}};
+  out["stage_times"] = times;
+  out["sequences"] = per_seq;
+  std::cout << std::fixed << std::setprecision(3);
+  std::cout << "frames " << T.frames << " (method " << a.method << ", within " << a.within_m
+            << " m)\n"
+            << "floor      precision " << fp << "  recall " << fr << "  IoU "
+            << out["floor"]["iou"].get<double>() << "\n"
+            << "stairs     detected " << T.stairs_detect.Rate() << " of " << T.stairs_detect.total
+            << " frames, count exact " << T.stairs_count_visible.Rate() << ", direction "
+            << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean() << " m (p95 "
+            << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean()
+            << " m, distance err " << T.stair_dist_err.Mean() << " m\n"
+            << "ramps      detected " << T.ramps_detect.Rate() << " of " << T.ramps_detect.total
+            << ", slope err " << T.slope_err.Mean() << " deg (p95 " << T.slope_err.Quantile(0.95)
+            << ")\n"
+            << "obstacles  recall " << T.obstacles_recall.Rate() << " of "
+            << T.obstacles_recall.total << ", precision " << T.obstacles_precision.Rate()
+            << ", position err " << T.obstacle_pos_err.Mean() << " m\n"
+            << "bumps      as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
+            << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << "\n"
+            << "drop-offs  detected " << T.dropoffs_detect.Rate() << " of "
+            << T.dropoffs_detect.total << "\n"
+            << "time       total median " << T.stage_ms["total"].Quantile(0.5) << " ms, p95 "
+            << T.stage_ms["total"].Quantile(0.95) << " ms\n";
+  std::cout << "IoU       ";
+  for (auto it = iou.begin(); it != iou.end(); ++it)
+    std::cout << " " << it.key() << " " << it.value().get<double>();
+  std::cout << "\n";
+  if (!a.json_out.empty()) {
+    try {
+      sensors::WriteFileAtomic(a.json_out, out.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 3;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterEval(CLI::App& app) {
+  static EvalArgs args;
+  auto* cmd = app.add_subcommand(
+      "eval", "Run the stack on datasets with labels and truth; report accuracy and timing");
+  cmd->add_option("DATASET", args.datasets,
+                  "Dataset folders (a sequence, or a folder of sequences)")
+      ->required();
+  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac")
+      ->capture_default_str();
+  cmd->add_option("--params", args.params, "Stack parameters (YAML)");
+  cmd->add_option("--json", args.json_out, "Write the metrics as JSON");
+  cmd->add_option("--images", args.images, "Write truth | prediction label images to this folder");
+  cmd->add_option("--within", args.within_m, "Pixel metrics only within this depth (m)")
+      ->capture_default_str();
+  cmd->add_flag("--no-imu", args.no_imu, "Ignore the attitude sensor (gravity from the floor)");
+  cmd->add_flag("--verbose", args.verbose, "Print per-frame findings");
+  cmd->callback([] { SetExitCode(Run(args)); });
+}
+
+}  // namespace wayfind::apps

@@ -1,0 +1,134 @@
+// The stack's per-frame scene report.
+//
+// Frames: the gravity-aligned frame G has its origin at the camera's optical centre, z up
+// (against gravity), x the horizontal direction the camera looks along, y left (REP-103).
+// Distances are horizontal in G, metres; bearings are radians, positive to the left.
+// Per-pixel labels use the ids of docs/labels.md (0 unknown, 1 floor, 2 wall, 3 ceiling,
+// 4 ramp, 5 stair tread, 6 stair riser, 7 obstacle, 8 bump).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "wayfind/sensors/frames.h"
+
+namespace wayfind::stack {
+
+enum class Label : uint8_t {
+  kUnknown = 0,
+  kFloor = 1,
+  kWall = 2,
+  kCeiling = 3,
+  kRamp = 4,
+  kStairTread = 5,
+  kStairRiser = 6,
+  kObstacle = 7,
+  kBump = 8,
+  kOther = 11,  // a plane of no navigational class (a table top, a slanted panel)
+};
+const char* LabelName(Label l);
+
+struct Plane {
+  Label cls = Label::kOther;
+  Eigen::Vector3d normal_G = Eigen::Vector3d::UnitZ();  // unit, facing the camera
+  double d = 0.0;                                       // normal . p + d = 0 for p in G
+  Eigen::Vector3d centroid_G = Eigen::Vector3d::Zero();
+  Eigen::Vector3d min_G = Eigen::Vector3d::Zero(), max_G = Eigen::Vector3d::Zero();
+  int pixels = 0;
+  double rms_m = 0.0;
+  double height_m = 0.0;  // of the centroid above the floor (when a floor is known)
+};
+
+struct StairReport {
+  bool found = false;
+  bool up = true;
+  int steps = 0;  // levels seen beyond the floor
+  double riser_m = 0.0;
+  double tread_m = 0.0;     // 0 when it could not be measured
+  double distance_m = 0.0;  // to the first edge
+  double bearing_rad = 0.0;
+};
+
+struct RampReport {
+  bool found = false;
+  bool up = true;
+  double slope_deg = 0.0;
+  double distance_m = 0.0;
+  double bearing_rad = 0.0;
+};
+
+struct ObstacleReport {
+  Eigen::Vector3d center_G = Eigen::Vector3d::Zero();
+  Eigen::Vector3d min_G = Eigen::Vector3d::Zero(), max_G = Eigen::Vector3d::Zero();
+  double distance_m = 0.0;  // to its nearest point
+  double bearing_rad = 0.0;
+  double width_m = 0.0;
+  double height_m = 0.0;  // top above the floor
+  int points = 0;
+};
+
+struct DropoffReport {
+  bool found = false;
+  double distance_m = 0.0;  // to where the floor ends
+  double drop_m = 0.0;      // how far the ground below lies under the floor (0 if unseen)
+  double bearing_rad = 0.0;
+};
+
+/// The wheelchair paper's five classes.
+enum class Drivability : uint8_t { kUnknown = 0, kFloor = 1, kRamp = 2, kBump = 3, kObstacle = 4 };
+
+/// Cells over the floor in G: cell (i, j) spans x in [x0 + i c, x0 + (i+1) c), y likewise.
+struct DrivabilityGrid {
+  double cell_m = 0.05;
+  double x0 = 0.0, y0 = 0.0;
+  int nx = 0, ny = 0;
+  std::vector<Drivability> cells;  // row-major: j * nx + i
+  std::vector<float> height_m;     // mean height above the floor (NaN = no data)
+  Drivability at(int i, int j) const { return cells[static_cast<size_t>(j) * nx + i]; }
+};
+
+struct FreeDirections {
+  bool left = false, ahead = false, right = false;
+  double left_m = 0.0, ahead_m = 0.0, right_m = 0.0;  // free distance, capped at the range
+};
+
+/// The guide paper's smoothness measures over the floor: UPD in [sqrt(2)/2, 1] (1 = smooth),
+/// VAR of heights (m^2, 0 = smooth), DNV in [0, 1] (0 = smooth).
+struct Smoothness {
+  double upd = 0.0, var = 0.0, dnv = 0.0;
+  int samples = 0;
+};
+
+struct StageTimes {
+  double preprocess_ms = 0, level_ms = 0, normals_ms = 0, planes_ms = 0, stairs_ms = 0,
+         obstacles_ms = 0, terrain_ms = 0, smoothness_ms = 0, total_ms = 0;
+};
+
+struct SceneReport {
+  sensors::TimestampNs stamp_ns = 0;
+  bool valid = false;          // false: the stack cannot see; `status` says why
+  std::string status;          // "ok", "no depth readings", "frame empty", "no floor found", ...
+  bool tilt_from_imu = false;  // else from the dominant floor plane
+  Eigen::Matrix3d R_GC = Eigen::Matrix3d::Identity();
+  double camera_height_m = 0.0;  // above the floor, when found
+  bool floor_found = false;
+
+  int label_width = 0, label_height = 0;
+  std::vector<uint8_t> labels;  // per processed pixel, Label ids
+  std::vector<Plane> planes;
+
+  StairReport stairs;
+  RampReport ramp;
+  std::vector<ObstacleReport> obstacles;
+  std::vector<ObstacleReport> bumps;
+  DropoffReport dropoff;
+  DrivabilityGrid grid;
+  FreeDirections free;
+  Smoothness smoothness;
+  StageTimes times;
+};
+
+}  // namespace wayfind::stack

@@ -1,0 +1,86 @@
+// The perception stack: RGB-D frame + latest attitude sample -> SceneReport.
+// Sees only sensors/ types, so the same code runs on the simulator and on a real camera.
+// Buffers are allocated on the first frame and reused; Process() allocates nothing more for
+// frames of the same size.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "wayfind/sensors/frames.h"
+#include "wayfind/stack/preprocess.h"
+#include "wayfind/stack/report.h"
+
+namespace wayfind::stack {
+
+enum class PlaneMethod {
+  kCells,    // default: cell-based region growing (the idea of CAPE)
+  kRansac,   // the NAVI paper: sequential RANSAC with Manhattan-world classification
+  kNormals,  // the guide paper: normal-component thresholds with adaptive thresholds
+};
+PlaneMethod PlaneMethodFromName(const std::string& name);  // throws std::invalid_argument
+const char* PlaneMethodName(PlaneMethod m);
+
+struct StackParams {
+  PreprocessParams preprocess{0.4, 8.0, 2};
+  PlaneMethod method = PlaneMethod::kCells;
+  // Planes
+  int cell_px = 8;                // cell side on the processed grid
+  double merge_angle_deg = 12.0;  // region growing: normal agreement
+  int min_region_cells = 3;
+  double horizontal_deg = 2.5;  // tilt below this: horizontal (levelled by the IMU)
+  double vertical_deg = 15.0;   // within this of vertical: vertical
+  double ramp_min_deg = 2.5;    // ADA: steeper than 1:20 (2.86 deg) is a ramp
+  double ramp_max_deg = 15.0;
+  int ransac_iterations = 200;
+  double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
+  double camera_height_m = 0.0;    // expected height above the floor; 0 = unknown
+  uint64_t ransac_seed = 1;
+  // Stairs (building codes: risers 102-185 mm, treads >= 279 mm)
+  double riser_min_m = 0.08, riser_max_m = 0.22;
+  double stair_lane_m = 1.0;  // half-width of the lane searched ahead
+  // Obstacles (the obstacle paper's chain)
+  double voxel_m = 0.04;
+  double range_m = 4.0;      // pass-through ahead
+  double bump_max_m = 0.05;  // lower clusters are bumps, higher obstacles
+  double bump_min_m = 0.012;
+  int min_cluster_voxels = 3;
+  // Terrain (the wheelchair paper)
+  double grid_cell_m = 0.05;
+  double grid_range_m = 4.0;
+  double bump_gradient_m = 0.015;
+  double obstacle_gradient_m = 0.10;
+  int mask_cells = 15;
+  // Guidance
+  double safety_distance_m = 2.0;  // NAVI: free directions within 2 m
+  // Smoothness (the guide paper)
+  double smooth_r1_m = 0.03, smooth_r2_m = 0.10;
+
+  std::string Validate() const;  // empty when valid
+};
+
+/// Reads parameters from a YAML file; keys are the field names above, plus `method`.
+/// Throws std::runtime_error naming the file, the line and the field.
+StackParams LoadStackParams(const std::string& path);
+
+class Stack {
+ public:
+  explicit Stack(const StackParams& params = {});
+  ~Stack();
+  /// Processes one frame. `imu` is the latest attitude sample (roll/pitch of the camera
+  /// body frame, REP-103), or nullopt when there is none: gravity then comes from the
+  /// dominant floor plane. The report stays valid until the next call.
+  const SceneReport& Process(const sensors::RgbdFrame& frame,
+                             const std::optional<sensors::ImuSample>& imu);
+  const StackParams& params() const { return params_; }
+  /// The organized cloud in G of the last frame (NaN where invalid).
+  const std::vector<Eigen::Vector3f>& cloud_G() const;
+
+ private:
+  StackParams params_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wayfind::stack

@@ -1,0 +1,259 @@
+// Plane segmentation in the camera frame: cell-based region growing (default) and sequential
+// RANSAC. Classification into floor, walls, ... happens later in the gravity-aligned frame.
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <random>
+
+#include "stack_internal.h"
+
+namespace wayfind::stack::internal {
+
+PlaneFit Fit(const Sums& s) {
+  PlaneFit f;
+  if (s.n < 3) return f;
+  f.mean = s.s / s.n;
+  const Eigen::Matrix3d cov = s.ss / s.n - f.mean * f.mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);
+  f.normal = es.eigenvectors().col(0).normalized();
+  f.mse = std::max(0.0, es.eigenvalues()[0]);
+  f.second = std::max(0.0, es.eigenvalues()[1]);
+  if (f.normal.dot(f.mean) > 0) f.normal = -f.normal;
+  f.d = -f.normal.dot(f.mean);
+  return f;
+}
+
+namespace {
+
+// Assigns the pixels of each cell to the best plane among its own and its 8 neighbours'
+// regions, within the sensor noise; refits the regions from their pixels.
+void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
+                  const std::vector<int>& cell_region, Segmentation& seg) {
+  std::vector<PlaneFit> fits(seg.regions.size());
+  for (size_t r = 0; r < seg.regions.size(); ++r) fits[r] = Fit(seg.regions[r]);
+  std::vector<Sums> refit(seg.regions.size());
+  seg.pixel_region.assign(cloud.points_C.size(), -1);
+  for (int cy = 0; cy < ch; ++cy) {
+    for (int cx = 0; cx < cw; ++cx) {
+      int cand[9];
+      int nc = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= cw || y >= ch) continue;
+          const int r = cell_region[y * cw + x];
+          if (r < 0 || std::find(cand, cand + nc, r) != cand + nc) continue;
+          cand[nc++] = r;
+        }
+      }
+      if (nc == 0) continue;
+      for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+        for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
+          const size_t i = static_cast<size_t>(v) * cloud.width + u;
+          const Eigen::Vector3f& pf = cloud.points_C[i];
+          if (!std::isfinite(pf.z())) continue;
+          const Eigen::Vector3d q = pf.cast<double>();
+          const double thr = std::max(0.012, 3.0 * SensorSigma(q.z()));
+          double best = thr;
+          int br = -1;
+          for (int k = 0; k < nc; ++k) {
+            const double dist = std::abs(fits[cand[k]].normal.dot(q) + fits[cand[k]].d);
+            if (dist < best) {
+              best = dist;
+              br = cand[k];
+            }
+          }
+          if (br >= 0) {
+            seg.pixel_region[i] = br;
+            refit[br].Add(q);
+          }
+        }
+      }
+    }
+  }
+  for (size_t r = 0; r < refit.size(); ++r) {
+    if (refit[r].n >= 3) seg.regions[r] = refit[r];
+  }
+}
+
+}  // namespace
+
+void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg,
+                  std::vector<Sums>& cell_sums, std::vector<int>& cell_region) {
+  const int cell = p.cell_px;
+  const int cw = cloud.width / cell, ch = cloud.height / cell;
+  cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
+  cell_region.assign(static_cast<size_t>(cw) * ch, -1);
+  seg.regions.clear();
+  // 1. Per-cell running sums.
+  for (int v = 0; v < ch * cell; ++v) {
+    const int cy = v / cell;
+    for (int u = 0; u < cw * cell; ++u) {
+      const Eigen::Vector3f& pf = cloud.points_C[static_cast<size_t>(v) * cloud.width + u];
+      if (!std::isfinite(pf.z())) continue;
+      cell_sums[cy * cw + u / cell].Add(pf.cast<double>());
+    }
+  }
+  // 2. Per-cell plane fits; a cell is planar when its fit error is within the sensor noise.
+  std::vector<PlaneFit> fits(cell_sums.size());
+  std::vector<char> planar(cell_sums.size(), 0);
+  std::vector<int> order;
+  const double min_points = 0.6 * cell * cell;
+  for (size_t c = 0; c < cell_sums.size(); ++c) {
+    if (cell_sums[c].n < min_points) continue;
+    fits[c] = Fit(cell_sums[c]);
+    const double sig = std::max(0.002, 1.5 * SensorSigma(fits[c].mean.z()));
+    if (fits[c].mse < sig * sig) {
+      planar[c] = 1;
+      order.push_back(static_cast<int>(c));
+    }
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return fits[a].mse < fits[b].mse; });
+  // 3. Region growing over 4-neighbour cells.
+  const double cos_merge = std::cos(p.merge_angle_deg * M_PI / 180.0);
+  std::deque<int> queue;
+  for (int seed : order) {
+    if (cell_region[seed] >= 0) continue;
+    const int id = static_cast<int>(seg.regions.size());
+    Sums sums = cell_sums[seed];
+    PlaneFit rf = fits[seed];
+    std::vector<int> members = {seed};
+    cell_region[seed] = id;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const int c = queue.front();
+      queue.pop_front();
+      const int cx = c % cw, cy = c / cw;
+      const int nb[4] = {cx > 0 ? c - 1 : -1, cx + 1 < cw ? c + 1 : -1, cy > 0 ? c - cw : -1,
+                         cy + 1 < ch ? c + cw : -1};
+      for (int n : nb) {
+        if (n < 0 || !planar[n] || cell_region[n] >= 0) continue;
+        if (std::abs(rf.normal.dot(fits[n].normal)) < cos_merge) continue;
+        const double off = std::abs(rf.normal.dot(fits[n].mean) + rf.d);
+        if (off > CentroidTolerance(fits[n].mean.z(), cell_sums[n].n, p.quant_m_per_m2)) continue;
+        cell_region[n] = id;
+        members.push_back(n);
+        sums.Add(cell_sums[n]);
+        // The plane is refined while the region is small, then held: a region that kept
+        // refitting would creep across a shallow crease (floor into a 1:12 ramp).
+        if (members.size() <= 24) rf = Fit(sums);
+        queue.push_back(n);
+      }
+    }
+    if (static_cast<int>(members.size()) < p.min_region_cells) {
+      for (int m : members) cell_region[m] = -2;  // tried; too small to be a plane
+      continue;
+    }
+    seg.regions.push_back(sums);
+  }
+  for (auto& r : cell_region) r = std::max(r, -1);
+  // 4. Merge coplanar regions (a floor cut in two by an obstacle).
+  std::vector<int> remap(seg.regions.size());
+  for (size_t i = 0; i < remap.size(); ++i) remap[i] = static_cast<int>(i);
+  for (size_t i = 0; i < seg.regions.size(); ++i) {
+    if (remap[i] != static_cast<int>(i)) continue;
+    for (size_t j = i + 1; j < seg.regions.size(); ++j) {
+      if (remap[j] != static_cast<int>(j)) continue;
+      const PlaneFit a = Fit(seg.regions[i]), b = Fit(seg.regions[j]);
+      if (std::abs(a.normal.dot(b.normal)) < std::cos(5 * M_PI / 180)) continue;
+      const double tol = CentroidTolerance(std::max(a.mean.z(), b.mean.z()), 16, p.quant_m_per_m2);
+      if (std::abs(a.normal.dot(b.mean) + a.d) > tol || std::abs(b.normal.dot(a.mean) + b.d) > tol)
+        continue;
+      seg.regions[i].Add(seg.regions[j]);
+      remap[j] = static_cast<int>(i);
+    }
+  }
+  std::vector<int> compact(seg.regions.size(), -1);
+  std::vector<Sums> kept;
+  for (size_t i = 0; i < seg.regions.size(); ++i) {
+    if (remap[i] == static_cast<int>(i)) {
+      compact[i] = static_cast<int>(kept.size());
+      kept.push_back(seg.regions[i]);
+    }
+  }
+  for (size_t i = 0; i < seg.regions.size(); ++i) compact[i] = compact[remap[i]];
+  seg.regions = std::move(kept);
+  for (auto& r : cell_region) {
+    if (r >= 0) r = compact[r];
+  }
+  // 5. Pixel-level refinement at the boundaries.
+  RefinePixels(cloud, cell, cw, ch, cell_region, seg);
+}
+
+void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg) {
+  // Sequential RANSAC (NAVI, Section II-A): fit the plane with the most inliers among the
+  // remaining points, remove them, repeat while planes of useful size are found.
+  std::mt19937_64 rng(p.ransac_seed);
+  std::vector<int> idx;
+  for (size_t i = 0; i < cloud.points_C.size(); i += 3) {
+    if (std::isfinite(cloud.points_C[i].z())) idx.push_back(static_cast<int>(i));
+  }
+  seg.regions.clear();
+  seg.pixel_region.assign(cloud.points_C.size(), -1);
+  const size_t min_inliers = std::max<size_t>(200, idx.size() / 100);
+  for (int plane = 0; plane < 12 && idx.size() > min_inliers; ++plane) {
+    std::uniform_int_distribution<size_t> pick(0, idx.size() - 1);
+    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+    double best_d = 0;
+    size_t best_count = 0;
+    for (int it = 0; it < p.ransac_iterations; ++it) {
+      const Eigen::Vector3d a = cloud.points_C[idx[pick(rng)]].cast<double>();
+      const Eigen::Vector3d b = cloud.points_C[idx[pick(rng)]].cast<double>();
+      const Eigen::Vector3d c = cloud.points_C[idx[pick(rng)]].cast<double>();
+      Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.norm() < 1e-9) continue;
+      n.normalize();
+      const double d = -n.dot(a);
+      size_t count = 0;
+      for (size_t k = 0; k < idx.size(); k += 4) {
+        const Eigen::Vector3d q = cloud.points_C[idx[k]].cast<double>();
+        if (std::abs(n.dot(q) + d) < std::max(0.015, 2.5 * SensorSigma(q.z()))) ++count;
+      }
+      if (count > best_count) {
+        best_count = count;
+        best_n = n;
+        best_d = d;
+      }
+    }
+    Sums sums;
+    std::vector<int> rest;
+    for (int i : idx) {
+      const Eigen::Vector3d q = cloud.points_C[i].cast<double>();
+      if (std::abs(best_n.dot(q) + best_d) < std::max(0.015, 2.5 * SensorSigma(q.z()))) {
+        sums.Add(q);
+      } else {
+        rest.push_back(i);
+      }
+    }
+    if (sums.n < static_cast<double>(min_inliers)) break;
+    seg.regions.push_back(sums);
+    idx.swap(rest);
+  }
+  // Every valid pixel to the nearest plane within the noise.
+  std::vector<PlaneFit> fits;
+  for (const auto& r : seg.regions) fits.push_back(Fit(r));
+  std::vector<Sums> refit(fits.size());
+  for (size_t i = 0; i < cloud.points_C.size(); ++i) {
+    const Eigen::Vector3f& pf = cloud.points_C[i];
+    if (!std::isfinite(pf.z())) continue;
+    const Eigen::Vector3d q = pf.cast<double>();
+    double best = std::max(0.015, 2.5 * SensorSigma(q.z()));
+    int br = -1;
+    for (size_t r = 0; r < fits.size(); ++r) {
+      const double dist = std::abs(fits[r].normal.dot(q) + fits[r].d);
+      if (dist < best) {
+        best = dist;
+        br = static_cast<int>(r);
+      }
+    }
+    seg.pixel_region[i] = br;
+    if (br >= 0) refit[br].Add(q);
+  }
+  for (size_t r = 0; r < refit.size(); ++r) {
+    if (refit[r].n >= 3) seg.regions[r] = refit[r];
+  }
+}
+
+}  // namespace wayfind::stack::internal

@@ -1,0 +1,57 @@
+// Internal state and stage functions of the stack (one file per stage).
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <vector>
+
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::stack::internal {
+
+/// Running sums of points, for plane fits.
+struct Sums {
+  double n = 0;
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
+  void Add(const Eigen::Vector3d& p) {
+    n += 1;
+    s += p;
+    ss += p * p.transpose();
+  }
+  void Add(const Sums& o) {
+    n += o.n;
+    s += o.s;
+    ss += o.ss;
+  }
+};
+
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // faces the origin (the camera)
+  double d = 0;                                       // normal . p + d = 0
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double mse = 0;     // smallest eigenvalue: mean squared distance to the plane
+  double second = 0;  // middle eigenvalue (spread)
+};
+PlaneFit Fit(const Sums& s);
+
+/// Nguyen's axial noise at depth z (metres), the stack's model of the sensor.
+inline double SensorSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
+/// Tolerance on a cell centroid's distance to a plane: averaged noise plus quantisation.
+inline double CentroidTolerance(double z, double n, double quant_m_per_m2) {
+  return std::max(0.006, 3.0 * SensorSigma(z) / std::sqrt(std::max(1.0, n))) +
+         0.5 * quant_m_per_m2 * z * z;
+}
+
+/// Segmentation output shared by the methods: a region id per pixel (-1 none) and the sums
+/// of each region's points, in the camera frame C.
+struct Segmentation {
+  std::vector<int> pixel_region;
+  std::vector<Sums> regions;
+};
+
+void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg,
+                  std::vector<Sums>& cell_sums, std::vector<int>& cell_region);
+void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg);
+
+}  // namespace wayfind::stack::internal
