@@ -32,6 +32,7 @@ struct EvalArgs {
   bool verbose = false;
   bool no_imu = false;
   double within_m = 4.0;
+  double camera_height_m = -1;
 };
 
 struct Pose {
@@ -154,6 +155,31 @@ int Run(const EvalArgs& a) {
       } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";
         return 1;
+      }
+      // The expected camera height of the walker (the scenario's, else the walker's default).
+      {
+        stack::StackParams sp = params;
+        if (a.camera_height_m >= 0) {
+          sp.camera_height_m = a.camera_height_m;
+        } else {
+          std::ifstream sf(fs::path(seq_dir) / "scenario.yaml");
+          std::string line;
+          double h = 1.3;
+          bool chair = false, given = false;
+          while (std::getline(sf, line)) {
+            if (line.find("wheelchair") != std::string::npos) chair = true;
+            const auto pos = line.find("camera_height:");
+            if (pos != std::string::npos) {
+              try {
+                h = std::stod(line.substr(pos + 14));
+                given = true;
+              } catch (const std::exception&) {
+              }
+            }
+          }
+          sp.camera_height_m = given ? h : (chair ? 1.0 : 1.3);
+        }
+        st = std::make_unique<stack::Stack>(sp);
       }
       const auto& imu = seq->imu_samples();
       size_t imu_i = 0;
@@ -493,6 +519,9 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--images", args.images, "Write truth | prediction label images to this folder");
   cmd->add_option("--within", args.within_m, "Pixel metrics only within this depth (m)")
       ->capture_default_str();
+  cmd->add_option(
+      "--camera-height", args.camera_height_m,
+      "Expected camera height above the floor (m); default: the sequence's scenario, 0 = unknown");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore the attitude sensor (gravity from the floor)");
   cmd->add_flag("--verbose", args.verbose, "Print per-frame findings");
   cmd->callback([] { SetExitCode(Run(args)); });

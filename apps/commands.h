@@ -10,6 +10,7 @@ void RegisterScenes(CLI::App& app);
 void RegisterRender(CLI::App& app);
 void RegisterDataset(CLI::App& app);
 void RegisterEval(CLI::App& app);
+void RegisterDetect(CLI::App& app);
 
 void SetExitCode(int code);
 int ExitCode();

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterRender(app);
   wayfind::apps::RegisterDataset(app);
   wayfind::apps::RegisterEval(app);
+  wayfind::apps::RegisterDetect(app);
 
   try {
     app.parse(argc, argv);

@@ -81,3 +81,8 @@ set_tests_properties(dataset_resume_after_kill PROPERTIES PASS_REGULAR_EXPRESSIO
 add_test(NAME cli_dataset_bad_shard
          COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>dataset$<SEMICOLON>all$<SEMICOLON>--out$<SEMICOLON>${CMAKE_CURRENT_BINARY_DIR}/x$<SEMICOLON>--shard$<SEMICOLON>3/2
                  -DEXPECT_CODE=2 -DEXPECT_ERR=shard -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# The stack on rendered scenes and real frames (links sim only here, in the tests).
+wayfind_unit_test(stack_scenes_test stack_scenes_test.cc)
+target_link_libraries(stack_scenes_test PRIVATE wayfind::stack wayfind::sim wayfind::scenes)
+add_dependencies(stack_scenes_test wayfind_scene_data)

@@ -99,6 +99,7 @@ struct Stack::Impl {
   std::vector<float> grid_sum;
   std::vector<int> grid_n;
   std::vector<float> smooth_h;
+  std::vector<uint8_t> stair_pixel;
   SceneReport report;
 };
 
@@ -268,26 +269,29 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         std::max(0.008, 2.0 * internal::SensorSigma(z) + 0.3 * P.quant_m_per_m2 * z * z);
     if (r.planes[i].rms_m > allowed) planar[i] = 0;
   }
-  // Floor: the horizontal plane with the most pixels at least 0.3 m below the camera (near
-  // the expected camera height when one is given).
+  // With an expected camera height (a worn or mounted camera), only a plane near it is the
+  // floor the user stands on; when none is in view (the floor right ahead is below the image
+  // as one nears a stair) the floor is taken at the expected height, so that levels keep
+  // their meaning. Without one, the largest plane below the camera is the floor.
   int floor = -1;
-  for (int pass = 0; pass < 2 && floor < 0; ++pass) {
-    for (size_t i = 0; i < R; ++i) {
-      const Plane& pl = r.planes[i];
-      if (!planar[i] || std::abs(pl.normal_G.z()) < cos_h || pl.centroid_G.z() > -0.3 ||
-          pl.pixels < 50)
-        continue;
-      if (pass == 0 && P.camera_height_m > 0 &&
-          std::abs(-pl.centroid_G.z() - P.camera_height_m) > 0.25)
-        continue;
-      if (floor < 0 || pl.pixels > r.planes[floor].pixels) floor = static_cast<int>(i);
-    }
+  for (size_t i = 0; i < R; ++i) {
+    const Plane& pl = r.planes[i];
+    if (!planar[i] || std::abs(pl.normal_G.z()) < cos_h || pl.centroid_G.z() > -0.3 ||
+        pl.pixels < 50)
+      continue;
+    if (P.camera_height_m > 0 && std::abs(-pl.centroid_G.z() - P.camera_height_m) > 0.1) continue;
+    if (floor < 0 || pl.pixels > r.planes[floor].pixels) floor = static_cast<int>(i);
   }
   double floor_z = nan;
   if (floor >= 0) {
     floor_z = r.planes[floor].centroid_G.z();
     r.floor_found = true;
     r.camera_height_m = -floor_z;
+  } else if (P.camera_height_m > 0 && r.tilt_from_imu) {
+    floor_z = -P.camera_height_m;
+    r.floor_found = true;
+    r.floor_assumed = true;
+    r.camera_height_m = P.camera_height_m;
   }
   for (size_t i = 0; i < R; ++i) {
     Plane& pl = r.planes[i];
@@ -296,7 +300,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     if (!planar[i]) {
       pl.cls = Label::kUnknown;
     } else if (std::abs(pl.normal_G.z()) >= cos_h) {
-      if (r.floor_found && std::abs(pl.height_m) < 0.04) {
+      if (r.floor_found && std::abs(pl.height_m) < 0.04) {  // at the floor's level
         pl.cls = Label::kFloor;
       } else if (pl.centroid_G.z() > 0.3) {
         pl.cls = Label::kCeiling;
@@ -321,6 +325,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
 
   // ---- 5. Stairs: height histogram in a lane ahead, checked against the step planes ----
   t = Clock::now();
+  std::vector<uint8_t>& stair_pixel_ = m.stair_pixel;
+  stair_pixel_.assign(N, 0);
   if (r.floor_found) {
     constexpr double kBin = 0.01;
     constexpr int kHalf = 160;  // +-1.6 m around the floor
@@ -331,7 +337,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
           std::abs(q.y()) > P.stair_lane_m)
         continue;
       const int reg = m.seg.pixel_region[i];
-      if (reg < 0 || std::abs(r.planes[reg].normal_G.z()) < cos_h) continue;  // horizontal only
+      if (reg >= 0 && (r.planes[reg].cls == Label::kWall || r.planes[reg].cls == Label::kCeiling))
+        continue;
       const int b = static_cast<int>(std::lround((q.z() - floor_z) / kBin)) + kHalf;
       if (b >= 0 && b < static_cast<int>(hist.size())) hist[b] += 1;
     }
@@ -397,20 +404,75 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
           level_plane[k] = static_cast<int>(i);
       }
     }
+    // A level counts when a horizontal plane lies at it or its peak is strong: far treads are
+    // too thin in the image to fit as planes, but their points still pile up at one height.
+    auto peak_mass = [&](double h) {
+      const int b = static_cast<int>(std::lround(h / kBin)) + kHalf;
+      double acc = 0;
+      for (int k = -2; k <= 2; ++k) {
+        if (b + k >= 0 && b + k < static_cast<int>(hist.size())) acc += hist[b + k];
+      }
+      return acc;
+    };
     size_t supported = 0;
-    while (supported < lv.size() && level_plane[supported] >= 0) ++supported;
+    while (supported < lv.size() && (level_plane[supported] >= 0 ||
+                                     peak_mass(lv[supported]) >= std::max(60.0, 0.01 * total))) {
+      ++supported;
+    }
+    // Stairs going up always show risers facing the camera: at least one vertical plane
+    // spanning about one riser within the stair's heights.
+    if (supported >= 2 && is_up) {
+      bool riser = false;
+      for (const auto& pl : r.planes) {
+        if (std::abs(pl.normal_G.z()) > sin_v || pl.cls == Label::kUnknown) continue;
+        const double zlo = pl.min_G.z() - floor_z, zhi = pl.max_G.z() - floor_z;
+        riser = riser || (zlo > -0.05 && zhi < lv[supported - 1] + 0.05 &&
+                          zhi - zlo < P.riser_max_m + 0.06 && zhi - zlo > 0.5 * P.riser_min_m);
+      }
+      if (!riser) supported = 0;
+    }
     if (supported >= 2) {
       StairReport& st = r.stairs;
       st.found = true;
       st.up = is_up;
       st.steps = static_cast<int>(supported);
+      // Per level, from the lane's points at its height: extent and mean height.
+      struct LevelStats {
+        double xmin = 1e9, xmax = -1e9, ysum = 0, hsum = 0;
+        int n = 0;
+      };
+      std::vector<LevelStats> ls(supported);
+      for (size_t i = 0; i < N; ++i) {
+        const Eigen::Vector3f& q = m.pts_G[i];
+        if (!std::isfinite(q.z()) || q.x() < 0.3 || q.x() > P.range_m ||
+            std::abs(q.y()) > P.stair_lane_m)
+          continue;
+        const int reg = m.seg.pixel_region[i];
+        if (reg >= 0 && (r.planes[reg].cls == Label::kWall || r.planes[reg].cls == Label::kCeiling))
+          continue;
+        const double h = q.z() - floor_z;
+        for (size_t k = 0; k < supported; ++k) {
+          if (std::abs(h - lv[k]) > 0.025) continue;
+          LevelStats& L = ls[k];
+          L.xmin = std::min<double>(L.xmin, q.x());
+          L.xmax = std::max<double>(L.xmax, q.x());
+          L.ysum += q.y();
+          L.hsum += h;
+          ++L.n;
+        }
+      }
+      // Riser: least squares through the floor of level heights (planes where fitted).
       double num = 0, den = 0;
       for (size_t k = 0; k < supported; ++k) {
-        num += (k + 1) * std::abs(r.planes[level_plane[k]].height_m);
+        const double h = level_plane[k] >= 0 ? r.planes[level_plane[k]].height_m
+                                             : ls[k].hsum / std::max(1, ls[k].n);
+        num += (k + 1) * std::abs(h);
         den += (k + 1.0) * (k + 1.0);
       }
       st.riser_m = num / den;
-      for (size_t k = 0; k < supported; ++k) r.planes[level_plane[k]].cls = Label::kStairTread;
+      for (size_t k = 0; k < supported; ++k) {
+        if (level_plane[k] >= 0) r.planes[level_plane[k]].cls = Label::kStairTread;
+      }
       // Risers: vertical planes spanning about one riser within the stair's height range.
       const double lo = std::min(0.0, lv[supported - 1]) - 0.05,
                    hi = std::max(0.0, lv[supported - 1]) + 0.05;
@@ -419,31 +481,23 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         const double zlo = pl.min_G.z() - floor_z, zhi = pl.max_G.z() - floor_z;
         if (zlo >= lo && zhi <= hi && zhi - zlo < P.riser_max_m + 0.06) pl.cls = Label::kStairRiser;
       }
-      // Edges: up - where each level begins (its nearest x); down - where it ends (farthest x).
+      // Edges: up - where each level begins (its nearest x); down - where each ends (its
+      // farthest x), the first being where the floor ends.
       std::vector<double> edges;
-      double edge_y = 0;
       if (is_up) {
-        double first = 1e9;
-        for (const auto& pl : r.planes) {
-          if (pl.cls == Label::kStairRiser && pl.min_G.z() - floor_z < 0.05)
-            first = std::min(first, pl.min_G.x());
-        }
-        for (size_t k = 0; k < supported; ++k) edges.push_back(r.planes[level_plane[k]].min_G.x());
-        st.distance_m = first < 1e8 ? first : edges.front();
-        edge_y = r.planes[level_plane[0]].centroid_G.y();
+        for (size_t k = 0; k < supported; ++k) edges.push_back(ls[k].xmin);
+        // The first edge may be below the image: step back from the first level seen whole.
+        st.distance_m = edges.front();
       } else {
-        // The floor ends at the first edge; measured in a lane 0.5 m wide.
         double fmax = -1e9;
         for (size_t i = 0; i < N; ++i) {
-          if (m.seg.pixel_region[i] != floor) continue;
           const Eigen::Vector3f& q = m.pts_G[i];
-          if (std::abs(q.y()) < 0.5) fmax = std::max<double>(fmax, q.x());
+          if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > P.range_m) continue;
+          if (std::abs(q.z() - floor_z) < 0.025) fmax = std::max<double>(fmax, q.x());
         }
         edges.push_back(fmax);
-        for (size_t k = 0; k + 1 < supported; ++k)
-          edges.push_back(r.planes[level_plane[k]].max_G.x());
-        st.distance_m = fmax;
-        edge_y = r.planes[level_plane[0]].centroid_G.y();
+        for (size_t k = 0; k + 1 < supported; ++k) edges.push_back(ls[k].xmax);
+        st.distance_m = fmax > 0 ? fmax : ls[0].xmin;
       }
       std::vector<double> diffs;
       for (size_t k = 1; k < edges.size(); ++k) {
@@ -454,7 +508,35 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
         st.tread_m = diffs[diffs.size() / 2];
       }
-      st.bearing_rad = std::atan2(edge_y, std::max(0.1, st.distance_m));
+      st.bearing_rad = std::atan2(ls[0].ysum / std::max(1, ls[0].n), std::max(0.1, st.distance_m));
+      // Pixels of the stair by height: at a level - tread; between levels - riser.
+      const double xs0 = is_up ? ls[0].xmin - 0.05 : st.distance_m - 0.05;
+      double xs1 = 0;
+      for (const auto& L : ls) xs1 = std::max(xs1, L.xmax);
+      for (size_t i = 0; i < N; ++i) {
+        const Eigen::Vector3f& q = m.pts_G[i];
+        if (!std::isfinite(q.z()) || q.x() < xs0 || q.x() > xs1 + 0.05 ||
+            std::abs(q.y()) > P.stair_lane_m)
+          continue;
+        const int reg = m.seg.pixel_region[i];
+        if (reg >= 0 && (r.planes[reg].cls == Label::kWall || r.planes[reg].cls == Label::kCeiling))
+          continue;
+        const double h = q.z() - floor_z;
+        if (is_up ? (h < 0.03 || h > lo + hi + 0.05) : (h > -0.03 || h < lo - 0.05)) continue;
+        bool at_level = false;
+        for (size_t k = 0; k < supported; ++k) at_level = at_level || std::abs(h - lv[k]) < 0.025;
+        stair_pixel_[i] = at_level ? static_cast<uint8_t>(Label::kStairTread)
+                                   : static_cast<uint8_t>(Label::kStairRiser);
+      }
+      // A level much deeper than a tread is a landing: floor at another level.
+      for (size_t k = 0; k < supported; ++k) {
+        if (ls[k].xmax - ls[k].xmin < 0.6 || (is_up && k + 1 < supported)) continue;
+        for (size_t i = 0; i < N; ++i) {
+          if (stair_pixel_[i] != static_cast<uint8_t>(Label::kStairTread)) continue;
+          if (std::abs(m.pts_G[i].z() - floor_z - lv[k]) < 0.025)
+            stair_pixel_[i] = static_cast<uint8_t>(Label::kFloor);
+        }
+      }
     }
   }
   // Horizontal planes that are neither floor nor treads nor ceiling stay "other".
@@ -484,10 +566,20 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     }
   }
 
-  // Pixel labels from the planes.
+  // Other large level planes near the floor's height (a landing above a ramp, the corridor
+  // beyond it) are floor too, at another level.
+  if (r.floor_found) {
+    for (auto& pl : r.planes) {
+      if (pl.cls != Label::kOther || std::abs(pl.normal_G.z()) < cos_h) continue;
+      const Eigen::Vector3d ext = pl.max_G - pl.min_G;
+      if (std::abs(pl.height_m) < 0.5 && ext.x() > 0.6 && ext.y() > 0.6) pl.cls = Label::kFloor;
+    }
+  }
+  // Pixel labels from the planes, and the stair's pixels by height.
   for (size_t i = 0; i < N; ++i) {
     const int reg = m.seg.pixel_region[i];
     if (reg >= 0) r.labels[i] = static_cast<uint8_t>(r.planes[reg].cls);
+    if (m.stair_pixel[i]) r.labels[i] = m.stair_pixel[i];
   }
 
   // ---- 6. Obstacles: voxel grid, pass-through, floor removal, Euclidean clusters, boxes ----
@@ -647,7 +739,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   if (r.floor_found) {
     std::vector<float> fx;
     for (size_t i = 0; i < N; ++i) {
-      if (m.seg.pixel_region[i] != floor) continue;
+      if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
       const Eigen::Vector3f& q = m.pts_G[i];
       if (std::abs(q.y()) < 0.4 && q.x() > 0) fx.push_back(q.x());
     }
@@ -807,7 +899,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         if (g.cells[c0] != Drivability::kBump || seen[c0]) continue;
         std::vector<int> comp = {static_cast<int>(c0)};
         seen[c0] = 1;
-        bool touches_obstacle = false;
+        int touching = 0;  // cells next to an obstacle cell
         for (size_t k = 0; k < comp.size(); ++k) {
           const int ci = comp[k] % g.nx, cj = comp[k] / g.nx;
           for (int dj = -1; dj <= 1; ++dj) {
@@ -815,7 +907,6 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
               const int x = ci + di, y = cj + dj;
               if (x < 0 || y < 0 || x >= g.nx || y >= g.ny) continue;
               const size_t f = static_cast<size_t>(y) * g.nx + x;
-              if (g.cells[f] == Drivability::kObstacle) touches_obstacle = true;
               if (g.cells[f] == Drivability::kBump && !seen[f]) {
                 seen[f] = 1;
                 comp.push_back(static_cast<int>(f));
@@ -823,7 +914,20 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
             }
           }
         }
-        if (touches_obstacle || comp.size() < 4) continue;
+        for (int e : comp) {
+          const int ci = e % g.nx, cj = e / g.nx;
+          bool near = false;
+          for (int dj = -1; dj <= 1 && !near; ++dj) {
+            for (int di = -1; di <= 1 && !near; ++di) {
+              const int x = ci + di, y = cj + dj;
+              near = x >= 0 && y >= 0 && x < g.nx && y < g.ny &&
+                     g.cells[static_cast<size_t>(y) * g.nx + x] == Drivability::kObstacle;
+            }
+          }
+          touching += near;
+        }
+        // The skirt of an obstacle touches it all round; a cable meets a wall at its ends only.
+        if (comp.size() < 4 || touching * 2 > static_cast<int>(comp.size())) continue;
         ObstacleReport b;
         b.min_G = Eigen::Vector3d::Constant(1e9);
         b.max_G = Eigen::Vector3d::Constant(-1e9);
@@ -907,7 +1011,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     for (int v = 8; v < H - 8; v += 8) {
       for (int u = 8; u < W - 8; u += 8) {
         const size_t i = static_cast<size_t>(v) * W + u;
-        if (m.seg.pixel_region[i] != floor) continue;
+        if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
         const double z = cl.points_C[i].z();
         const int k1 = std::clamp(static_cast<int>(std::lround(P.smooth_r1_m * fx / z)), 1, 6);
         const int k2 =

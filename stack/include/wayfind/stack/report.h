@@ -115,6 +115,7 @@ struct SceneReport {
   Eigen::Matrix3d R_GC = Eigen::Matrix3d::Identity();
   double camera_height_m = 0.0;  // above the floor, when found
   bool floor_found = false;
+  bool floor_assumed = false;  // not in view: taken at the expected camera height
 
   int label_width = 0, label_height = 0;
   std::vector<uint8_t> labels;  // per processed pixel, Label ids

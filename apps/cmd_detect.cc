@@ -1,0 +1,154 @@
+// wayfind detect: the stack on one depth frame (a real one from a file, or a recording's),
+// printing what it found.
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/recording.h"
+#include "wayfind/sensors/visualize.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::apps {
+namespace {
+
+struct DetectArgs {
+  std::string depth;
+  std::string intrinsics = "kinect1";
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  double depth_per_metre = 1000;
+  std::string rpy;
+  double camera_height = 0;
+  std::string method = "cells";
+  std::string labels_out;
+};
+
+std::string Deg(double rad) {
+  std::ostringstream o;
+  o.precision(1);
+  o << std::fixed << rad * 180 / M_PI;
+  return o.str();
+}
+
+}  // namespace
+
+std::string DescribeReport(const stack::SceneReport& r) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  if (!r.valid) {
+    o << "cannot see: " << r.status << "\n";
+    return o.str();
+  }
+  o << "floor " << (r.floor_assumed ? "assumed" : "found") << ", camera " << r.camera_height_m
+    << " m above it (tilt from " << (r.tilt_from_imu ? "the attitude sensor" : "the floor plane")
+    << ")\n";
+  int walls = 0;
+  for (const auto& p : r.planes) walls += p.cls == stack::Label::kWall;
+  o << "planes " << r.planes.size() << ", walls " << walls << "\n";
+  if (r.stairs.found) {
+    o << "stairs going " << (r.stairs.up ? "up" : "down") << ", " << r.stairs.steps
+      << " steps, riser " << r.stairs.riser_m << " m, tread " << r.stairs.tread_m << " m, "
+      << r.stairs.distance_m << " m ahead, bearing " << Deg(r.stairs.bearing_rad) << " deg\n";
+  }
+  if (r.ramp.found) {
+    o << "ramp going " << (r.ramp.up ? "up" : "down") << ", " << r.ramp.slope_deg << " deg, "
+      << r.ramp.distance_m << " m ahead\n";
+  }
+  for (const auto& ob : r.obstacles) {
+    o << "obstacle " << ob.distance_m << " m ahead, bearing " << Deg(ob.bearing_rad) << " deg, "
+      << ob.width_m << " m wide, " << ob.height_m << " m high\n";
+  }
+  for (const auto& b : r.bumps) {
+    o << "bump " << b.distance_m << " m ahead, " << b.height_m << " m high\n";
+  }
+  if (r.dropoff.found)
+    o << "drop-off " << r.dropoff.distance_m << " m ahead, " << r.dropoff.drop_m << " m down\n";
+  o << "free: left " << (r.free.left ? "yes" : "no") << ", ahead " << (r.free.ahead ? "yes" : "no")
+    << ", right " << (r.free.right ? "yes" : "no") << "\n";
+  o << "smoothness: UPD " << r.smoothness.upd << ", VAR " << r.smoothness.var * 1e6 << " mm^2, DNV "
+    << r.smoothness.dnv << "\n";
+  o << "time " << r.times.total_ms << " ms\n";
+  return o.str();
+}
+
+namespace {
+
+int Run(const DetectArgs& a) {
+  sensors::Intrinsics k;
+  try {
+    if (a.fx > 0) {
+      sensors::DepthImage d = sensors::ReadDepthPng(a.depth);
+      k.width = d.width;
+      k.height = d.height;
+      k.fx = a.fx;
+      k.fy = a.fy > 0 ? a.fy : a.fx;
+      k.cx = a.cx > 0 ? a.cx : 0.5 * (d.width - 1);
+      k.cy = a.cy > 0 ? a.cy : 0.5 * (d.height - 1);
+    } else if (a.intrinsics == "kinect1") {
+      k = sensors::Intrinsics::KinectV1();
+    } else if (a.intrinsics == "kinect2") {
+      k = sensors::Intrinsics::KinectV2();
+    } else {
+      k = sensors::ReadCameraYaml(a.intrinsics);
+    }
+    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, a.depth_per_metre, k);
+    stack::StackParams p;
+    p.method = stack::PlaneMethodFromName(a.method);
+    p.camera_height_m = a.camera_height;
+    stack::Stack st(p);
+    std::optional<sensors::ImuSample> imu;
+    if (!a.rpy.empty()) {
+      double v[3];
+      char c1 = 0, c2 = 0;
+      std::istringstream ss(a.rpy);
+      if (!(ss >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',') {
+        std::cerr << "error: --rpy must be roll,pitch,yaw in degrees\n";
+        return 2;
+      }
+      sensors::ImuSample s;
+      s.rpy_rad = Eigen::Vector3d(v[0], v[1], v[2]) * M_PI / 180;
+      imu = s;
+    }
+    const auto& r = st.Process(frame, imu);
+    std::cout << DescribeReport(r);
+    if (!a.labels_out.empty()) {
+      sensors::WriteColorPng(a.labels_out,
+                             sensors::ColorizeLabels(r.label_width, r.label_height, r.labels));
+    }
+    return r.valid ? 0 : 4;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+void RegisterDetect(CLI::App& app) {
+  static DetectArgs args;
+  auto* cmd = app.add_subcommand(
+      "detect", "Run the perception stack on one depth image and print what it sees");
+  cmd->add_option("DEPTH", args.depth, "16-bit depth PNG")->required();
+  cmd->add_option("--intrinsics", args.intrinsics, "kinect1, kinect2 or a camera.yaml")
+      ->capture_default_str();
+  cmd->add_option("--fx", args.fx, "Focal length (px), instead of --intrinsics");
+  cmd->add_option("--fy", args.fy, "Focal length y (px); default fx");
+  cmd->add_option("--cx", args.cx, "Principal point x (px); default the centre");
+  cmd->add_option("--cy", args.cy, "Principal point y (px); default the centre");
+  cmd->add_option("--depth-per-metre", args.depth_per_metre,
+                  "PNG units per metre: 1000 (mm) or 5000 (TUM)")
+      ->capture_default_str();
+  cmd->add_option("--rpy", args.rpy,
+                  "Attitude of the camera body (REP-103), roll,pitch,yaw in degrees");
+  cmd->add_option("--camera-height", args.camera_height,
+                  "Expected camera height above the floor (m)");
+  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac")
+      ->capture_default_str();
+  cmd->add_option("--labels", args.labels_out, "Write the pseudo-coloured labels to this PNG");
+  cmd->callback([] { SetExitCode(Run(args)); });
+}
+
+}  // namespace wayfind::apps

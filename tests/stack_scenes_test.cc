@@ -1,0 +1,193 @@
+// The stack on rendered scenes (Kinect v1 noise, seeded) and on the real frames in
+// ../shared/data/real: what a user must be told.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "wayfind/scenes/scene.h"
+#include "wayfind/sensors/recording.h"
+#include "wayfind/sim/camera.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+class StackOnScenes : public ::testing::Test {
+ protected:
+  // Renders `scene` from a chest camera (1.3 m, pitched 20 deg down) at (x, y) looking +x and
+  // runs the stack with the attitude of that pose.
+  const stack::SceneReport& See(const std::string& scene, double x, double y, double z0 = 0,
+                                double pitch_deg = 20) {
+    renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
+    sim::CameraConfig cfg;
+    sim::SimCamera cam(renderer_, cfg, 42);
+    cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, 0), 0, frame_);
+    sensors::ImuSample imu;
+    imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
+    stack::StackParams p;
+    p.camera_height_m = 1.3;
+    stack_ = std::make_unique<stack::Stack>(p);
+    return stack_->Process(frame_, imu);
+  }
+  sim::Renderer renderer_;
+  sensors::RgbdFrame frame_;
+  std::unique_ptr<stack::Stack> stack_;
+};
+
+TEST_F(StackOnScenes, CorridorFloorAndWallsAndAFreePathAhead) {
+  const auto& r = See("corridor", 1.0, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  EXPECT_TRUE(r.tilt_from_imu);
+  EXPECT_NEAR(r.camera_height_m, 1.3, 0.02);
+  int walls = 0;
+  for (const auto& p : r.planes) walls += p.cls == stack::Label::kWall;
+  EXPECT_EQ(walls, 2);
+  EXPECT_TRUE(r.free.ahead);
+  EXPECT_FALSE(r.stairs.found);
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_FALSE(r.dropoff.found);
+}
+
+TEST_F(StackOnScenes, FiveStepsGoingDownAheadOfTheUser) {
+  const auto& r = See("stairs_down", 4.0 - 1.7, 0);  // first edge 1.7 m ahead of the camera
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_FALSE(r.stairs.up);
+  EXPECT_EQ(r.stairs.steps, 5);
+  EXPECT_NEAR(r.stairs.distance_m, 1.7, 0.12);
+  EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.015);
+  EXPECT_TRUE(r.dropoff.found);
+}
+
+TEST_F(StackOnScenes, StairsGoingUpWithRiserAndTread) {
+  const auto& r = See("stairs_up", 4.0 - 2.0, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_TRUE(r.stairs.up);
+  EXPECT_GE(r.stairs.steps, 3);
+  EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.015);
+  EXPECT_NEAR(r.stairs.distance_m, 2.0, 0.12);
+  EXPECT_NEAR(r.stairs.tread_m, 0.29, 0.06);
+  EXPECT_TRUE(r.obstacles.empty()) << "the stair itself is not an obstacle";
+}
+
+TEST_F(StackOnScenes, OneInTwelveRampUpWithItsSlope) {
+  const auto& r = See("ramps", 2.5, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.ramp.found);
+  EXPECT_TRUE(r.ramp.up);
+  EXPECT_NEAR(r.ramp.slope_deg, std::atan(1.0 / 12) / kDeg, 1.0);
+  EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.2);
+}
+
+TEST_F(StackOnScenes, BoxIsAnObstacleAtItsDistance) {
+  const auto& r = See("obstacles", 0.8, -0.1);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_FALSE(r.obstacles.empty());
+  // The box's front face is at x = 2.75, its side at y = 0.2 .. 0.8 (left).
+  const auto& ob = r.obstacles.front();
+  EXPECT_NEAR(ob.distance_m, 2.75 - 0.8, 0.1);
+  EXPECT_NEAR(ob.height_m, 0.8, 0.08);
+  EXPECT_GT(ob.bearing_rad, 0);
+}
+
+TEST_F(StackOnScenes, TwoCentimetreCableIsNeverAnObstacle) {
+  // Reported as a bump in only part of the frames (see the eval figures); never an obstacle.
+  for (double d : {1.6, 1.8, 2.0, 2.4, 2.8}) {
+    const auto& r = See("obstacles", 7.0 - d, 0.05);
+    ASSERT_TRUE(r.valid) << r.status;
+    for (const auto& ob : r.obstacles) {
+      EXPECT_FALSE(ob.min_G.x() < d + 0.1 && ob.max_G.x() > d - 0.1 &&
+                   std::abs(ob.center_G.y()) < 0.9)
+          << "cable reported as an obstacle " << ob.distance_m << " m ahead, seen from " << d
+          << " m";
+    }
+  }
+}
+
+TEST_F(StackOnScenes, PlatformEdgeIsADropOff) {
+  const auto& r = See("platform_edge", 5.0 - 1.8, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.dropoff.found);
+  EXPECT_NEAR(r.dropoff.distance_m, 1.8, 0.1);
+  EXPECT_NEAR(r.dropoff.drop_m, 0.9, 0.1);
+  EXPECT_FALSE(r.free.ahead);
+}
+
+TEST(StackSafety, SaysWhenItCannotSee) {
+  stack::Stack st;
+  sensors::RgbdFrame f;
+  EXPECT_FALSE(st.Process(f, std::nullopt).valid);
+  EXPECT_EQ(st.Process(f, std::nullopt).status, "frame empty");
+  f.intrinsics = sensors::Intrinsics::KinectV1();
+  f.depth.Resize(640, 480);  // all zeros
+  const auto& r = st.Process(f, std::nullopt);
+  EXPECT_FALSE(r.valid);
+  EXPECT_EQ(r.status, "no depth readings");
+  f.depth.Resize(320, 240);  // does not match the intrinsics
+  EXPECT_FALSE(st.Process(f, std::nullopt).valid);
+  stack::StackParams bad;
+  bad.cell_px = 1;
+  EXPECT_THROW(stack::Stack{bad}, std::invalid_argument);
+}
+
+TEST(StackSafety, WithoutAnAttitudeSampleGravityComesFromTheFloor) {
+  sim::Renderer renderer;
+  renderer.Upload(scenes::LoadScene(scenes::ResolveScene("corridor")));
+  sim::SimCamera cam(renderer, sim::CameraConfig{}, 1);
+  sensors::RgbdFrame f;
+  cam.Capture(sim::CameraPoseFromBody({1, 0, 1.3}, 3 * kDeg, 25 * kDeg, 0), 0, f);
+  stack::Stack st;
+  const auto& r = st.Process(f, std::nullopt);
+  ASSERT_TRUE(r.valid) << r.status;
+  EXPECT_FALSE(r.tilt_from_imu);
+  EXPECT_NEAR(r.camera_height_m, 1.3, 0.03);
+}
+
+const std::string kReal = WAYFIND_SHARED_DIR "/data/real/";
+
+TEST(StackOnRealFrames, FloorInTheTunnel) {
+  if (!std::filesystem::exists(kReal)) GTEST_SKIP() << "no ../shared";
+  sensors::Intrinsics k;
+  k.fx = 575.93, k.fy = 576.41, k.cx = 315.15, k.cy = 230.59;
+  const auto f = sensors::ReadRealFrame(kReal + "cape_tunnel/depth_0.png", 1000, k);
+  stack::Stack st;
+  const auto& r = st.Process(f, std::nullopt);
+  ASSERT_TRUE(r.valid) << r.status;
+  EXPECT_GT(r.camera_height_m, 1.0);  // walking height
+  EXPECT_LT(r.camera_height_m, 1.8);
+  EXPECT_FALSE(r.stairs.found);
+}
+
+TEST(StackOnRealFrames, FloorInTheOffice) {
+  if (!std::filesystem::exists(kReal)) GTEST_SKIP() << "no ../shared";
+  sensors::Intrinsics k;
+  k.fx = 535.4, k.fy = 539.2, k.cx = 320.1, k.cy = 247.6;
+  const auto f = sensors::ReadRealFrame(kReal + "tum_fr3_office/depth.png", 5000, k);
+  stack::Stack st;
+  const auto& r = st.Process(f, std::nullopt);
+  ASSERT_TRUE(r.valid) << r.status;
+  EXPECT_TRUE(r.floor_found);
+}
+
+TEST(StackOnRealFrames, KinectV2StairGoesUp) {
+  if (!std::filesystem::exists(kReal)) GTEST_SKIP() << "no ../shared";
+  sensors::Intrinsics k = sensors::Intrinsics::KinectV2();
+  k.fx = k.fy = 365, k.cx = 256, k.cy = 212;
+  const auto f = sensors::ReadRealFrame(kReal + "kinect2_stairs_near/depth.png", 1000, k);
+  // imu.txt: Euler 76.39, 16.88, 25.2 deg; read as pitch down about the camera's x axis,
+  // then roll (our reading of the recording: it makes the floor level).
+  sensors::ImuSample imu;
+  imu.rpy_rad = Eigen::Vector3d(16.88, 76.39, 0) * kDeg;
+  stack::Stack st;
+  const auto& r = st.Process(f, imu);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_TRUE(r.stairs.up);
+}
+
+}  // namespace
+}  // namespace wayfind
