@@ -27,7 +27,9 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+double Ms(Clock::time_point a) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -75,7 +77,9 @@ PclResult PclBaseline(const wayfind::sensors::RgbdFrame& f) {
   mps.setDistanceThreshold(0.03);
   mps.setInputNormals(normals);
   mps.setInputCloud(cloud);
-  std::vector<pcl::PlanarRegion<pcl::PointXYZ>, Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>> regions;
+  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
+      regions;
   mps.segmentAndRefine(regions);
   res.planes = regions.size();
   // Obstacles: voxel grid, floor by RANSAC, Euclidean clusters of the rest.
@@ -168,15 +172,16 @@ int main(int argc, char** argv) {
     clusters += pr.clusters;
   }
   const double ms = Median(t_stack), pms = Median(t_pcl);
-  std::cout << "frames " << fs.size() << " of " << sc.name << " (" << fs[0].depth.width << "x" << fs[0].depth.height
-            << ")\n"
+  std::cout << "frames " << fs.size() << " of " << sc.name << " (" << fs[0].depth.width << "x"
+            << fs[0].depth.height << ")\n"
             << "wayfind stack   median " << ms << " ms, p95 " << P95(t_stack) << " ms\n"
-            << "PCL baseline    median " << pms << " ms, p95 " << P95(t_pcl) << " ms (" << planes << " planes, "
-            << clusters << " clusters in all)\n"
+            << "PCL baseline    median " << pms << " ms, p95 " << P95(t_pcl) << " ms (" << planes
+            << " planes, " << clusters << " clusters in all)\n"
             << "speed-up        " << pms / ms << "x\n";
   if (!json_out.empty()) {
-    nlohmann::json j = {{"frames", fs.size()}, {"scenario", sc.name}, {"stack_median_ms", ms},
-                        {"stack_p95_ms", P95(t_stack)}, {"pcl_median_ms", pms}, {"pcl_p95_ms", P95(t_pcl)},
+    nlohmann::json j = {{"frames", fs.size()},   {"scenario", sc.name},
+                        {"stack_median_ms", ms}, {"stack_p95_ms", P95(t_stack)},
+                        {"pcl_median_ms", pms},  {"pcl_p95_ms", P95(t_pcl)},
                         {"speedup", pms / ms}};
     sensors::WriteFileAtomic(json_out, j.dump(2) + "\n");
   }

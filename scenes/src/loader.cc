@@ -480,15 +480,7 @@ class Builder {
 
 Scene LoadSceneFromString(const std::string& yaml, const std::string& origin,
                           const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream m;
-    m << origin << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg;
-    throw SceneError(m.str());
-  }
-  if (!root.IsMap()) throw SceneError(origin + ":1: not a scene: expected a YAML map at the top");
+  const YAML::Node root = internal::ParseYamlMap(yaml, origin, "scene");
   try {
     return Builder(origin, base_dir).Build(root);
   } catch (const YAML::Exception& e) {
@@ -499,12 +491,9 @@ Scene LoadSceneFromString(const std::string& yaml, const std::string& origin,
 }
 
 Scene LoadScene(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
   const std::filesystem::path p(path);
-  Scene s = LoadSceneFromString(ss.str(), path, p.parent_path().string());
+  Scene s =
+      LoadSceneFromString(internal::ReadTextFile(path, "scene"), path, p.parent_path().string());
   s.source_path = path;
   return s;
 }

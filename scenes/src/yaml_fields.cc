@@ -1,9 +1,33 @@
 #include "wayfind/scenes/yaml_fields.h"
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace wayfind::scenes::internal {
+
+YAML::Node ParseYamlMap(const std::string& text, const std::string& origin, const char* what) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream m;
+    m << origin << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg;
+    throw SceneError(m.str());
+  }
+  if (!root.IsMap()) {
+    throw SceneError(origin + ":1: not a " + what + ": expected a YAML map at the top");
+  }
+  return root;
+}
+
+std::string ReadTextFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open " + what + " file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 Fields::Fields(const YAML::Node& node, std::string origin, std::string where)
     : node_(node), origin_(std::move(origin)), where_(std::move(where)) {

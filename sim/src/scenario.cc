@@ -38,15 +38,7 @@ void PoseField(Fields& f, const std::string& key, const scenes::Scene& scene,
 
 Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin,
                                 const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream m;
-    m << origin << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg;
-    throw SceneError(m.str());
-  }
-  if (!root.IsMap()) throw SceneError(origin + ":1: not a scenario: expected a YAML map");
+  const YAML::Node root = scenes::internal::ParseYamlMap(yaml, origin, "scenario");
   Scenario s;
   s.text = yaml;
   Fields top(root, origin, "scenario");
@@ -161,12 +153,8 @@ Scenario LoadScenario(const std::string& path_or_name) {
     }
     path = p.string();
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  Scenario s =
-      LoadScenarioFromString(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  Scenario s = LoadScenarioFromString(scenes::internal::ReadTextFile(path, "scenario"), path,
+                                      std::filesystem::path(path).parent_path().string());
   s.source_path = path;
   return s;
 }

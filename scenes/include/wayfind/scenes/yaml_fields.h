@@ -15,6 +15,12 @@
 
 namespace wayfind::scenes::internal {
 
+/// Parses YAML text whose top must be a map; `what` names the document kind in messages
+/// ("scene", "scenario"). Throws SceneError with the origin and line.
+YAML::Node ParseYamlMap(const std::string& text, const std::string& origin, const char* what);
+/// The whole file as text; throws SceneError naming the path.
+std::string ReadTextFile(const std::string& path, const char* what);
+
 class Fields {
  public:
   /// `where` is a path such as "elements[2]" used in messages.
