@@ -1,6 +1,12 @@
 # The wayfind program: wires sources, stack and feedback together.
-add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc)
-target_link_libraries(wayfind PRIVATE wayfind::scenes wayfind::sim wayfind::stack
+# wayfind_loop: the closed loop (simulator, stack, feedback), shared with the scenario tests.
+add_library(wayfind_loop loop.cc)
+target_include_directories(wayfind_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wayfind_loop PUBLIC wayfind::sim wayfind::stack wayfind::feedback)
+wayfind_warnings(wayfind_loop)
+
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc)
+target_link_libraries(wayfind PRIVATE wayfind_loop wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 target_compile_definitions(wayfind PRIVATE WAYFIND_VERSION="${PROJECT_VERSION}")

@@ -11,6 +11,7 @@ void RegisterRender(CLI::App& app);
 void RegisterDataset(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterDetect(CLI::App& app);
+void RegisterRun(CLI::App& app);
 
 void SetExitCode(int code);
 int ExitCode();

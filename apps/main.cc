@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterDataset(app);
   wayfind::apps::RegisterEval(app);
   wayfind::apps::RegisterDetect(app);
+  wayfind::apps::RegisterRun(app);
 
   try {
     app.parse(argc, argv);

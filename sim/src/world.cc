@@ -155,6 +155,8 @@ VelocityCommand Walker::Autopilot(const Eigen::Vector3d& pos, double yaw, double
   VelocityCommand c;
   c.yaw_rate_radps = std::clamp(2.5 * err, -params_.max_yaw_rate_radps, params_.max_yaw_rate_radps);
   c.forward_mps = params_.speed_mps * std::max(0.0, std::cos(err));
+  if (speed_limit_ >= 0) c.forward_mps = std::min(c.forward_mps, speed_limit_);
+  commanded_speed_ = c.forward_mps;
   return c;
 }
 

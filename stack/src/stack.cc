@@ -958,26 +958,32 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   // ---- Free directions within the safety distance (NAVI) ----
   if (r.floor_found) {
     const DrivabilityGrid& g = r.grid;
-    auto free_dist = [&](double a0, double a1) {
-      double worst = P.safety_distance_m;
-      for (double a = a0; a <= a1 + 1e-9; a += 5 * M_PI / 180) {
-        for (double s = 0.3; s <= P.safety_distance_m; s += g.cell_m / 2) {
-          const double x = s * std::cos(a), y = s * std::sin(a);
+    // A heading is free as far as a path 0.5 m wide along it meets no obstacle cell; a
+    // direction (left, ahead, right) is free when one of its headings is free to the safety
+    // distance.
+    auto heading_free = [&](double a) {
+      const double c = std::cos(a), sn = std::sin(a);
+      for (double s = 0.3; s <= P.safety_distance_m; s += g.cell_m / 2) {
+        for (double off : {-0.25, 0.0, 0.25}) {
+          const double x = s * c - off * sn, y = s * sn + off * c;
           const int i = static_cast<int>((x - g.x0) / g.cell_m),
                     j = static_cast<int>((y - g.y0) / g.cell_m);
-          if (i < 0 || j < 0 || i >= g.nx || j >= g.ny) break;
-          if (g.at(i, j) == Drivability::kObstacle) {
-            worst = std::min(worst, s);
-            break;
-          }
+          if (x < g.x0 || i >= g.nx || j < 0 || j >= g.ny) continue;
+          if (g.at(i, j) == Drivability::kObstacle) return s;
         }
       }
-      if (r.dropoff.found && a0 <= 0 && a1 >= 0) worst = std::min(worst, r.dropoff.distance_m);
-      return worst;
+      return P.safety_distance_m;
     };
-    const double d20 = 20 * M_PI / 180, d60 = 60 * M_PI / 180;
+    auto free_dist = [&](double a0, double a1) {
+      double best = 0;
+      for (double a = a0; a <= a1 + 1e-9; a += 5 * M_PI / 180)
+        best = std::max(best, heading_free(a));
+      if (r.dropoff.found && a0 <= 0 && a1 >= 0) best = std::min(best, r.dropoff.distance_m);
+      return best;
+    };
+    const double d10 = 10 * M_PI / 180, d20 = 20 * M_PI / 180, d60 = 60 * M_PI / 180;
     r.free.left_m = free_dist(d20, d60);
-    r.free.ahead_m = free_dist(-d20 + 1e-9, d20 - 1e-9);
+    r.free.ahead_m = free_dist(-d10, d10);
     r.free.right_m = free_dist(-d60, -d20);
     r.free.left = r.free.left_m >= P.safety_distance_m;
     r.free.ahead = r.free.ahead_m >= P.safety_distance_m;

@@ -111,6 +111,10 @@ class Walker {
     command_ = cmd;
   }
   void ClearCommand() { external_ = false; }
+  /// Caps the forward speed of the autopilot (an advisor's limit, a user who stops); < 0 off.
+  void SetSpeedLimit(double mps) { speed_limit_ = mps; }
+  /// Forward speed commanded in the last step.
+  double commanded_speed() const { return commanded_speed_; }
   bool goal_reached() const { return goal_reached_; }
   const WalkerParams& params() const { return params_; }
 
@@ -126,6 +130,8 @@ class Walker {
   bool external_ = false;
   bool goal_reached_ = false;
   VelocityCommand command_;
+  double speed_limit_ = -1;
+  double commanded_speed_ = 0;
 };
 
 std::unique_ptr<Walker> MakePedestrian(PhysicsWorld& world, const WalkerParams& p,

@@ -1,0 +1,202 @@
+// wayfind run: a scenario with simulator, stack and feedback in the loop; prints the feedback
+// as it happens, then a summary, and writes a report folder.
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "commands.h"
+#include "loop.h"
+#include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/visualize.h"
+
+namespace wayfind::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string scenario = "walk_tour";
+  std::string user;
+  std::string out = "out/run";
+};
+
+sensors::ColorImage GridImage(const stack::DrivabilityGrid& g) {
+  // Top view: forward is up, left is left; 4 px a cell.
+  static const uint8_t pal[5][3] = {
+      {30, 30, 60}, {120, 200, 240}, {250, 220, 60}, {250, 140, 40}, {170, 20, 20}};
+  sensors::ColorImage im;
+  const int s = 4;
+  im.Resize(std::max(1, g.ny * s), std::max(1, g.nx * s));
+  for (int i = 0; i < g.nx; ++i) {
+    for (int j = 0; j < g.ny; ++j) {
+      const auto c = static_cast<int>(g.at(i, j));
+      for (int a = 0; a < s; ++a) {
+        for (int b = 0; b < s; ++b) {
+          const int row = (g.nx - 1 - i) * s + a, col = (g.ny - 1 - j) * s + b;
+          for (int k = 0; k < 3; ++k)
+            im.rgb[3 * (static_cast<size_t>(row) * im.width + col) + k] = pal[c][k];
+        }
+      }
+    }
+  }
+  return im;
+}
+
+int Run(const RunArgs& a) {
+  sim::Scenario sc;
+  try {
+    sc = sim::LoadScenario(a.scenario);
+  } catch (const scenes::SceneError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  LoopOptions opt;
+  if (a.user.empty()) {
+    opt.user =
+        sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
+  } else if (a.user == "guide") {
+    opt.user = User::kGuide;
+  } else if (a.user == "wheelchair") {
+    opt.user = User::kWheelchair;
+    if (sc.walker.type != sim::WalkerParams::Type::kWheelchair) {
+      std::cerr
+          << "error: --user wheelchair needs a wheelchair scenario (walker.type: wheelchair)\n";
+      return 2;
+    }
+  } else {
+    std::cerr << "error: --user must be guide or wheelchair\n";
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(a.out) / "images", ec);
+  if (ec) {
+    std::cerr << "error: cannot create " << a.out << ": " << ec.message() << "\n";
+    return 3;
+  }
+  opt.audio = opt.user == User::kGuide;
+  std::ofstream events((fs::path(a.out) / "feedback.jsonl.tmp").string());
+  opt.on_message = [&](const feedback::Message& m) {
+    std::cout << feedback::ConsoleLine(m) << "\n";
+    events << feedback::JsonLine(m) << "\n";
+  };
+  // Key moments: the first frame, each new warning or danger, and every 3 s.
+  struct Moment {
+    double t;
+    std::string why, prefix;
+  };
+  std::vector<Moment> moments;
+  double last_image_t = -1e9;
+  size_t seen_messages = 0;
+  LoopResult* live = nullptr;
+  LoopResult res;
+  opt.on_frame = [&](const sensors::RgbdFrame& f, const stack::SceneReport& r,
+                     const sim::ScenarioRun& run) {
+    (void)live;
+    const double t = run.time_s();
+    std::string why;
+    if (moments.empty()) why = "start";
+    if (t - last_image_t >= 3.0) why = "every 3 s";
+    if (!r.valid) why = "cannot see: " + r.status;
+    if (r.stairs.found && r.stairs.distance_m < 2.0 && t - last_image_t > 1.0) why = "stairs";
+    (void)seen_messages;
+    if (why.empty()) return;
+    last_image_t = t;
+    char name[32];
+    std::snprintf(name, sizeof name, "t%06.2f", t);
+    const std::string prefix = (fs::path(a.out) / "images" / name).string();
+    sensors::WriteColorPng(prefix + "_color.png",
+                           f.color.empty() ? sensors::ColorizeDepth(f.depth) : f.color);
+    sensors::WriteColorPng(prefix + "_depth.png", sensors::ColorizeDepth(f.depth));
+    if (!r.labels.empty()) {
+      sensors::WriteColorPng(prefix + "_labels.png",
+                             sensors::ColorizeLabels(r.label_width, r.label_height, r.labels));
+    }
+    if (!r.grid.cells.empty()) sensors::WriteColorPng(prefix + "_grid.png", GridImage(r.grid));
+    moments.push_back({t, why, name});
+  };
+  std::cout << "running " << sc.name << " (" << sc.scene.name << ", " << sc.duration_s
+            << " s, user " << (opt.user == User::kGuide ? "guide" : "wheelchair") << ")\n";
+  try {
+    res = RunClosedLoop(sc, opt);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+  events.close();
+  fs::rename(fs::path(a.out) / "feedback.jsonl.tmp", fs::path(a.out) / "feedback.jsonl", ec);
+  if (opt.audio) res.audio.Write((fs::path(a.out) / "audio.wav").string());
+  int warnings = 0;
+  for (const auto& m : res.messages) warnings += m.priority != feedback::Priority::kInfo;
+  const double fps = res.wall_s > 0 ? res.frames / res.wall_s : 0;
+  nlohmann::json s = {{"scenario", sc.name},
+                      {"scene", sc.scene.name},
+                      {"user", opt.user == User::kGuide ? "guide" : "wheelchair"},
+                      {"frames", res.frames},
+                      {"valid_frames", res.valid_frames},
+                      {"wall_s", res.wall_s},
+                      {"frames_per_s", fps},
+                      {"stack_ms_median", res.stack_ms_median},
+                      {"messages", res.messages.size()},
+                      {"warnings", warnings},
+                      {"collisions", res.collisions},
+                      {"falls", res.falls},
+                      {"goal_reached", res.goal_reached},
+                      {"espeak", feedback::AudioTrack::espeak_found()}};
+  nlohmann::json ev = nlohmann::json::array();
+  for (const auto& e : res.events)
+    ev.push_back({{"t", e.t}, {"kind", sim::EventName(e.kind)}, {"what", e.what}});
+  s["sim_events"] = ev;
+  sensors::WriteFileAtomic((fs::path(a.out) / "summary.json").string(), s.dump(2) + "\n");
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=utf-8><title>wayfind run " << sc.name
+       << "</title><style>body{font-family:sans-serif}img{height:180px;margin:2px}</style></"
+          "head><body>\n"
+       << "<h1>wayfind run: " << sc.name << "</h1>\n<p>" << res.frames << " frames, " << fps
+       << " frames/s, " << warnings << " warnings, " << res.collisions << " collisions, "
+       << res.falls << " falls, goal " << (res.goal_reached ? "reached" : "not reached")
+       << ".</p>\n";
+  if (opt.audio) html << "<audio controls src=\"audio.wav\"></audio>\n";
+  html << "<h2>Feedback</h2><ul>\n";
+  for (const auto& m : res.messages) html << "<li>" << feedback::ConsoleLine(m) << "</li>\n";
+  html << "</ul><h2>Key moments</h2>\n";
+  for (const auto& m : moments) {
+    html << "<h3>" << m.t << " s: " << m.why << "</h3>";
+    for (const char* k : {"_color", "_depth", "_labels", "_grid"}) {
+      html << "<img src=\"images/" << m.prefix << k << ".png\">";
+    }
+    html << "\n";
+  }
+  html << "</body></html>\n";
+  sensors::WriteFileAtomic((fs::path(a.out) / "index.html").string(), html.str());
+  std::cout << "\nsummary: " << res.frames << " frames in " << res.wall_s << " s (" << fps
+            << " frames/s, stack median " << res.stack_ms_median << " ms), " << res.messages.size()
+            << " messages (" << warnings << " warnings), " << res.collisions << " collisions, "
+            << res.falls << " falls, goal " << (res.goal_reached ? "reached" : "not reached")
+            << "\n"
+            << "report in " << a.out << " (index.html, summary.json, feedback.jsonl"
+            << (opt.audio ? ", audio.wav" : "") << ", images/)\n";
+  if (opt.audio && !feedback::AudioTrack::espeak_found()) {
+    std::cout << "note: espeak-ng not found: the audio track has the beeps only (apt-get install "
+                 "espeak-ng)\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterRun(CLI::App& app) {
+  static RunArgs args;
+  auto* cmd =
+      app.add_subcommand("run", "Run a scenario with simulator, stack and feedback in the loop");
+  cmd->add_option("SCENARIO", args.scenario, "Scenario file or bundled name (default: the tour)")
+      ->capture_default_str();
+  cmd->add_option("--user", args.user, "guide or wheelchair (default: from the scenario's walker)");
+  cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
+  cmd->callback([] { SetExitCode(Run(args)); });
+}
+
+}  // namespace wayfind::apps

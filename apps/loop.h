@@ -1,0 +1,58 @@
+// The closed loop: simulator -> stack -> feedback -> a simulated user or the wheelchair
+// advisor -> the walker. Used by `wayfind run` and the scenario tests.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wayfind/feedback/guide.h"
+#include "wayfind/feedback/sinks.h"
+#include "wayfind/feedback/wheelchair.h"
+#include "wayfind/sim/scenario.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::apps {
+
+enum class User { kGuide, kWheelchair };
+
+struct Fault {
+  enum class Kind { kCameraSilent, kZeroFrames, kBadValues, kImuGone };
+  Kind kind = Kind::kCameraSilent;
+  double from_s = 0, to_s = 0;
+};
+
+struct LoopOptions {
+  User user = User::kGuide;
+  std::vector<Fault> faults;
+  bool audio = false;  // mix beeps (and speech when espeak-ng is there) into `audio`
+  std::function<void(const feedback::Message&)> on_message;
+  /// Called for every processed frame with the frame, the report and the clean view.
+  std::function<void(const sensors::RgbdFrame&, const stack::SceneReport&, const sim::ScenarioRun&)>
+      on_frame;
+};
+
+struct CommandSample {
+  double t;
+  double speed_limit;
+  bool stop;
+  std::string reason;
+};
+
+struct LoopResult {
+  std::vector<sim::SimEvent> events;
+  std::vector<feedback::Message> messages;
+  std::vector<CommandSample> commands;  // wheelchair advice per frame (and watchdog ticks)
+  int frames = 0;
+  int valid_frames = 0;
+  double wall_s = 0;
+  double stack_ms_median = 0;
+  bool goal_reached = false;
+  int collisions = 0, falls = 0;
+  feedback::AudioTrack audio;
+  Eigen::Vector3d final_position_W = Eigen::Vector3d::Zero();
+};
+
+LoopResult RunClosedLoop(const sim::Scenario& scenario, const LoopOptions& options);
+
+}  // namespace wayfind::apps

@@ -1,0 +1,77 @@
+// Guidance for a blind pedestrian from the stack's SceneReport: spoken messages (the NAVI
+// paper's Table I, plus stairs, ramps, drop-offs, walls and sensor loss), stereo beeps (Table
+// II, sound_map.h) and the guide paper's 7-motor belt. Messages are rate limited: one repeats
+// only when the situation changes or after a hold time, and danger pre-empts everything.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wayfind/feedback/sound_map.h"
+#include "wayfind/stack/report.h"
+
+namespace wayfind::feedback {
+
+enum class Priority { kInfo = 0, kWarning = 1, kDanger = 2 };
+
+struct Message {
+  double t = 0.0;
+  Priority priority = Priority::kInfo;
+  std::string kind;  // "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor"
+  std::string text;  // what is spoken
+};
+
+/// The 7-motor belt (guide paper): motor 0 far left (-90 deg... sign: left is positive
+/// bearing), motor 3 ahead, motor 6 far right. Each motor covers about 25.7 deg. Intensity
+/// 0..1 and pulse rate grow as the nearest thing in that sector comes closer (docs/belt.md).
+struct BeltPattern {
+  std::array<double, 7> intensity{};  // 0 = off
+  std::array<double, 7> pulse_hz{};   // 0 = steady / off
+};
+/// Motor index for a bearing (radians, positive left); nullopt beyond +-90 deg.
+std::optional<int> MotorForBearing(double bearing_rad);
+/// Pattern for things at (bearing, distance): closer is stronger and faster; beyond 3 m off.
+BeltPattern BeltFor(const std::vector<std::pair<double, double>>& bearing_distance);
+
+struct GuideParams {
+  double hold_s = 4.0;            // a message repeats only after this, if nothing changed
+  double sensor_timeout_s = 0.5;  // "Sensor lost" after this long without a valid report
+  double stairs_warn_m = 3.0;     // announce stairs within this distance
+  double dropoff_warn_m = 2.5;
+  double obstacle_warn_m = 2.0;  // NAVI safety distance
+};
+
+struct GuideOutput {
+  std::vector<Message> speech;
+  std::vector<Beep> beeps;
+  BeltPattern belt;
+};
+
+class Guide {
+ public:
+  explicit Guide(const GuideParams& p = {}) : p_(p) {}
+  /// One report at time t (seconds).
+  GuideOutput Update(double t, const stack::SceneReport& report);
+  /// No frame at time t: says "Sensor lost" once the timeout has passed.
+  GuideOutput Tick(double t);
+
+ private:
+  void Say(double t, Priority pr, const std::string& kind, const std::string& text,
+           GuideOutput& out, const std::string& key = "");
+
+  GuideParams p_;
+  double last_valid_t_ = -1e9;
+  bool sensor_lost_ = false;
+  std::string last_text_;
+  double last_said_t_ = -1e9;
+  std::string last_by_kind_[8];
+  double last_by_kind_t_[8] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
+};
+
+/// The NAVI paper's Table I sentence for the free directions and an obstacle in front.
+std::string TableOneInstruction(bool obstacle_in_front, bool left_free, bool ahead_free,
+                                bool right_free, bool wall_left, bool wall_right);
+
+}  // namespace wayfind::feedback

@@ -1,0 +1,46 @@
+// Driving advice for a smart wheelchair from the stack's SceneReport and drivability grid:
+// a speed limit, a stop before drop-offs, stairs and obstacles that respects the braking
+// distance at the current speed, slow on ramps, refusal of slopes beyond ADA limits, and
+// steering toward free space. A watchdog stops the chair when no valid frame has come for
+// 200 ms. Speeds in m/s, yaw rates in rad/s (positive left), body frame of the chair.
+#pragma once
+
+#include <string>
+
+#include "wayfind/stack/report.h"
+
+namespace wayfind::feedback {
+
+struct WheelchairParams {
+  double max_speed_mps = 1.0;
+  double decel_mps2 = 0.8;  // braking deceleration
+  double margin_m = 0.35;   // kept between the chair's front and any hazard
+  double front_m = 0.45;    // camera-to-front-of-chair offset: hazards are measured from the camera
+  double ramp_speed_mps = 0.4;
+  double max_slope_deg = 4.76;  // ADA 405.2: 1:12
+  double watchdog_s = 0.2;
+  double lane_half_width_m = 0.45;  // obstacles inside this lane block the way
+};
+
+struct WheelchairCommand {
+  double speed_limit_mps = 0.0;  // 0 = stop
+  double yaw_rate_radps = 0.0;   // steering advice
+  bool stop = true;
+  std::string reason;  // "ok", "drop-off 1.2 m ahead", "no valid frame", ...
+};
+
+class WheelchairAdvisor {
+ public:
+  explicit WheelchairAdvisor(const WheelchairParams& p = {}) : p_(p) {}
+  /// A report at time t with the chair moving at `speed_mps`.
+  WheelchairCommand Update(double t, const stack::SceneReport& report, double speed_mps);
+  /// No report at time t: the watchdog's verdict.
+  WheelchairCommand Tick(double t);
+
+ private:
+  WheelchairParams p_;
+  double last_valid_t_ = -1e9;
+  WheelchairCommand last_;
+};
+
+}  // namespace wayfind::feedback

@@ -1,0 +1,168 @@
+#include "wayfind/feedback/guide.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace wayfind::feedback {
+namespace {
+
+int KindIndex(const std::string& k) {
+  static const char* kinds[] = {"path",    "obstacle", "stairs", "ramp",
+                                "dropoff", "wall",     "sensor", "other"};
+  for (int i = 0; i < 8; ++i) {
+    if (k == kinds[i]) return i;
+  }
+  return 7;
+}
+
+std::string Metres(double d) {
+  std::ostringstream o;
+  const double r = std::round(d * 2) / 2;  // half metres are what a listener can use
+  if (r < 1.0) {
+    o << "less than 1 metre";
+  } else {
+    o << r << (r == 1.0 ? " metre" : " metres");
+  }
+  return o.str();
+}
+
+}  // namespace
+
+std::optional<int> MotorForBearing(double b) {
+  if (!std::isfinite(b) || std::abs(b) > M_PI / 2) return std::nullopt;
+  // Motor 0 at +90 deg (left) ... 6 at -90 deg (right).
+  const int m = static_cast<int>(std::floor((M_PI / 2 - b) / (M_PI / 7)));
+  return std::clamp(m, 0, 6);
+}
+
+BeltPattern BeltFor(const std::vector<std::pair<double, double>>& things) {
+  BeltPattern p;
+  for (const auto& [bearing, dist] : things) {
+    const auto m = MotorForBearing(bearing);
+    if (!m || !(dist < 3.0) || dist < 0) continue;
+    const double intensity = std::clamp(1.0 - dist / 3.0, 0.2, 1.0);
+    const double hz = dist < 0.5 ? 8.0 : dist < 1.0 ? 4.0 : dist < 2.0 ? 2.0 : 1.0;
+    if (intensity > p.intensity[*m]) {
+      p.intensity[*m] = intensity;
+      p.pulse_hz[*m] = hz;
+    }
+  }
+  return p;
+}
+
+std::string TableOneInstruction(bool obstacle, bool left, bool ahead, bool right, bool wall_left,
+                                bool wall_right) {
+  if (obstacle) {
+    const std::string head = "Attention, obstacle in front of you. ";
+    if (ahead) return head + "Go straight.";
+    if (left) return head + "Step to the left.";
+    if (right) return head + "Step to the right.";
+    if (wall_left && wall_right) return "Attention, there's no way.";
+    if (wall_left) return head + "You should turn right.";
+    return head + "You should turn left.";
+  }
+  if (left && ahead && right) return "Attention, available way is left, ahead and right.";
+  if (left && ahead) return "Attention, available way is left and ahead.";
+  if (ahead && right) return "Attention, available way is ahead and right.";
+  if (left && right) return "Attention, available way is left and right.";
+  if (ahead) return "Attention, available way is ahead.";
+  if (left) return "Attention, available way is left.";
+  if (right) return "Attention, available way is right.";
+  return "Attention, there's no way.";
+}
+
+void Guide::Say(double t, Priority pr, const std::string& kind, const std::string& text,
+                GuideOutput& out, const std::string& key_in) {
+  // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
+  // 1.5 m" are one situation, repeated only after the hold time.
+  const std::string key = key_in.empty() ? text : key_in;
+  const int k = KindIndex(kind);
+  if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;
+  last_by_kind_[k] = key;
+  last_by_kind_t_[k] = t;
+  Message m{t, pr, kind, text};
+  // Danger pre-empts: it goes first.
+  auto it = out.speech.begin();
+  while (it != out.speech.end() && it->priority >= pr) ++it;
+  out.speech.insert(it, m);
+}
+
+GuideOutput Guide::Tick(double t) {
+  GuideOutput out;
+  if (t - last_valid_t_ > p_.sensor_timeout_s) {
+    if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
+    sensor_lost_ = true;
+    Say(t, Priority::kDanger, "sensor", "Sensor lost. Stop.", out);
+  }
+  return out;
+}
+
+GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
+  GuideOutput out;
+  if (!r.valid) {
+    if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
+    sensor_lost_ = true;
+    Say(t, Priority::kDanger, "sensor", "Cannot see: " + r.status + ". Stop.", out);
+    return out;
+  }
+  if (sensor_lost_) {
+    sensor_lost_ = false;
+    last_by_kind_[KindIndex("sensor")].clear();
+    Say(t, Priority::kInfo, "sensor", "Sensor back.", out);
+  }
+  last_valid_t_ = t;
+  std::vector<std::pair<double, double>> belt;
+  bool danger = false;
+  if (r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m) {
+    std::ostringstream o;
+    o << "Stairs going " << (r.stairs.up ? "up" : "down") << ", " << r.stairs.steps << " steps, "
+      << Metres(r.stairs.distance_m) << " ahead.";
+    const bool near_down = !r.stairs.up && r.stairs.distance_m < 1.5;
+    danger = danger || near_down;
+    Say(t, near_down ? Priority::kDanger : Priority::kWarning, "stairs", o.str(), out,
+        std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""));
+    belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
+  } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
+    danger = true;
+    Say(t, Priority::kDanger, "dropoff",
+        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff");
+    belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
+  }
+  if (r.ramp.found && r.ramp.distance_m < 3.0) {
+    std::ostringstream o;
+    o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
+      << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";
+    Say(t, Priority::kInfo, "ramp", o.str(), out, r.ramp.up ? "up" : "down");
+  }
+  // Table I from the free directions and the nearest obstacle in front.
+  bool obstacle_front = false;
+  for (const auto& ob : r.obstacles) {
+    belt.emplace_back(ob.bearing_rad, ob.distance_m);
+    const double side = ob.bearing_rad > 0.35 ? 0 : ob.bearing_rad < -0.35 ? 2 : 1;
+    const auto beep = BeepFor(side == 0   ? Side::kLeft
+                              : side == 2 ? Side::kRight
+                                          : Side::kFront,
+                              ob.distance_m);
+    if (beep) out.beeps.push_back(*beep);
+    if (ob.distance_m < p_.obstacle_warn_m && std::abs(ob.center_G.y()) < 0.5 + ob.width_m / 2)
+      obstacle_front = true;
+  }
+  bool wall_left = false, wall_right = false;
+  for (const auto& pl : r.planes) {
+    if (pl.cls != stack::Label::kWall || pl.min_G.x() > 2.0) continue;
+    const double dist = std::abs(pl.centroid_G.y());
+    if (dist > 1.5) continue;
+    (pl.centroid_G.y() > 0 ? wall_left : wall_right) = true;
+  }
+  const std::string path =
+      TableOneInstruction(obstacle_front, r.free.left, r.free.ahead && !obstacle_front,
+                          r.free.right, wall_left, wall_right);
+  if (!danger) {
+    Say(t, obstacle_front ? Priority::kWarning : Priority::kInfo,
+        obstacle_front ? "obstacle" : "path", path, out);
+  }
+  out.belt = BeltFor(belt);
+  return out;
+}
+
+}  // namespace wayfind::feedback

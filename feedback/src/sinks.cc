@@ -1,0 +1,170 @@
+#include "wayfind/feedback/sinks.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+
+#include "wayfind/sensors/image_io.h"
+
+namespace wayfind::feedback {
+namespace {
+
+const char* PriorityName(Priority p) {
+  switch (p) {
+    case Priority::kInfo:
+      return "info";
+    case Priority::kWarning:
+      return "warning";
+    case Priority::kDanger:
+      return "danger";
+  }
+  return "info";
+}
+
+std::string JsonEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o;
+}
+
+// Mono 16-bit PCM from a WAV byte stream (espeak-ng --stdout writes a plain RIFF header).
+std::vector<float> DecodeWav(const std::string& bytes) {
+  std::vector<float> out;
+  if (bytes.size() < 44 || bytes.compare(0, 4, "RIFF") != 0) return out;
+  size_t pos = 12;
+  while (pos + 8 <= bytes.size()) {
+    const std::string id = bytes.substr(pos, 4);
+    uint32_t len;
+    std::memcpy(&len, bytes.data() + pos + 4, 4);
+    pos += 8;
+    if (id == "data") {
+      const size_t end = std::min(bytes.size(), pos + (len == 0xffffffffu ? bytes.size() : len));
+      for (size_t i = pos; i + 1 < end; i += 2) {
+        int16_t s;
+        std::memcpy(&s, bytes.data() + i, 2);
+        out.push_back(s / 32768.0f);
+      }
+      break;
+    }
+    pos += len;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string ConsoleLine(const Message& m) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(2);
+  o << "[" << m.t << " s] "
+    << (m.priority == Priority::kDanger    ? "DANGER "
+        : m.priority == Priority::kWarning ? "warning "
+                                           : "")
+    << m.text;
+  return o.str();
+}
+
+std::string JsonLine(const Message& m) {
+  std::ostringstream o;
+  o.precision(3);
+  o << std::fixed << "{\"t\": " << m.t << ", \"priority\": \"" << PriorityName(m.priority)
+    << "\", \"kind\": \"" << JsonEscape(m.kind) << "\", \"text\": \"" << JsonEscape(m.text)
+    << "\"}";
+  return o.str();
+}
+
+std::string BeltLine(const BeltPattern& p) {
+  std::ostringstream o;
+  o << "BELT";
+  for (double i : p.intensity)
+    o << " " << static_cast<int>(std::lround(std::clamp(i, 0.0, 1.0) * 255));
+  for (double h : p.pulse_hz) o << " " << static_cast<int>(std::lround(h * 10));
+  o << "\n";
+  return o.str();
+}
+
+void AudioTrack::Ensure(size_t n) {
+  if (left_.size() < n) {
+    left_.resize(n, 0.0f);
+    right_.resize(n, 0.0f);
+  }
+}
+
+void AudioTrack::AddBeep(double t, const Beep& b) {
+  const size_t start = static_cast<size_t>(std::max(0.0, t) * kRate);
+  const size_t n = static_cast<size_t>(0.12 * kRate);
+  Ensure(start + n);
+  for (size_t i = 0; i < n; ++i) {
+    const double env = std::sin(M_PI * i / n);  // no clicks
+    const float s = static_cast<float>(0.3 * env * std::sin(2 * M_PI * b.frequency_hz * i / kRate));
+    if (b.ear != Ear::kRight) left_[start + i] += s;
+    if (b.ear != Ear::kLeft) right_[start + i] += s;
+  }
+}
+
+bool AudioTrack::espeak_found() {
+  static const bool found = std::system("command -v espeak-ng > /dev/null 2>&1") == 0;
+  return found;
+}
+
+bool AudioTrack::AddSpeech(double t, const std::string& text) {
+  if (!espeak_found()) return false;
+  std::string safe;
+  for (char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || std::strchr(" ,.'-", c)) safe += c;
+  }
+  const std::string cmd = "espeak-ng --stdout -s 170 \"" + safe + "\" 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return false;
+  std::string bytes;
+  char buf[4096];
+  size_t got;
+  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) bytes.append(buf, got);
+  if (pclose(p) != 0) return false;
+  const std::vector<float> pcm = DecodeWav(bytes);
+  if (pcm.empty()) return false;
+  const size_t start = static_cast<size_t>(std::max(0.0, t) * kRate);
+  Ensure(start + pcm.size());
+  for (size_t i = 0; i < pcm.size(); ++i) {
+    left_[start + i] += 0.8f * pcm[i];
+    right_[start + i] += 0.8f * pcm[i];
+  }
+  return true;
+}
+
+void AudioTrack::Write(const std::string& path) const {
+  const uint32_t n = static_cast<uint32_t>(left_.size());
+  std::string data(44 + static_cast<size_t>(n) * 4, '\0');
+  auto put32 = [&](size_t at, uint32_t v) { std::memcpy(&data[at], &v, 4); };
+  auto put16 = [&](size_t at, uint16_t v) { std::memcpy(&data[at], &v, 2); };
+  std::memcpy(&data[0], "RIFF", 4);
+  put32(4, 36 + n * 4);
+  std::memcpy(&data[8], "WAVEfmt ", 8);
+  put32(16, 16);
+  put16(20, 1);
+  put16(22, 2);
+  put32(24, kRate);
+  put32(28, kRate * 4);
+  put16(32, 4);
+  put16(34, 16);
+  std::memcpy(&data[36], "data", 4);
+  put32(40, n * 4);
+  for (uint32_t i = 0; i < n; ++i) {
+    const auto l = static_cast<int16_t>(std::clamp(left_[i], -1.0f, 1.0f) * 32767);
+    const auto r = static_cast<int16_t>(std::clamp(right_[i], -1.0f, 1.0f) * 32767);
+    put16(44 + 4 * i, static_cast<uint16_t>(l));
+    put16(46 + 4 * i, static_cast<uint16_t>(r));
+  }
+  sensors::WriteFileAtomic(path, data);
+}
+
+}  // namespace wayfind::feedback

@@ -1,0 +1,86 @@
+#include "wayfind/feedback/wheelchair.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace wayfind::feedback {
+
+WheelchairCommand WheelchairAdvisor::Tick(double t) {
+  if (t - last_valid_t_ > p_.watchdog_s) {
+    last_ = {0.0, 0.0, true,
+             "no valid frame for " + std::to_string(static_cast<int>((t - last_valid_t_) * 1000)) +
+                 " ms"};
+  }
+  return last_;
+}
+
+WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& r, double speed) {
+  (void)speed;
+  if (!r.valid) {
+    last_ = {0.0, 0.0, true, "cannot see: " + r.status};
+    return last_;
+  }
+  last_valid_t_ = t;
+  // The nearest hazard ahead, measured from the camera.
+  double hazard = 1e9;
+  std::string why;
+  auto consider = [&](double d, const std::string& what) {
+    if (d < hazard) {
+      hazard = d;
+      why = what;
+    }
+  };
+  if (r.dropoff.found) consider(r.dropoff.distance_m, "drop-off");
+  if (r.stairs.found) consider(r.stairs.distance_m, r.stairs.up ? "stairs up" : "stairs down");
+  if (r.ramp.found && r.ramp.slope_deg > p_.max_slope_deg + 0.5)
+    consider(r.ramp.distance_m, "ramp too steep");
+  for (const auto& ob : r.obstacles) {
+    if (std::abs(ob.center_G.y()) < p_.lane_half_width_m + ob.width_m / 2)
+      consider(ob.distance_m, "obstacle");
+  }
+  // The drivability grid: obstacle cells in the lane ahead (walls, unseen objects).
+  const auto& g = r.grid;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = g.x0 + (i + 0.5) * g.cell_m;
+    if (x > hazard) break;
+    bool blocked = false;
+    for (int j = 0; j < g.ny && !blocked; ++j) {
+      const double y = g.y0 + (j + 0.5) * g.cell_m;
+      blocked = std::abs(y) < p_.lane_half_width_m && g.at(i, j) == stack::Drivability::kObstacle;
+    }
+    if (blocked) {
+      consider(x, "blocked");
+      break;
+    }
+  }
+  const double room = hazard - p_.front_m - p_.margin_m;
+  double limit = p_.max_speed_mps;
+  std::ostringstream o;
+  o.precision(2);
+  o << std::fixed;
+  if (room <= 0) {
+    limit = 0;
+    o << "stop: " << why << " " << hazard << " m ahead";
+  } else {
+    limit = std::min(limit, std::sqrt(2 * p_.decel_mps2 * room));  // can still brake in time
+    if (hazard < 1e8)
+      o << why << " " << hazard << " m ahead";
+    else
+      o << "ok";
+  }
+  if (r.ramp.found && r.ramp.distance_m < 1.0 && r.ramp.slope_deg <= p_.max_slope_deg + 0.5) {
+    limit = std::min(limit, p_.ramp_speed_mps);
+  }
+  // Steering: toward the free side when ahead is blocked within the safety distance.
+  double yaw = 0;
+  if (!r.free.ahead) {
+    if (r.free.left && !r.free.right) yaw = 0.5;
+    if (r.free.right && !r.free.left) yaw = -0.5;
+    if (r.free.left && r.free.right) yaw = r.free.left_m >= r.free.right_m ? 0.5 : -0.5;
+  }
+  last_ = {limit, yaw, limit < 0.05, o.str()};
+  return last_;
+}
+
+}  // namespace wayfind::feedback
