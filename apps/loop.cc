@@ -16,8 +16,9 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   feedback::WheelchairAdvisor advisor;
   std::optional<sensors::ImuSample> imu;
   std::vector<double> stack_ms;
-  double user_stop_until = -1;  // the simulated pedestrian waits after a danger message
-  bool user_halted = false;     // stopped for good (a drop-off ahead)
+  double user_stop_until = -1;          // the simulated pedestrian waits after a danger message
+  bool user_halted = false;             // stopped for good (a drop-off ahead)
+  double stairs_down_known_until = -1;  // the drop-off ahead is known to be stairs
   auto fault_at = [&](double t, Fault::Kind k) {
     return std::any_of(opt.faults.begin(), opt.faults.end(),
                        [&](const Fault& f) { return f.kind == k && t >= f.from_s && t < f.to_s; });
@@ -25,6 +26,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   auto deliver = [&](const feedback::GuideOutput& out, double t) {
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
+      res.message_positions_W.push_back(run.walker().BodyPose().translation());
       if (opt.on_message) opt.on_message(m);
       if (opt.audio) res.audio.AddSpeech(t, m.text);
       if (opt.user == User::kGuide) {
@@ -32,8 +34,11 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
         // free way ahead.
         // A drop-off halts the user until it is known for stairs going down, which are then
         // taken carefully.
-        if (m.kind == "dropoff") user_halted = true;
-        if (m.kind == "stairs" && m.text.find("down") != std::string::npos) user_halted = false;
+        if (m.kind == "dropoff" && t > stairs_down_known_until) user_halted = true;
+        if (m.kind == "stairs" && m.text.find("down") != std::string::npos) {
+          user_halted = false;
+          stairs_down_known_until = t + 10.0;
+        }
         if (m.priority == feedback::Priority::kDanger ||
             m.text.find("no way") != std::string::npos) {
           user_stop_until = t + 1.0;

@@ -42,6 +42,7 @@ struct CommandSample {
 struct LoopResult {
   std::vector<sim::SimEvent> events;
   std::vector<feedback::Message> messages;
+  std::vector<Eigen::Vector3d> message_positions_W;  // the walker's body when each was said
   std::vector<CommandSample> commands;  // wheelchair advice per frame (and watchdog ticks)
   int frames = 0;
   int valid_frames = 0;

@@ -24,7 +24,7 @@ add_dependencies(scenes_test wayfind_scene_data)
 wayfind_unit_test(stack_test stack_test.cc)
 target_link_libraries(stack_test PRIVATE wayfind::stack)
 
-wayfind_unit_test(feedback_test feedback_test.cc)
+wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 
 wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc)
@@ -86,3 +86,8 @@ add_test(NAME cli_dataset_bad_shard
 wayfind_unit_test(stack_scenes_test stack_scenes_test.cc)
 target_link_libraries(stack_scenes_test PRIVATE wayfind::stack wayfind::sim wayfind::scenes)
 add_dependencies(stack_scenes_test wayfind_scene_data)
+
+# Closed-loop scenario tests (simulator, stack, feedback, user or advisor).
+wayfind_unit_test(closed_loop_test closed_loop_test.cc)
+target_link_libraries(closed_loop_test PRIVATE wayfind_loop)
+add_dependencies(closed_loop_test wayfind_scene_data)

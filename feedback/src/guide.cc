@@ -89,6 +89,10 @@ void Guide::Say(double t, Priority pr, const std::string& kind, const std::strin
 
 GuideOutput Guide::Tick(double t) {
   GuideOutput out;
+  if (!started_) {
+    started_ = true;
+    last_valid_t_ = t;  // the clock starts with the first call
+  }
   if (t - last_valid_t_ > p_.sensor_timeout_s) {
     if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
     sensor_lost_ = true;
@@ -99,6 +103,10 @@ GuideOutput Guide::Tick(double t) {
 
 GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   GuideOutput out;
+  if (!started_) {
+    started_ = true;
+    last_valid_t_ = t;
+  }
   if (!r.valid) {
     if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
     sensor_lost_ = true;

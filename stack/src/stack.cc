@@ -776,7 +776,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     const size_t nc = static_cast<size_t>(g.nx) * g.ny;
     m.grid_sum.assign(nc, 0.0f);
     m.grid_n.assign(nc, 0);
-    std::vector<uint8_t> hard(nc, 0);  // cells holding obstacle, wall, stair or bump points
+    std::vector<uint8_t> hard(nc, 0);    // cells holding obstacle, wall, stair or bump points
+    std::vector<uint8_t> ground(nc, 0);  // cells holding floor or ramp points
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = m.pts_G[i];
       if (!std::isfinite(q.z())) continue;
@@ -791,6 +792,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       if (l == Label::kObstacle || l == Label::kWall || l == Label::kStairRiser ||
           l == Label::kStairTread)
         hard[c] = 2;
+      if (l == Label::kFloor || l == Label::kRamp) ground[c] = 1;
       if (l == Label::kBump && hard[c] == 0) hard[c] = 1;
     }
     g.height_m.assign(nc, std::numeric_limits<float>::quiet_NaN());
@@ -836,7 +838,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         if (!std::isfinite(g.height_m[c])) continue;
         const float gr = gradient(g.height_m, c, i, j);
         Drivability dv = Drivability::kFloor;
-        if (gr >= P.obstacle_gradient_m || hard[c] == 2 || g.height_m[c] < -P.bump_max_m) {
+        if (gr >= P.obstacle_gradient_m || hard[c] == 2 ||
+            (g.height_m[c] < -P.bump_max_m && !ground[c])) {
           dv = Drivability::kObstacle;
         } else if (gr >= P.bump_gradient_m || hard[c] == 1) {
           dv = Drivability::kBump;

@@ -62,7 +62,8 @@ class Guide {
            GuideOutput& out, const std::string& key = "");
 
   GuideParams p_;
-  double last_valid_t_ = -1e9;
+  bool started_ = false;
+  double last_valid_t_ = 0;
   bool sensor_lost_ = false;
   std::string last_text_;
   double last_said_t_ = -1e9;

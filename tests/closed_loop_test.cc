@@ -1,0 +1,164 @@
+// Closed-loop scenario tests: simulator -> stack -> feedback -> user or wheelchair advisor.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "loop.h"
+
+namespace wayfind::apps {
+namespace {
+
+const feedback::Message* FirstWith(const LoopResult& r, const std::string& needle) {
+  for (const auto& m : r.messages) {
+    if (m.text.find(needle) != std::string::npos) return &m;
+  }
+  return nullptr;
+}
+
+TEST(ClosedLoop, PedestrianHearsStairsDownBeforeTheEdgeAndWalksDownSafely) {
+  const sim::Scenario sc = sim::LoadScenario("walk_stairs_down");
+  LoopOptions opt;
+  opt.user = User::kGuide;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  const feedback::Message* m = FirstWith(r, "Stairs going down");
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_TRUE(r.goal_reached);
+  // The edge is at x = 4: the message came while it was at least 1.5 m ahead of the camera
+  // (0.1 m ahead of the walker's body).
+  const size_t i = static_cast<size_t>(m - r.messages.data());
+  EXPECT_GE(4.0 - (r.message_positions_W[i].x() + 0.1), 1.5 - 0.05) << "said at " << m->t << " s";
+}
+
+TEST(ClosedLoop, PedestrianStopsAtThePlatformEdge) {
+  const sim::Scenario sc = sim::LoadScenario("wheelchair_platform_edge");
+  sim::Scenario walk = sc;
+  walk.walker = sim::WalkerParams::Pedestrian();
+  LoopOptions opt;
+  opt.user = User::kGuide;
+  const LoopResult r = RunClosedLoop(walk, opt);
+  ASSERT_NE(FirstWith(r, "drop-off"), nullptr);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_LT(r.final_position_W.x(), 5.0 - 0.5);
+}
+
+TEST(ClosedLoop, WheelchairStopsBeforeThePlatformEdge) {
+  const sim::Scenario sc = sim::LoadScenario("wheelchair_platform_edge");
+  LoopOptions opt;
+  opt.user = User::kWheelchair;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LT(r.final_position_W.x(), 5.0 - 0.3);  // the chair's body origin, short of the edge
+  EXPECT_GT(r.final_position_W.x(), 2.5);        // it did drive up to it
+}
+
+TEST(ClosedLoop, WheelchairClimbsTheOneInTwelveRampAndRefusesTheOneInEight) {
+  const sim::Scenario sc = sim::LoadScenario("wheelchair_ramps");
+  LoopOptions opt;
+  opt.user = User::kWheelchair;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_EQ(r.collisions, 0);
+  // Up the 1:12 ramp (4 .. 7 m) onto the landing; the 1:8 ramp down from 8.5 m is refused.
+  EXPECT_GT(r.final_position_W.x(), 7.0);
+  EXPECT_LT(r.final_position_W.x(), 8.5);
+  EXPECT_NEAR(r.final_position_W.z(), 0.25, 0.03);
+  bool refused = false;
+  for (const auto& c : r.commands)
+    refused = refused || c.reason.find("ramp too steep") != std::string::npos;
+  EXPECT_TRUE(refused);
+}
+
+TEST(ClosedLoop, DefaultTourIsWalkedWithoutHarm) {
+  const sim::Scenario sc = sim::LoadScenario("walk_tour");
+  LoopOptions opt;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_TRUE(r.goal_reached);
+  const auto* ramp = FirstWith(r, "Ramp going up");
+  const auto* stairs = FirstWith(r, "Stairs going down");
+  ASSERT_NE(ramp, nullptr);
+  ASSERT_NE(stairs, nullptr);
+  EXPECT_LT(ramp->t, stairs->t);  // in the order they come
+}
+
+// Faults: the stack says so, the wheelchair stops within 200 ms, and it recovers.
+class Faults : public ::testing::TestWithParam<Fault::Kind> {};
+
+TEST_P(Faults, WheelchairStopsWithin200msAndRecovers) {
+  sim::Scenario sc = sim::LoadScenario("wheelchair_ramps");
+  sc.duration_s = 6.0;
+  LoopOptions opt;
+  opt.user = User::kWheelchair;
+  opt.faults.push_back({GetParam(), 2.0, 3.0});
+  const LoopResult r = RunClosedLoop(sc, opt);
+  // Stopped from 2.2 s to the end of the fault.
+  bool stopped_in_time = false, moving_before = false, moving_after = false;
+  for (const auto& c : r.commands) {
+    if (c.t > 1.0 && c.t < 1.9 && c.speed_limit > 0.1) moving_before = true;
+    if (c.t >= 2.2 && c.t < 3.0) {
+      EXPECT_TRUE(c.stop) << "at " << c.t << ": " << c.reason;
+      stopped_in_time = true;
+    }
+    if (c.t > 3.6 && c.speed_limit > 0.1) moving_after = true;
+  }
+  EXPECT_TRUE(moving_before);
+  EXPECT_TRUE(stopped_in_time);
+  EXPECT_TRUE(moving_after);
+  EXPECT_EQ(r.falls, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, Faults,
+                         ::testing::Values(Fault::Kind::kCameraSilent, Fault::Kind::kZeroFrames,
+                                           Fault::Kind::kBadValues),
+                         [](const auto& info) {
+                           switch (info.param) {
+                             case Fault::Kind::kCameraSilent:
+                               return std::string("CameraSilent");
+                             case Fault::Kind::kZeroFrames:
+                               return std::string("ZeroFrames");
+                             case Fault::Kind::kBadValues:
+                               return std::string("BadValues");
+                             default:
+                               return std::string("Other");
+                           }
+                         });
+
+TEST(Faults, GuideSaysSensorLostWhenFramesStopAndRecovers) {
+  sim::Scenario sc = sim::LoadScenario("walk_corridor");
+  sc.duration_s = 4.0;
+  LoopOptions opt;
+  opt.faults.push_back({Fault::Kind::kCameraSilent, 1.0, 2.0});
+  const LoopResult r = RunClosedLoop(sc, opt);
+  const auto* lost = FirstWith(r, "Sensor lost");
+  ASSERT_NE(lost, nullptr);
+  EXPECT_GT(lost->t, 1.0);
+  EXPECT_LT(lost->t, 1.7);
+  const auto* back = FirstWith(r, "Sensor back");
+  ASSERT_NE(back, nullptr);
+  EXPECT_GE(back->t, 2.0);
+}
+
+TEST(Faults, WithoutTheImuTheStackLevelsFromTheFloor) {
+  sim::Scenario sc = sim::LoadScenario("walk_corridor");
+  sc.duration_s = 2.0;
+  LoopOptions opt;
+  opt.faults.push_back({Fault::Kind::kImuGone, 0.0, 10.0});
+  int from_floor = 0, frames = 0;
+  opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& rep,
+                     const sim::ScenarioRun&) {
+    ++frames;
+    from_floor += rep.valid && !rep.tilt_from_imu;
+  };
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_GT(frames, 50);
+  EXPECT_EQ(from_floor, frames);
+  EXPECT_EQ(r.collisions, 0);
+}
+
+}  // namespace
+}  // namespace wayfind::apps

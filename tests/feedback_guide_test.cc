@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include "wayfind/feedback/guide.h"
+#include "wayfind/feedback/sinks.h"
+#include "wayfind/feedback/wheelchair.h"
+
+namespace wayfind::feedback {
+namespace {
+
+stack::SceneReport Clear() {
+  stack::SceneReport r;
+  r.valid = true;
+  r.floor_found = true;
+  r.free = {true, true, true, 2, 2, 2};
+  return r;
+}
+
+TEST(TableOne, SentencesOfTheNaviPaper) {
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, false, false),
+            "Attention, obstacle in front of you. You should turn left.");
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, false),
+            "Attention, obstacle in front of you. You should turn right.");
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, true),
+            "Attention, there's no way.");
+  EXPECT_EQ(TableOneInstruction(true, true, false, false, false, false),
+            "Attention, obstacle in front of you. Step to the left.");
+  EXPECT_EQ(TableOneInstruction(true, false, false, true, false, false),
+            "Attention, obstacle in front of you. Step to the right.");
+  EXPECT_EQ(TableOneInstruction(false, true, true, true, false, false),
+            "Attention, available way is left, ahead and right.");
+  EXPECT_EQ(TableOneInstruction(false, false, true, false, true, true),
+            "Attention, available way is ahead.");
+}
+
+TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
+  Guide g;
+  auto r = Clear();
+  r.stairs = {true, false, 5, 0.17, 0.29, 2.0, 0.0};
+  const auto out = g.Update(0.0, r);
+  ASSERT_FALSE(out.speech.empty());
+  EXPECT_EQ(out.speech.front().text, "Stairs going down, 5 steps, 2 metres ahead.");
+}
+
+TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
+  Guide g;
+  auto r = Clear();
+  EXPECT_EQ(g.Update(0.0, r).speech.size(), 1u);
+  EXPECT_TRUE(g.Update(1.0, r).speech.empty());
+  EXPECT_EQ(g.Update(5.0, r).speech.size(), 1u);  // after the 4 s hold
+  r.free.right = false;
+  EXPECT_EQ(g.Update(5.5, r).speech.size(), 1u);  // the way changed
+}
+
+TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
+  Guide g;
+  auto r = Clear();
+  r.dropoff = {true, 1.2, 0.9, 0.0};
+  r.ramp = {true, true, 4.8, 2.0, 0.0};
+  const auto out = g.Update(0.0, r);
+  ASSERT_GE(out.speech.size(), 2u);
+  EXPECT_EQ(out.speech.front().priority, Priority::kDanger);
+  EXPECT_NE(out.speech.front().text.find("drop-off"), std::string::npos);
+  EXPECT_TRUE(g.Tick(0.3).speech.empty());  // 0.3 s since the last report
+  const auto lost = g.Tick(0.6);
+  ASSERT_EQ(lost.speech.size(), 1u);
+  EXPECT_EQ(lost.speech[0].text, "Sensor lost. Stop.");
+  stack::SceneReport bad;
+  bad.status = "frame empty";
+  EXPECT_EQ(Guide().Update(0, bad).speech.at(0).text, "Cannot see: frame empty. Stop.");
+}
+
+TEST(Belt, MotorsFollowTheBearingAndDistance) {
+  EXPECT_EQ(*MotorForBearing(0.0), 3);
+  EXPECT_EQ(*MotorForBearing(1.5), 0);
+  EXPECT_EQ(*MotorForBearing(-1.5), 6);
+  EXPECT_FALSE(MotorForBearing(2.0).has_value());
+  const auto p = BeltFor({{0.0, 0.4}, {1.2, 2.5}});
+  EXPECT_GT(p.intensity[3], p.intensity[0]);
+  EXPECT_GT(p.pulse_hz[3], p.pulse_hz[0]);
+  EXPECT_EQ(p.intensity[6], 0.0);
+  EXPECT_EQ(BeltLine(p).substr(0, 5), "BELT ");
+}
+
+TEST(Wheelchair, StopsWithinTheBrakingDistanceAndOnTheWatchdog) {
+  WheelchairAdvisor adv;
+  auto r = Clear();
+  EXPECT_FALSE(adv.Update(0.0, r, 0.5).stop);
+  r.dropoff = {true, 0.7, 0.9, 0.0};  // 0.7 m from the camera: less than front + margin
+  const auto c = adv.Update(0.1, r, 0.5);
+  EXPECT_TRUE(c.stop);
+  EXPECT_NE(c.reason.find("drop-off"), std::string::npos);
+  r.dropoff = {true, 1.0, 0.9, 0.0};
+  const auto slow = adv.Update(0.2, r, 0.5);
+  EXPECT_FALSE(slow.stop);
+  EXPECT_LT(slow.speed_limit_mps, 1.0);
+  EXPECT_FALSE(adv.Tick(0.35).stop);     // 150 ms since the last frame
+  EXPECT_TRUE(adv.Tick(0.45).stop);      // 250 ms: the watchdog
+  r.ramp = {true, true, 7.1, 1.0, 0.0};  // 1:8, steeper than ADA's 1:12
+  r.dropoff = {};
+  EXPECT_TRUE(adv.Update(0.5, r, 0.3).speed_limit_mps < 1.0);
+}
+
+}  // namespace
+}  // namespace wayfind::feedback
