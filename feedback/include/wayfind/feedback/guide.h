@@ -65,6 +65,7 @@ class Guide {
   bool started_ = false;
   double last_valid_t_ = 0;
   bool sensor_lost_ = false;
+  bool stairs_near_ = false;
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[8];
