@@ -12,6 +12,7 @@ void RegisterDataset(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterDetect(CLI::App& app);
 void RegisterRun(CLI::App& app);
+void RegisterReplay(CLI::App& app);
 
 void SetExitCode(int code);
 int ExitCode();

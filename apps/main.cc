@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterEval(app);
   wayfind::apps::RegisterDetect(app);
   wayfind::apps::RegisterRun(app);
+  wayfind::apps::RegisterReplay(app);
 
   try {
     app.parse(argc, argv);

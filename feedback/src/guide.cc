@@ -126,7 +126,8 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     o << "Stairs going " << (r.stairs.up ? "up" : "down") << ", " << r.stairs.steps << " steps, "
       << Metres(r.stairs.distance_m) << " ahead.";
     // Danger under 1.5 m, with hysteresis so that distance jitter does not repeat it.
-    const bool near_down = !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
+    const bool near_down =
+        !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
     danger = danger || near_down;
     Say(t, near_down ? Priority::kDanger : Priority::kWarning, "stairs", o.str(), out,

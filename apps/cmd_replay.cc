@@ -1,0 +1,93 @@
+// wayfind replay: the stack and the feedback on a recorded sequence (TUM layout: ours from
+// `wayfind dataset` / `record`, or a public TUM sequence), printing the feedback as it happens.
+#include <filesystem>
+#include <iostream>
+
+#include "commands.h"
+#include "wayfind/feedback/guide.h"
+#include "wayfind/feedback/sinks.h"
+#include "wayfind/feedback/wheelchair.h"
+#include "wayfind/sensors/recording.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::apps {
+namespace {
+
+struct ReplayArgs {
+  std::string dir;
+  std::string user = "guide";
+  std::string intrinsics;
+  double camera_height = 0;
+  bool no_imu = false;
+};
+
+int Run(const ReplayArgs& a) {
+  std::unique_ptr<sensors::TumSequence> seq;
+  try {
+    std::optional<sensors::Intrinsics> k;
+    if (!a.intrinsics.empty()) k = sensors::ReadCameraYaml(a.intrinsics);
+    seq = std::make_unique<sensors::TumSequence>(a.dir, k);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  if (a.user != "guide" && a.user != "wheelchair") {
+    std::cerr << "error: --user must be guide or wheelchair\n";
+    return 2;
+  }
+  stack::StackParams p;
+  p.camera_height_m = a.camera_height;
+  stack::Stack st(p);
+  feedback::Guide guide;
+  feedback::WheelchairAdvisor advisor;
+  const auto& imu = seq->imu_samples();
+  size_t ii = 0;
+  std::optional<sensors::ImuSample> att;
+  sensors::RgbdFrame f;
+  int frames = 0, valid = 0;
+  std::string last_reason;
+  while (true) {
+    try {
+      if (!seq->Next(f)) break;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+    while (ii < imu.size() && imu[ii].stamp_ns <= f.stamp_ns) att = imu[ii++];
+    if (a.no_imu || (att && !att->rpy_rad)) att.reset();
+    const double t = f.stamp_ns * 1e-9;
+    const auto& r = st.Process(f, att);
+    ++frames;
+    valid += r.valid;
+    if (a.user == "guide") {
+      for (const auto& m : guide.Update(t, r).speech) std::cout << feedback::ConsoleLine(m) << "\n";
+    } else {
+      const auto c = advisor.Update(t, r, 0.5);
+      if (c.reason != last_reason) {
+        std::cout << "[" << t << " s] limit " << c.speed_limit_mps << " m/s"
+                  << (c.stop ? " STOP" : "") << ": " << c.reason << "\n";
+        last_reason = c.reason;
+      }
+    }
+  }
+  std::cout << "replayed " << frames << " frames of " << a.dir << " (" << valid
+            << " the stack could see)\n";
+  return frames > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void RegisterReplay(CLI::App& app) {
+  static ReplayArgs args;
+  auto* cmd = app.add_subcommand(
+      "replay", "Run the stack and the feedback on a recorded sequence (TUM layout)");
+  cmd->add_option("DIR", args.dir, "Sequence folder (associations.txt or depth.txt)")->required();
+  cmd->add_option("--user", args.user, "guide or wheelchair")->capture_default_str();
+  cmd->add_option("--intrinsics", args.intrinsics, "camera.yaml when the folder has none");
+  cmd->add_option("--camera-height", args.camera_height,
+                  "Expected camera height above the floor (m)");
+  cmd->add_flag("--no-imu", args.no_imu, "Ignore recorded attitude");
+  cmd->callback([] { SetExitCode(Run(args)); });
+}
+
+}  // namespace wayfind::apps
