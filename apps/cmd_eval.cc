@@ -268,8 +268,11 @@ int Run(const EvalArgs& a) {
             within4[lvl] += px;
             if (key & 1) within3[lvl] += px;
           }
+          // Steps up to the farthest level seen (a first step below the image still counts).
           int visible = 0, visible3 = 0;
-          for (const auto& [lvl, px] : within4) visible += px >= 40;
+          for (const auto& [lvl, px] : within4) {
+            if (px >= 40) visible = std::max(visible, std::abs(lvl));
+          }
           for (const auto& [lvl, px] : within3) visible3 += px >= 40;
           const double truth_dist = edge_G.x();
           if (visible3 >= 2 && truth_dist > 0) {

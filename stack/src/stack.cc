@@ -364,18 +364,25 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       }
     }
     // Walk the levels up and down from the floor in riser-sized steps.
-    auto chain = [&](int sign) {
+    // When the floor is assumed (out of view, as one stands right before stairs going up), the
+    // first level may be hidden below the image too: the walk may then begin two risers up,
+    // and `skipped` counts the hidden level.
+    auto chain = [&](int sign, int& skipped) {
       std::vector<double> levels;
       double last = 0;
+      skipped = 0;
       for (int guard = 0; guard < 30; ++guard) {
         double best = 0;
         bool found = false;
         for (double pk : peaks) {
           const double dz = sign * (pk - last);
-          if (dz >= P.riser_min_m && dz <= P.riser_max_m) {
+          const bool gap = levels.empty() && r.floor_assumed && dz >= 2 * P.riser_min_m &&
+                           dz <= 2 * P.riser_max_m;
+          if ((dz >= P.riser_min_m && dz <= P.riser_max_m) || gap) {
             if (!levels.empty()) {
-              const double prev = std::abs(
-                  levels.size() >= 2 ? levels.back() - levels[levels.size() - 2] : levels.back());
+              const double prev = levels.size() >= 2
+                                      ? std::abs(levels.back() - levels[levels.size() - 2])
+                                      : std::abs(levels.back()) / (1 + skipped);
               if (std::abs(dz - prev) > 0.04) continue;
             }
             if (!found || std::abs(pk - last) < std::abs(best - last)) {
@@ -385,14 +392,17 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
           }
         }
         if (!found) break;
+        if (levels.empty() && sign * best > P.riser_max_m) skipped = 1;
         levels.push_back(best);
         last = best;
       }
       return levels;
     };
-    const std::vector<double> up = chain(+1), down = chain(-1);
+    int skipped_up = 0, skipped_down = 0;
+    const std::vector<double> up = chain(+1, skipped_up), down = chain(-1, skipped_down);
     const bool is_up = up.size() >= down.size();
     const std::vector<double>& lv = is_up ? up : down;
+    const int skipped = is_up ? skipped_up : skipped_down;
     // Each level must be a horizontal plane in the lane.
     std::vector<int> level_plane(lv.size(), -1);
     for (size_t k = 0; k < lv.size(); ++k) {
@@ -435,7 +445,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       StairReport& st = r.stairs;
       st.found = true;
       st.up = is_up;
-      st.steps = static_cast<int>(supported);
+      st.steps = static_cast<int>(supported) + skipped;
       // Per level, from the lane's points at its height: extent and mean height.
       struct LevelStats {
         double xmin = 1e9, xmax = -1e9, ysum = 0, hsum = 0;
@@ -466,8 +476,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       for (size_t k = 0; k < supported; ++k) {
         const double h = level_plane[k] >= 0 ? r.planes[level_plane[k]].height_m
                                              : ls[k].hsum / std::max(1, ls[k].n);
-        num += (k + 1) * std::abs(h);
-        den += (k + 1.0) * (k + 1.0);
+        const double idx = static_cast<double>(k + 1 + skipped);
+        num += idx * std::abs(h);
+        den += idx * idx;
       }
       st.riser_m = num / den;
       for (size_t k = 0; k < supported; ++k) {
@@ -486,7 +497,6 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       std::vector<double> edges;
       if (is_up) {
         for (size_t k = 0; k < supported; ++k) edges.push_back(ls[k].xmin);
-        // The first edge may be below the image: step back from the first level seen whole.
         st.distance_m = edges.front();
       } else {
         double fmax = -1e9;
@@ -508,6 +518,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
         st.tread_m = diffs[diffs.size() / 2];
       }
+      // A hidden first level: its edge lies one tread nearer than the first one seen.
+      if (skipped && is_up)
+        st.distance_m = std::max(0.0, st.distance_m - (st.tread_m > 0 ? st.tread_m : 0.29));
       st.bearing_rad = std::atan2(ls[0].ysum / std::max(1, ls[0].n), std::max(0.1, st.distance_m));
       // Pixels of the stair by height: at a level - tread; between levels - riser.
       const double xs0 = is_up ? ls[0].xmin - 0.05 : st.distance_m - 0.05;
