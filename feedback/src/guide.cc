@@ -93,10 +93,11 @@ GuideOutput Guide::Tick(double t) {
     started_ = true;
     last_valid_t_ = t;  // the clock starts with the first call
   }
-  if (t - last_valid_t_ > p_.sensor_timeout_s) {
+  // Silence after an invalid report is the same situation: said once, repeated after the hold.
+  if (t - last_valid_t_ > p_.sensor_timeout_s && !sensor_lost_) {
     if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, "sensor", "Sensor lost. Stop.", out);
+    Say(t, Priority::kDanger, "sensor", "Sensor lost. Stop.", out, "lost");
   }
   return out;
 }
@@ -110,7 +111,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (!r.valid) {
     if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, "sensor", "Cannot see: " + r.status + ". Stop.", out);
+    Say(t, Priority::kDanger, "sensor", "Cannot see: " + r.status + ". Stop.", out, "lost");
     return out;
   }
   if (sensor_lost_) {

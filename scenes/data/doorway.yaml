@@ -6,6 +6,7 @@ elements:
     length: 8
     width: 2.0
     height: 2.6
+    closed_end: true
   - type: doorway
     position: [4, 0, 0]
     span: 2.0

@@ -12,6 +12,11 @@ elements:
     size: [10, 1.6, 0]
     roughness: 0.02
     cell: 0.1
+  - type: wall               # the end of the path
+    position: [10.05, -2.0, 0]
+    yaw_deg: 90
+    length: 4
+    height: 2.0
 poses:
   start: {position: [0.5, 0.5, 0], yaw_deg: 0}
   goal: {position: [9.5, 0.5, 0], yaw_deg: 0}

@@ -15,6 +15,7 @@ elements:
     width: 1.6
     direction: up
     landing: 2.0
+    end_wall: true
   - type: corridor
     position: [4, 0, 0]
     length: 3.16
@@ -22,6 +23,7 @@ elements:
     height: 3.2
     floor: false
     ceiling: false
+    closed_end: true
 poses:
   start: {position: [0.5, 0, 0], yaw_deg: 0}
   goal: {position: [6.5, 0, 0.85], yaw_deg: 0}

@@ -3,6 +3,7 @@ scene: t_junction
 walker:
   type: pedestrian
   start: start
+  waypoints: [[8.8, 0, 0]]
   goal: goal
   speed: 1.2
   camera_height: 1.3
@@ -12,5 +13,5 @@ sensors:
   noise: kinect1
   camera_rate_hz: 30
   imu_rate_hz: 100
-duration: 10
+duration: 14
 seed: 1
