@@ -5,8 +5,14 @@ target_include_directories(wayfind_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_loop PUBLIC wayfind::sim wayfind::stack wayfind::feedback)
 wayfind_warnings(wayfind_loop)
 
-add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc)
-target_link_libraries(wayfind PRIVATE wayfind_loop wayfind::scenes wayfind::sim wayfind::stack
+# wayfind_live: live sessions from real sensors (no simulator).
+add_library(wayfind_live live.cc)
+target_include_directories(wayfind_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wayfind_live PUBLIC wayfind::stack wayfind::feedback wayfind::sensors)
+wayfind_warnings(wayfind_live)
+
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc)
+target_link_libraries(wayfind PRIVATE wayfind_loop wayfind_live wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 target_compile_definitions(wayfind PRIVATE WAYFIND_VERSION="${PROJECT_VERSION}")

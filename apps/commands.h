@@ -13,6 +13,7 @@ void RegisterEval(CLI::App& app);
 void RegisterDetect(CLI::App& app);
 void RegisterRun(CLI::App& app);
 void RegisterReplay(CLI::App& app);
+void RegisterLive(CLI::App& app);
 
 void SetExitCode(int code);
 int ExitCode();

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterDetect(app);
   wayfind::apps::RegisterRun(app);
   wayfind::apps::RegisterReplay(app);
+  wayfind::apps::RegisterLive(app);
 
   try {
     app.parse(argc, argv);

@@ -17,6 +17,9 @@ endfunction()
 wayfind_unit_test(sensors_test sensors_test.cc)
 target_link_libraries(sensors_test PRIVATE wayfind::sensors)
 
+wayfind_unit_test(sensors_hw_test sensors_hw_test.cc)
+target_link_libraries(sensors_hw_test PRIVATE wayfind::sensors)
+
 wayfind_unit_test(scenes_test scenes_test.cc)
 target_link_libraries(scenes_test PRIVATE wayfind::scenes PkgConfig::ASSIMP)
 add_dependencies(scenes_test wayfind_scene_data)

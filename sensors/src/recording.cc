@@ -121,8 +121,9 @@ TumSequence::TumSequence(const std::string& dir, std::optional<Intrinsics> intri
   if (fs::exists(d / "associations.txt")) {
     const std::string p = (d / "associations.txt").string();
     for (const auto& [line, c] : ReadTable(p, ' ')) {
-      if (c.size() < 4) Fail(p, line, "expected: timestamp depth timestamp rgb");
-      frames_.push_back({SecondsToNs(c[0], p, line), (d / c[1]).string(), (d / c[3]).string()});
+      if (c.size() != 2 && c.size() < 4) Fail(p, line, "expected: timestamp depth [timestamp rgb]");
+      frames_.push_back({SecondsToNs(c[0], p, line), (d / c[1]).string(),
+                         c.size() >= 4 ? (d / c[3]).string() : ""});
     }
   } else {
     const std::string p = (d / "depth.txt").string();

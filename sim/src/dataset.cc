@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/recording.h"
 
 namespace wayfind::sim {
 namespace fs = std::filesystem;
@@ -97,12 +98,7 @@ std::string CameraYaml(const Scenario& s) {
 
 }  // namespace
 
-std::string TumStamp(sensors::TimestampNs ns) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%lld.%06lld", static_cast<long long>(ns / 1000000000),
-                static_cast<long long>((ns % 1000000000) / 1000));
-  return buf;
-}
+std::string TumStamp(sensors::TimestampNs ns) { return sensors::TumStamp(ns); }
 
 std::vector<std::string> ShardOf(const std::vector<std::string>& items, int i, int n) {
   if (n < 1 || i < 0 || i >= n) throw std::invalid_argument("shard must be i/N with 0 <= i < N");

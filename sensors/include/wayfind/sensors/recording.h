@@ -64,6 +64,34 @@ class TumImu final : public ImuSource {
 RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, const Intrinsics& k,
                         const std::string& color_png = "");
 
+/// TUM-style time stamp: seconds with 6 decimals.
+std::string TumStamp(TimestampNs ns);
+
+/// Writes a session as it happens in the layout TumSequence reads (that of `wayfind dataset`,
+/// without ground truth): depth/ (PNG, value / 5000 = z in metres) and rgb/ PNGs named by time
+/// stamp, depth.txt rgb.txt associations.txt, accelerometer.txt, imu0/data.csv,
+/// imu0/attitude.csv and camera.yaml. Images go through temporary names; the text files stream
+/// under "<name>.tmp" and get their names in Close(). Memory does not grow with the frames.
+class TumWriter {
+ public:
+  /// Creates `dir`. Throws std::runtime_error when it cannot.
+  TumWriter(const std::string& dir, const Intrinsics& k, const std::string& source);
+  ~TumWriter();  // closes when Close() was not called (errors are then swallowed)
+  TumWriter(const TumWriter&) = delete;
+  TumWriter& operator=(const TumWriter&) = delete;
+  void AddFrame(const RgbdFrame& frame);
+  void AddImu(const ImuSample& sample);
+  /// Finishes the text files. Throws std::runtime_error on a write failure.
+  void Close();
+  uint64_t frames() const { return frames_; }
+  uint64_t imu_samples() const { return imu_samples_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  uint64_t frames_ = 0, imu_samples_ = 0;
+};
+
 /// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy).
 Intrinsics ReadCameraYaml(const std::string& path);
 

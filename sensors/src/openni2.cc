@@ -1,0 +1,320 @@
+// The OpenNI2 backend (built when libopenni2-dev is found).
+#include "wayfind/sensors/openni2.h"
+
+#include <OpenNI.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+namespace wayfind::sensors {
+namespace {
+namespace fs = std::filesystem;
+
+void Initialise() {
+  static std::once_flag once;
+  static std::string error;
+  std::call_once(once, [] {
+    if (openni::OpenNI::initialize() != openni::STATUS_OK)
+      error = std::string("OpenNI2 did not initialise: ") + openni::OpenNI::getExtendedError();
+  });
+  if (!error.empty()) throw std::runtime_error(error);
+}
+
+bool IsFile(const std::string& uri) {
+  return uri.size() > 4 && uri.compare(uri.size() - 4, 4, ".oni") == 0;
+}
+
+bool IsDepthFormat(openni::PixelFormat f) {
+  return f == openni::PIXEL_FORMAT_DEPTH_1_MM || f == openni::PIXEL_FORMAT_DEPTH_100_UM;
+}
+
+// The supported mode closest to the wanted size and rate, among those `accept` allows.
+template <typename Accept>
+bool ChooseMode(const openni::SensorInfo& info, int w, int h, int fps, Accept accept,
+                openni::VideoMode& out) {
+  const auto& modes = info.getSupportedVideoModes();
+  double best = 1e18;
+  for (int i = 0; i < modes.getSize(); ++i) {
+    const auto& m = modes[i];
+    if (!accept(m.getPixelFormat())) continue;
+    const double cost = std::abs(m.getResolutionX() * m.getResolutionY() - w * h) +
+                        1000.0 * std::abs(m.getFps() - fps);
+    if (cost < best) {
+      best = cost;
+      out = m;
+    }
+  }
+  return best < 1e18;
+}
+
+class OpenNi2Source final : public RgbdSource {
+ public:
+  explicit OpenNi2Source(const OpenNi2Options& o) : opt_(o) {
+    Initialise();
+    std::string uri = o.uri == "openni" ? "" : o.uri;
+    is_file_ = IsFile(uri);
+    if (is_file_ && !fs::exists(uri)) throw std::runtime_error("no such recording: " + uri);
+    if (uri.empty()) {
+      openni::Array<openni::DeviceInfo> list;
+      openni::OpenNI::enumerateDevices(&list);
+      if (list.getSize() == 0) {
+        throw std::runtime_error(
+            "no OpenNI2 camera found: check that it is plugged in and powered (lsusb), that "
+            "this user may access it (udev rules), and that a Kinect v1 has libfreenect's "
+            "OpenNI2 driver");
+      }
+      uri = list[0].getUri();
+    }
+    uri_ = uri;
+    if (device_.open(uri.c_str()) != openni::STATUS_OK) {
+      throw std::runtime_error("cannot open OpenNI2 device '" + uri +
+                               "': " + openni::OpenNI::getExtendedError());
+    }
+    if (!device_.hasSensor(openni::SENSOR_DEPTH) ||
+        depth_.create(device_, openni::SENSOR_DEPTH) != openni::STATUS_OK) {
+      Close();
+      throw std::runtime_error("OpenNI2 device '" + uri + "' has no depth stream");
+    }
+    openni::VideoMode mode;
+    if (!is_file_ &&
+        ChooseMode(depth_.getSensorInfo(), o.width, o.height, o.fps, IsDepthFormat, mode)) {
+      depth_.setVideoMode(mode);
+    }
+    if (depth_.isPropertySupported(openni::STREAM_PROPERTY_MIRRORING))
+      depth_.setMirroringEnabled(false);
+    if (o.color && device_.hasSensor(openni::SENSOR_COLOR) &&
+        color_.create(device_, openni::SENSOR_COLOR) == openni::STATUS_OK) {
+      has_color_ = true;
+      const auto dm = depth_.getVideoMode();
+      openni::VideoMode cm;
+      if (!is_file_ &&
+          ChooseMode(
+              color_.getSensorInfo(), dm.getResolutionX(), dm.getResolutionY(), dm.getFps(),
+              [](openni::PixelFormat f) { return f == openni::PIXEL_FORMAT_RGB888; }, cm)) {
+        color_.setVideoMode(cm);
+      }
+      if (color_.isPropertySupported(openni::STREAM_PROPERTY_MIRRORING))
+        color_.setMirroringEnabled(false);
+      if (o.registration &&
+          device_.isImageRegistrationModeSupported(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR)) {
+        device_.setImageRegistrationMode(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR);
+        registered_ = true;
+      }
+      device_.setDepthColorSyncEnabled(true);
+    }
+    if (auto* pc = device_.getPlaybackControl()) {
+      // Frames at the recorded pace, once. (Speed -1, one frame per read, blocks for ever in
+      // readFrame with Debian's OniFile driver 2.2.0.33.)
+      pc->setRepeatEnabled(false);
+      pc->setSpeed(1.0f);
+      file_frames_ = pc->getNumberOfFrames(depth_);
+    }
+    if (depth_.start() != openni::STATUS_OK) {
+      Close();
+      throw std::runtime_error("cannot start the depth stream of '" + uri +
+                               "': " + openni::OpenNI::getExtendedError());
+    }
+    if (has_color_ && color_.start() != openni::STATUS_OK) has_color_ = false;
+    const auto dm = depth_.getVideoMode();
+    double hfov = depth_.getHorizontalFieldOfView(), vfov = depth_.getVerticalFieldOfView();
+    if (!(hfov > 0.1 && vfov > 0.1)) {  // not reported: Kinect v1
+      const auto k1 = Intrinsics::KinectV1();
+      hfov = 2 * std::atan(k1.width / (2 * k1.fx));
+      vfov = 2 * std::atan(k1.height / (2 * k1.fy));
+      fov_assumed_ = true;
+    }
+    k_ = Intrinsics::FromFov(dm.getResolutionX(), dm.getResolutionY(), hfov * 180 / M_PI,
+                             vfov * 180 / M_PI);
+    if (!o.record_oni.empty()) {
+      record_tmp_ = o.record_oni + ".tmp.oni";
+      if (recorder_.create(record_tmp_.c_str()) != openni::STATUS_OK ||
+          recorder_.attach(depth_) != openni::STATUS_OK ||
+          (has_color_ && recorder_.attach(color_, true) != openni::STATUS_OK) ||
+          recorder_.start() != openni::STATUS_OK) {
+        Close();
+        throw std::runtime_error("cannot record to " + o.record_oni + ": " +
+                                 openni::OpenNI::getExtendedError());
+      }
+      recording_ = true;
+    }
+  }
+
+  ~OpenNi2Source() override { Close(); }
+
+  bool Next(RgbdFrame& frame) override {
+    while (true) {
+      const auto s = Read(frame, 1.0);
+      if (s == ReadStatus::kFrame) return true;
+      if (s == ReadStatus::kEnd) return false;
+    }
+  }
+
+  ReadStatus Read(RgbdFrame& frame, double timeout_s) override {
+    if (is_file_ && file_frames_ >= 0 && read_ >= static_cast<uint64_t>(file_frames_))
+      return ReadStatus::kEnd;
+    const double wait_s = is_file_ ? opt_.file_timeout_s : timeout_s;
+    openni::VideoStream* streams[] = {&depth_};
+    int ready = -1;
+    if (openni::OpenNI::waitForAnyStream(streams, 1, &ready,
+                                         std::max(1, static_cast<int>(wait_s * 1000))) !=
+        openni::STATUS_OK) {
+      if (!is_file_) return ReadStatus::kTimeout;
+      if (read_ > 0) return ReadStatus::kEnd;
+      throw std::runtime_error("the recording " + uri_ + " delivered no frame in " +
+                               std::to_string(opt_.file_timeout_s) + " s (its index lists " +
+                               std::to_string(file_frames_) + " frames)");
+    }
+    if (depth_.readFrame(&dframe_) != openni::STATUS_OK || !dframe_.isValid())
+      return ReadStatus::kTimeout;
+    CopyDepth(frame);
+    frame.color.width = frame.color.height = 0;
+    frame.color.rgb.clear();
+    if (has_color_) {
+      openni::VideoStream* cs[] = {&color_};
+      if (openni::OpenNI::waitForAnyStream(cs, 1, &ready, 50) == openni::STATUS_OK &&
+          color_.readFrame(&cframe_) == openni::STATUS_OK && cframe_.isValid()) {
+        CopyColor(frame);
+      }
+    }
+    ++read_;
+    return ReadStatus::kFrame;
+  }
+
+  Intrinsics intrinsics() const override { return k_; }
+
+  std::string description() const override {
+    std::string d = (is_file_ ? "OpenNI2 recording " : "OpenNI2 device ") + uri_ + ", " +
+                    std::to_string(k_.width) + "x" + std::to_string(k_.height) + " depth";
+    if (has_color_) d += registered_ ? " + colour (registered)" : " + colour (not registered)";
+    if (fov_assumed_) d += ", field of view not reported: Kinect v1 assumed";
+    return d;
+  }
+
+ private:
+  void CopyDepth(RgbdFrame& f) {
+    const int w = dframe_.getWidth(), h = dframe_.getHeight();
+    if (f.depth.width != w || f.depth.height != h) f.depth.Resize(w, h);
+    const bool um100 = dframe_.getVideoMode().getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_100_UM;
+    const auto* base = static_cast<const uint8_t*>(dframe_.getData());
+    const int stride = dframe_.getStrideInBytes();
+    for (int v = 0; v < h; ++v) {
+      const auto* row = reinterpret_cast<const uint16_t*>(base + static_cast<size_t>(v) * stride);
+      uint16_t* out = f.depth.mm.data() + static_cast<size_t>(v) * w;
+      if (um100) {
+        for (int u = 0; u < w; ++u) out[u] = static_cast<uint16_t>((row[u] + 5) / 10);
+      } else {
+        std::copy(row, row + w, out);
+      }
+    }
+    const uint64_t ts = dframe_.getTimestamp();  // microseconds, device clock
+    if (!have_first_) {
+      first_ts_ = ts;
+      have_first_ = true;
+    }
+    f.stamp_ns = static_cast<TimestampNs>(ts >= first_ts_ ? ts - first_ts_ : 0) * 1000;
+    f.sequence = read_;
+    f.intrinsics = k_;
+    if (k_.width != w || k_.height != h) {  // the mode changed under us: scale
+      f.intrinsics = Intrinsics::FromFov(w, h, 2 * std::atan(k_.width / (2 * k_.fx)) * 180 / M_PI,
+                                         2 * std::atan(k_.height / (2 * k_.fy)) * 180 / M_PI);
+    }
+  }
+
+  void CopyColor(RgbdFrame& f) {
+    if (cframe_.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888) return;
+    const int cw = cframe_.getWidth(), ch = cframe_.getHeight();
+    const int w = f.depth.width, h = f.depth.height;
+    f.color.Resize(w, h);  // on the depth grid (nearest pixel when the sizes differ)
+    const auto* base = static_cast<const uint8_t*>(cframe_.getData());
+    const int stride = cframe_.getStrideInBytes();
+    for (int v = 0; v < h; ++v) {
+      const int cv = std::min(ch - 1, v * ch / h);
+      for (int u = 0; u < w; ++u) {
+        const int cu = std::min(cw - 1, u * cw / w);
+        const uint8_t* p = base + static_cast<size_t>(cv) * stride + 3 * cu;
+        uint8_t* q = f.color.rgb.data() + 3 * (static_cast<size_t>(v) * w + u);
+        q[0] = p[0];
+        q[1] = p[1];
+        q[2] = p[2];
+      }
+    }
+  }
+
+  void Close() {
+    if (recording_) {
+      recorder_.stop();
+      recorder_.destroy();
+      recording_ = false;
+      std::error_code ec;
+      fs::rename(record_tmp_, opt_.record_oni, ec);
+    }
+    dframe_.release();
+    cframe_.release();
+    if (color_.isValid()) color_.stop();
+    if (depth_.isValid()) depth_.stop();
+    // The Dummy driver's frame thread outlives stop() by up to a frame period and crashes on
+    // a destroyed stream: let it finish.
+    if (uri_ == "Dummy") std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (color_.isValid()) color_.destroy();
+    if (depth_.isValid()) depth_.destroy();
+    if (device_.isValid()) device_.close();
+  }
+
+  OpenNi2Options opt_;
+  std::string uri_;
+  bool is_file_ = false, has_color_ = false, registered_ = false, fov_assumed_ = false;
+  bool recording_ = false;
+  std::string record_tmp_;
+  openni::Device device_;
+  openni::VideoStream depth_, color_;
+  openni::VideoFrameRef dframe_, cframe_;
+  openni::Recorder recorder_;
+  Intrinsics k_;
+  int file_frames_ = -1;
+  uint64_t read_ = 0;
+  uint64_t first_ts_ = 0;
+  bool have_first_ = false;
+};
+
+}  // namespace
+
+bool OpenNi2Built() { return true; }
+
+std::vector<std::string> ListOpenNi2Devices() {
+  Initialise();
+  openni::Array<openni::DeviceInfo> list;
+  openni::OpenNI::enumerateDevices(&list);
+  std::vector<std::string> out;
+  for (int i = 0; i < list.getSize(); ++i)
+    out.push_back(std::string(list[i].getUri()) + " (" + list[i].getVendor() + " " +
+                  list[i].getName() + ")");
+  return out;
+}
+
+std::unique_ptr<RgbdSource> OpenOpenNi2(const OpenNi2Options& options) {
+  return std::make_unique<OpenNi2Source>(options);
+}
+
+int OniFrameCount(const std::string& path) {
+  Initialise();
+  if (!fs::exists(path)) throw std::runtime_error("no such recording: " + path);
+  openni::Device dev;
+  if (dev.open(path.c_str()) != openni::STATUS_OK)
+    throw std::runtime_error("cannot open " + path + ": " + openni::OpenNI::getExtendedError());
+  openni::VideoStream depth;
+  int n = -1;
+  if (depth.create(dev, openni::SENSOR_DEPTH) == openni::STATUS_OK) {
+    if (auto* pc = dev.getPlaybackControl()) n = pc->getNumberOfFrames(depth);
+    depth.destroy();
+  }
+  dev.close();
+  if (n < 0) throw std::runtime_error(path + " has no depth stream");
+  return n;
+}
+
+}  // namespace wayfind::sensors
