@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -19,10 +20,25 @@ void Initialise() {
   static std::once_flag once;
   static std::string error;
   std::call_once(once, [] {
-    if (openni::OpenNI::initialize() != openni::STATUS_OK)
+    if (openni::OpenNI::initialize() != openni::STATUS_OK) {
       error = std::string("OpenNI2 did not initialise: ") + openni::OpenNI::getExtendedError();
+      return;
+    }
   });
   if (!error.empty()) throw std::runtime_error(error);
+}
+
+// Connected cameras as (URI, vendor and name). The Dummy device lists itself once opened; it
+// is not a camera.
+std::vector<std::pair<std::string, std::string>> Cameras() {
+  openni::Array<openni::DeviceInfo> list;
+  openni::OpenNI::enumerateDevices(&list);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (int i = 0; i < list.getSize(); ++i) {
+    if (std::string(list[i].getUri()) == "Dummy") continue;
+    out.emplace_back(list[i].getUri(), std::string(list[i].getVendor()) + " " + list[i].getName());
+  }
+  return out;
 }
 
 bool IsFile(const std::string& uri) {
@@ -60,15 +76,14 @@ class OpenNi2Source final : public RgbdSource {
     is_file_ = IsFile(uri);
     if (is_file_ && !fs::exists(uri)) throw std::runtime_error("no such recording: " + uri);
     if (uri.empty()) {
-      openni::Array<openni::DeviceInfo> list;
-      openni::OpenNI::enumerateDevices(&list);
-      if (list.getSize() == 0) {
+      const auto list = Cameras();
+      if (list.empty()) {
         throw std::runtime_error(
             "no OpenNI2 camera found: check that it is plugged in and powered (lsusb), that "
             "this user may access it (udev rules), and that a Kinect v1 has libfreenect's "
             "OpenNI2 driver");
       }
-      uri = list[0].getUri();
+      uri = list[0].first;
     }
     uri_ = uri;
     if (device_.open(uri.c_str()) != openni::STATUS_OK) {
@@ -255,11 +270,14 @@ class OpenNi2Source final : public RgbdSource {
     }
     dframe_.release();
     cframe_.release();
+    // The Dummy driver's frame threads set their running flag only once they have started
+    // (a stop() just after start() is lost) and outlive stop() by a frame period, crashing on
+    // a destroyed stream: give them time on both sides.
+    const bool dummy = uri_ == "Dummy";
+    if (dummy) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (color_.isValid()) color_.stop();
     if (depth_.isValid()) depth_.stop();
-    // The Dummy driver's frame thread outlives stop() by up to a frame period and crashes on
-    // a destroyed stream: let it finish.
-    if (uri_ == "Dummy") std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (dummy) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     if (color_.isValid()) color_.destroy();
     if (depth_.isValid()) depth_.destroy();
     if (device_.isValid()) device_.close();
@@ -287,12 +305,8 @@ bool OpenNi2Built() { return true; }
 
 std::vector<std::string> ListOpenNi2Devices() {
   Initialise();
-  openni::Array<openni::DeviceInfo> list;
-  openni::OpenNI::enumerateDevices(&list);
   std::vector<std::string> out;
-  for (int i = 0; i < list.getSize(); ++i)
-    out.push_back(std::string(list[i].getUri()) + " (" + list[i].getVendor() + " " +
-                  list[i].getName() + ")");
+  for (const auto& [uri, name] : Cameras()) out.push_back(uri + " (" + name + ")");
   return out;
 }
 

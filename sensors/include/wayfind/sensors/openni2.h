@@ -8,8 +8,8 @@
 // Intrinsics come from the device's field of view; a device that reports none (the Dummy
 // driver) gets the Kinect v1 field of view of reference.md.
 //
-// OpenNI2 is initialised once per process and never shut down: shutting down unloads the
-// drivers while their threads may still run (the Dummy driver then crashes the process).
+// OpenNI2 is initialised once per process and shut down at exit: shutting down earlier unloads
+// the drivers while their threads may still run (the Dummy driver then crashes the process).
 #pragma once
 
 #include <memory>
