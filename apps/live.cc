@@ -1,7 +1,9 @@
 #include "live.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cstdio>
 
 #include "wayfind/feedback/sinks.h"
 
@@ -25,8 +27,15 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   bool imu_ended = imu == nullptr, imu_reported_lost = false;
   std::vector<double> stack_ms;
   sensors::RgbdFrame frame;
+  // A command is printed when it changes; numbers inside the reason do not count as a change.
+  auto gist = [](const std::string& r) {
+    std::string g;
+    for (char ch : r)
+      if (!std::isdigit(static_cast<unsigned char>(ch)) && ch != '.') g += ch;
+    return g;
+  };
   auto command = [&](double t, const feedback::WheelchairCommand& c) {
-    if (res.commands.empty() || res.commands.back().reason != c.reason ||
+    if (res.commands.empty() || gist(res.commands.back().reason) != gist(c.reason) ||
         res.commands.back().stop != c.stop) {
       res.commands.push_back({t, c.speed_limit_mps, c.stop, c.reason});
       char line[160];

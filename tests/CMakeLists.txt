@@ -99,3 +99,23 @@ add_test(NAME cli_replay_dataset
 set_tests_properties(cli_replay_dataset PROPERTIES PASS_REGULAR_EXPRESSION "replay ok")
 add_test(NAME cli_run_tour COMMAND ${WF} run walk_tour --out ${CMAKE_CURRENT_BINARY_DIR}/run_tour)
 set_tests_properties(cli_run_tour PROPERTIES PASS_REGULAR_EXPRESSION "0 collisions, 0 falls, goal reached")
+
+wayfind_unit_test(live_test live_test.cc)
+target_link_libraries(live_test PRIVATE wayfind_live)
+
+# Live sensors: with OpenNI2 through its Dummy device; without it, the message that says so.
+if(WAYFIND_HAVE_OPENNI2)
+  add_test(NAME cli_live_dummy COMMAND ${WF} live --camera Dummy --frames 20)
+  set_tests_properties(cli_live_dummy PROPERTIES PASS_REGULAR_EXPRESSION "20 frames in")
+  add_test(NAME cli_live_record_replay
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_cli_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/live)
+  set_tests_properties(cli_live_record_replay PROPERTIES PASS_REGULAR_EXPRESSION "live ok")
+  add_test(NAME cli_live_no_camera
+           COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>live$<SEMICOLON>--camera$<SEMICOLON>openni
+                   -DEXPECT_CODE=3 -DEXPECT_ERR=no\ OpenNI2\ camera\ found -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+else()
+  add_test(NAME cli_live_without_openni
+           COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>live$<SEMICOLON>--camera$<SEMICOLON>openni
+                   -DEXPECT_CODE=3 -DEXPECT_ERR=built\ without\ OpenNI2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  set_tests_properties(cli_live_without_openni PROPERTIES LABELS unit)
+endif()

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# wayfind record and live with OpenNI2's Dummy device: record a session, replay it, run live
+# from it with a JY-901 byte stream, and name every missing device.
+set -euo pipefail
+wf=$1
+work=$2
+rm -rf "$work"
+mkdir -p "$work"
+out=$("$wf" record --camera Dummy --frames 10 --out "$work/session")
+echo "$out" | grep -q "recorded 10 frames" || { echo "record: $out" >&2; exit 1; }
+test -f "$work/session/associations.txt" || { echo "no associations.txt" >&2; exit 1; }
+test "$(ls "$work/session/depth" | wc -l)" -eq 10 || { echo "not 10 depth images" >&2; exit 1; }
+out=$("$wf" replay "$work/session")
+echo "$out" | grep -q "replayed 10 frames" || { echo "replay: $out" >&2; exit 1; }
+# Live from the recorded folder, as a wheelchair: the Dummy's ball is no floor, so it stops.
+out=$("$wf" live --camera "$work/session" --user wheelchair)
+echo "$out" | grep -q "wheelchair: STOP" || { echo "live: $out" >&2; exit 1; }
+echo "$out" | grep -q "10 frames" || { echo "live frames: $out" >&2; exit 1; }
+# Missing devices: a clear message and exit code 3 each.
+set +e
+"$wf" live --camera Dummy --imu /dev/ttyNOPE0 > /dev/null 2> "$work/err1.txt"; c1=$?
+"$wf" live --camera "$work/none.oni" > /dev/null 2> "$work/err2.txt"; c2=$?
+set -e
+test $c1 -eq 3 && grep -q "cannot open attitude sensor /dev/ttyNOPE0" "$work/err1.txt" ||
+  { echo "missing IMU: code $c1: $(cat "$work/err1.txt")" >&2; exit 1; }
+test $c2 -eq 3 && grep -q "no such recording" "$work/err2.txt" ||
+  { echo "missing .oni: code $c2: $(cat "$work/err2.txt")" >&2; exit 1; }
+echo "live ok"
