@@ -33,6 +33,7 @@ struct EvalArgs {
   bool no_imu = false;
   double within_m = 4.0;
   double camera_height_m = -1;
+  bool no_color_floor = false;
 };
 
 struct Pose {
@@ -100,6 +101,15 @@ struct Totals {
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
+  // Floor over the whole image (no depth needed), range only vs range + colour, by the
+  // horizontal distance of each pixel's ray on the world floor plane: [0,3), [3,8), >= 8 m
+  // (or above the horizon), and beyond 4 m.
+  struct FloorBin {
+    long truth = 0, range_pred = 0, range_tp = 0, color_pred = 0, color_tp = 0;
+  };
+  FloorBin by_dist[4];  // 0-3, 3-8, beyond, >4
+  long color_only_tp = 0;
+  std::map<std::string, int> color_methods;
 };
 
 // Truth label id of docs/labels.md -> the stack's label id space (same ids; rough counts as
@@ -115,6 +125,7 @@ int Run(const EvalArgs& a) {
   try {
     if (!a.params.empty()) params = stack::LoadStackParams(a.params);
     params.method = stack::PlaneMethodFromName(a.method);
+    if (!a.no_color_floor) params.color_floor.enabled = true;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -206,6 +217,7 @@ int Run(const EvalArgs& a) {
         T.stage_ms["obstacles"].Add(r.times.obstacles_ms);
         T.stage_ms["terrain"].Add(r.times.terrain_ms);
         T.stage_ms["smoothness"].Add(r.times.smoothness_ms);
+        if (r.color_floor) T.stage_ms["color_floor"].Add(r.times.color_ms);
         T.stage_ms["total"].Add(r.times.total_ms);
         // Truth labels at the processed resolution.
         const std::string stamp = [&] {
@@ -234,6 +246,34 @@ int Run(const EvalArgs& a) {
             const int tc = TruthToStack(lab_rgb.rgb[3 * (static_cast<size_t>(vs) * k.width + us)]);
             const int pc = r.labels[static_cast<size_t>(v) * r.label_width + u];
             T.confusion[{tc, pc}]++;
+          }
+        }
+        if (r.color_floor) {
+          T.color_methods[r.color_method]++;
+          const Eigen::Matrix3d R_WC = pose.X_WC.linear();
+          for (int v = 0; v < r.label_height; ++v) {
+            for (int u = 0; u < r.label_width; ++u) {
+              const int us = u * s, vs = v * s;
+              const size_t i = static_cast<size_t>(v) * r.label_width + u;
+              const bool truth_floor =
+                  TruthToStack(lab_rgb.rgb[3 * (static_cast<size_t>(vs) * k.width + us)]) == 1;
+              const bool range = r.labels[i] == 1, colour = r.floor_expanded[i] != 0;
+              if (!truth_floor && !range && !colour) continue;
+              const Eigen::Vector3d d =
+                  R_WC * Eigen::Vector3d((us - k.cx) / k.fx, (vs - k.cy) / k.fy, 1.0);
+              const double dist = d.z() < 0 ? c_W.z() / -d.z() * std::hypot(d.x(), d.y()) : 1e9;
+              const int bin = dist < 3 ? 0 : dist < 8 ? 1 : 2;
+              for (int b : {bin, dist > 4 ? 3 : -1}) {
+                if (b < 0) continue;
+                auto& B = T.by_dist[b];
+                B.truth += truth_floor;
+                B.range_pred += range;
+                B.range_tp += range && truth_floor;
+                B.color_pred += colour;
+                B.color_tp += colour && truth_floor;
+              }
+              T.color_only_tp += colour && !range && truth_floor;
+            }
           }
         }
         // Stairs: levels visible within 3 m, from the truth labels back-projected.
@@ -464,6 +504,33 @@ int Run(const EvalArgs& a) {
                       {"bump_cases", T.bumps_as_bumps.total}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
                      {"detection_rate", T.dropoffs_detect.Rate()}};
+  {
+    Totals::FloorBin all;
+    for (int b = 0; b < 3; ++b) {
+      all.truth += T.by_dist[b].truth;
+      all.range_pred += T.by_dist[b].range_pred;
+      all.range_tp += T.by_dist[b].range_tp;
+      all.color_pred += T.by_dist[b].color_pred;
+      all.color_tp += T.by_dist[b].color_tp;
+    }
+    auto ratio = [](long a, long b) { return b ? static_cast<double>(a) / b : std::nan(""); };
+    auto bin_json = [&](const Totals::FloorBin& B) {
+      return json{{"truth_px", B.truth},
+                  {"range_precision", ratio(B.range_tp, B.range_pred)},
+                  {"range_recall", ratio(B.range_tp, B.truth)},
+                  {"color_precision", ratio(B.color_tp, B.color_pred)},
+                  {"color_recall", ratio(B.color_tp, B.truth)}};
+    };
+    json cf = bin_json(all);
+    cf["0_3m"] = bin_json(T.by_dist[0]);
+    cf["3_8m"] = bin_json(T.by_dist[1]);
+    cf["beyond_8m"] = bin_json(T.by_dist[2]);
+    cf["beyond_4m"] = bin_json(T.by_dist[3]);
+    cf["share_from_range"] = ratio(all.color_tp - T.color_only_tp, all.color_tp);
+    cf["share_from_color"] = ratio(T.color_only_tp, all.color_tp);
+    cf["methods"] = T.color_methods;
+    out["floor_whole_image"] = cf;
+  }
   json times;
   for (const auto& [kname, s] : T.stage_ms)
     times[kname] = {{"median_ms", s.Quantile(0.5)}, {"p95_ms", s.Quantile(0.95)}};
@@ -491,6 +558,30 @@ int Run(const EvalArgs& a) {
             << T.dropoffs_detect.total << "\n"
             << "time       total median " << T.stage_ms["total"].Quantile(0.5) << " ms, p95 "
             << T.stage_ms["total"].Quantile(0.95) << " ms\n";
+  if (out.contains("floor_whole_image")) {
+    const json& cf = out["floor_whole_image"];
+    auto pr = [&](const json& b, const char* what) {
+      std::cout << b[std::string(what) + "_precision"].get<double>() << " / "
+                << b[std::string(what) + "_recall"].get<double>();
+    };
+    std::cout << "floor, whole image (precision / recall): range ";
+    pr(cf, "range");
+    std::cout << ", range + colour ";
+    pr(cf, "color");
+    std::cout << "\n";
+    for (const char* bin : {"0_3m", "3_8m", "beyond_8m", "beyond_4m"}) {
+      std::cout << "  " << bin << ": range ";
+      pr(cf[bin], "range");
+      std::cout << ", range + colour ";
+      pr(cf[bin], "color");
+      std::cout << " (" << cf[bin]["truth_px"].get<long>() << " floor px)\n";
+    }
+    std::cout << "  found floor from range " << cf["share_from_range"].get<double>()
+              << ", from colour " << cf["share_from_color"].get<double>() << "; methods";
+    for (auto it = cf["methods"].begin(); it != cf["methods"].end(); ++it)
+      std::cout << " " << it.key() << " " << it.value().get<int>();
+    std::cout << "; colour median " << T.stage_ms["color_floor"].Quantile(0.5) << " ms\n";
+  }
   std::cout << "IoU       ";
   for (auto it = iou.begin(); it != iou.end(); ++it)
     std::cout << " " << it.key() << " " << it.value().get<double>();
@@ -526,6 +617,8 @@ void RegisterEval(CLI::App& app) {
       "--camera-height", args.camera_height_m,
       "Expected camera height above the floor (m); default: the sequence's scenario, 0 = unknown");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore the attitude sensor (gravity from the floor)");
+  cmd->add_flag("--no-color-floor", args.no_color_floor,
+                "Skip the colour floor expansion (and its whole-image floor metrics)");
   cmd->add_flag("--verbose", args.verbose, "Print per-frame findings");
   cmd->callback([] { SetExitCode(Run(args)); });
 }

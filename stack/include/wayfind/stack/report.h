@@ -104,7 +104,7 @@ struct Smoothness {
 
 struct StageTimes {
   double preprocess_ms = 0, level_ms = 0, normals_ms = 0, planes_ms = 0, stairs_ms = 0,
-         obstacles_ms = 0, terrain_ms = 0, smoothness_ms = 0, total_ms = 0;
+         obstacles_ms = 0, terrain_ms = 0, smoothness_ms = 0, color_ms = 0, total_ms = 0;
 };
 
 struct SceneReport {
@@ -130,6 +130,15 @@ struct SceneReport {
   FreeDirections free;
   Smoothness smoothness;
   StageTimes times;
+
+  // Colour floor expansion (when enabled and the frame has colour): the floor of range and
+  // colour together on the label grid, and how far it reaches ahead on the floor plane
+  // (horizontal distance in G within 15 deg of straight ahead; 0 = none).
+  bool color_floor = false;
+  std::string color_method;             // "polygonal" or "watershed"
+  std::vector<uint8_t> floor_expanded;  // per label pixel, 1 = floor
+  double floor_far_m = 0.0;             // with colour
+  double range_floor_far_m = 0.0;       // from range alone
 };
 
 }  // namespace wayfind::stack

@@ -22,7 +22,28 @@ enum class PlaneMethod {
 PlaneMethod PlaneMethodFromName(const std::string& name);  // throws std::invalid_argument
 const char* PlaneMethodName(PlaneMethod m);
 
+/// Colour floor expansion (the NAVI paper, Section II-B). Off by default: it costs more than
+/// the range stack; `wayfind eval` measures both.
+struct ColorFloorParams {
+  bool enabled = false;
+  int min_seed_px = 50;             // range floor pixels needed to start
+  double mean_shift_spatial = 6.0;  // pyramid mean-shift window radius (grid pixels)
+  double mean_shift_color = 18.0;   // colour window radius
+  int mean_shift_levels = 1;
+  double hue_min = 30;                // back-projection value (0-255) of a colour seed
+  double lighting_min = 0.3;          // formula 3 correlation a colour-seeded region needs
+  double min_image_seed_share = 0.2;  // of a region's pixels, to count without range seeds
+  double max_obstacle_share = 0.02;   // range obstacle pixels a floor region may hold
+  double canny_low = 30, canny_high = 90;
+  int hough_votes = 30;
+  double hough_min_length_frac = 0.08;  // of the grid width
+  int min_lines = 6, max_lines = 80;    // polygonal segmentation between these,
+  double min_spread = 0.4;              // and lines touching this share of 4x4 blocks
+  double horizon_margin_deg = 0.5;      // floor only below the horizon by this much
+};
+
 struct StackParams {
+  ColorFloorParams color_floor;
   PreprocessParams preprocess{0.4, 8.0, 2};
   PlaneMethod method = PlaneMethod::kCells;
   // Planes

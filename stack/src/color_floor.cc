@@ -1,0 +1,186 @@
+#include "color_floor.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "wayfind/stack/report.h"
+
+namespace wayfind::stack {
+namespace {
+
+// The infinite line through a segment, clipped to the image rectangle.
+bool ExtendToBorders(const cv::Vec4i& l, int w, int h, cv::Point& a, cv::Point& b) {
+  const double x1 = l[0], y1 = l[1], dx = l[2] - l[0], dy = l[3] - l[1];
+  if (dx == 0 && dy == 0) return false;
+  std::vector<cv::Point2d> pts;
+  auto add = [&](double x, double y) {
+    if (x >= -0.5 && x <= w - 0.5 && y >= -0.5 && y <= h - 0.5) pts.emplace_back(x, y);
+  };
+  if (dx != 0) {
+    add(0, y1 + (0 - x1) * dy / dx);
+    add(w - 1, y1 + (w - 1 - x1) * dy / dx);
+  }
+  if (dy != 0) {
+    add(x1 + (0 - y1) * dx / dy, 0);
+    add(x1 + (h - 1 - y1) * dx / dy, h - 1);
+  }
+  if (pts.size() < 2) return false;
+  auto far = std::max_element(pts.begin(), pts.end(), [&](const auto& p, const auto& q) {
+    return cv::norm(p - pts[0]) < cv::norm(q - pts[0]);
+  });
+  a = cv::Point(cvRound(pts[0].x), cvRound(pts[0].y));
+  b = cv::Point(cvRound(far->x), cvRound(far->y));
+  return true;
+}
+
+}  // namespace
+
+void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
+                        int lw, int lh, int s, const sensors::Intrinsics& k,
+                        const Eigen::Matrix3d& R_GC, const ColorFloorParams& p,
+                        ColorFloorOutput& out) {
+  const size_t n = static_cast<size_t>(lw) * lh;
+  out.mask.assign(n, 0);
+  out.method.clear();
+  out.lines = 0;
+  out.spread = 0;
+  // Range seeds and range obstacles (anything the range labelled that is not floor).
+  cv::Mat seed(lh, lw, CV_8U), obstacle(lh, lw, CV_8U), below(lh, lw, CV_8U);
+  int seeds = 0;
+  for (int v = 0; v < lh; ++v) {
+    for (int u = 0; u < lw; ++u) {
+      const uint8_t l = labels[static_cast<size_t>(v) * lw + u];
+      seed.at<uint8_t>(v, u) = l == static_cast<uint8_t>(Label::kFloor) ? 255 : 0;
+      obstacle.at<uint8_t>(v, u) =
+          l != static_cast<uint8_t>(Label::kFloor) && l != static_cast<uint8_t>(Label::kUnknown)
+              ? 255
+              : 0;
+      seeds += l == static_cast<uint8_t>(Label::kFloor);
+      const Eigen::Vector3d d_G =
+          R_GC * Eigen::Vector3d((u * s - k.cx) / k.fx, (v * s - k.cy) / k.fy, 1.0);
+      below.at<uint8_t>(v, u) =
+          d_G.z() < -std::sin(p.horizon_margin_deg * M_PI / 180) * d_G.norm() ? 255 : 0;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) out.mask[i] = seed.data[i] ? 1 : 0;
+  if (seeds < p.min_seed_px || color.empty()) return;
+
+  // a) Pyramid mean-shift filtering of the image at the grid's size.
+  const cv::Mat rgb_full(color.height, color.width, CV_8UC3,
+                         const_cast<uint8_t*>(color.rgb.data()));
+  cv::Mat rgb, filt, hsv, gray;
+  cv::resize(rgb_full, rgb, cv::Size(lw, lh), 0, 0, cv::INTER_AREA);
+  cv::pyrMeanShiftFiltering(rgb, filt, p.mean_shift_spatial, p.mean_shift_color,
+                            p.mean_shift_levels);
+  cv::cvtColor(filt, hsv, cv::COLOR_RGB2HSV);
+  cv::cvtColor(filt, gray, cv::COLOR_RGB2GRAY);
+
+  // b) Lighting: the seed's histogram of the intensity channel, compared with formula 3
+  //    (correlation) region by region below.
+  const int vbins = 32, hbins = 30, sbins = 32;
+  const float vr[] = {0, 256}, hr[] = {0, 180}, sr[] = {0, 256};
+  const float* v_ranges[] = {vr};
+  const float* hs_ranges[] = {hr, sr};
+  const int v_ch[] = {2}, hs_ch[] = {0, 1};
+  cv::Mat seed_v, seed_hs, backproj;
+  cv::calcHist(&hsv, 1, v_ch, seed, seed_v, 1, &vbins, v_ranges);
+  // c) Hue: back-projection of the seed's hue-saturation histogram. Intensity is left out, so
+  //    shadows and reflections (which change intensity, not hue) do not break the floor.
+  const int hs_bins[] = {hbins, sbins};
+  cv::calcHist(&hsv, 1, hs_ch, seed, seed_hs, 2, hs_bins, hs_ranges);
+  cv::normalize(seed_hs, seed_hs, 0, 255, cv::NORM_MINMAX);
+  cv::calcBackProject(&hsv, 1, hs_ch, seed_hs, backproj, hs_ranges);
+  cv::Mat image_seed = (backproj >= p.hue_min) & below & ~obstacle & ~seed;
+
+  // d) Regions: polygons from Canny + probabilistic Hough lines extended to the borders, or
+  //    watershed from the Canny marks when the lines are too few, too many or bunched.
+  cv::Mat edges;
+  cv::Canny(gray, edges, p.canny_low, p.canny_high);
+  std::vector<cv::Vec4i> lines;
+  cv::HoughLinesP(edges, lines, 1, CV_PI / 180, p.hough_votes,
+                  std::max(8.0, p.hough_min_length_frac * lw), 3);
+  int blocks[16] = {};
+  for (const auto& l : lines) {
+    for (int e = 0; e < 3; ++e) {  // ends and middle
+      const double x = e == 2 ? 0.5 * (l[0] + l[2]) : l[2 * e];
+      const double y = e == 2 ? 0.5 * (l[1] + l[3]) : l[2 * e + 1];
+      blocks[std::clamp(static_cast<int>(4 * y / lh), 0, 3) * 4 +
+             std::clamp(static_cast<int>(4 * x / lw), 0, 3)] = 1;
+    }
+  }
+  out.lines = static_cast<int>(lines.size());
+  for (int b : blocks) out.spread += b / 16.0;
+  cv::Mat regions;  // CV_32S region ids, <= 0 = boundary
+  int nregions = 0;
+  if (out.lines >= p.min_lines && out.lines <= p.max_lines && out.spread >= p.min_spread) {
+    out.method = "polygonal";
+    cv::Mat cuts = cv::Mat::zeros(lh, lw, CV_8U);
+    for (const auto& l : lines) {
+      cv::Point a, b;
+      if (ExtendToBorders(l, lw, lh, a, b)) cv::line(cuts, a, b, 255, 1, cv::LINE_8);
+    }
+    nregions = cv::connectedComponents(cuts == 0, regions, 4, CV_32S);
+    // Pixels on a cut belong to no polygon: give them id 0 (boundary).
+  } else {
+    out.method = "watershed";
+    cv::Mat marks, flat = edges == 0;
+    cv::erode(flat, flat, cv::Mat(), cv::Point(-1, -1), 2);
+    nregions = cv::connectedComponents(flat, marks, 8, CV_32S);
+    cv::Mat bgr;
+    cv::cvtColor(filt, bgr, cv::COLOR_RGB2BGR);
+    cv::watershed(bgr, marks);
+    regions = marks;
+  }
+
+  // Regions holding floor seeds (range, or colour seeds whose region passes the lighting
+  // test) and no range obstacle become floor.
+  struct Acc {
+    int px = 0, range_seed = 0, image_seed = 0, obst = 0, below = 0;
+  };
+  std::vector<Acc> acc(static_cast<size_t>(nregions) + 1);
+  for (int v = 0; v < lh; ++v) {
+    const int* rr = regions.ptr<int>(v);
+    for (int u = 0; u < lw; ++u) {
+      const int r = rr[u];
+      if (r <= 0 || r > nregions) continue;
+      Acc& a = acc[r];
+      ++a.px;
+      a.range_seed += seed.at<uint8_t>(v, u) != 0;
+      a.image_seed += image_seed.at<uint8_t>(v, u) != 0;
+      a.obst += obstacle.at<uint8_t>(v, u) != 0;
+      a.below += below.at<uint8_t>(v, u) != 0;
+    }
+  }
+  std::vector<uint8_t> is_floor(acc.size(), 0);
+  cv::Mat region_mask;
+  for (int r = 1; r <= nregions; ++r) {
+    const Acc& a = acc[r];
+    if (a.px == 0 || a.obst > p.max_obstacle_share * a.px || a.below < 0.9 * a.px) continue;
+    bool floor = a.range_seed >= 1;
+    if (!floor && a.image_seed >= std::max(3.0, p.min_image_seed_share * a.px)) {
+      region_mask = regions == r;
+      cv::Mat h;
+      cv::calcHist(&hsv, 1, v_ch, region_mask, h, 1, &vbins, v_ranges);
+      floor = cv::compareHist(h, seed_v, cv::HISTCMP_CORREL) >= p.lighting_min;  // formula 3
+    }
+    is_floor[r] = floor;
+  }
+  cv::Mat m(lh, lw, CV_8U);
+  for (int v = 0; v < lh; ++v) {
+    const int* rr = regions.ptr<int>(v);
+    for (int u = 0; u < lw; ++u) {
+      const int r = rr[u];
+      m.at<uint8_t>(v, u) =
+          (r > 0 && r <= nregions && is_floor[r]) || seed.at<uint8_t>(v, u) ? 255 : 0;
+    }
+  }
+  // Close the one-pixel cuts and boundaries between floor regions.
+  cv::morphologyEx(m, m, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  m &= below | seed;
+  m &= ~obstacle;
+  for (size_t i = 0; i < n; ++i) out.mask[i] = m.data[i] ? 1 : 0;
+}
+
+}  // namespace wayfind::stack

@@ -1,0 +1,31 @@
+// Colour floor expansion, the NAVI paper's Section II-B (internal to the stack; OpenCV stays in
+// color_floor.cc). Works on the processed label grid: pixel (u, v) of the grid is pixel
+// (u s, v s) of the frame. Directions are in the gravity-aligned frame G of report.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "wayfind/sensors/frames.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::stack {
+
+struct ColorFloorOutput {
+  std::string method;         // "polygonal" or "watershed"
+  std::vector<uint8_t> mask;  // per grid pixel: 1 = floor (range or colour)
+  int lines = 0;              // Hough lines found
+  double spread = 0;          // share of the 4x4 image blocks the lines touch
+};
+
+/// `labels` are the range labels of the grid (lw x lh); `k` the frame's intrinsics; `s` the
+/// grid's downsampling. Pixels whose ray does not point below the horizon never become floor.
+void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
+                        int lw, int lh, int s, const sensors::Intrinsics& k,
+                        const Eigen::Matrix3d& R_GC, const ColorFloorParams& p,
+                        ColorFloorOutput& out);
+
+}  // namespace wayfind::stack
