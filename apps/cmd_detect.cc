@@ -2,6 +2,7 @@
 // printing what it found.
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -23,6 +24,7 @@ struct DetectArgs {
   double camera_height = 0;
   std::string method = "cells";
   std::string labels_out;
+  std::string color;
 };
 
 std::string Deg(double rad) {
@@ -94,8 +96,13 @@ int Run(const DetectArgs& a) {
     } else {
       k = sensors::ReadCameraYaml(a.intrinsics);
     }
-    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, a.depth_per_metre, k);
+    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, a.depth_per_metre, k, a.color);
+    if (!a.color.empty() && frame.color.empty()) {
+      std::cerr << "error: " << a.color << " is not the size of the depth image\n";
+      return 1;
+    }
     stack::StackParams p;
+    p.color_floor.enabled = !a.color.empty();
     p.method = stack::PlaneMethodFromName(a.method);
     p.camera_height_m = a.camera_height;
     stack::Stack st(p);
@@ -114,6 +121,11 @@ int Run(const DetectArgs& a) {
     }
     const auto& r = st.Process(frame, imu);
     std::cout << DescribeReport(r);
+    if (r.color_floor) {
+      std::cout << "floor by colour (" << r.color_method << "): reaches " << std::setprecision(2)
+                << std::fixed << r.floor_far_m << " m ahead; the depth floor reaches "
+                << r.range_floor_far_m << " m\n";
+    }
     if (!a.labels_out.empty()) {
       sensors::WriteColorPng(a.labels_out,
                              sensors::ColorizeLabels(r.label_width, r.label_height, r.labels));
@@ -147,6 +159,8 @@ void RegisterDetect(CLI::App& app) {
                   "Expected camera height above the floor (m)");
   cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac")
       ->capture_default_str();
+  cmd->add_option("--color", args.color,
+                  "Colour PNG registered to the depth: expand the floor with colour (NAVI II-B)");
   cmd->add_option("--labels", args.labels_out, "Write the pseudo-coloured labels to this PNG");
   cmd->callback([] { SetExitCode(Run(args)); });
 }

@@ -158,13 +158,19 @@ int main(int argc, char** argv) {
   stack::StackParams p;
   p.camera_height_m = sc.walker.camera_height_m;
   stack::Stack st(p);
-  std::vector<double> t_stack, t_pcl;
+  stack::StackParams pc = p;
+  pc.color_floor.enabled = true;
+  stack::Stack st_color(pc);  // the same stack with the colour floor expansion
+  std::vector<double> t_stack, t_color, t_pcl;
   size_t planes = 0, clusters = 0;
   for (size_t i = 0; i < fs.size(); ++i) {
     auto t = Clock::now();
     const auto& r = st.Process(fs[i], att[i]);
     t_stack.push_back(Ms(t));
     (void)r;
+    t = Clock::now();
+    (void)st_color.Process(fs[i], att[i]);
+    t_color.push_back(Ms(t));
     t = Clock::now();
     const PclResult pr = PclBaseline(fs[i]);
     t_pcl.push_back(Ms(t));
@@ -175,6 +181,8 @@ int main(int argc, char** argv) {
   std::cout << "frames " << fs.size() << " of " << sc.name << " (" << fs[0].depth.width << "x"
             << fs[0].depth.height << ")\n"
             << "wayfind stack   median " << ms << " ms, p95 " << P95(t_stack) << " ms\n"
+            << "stack + colour  median " << Median(t_color) << " ms, p95 " << P95(t_color)
+            << " ms (colour floor expansion, " << Median(t_color) / ms << "x the range stack)\n"
             << "PCL baseline    median " << pms << " ms, p95 " << P95(t_pcl) << " ms (" << planes
             << " planes, " << clusters << " clusters in all)\n"
             << "speed-up        " << pms / ms << "x\n";
@@ -182,7 +190,7 @@ int main(int argc, char** argv) {
     nlohmann::json j = {{"frames", fs.size()},   {"scenario", sc.name},
                         {"stack_median_ms", ms}, {"stack_p95_ms", P95(t_stack)},
                         {"pcl_median_ms", pms},  {"pcl_p95_ms", P95(t_pcl)},
-                        {"speedup", pms / ms}};
+                        {"speedup", pms / ms},   {"stack_color_median_ms", Median(t_color)}};
     sensors::WriteFileAtomic(json_out, j.dump(2) + "\n");
   }
   return 0;

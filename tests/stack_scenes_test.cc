@@ -20,7 +20,7 @@ class StackOnScenes : public ::testing::Test {
   // Renders `scene` from a chest camera (1.3 m, pitched 20 deg down) at (x, y) looking +x and
   // runs the stack with the attitude of that pose.
   const stack::SceneReport& See(const std::string& scene, double x, double y, double z0 = 0,
-                                double pitch_deg = 20) {
+                                double pitch_deg = 20, bool color_floor = false) {
     renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
     sim::CameraConfig cfg;
     sim::SimCamera cam(renderer_, cfg, 42);
@@ -29,6 +29,7 @@ class StackOnScenes : public ::testing::Test {
     imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
     stack::StackParams p;
     p.camera_height_m = 1.3;
+    p.color_floor.enabled = color_floor;
     stack_ = std::make_unique<stack::Stack>(p);
     return stack_->Process(frame_, imu);
   }
@@ -49,6 +50,22 @@ TEST_F(StackOnScenes, CorridorFloorAndWallsAndAFreePathAhead) {
   EXPECT_FALSE(r.stairs.found);
   EXPECT_TRUE(r.obstacles.empty());
   EXPECT_FALSE(r.dropoff.found);
+}
+
+TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {
+  const auto& r = See("corridor", 1.0, 0, 0, 20, true);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.color_floor);
+  EXPECT_LT(r.range_floor_far_m, 4.6) << "Kinect v1 reads to 4.5 m";
+  EXPECT_GT(r.floor_far_m, 7.0) << "the corridor runs 10 m ahead";
+  size_t range_px = 0, colour_px = 0, over_walls = 0;
+  for (size_t i = 0; i < r.labels.size(); ++i) {
+    range_px += r.labels[i] == 1;
+    colour_px += r.floor_expanded[i] != 0;
+    over_walls += r.floor_expanded[i] && r.labels[i] == 2;
+  }
+  EXPECT_GT(colour_px, range_px * 105 / 100) << "the far floor is few pixels, but there";
+  EXPECT_EQ(over_walls, 0u) << "a range wall never becomes floor";
 }
 
 TEST_F(StackOnScenes, FiveStepsGoingDownAheadOfTheUser) {
@@ -160,6 +177,24 @@ TEST(StackOnRealFrames, FloorInTheTunnel) {
   EXPECT_GT(r.camera_height_m, 1.0);  // walking height
   EXPECT_LT(r.camera_height_m, 1.8);
   EXPECT_FALSE(r.stairs.found);
+}
+
+TEST(StackOnRealFrames, ColourReachesFartherDownTheTunnelThanDepth) {
+  if (!std::filesystem::exists(kReal)) GTEST_SKIP() << "no ../shared";
+  sensors::Intrinsics k;
+  k.fx = 575.93, k.fy = 576.41, k.cx = 315.15, k.cy = 230.59;
+  const auto f = sensors::ReadRealFrame(kReal + "cape_tunnel/depth_0.png", 1000, k,
+                                        kReal + "cape_tunnel/rgb_0.png");
+  ASSERT_FALSE(f.color.empty());
+  stack::StackParams p;
+  p.color_floor.enabled = true;
+  stack::Stack st(p);
+  const auto& r = st.Process(f, std::nullopt);
+  ASSERT_TRUE(r.valid) << r.status;
+  ASSERT_TRUE(r.color_floor);
+  EXPECT_GT(r.floor_far_m, r.range_floor_far_m + 0.5)
+      << "range " << r.range_floor_far_m << " m, colour " << r.floor_far_m << " m ("
+      << r.color_method << ")";
 }
 
 TEST(StackOnRealFrames, FloorInTheOffice) {

@@ -1091,7 +1091,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         const Eigen::Vector3d d =
             r.R_GC * Eigen::Vector3d((u * s - K.cx) / K.fx, (v * s - K.cy) / K.fy, 1.0);
         if (d.z() >= 0 || std::abs(std::atan2(d.y(), d.x())) > 15 * M_PI / 180) continue;
-        const double dist = h * std::hypot(d.x(), d.y()) / -d.z();
+        // Near the horizon the distance is ill-conditioned: capped.
+        const double dist =
+            std::min(P.color_floor.max_reach_m, h * std::hypot(d.x(), d.y()) / -d.z());
         r.floor_far_m = std::max(r.floor_far_m, dist);
         if (r.labels[i] == static_cast<uint8_t>(Label::kFloor))
           r.range_floor_far_m = std::max(r.range_floor_far_m, dist);

@@ -133,7 +133,7 @@ struct SceneReport {
 
   // Colour floor expansion (when enabled and the frame has colour): the floor of range and
   // colour together on the label grid, and how far it reaches ahead on the floor plane
-  // (horizontal distance in G within 15 deg of straight ahead; 0 = none).
+  // (horizontal distance in G within 15 deg of straight ahead, capped at max_reach_m; 0 = none).
   bool color_floor = false;
   std::string color_method;             // "polygonal" or "watershed"
   std::vector<uint8_t> floor_expanded;  // per label pixel, 1 = floor

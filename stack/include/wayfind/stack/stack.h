@@ -40,6 +40,7 @@ struct ColorFloorParams {
   int min_lines = 6, max_lines = 80;    // polygonal segmentation between these,
   double min_spread = 0.4;              // and lines touching this share of 4x4 blocks
   double horizon_margin_deg = 0.5;      // floor only below the horizon by this much
+  double max_reach_m = 20.0;            // reported reach is capped here
 };
 
 struct StackParams {
