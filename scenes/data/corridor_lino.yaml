@@ -1,7 +1,7 @@
 name: corridor_lino
 description: >-
   14 m corridor with a speckled linoleum floor and walls of nearly the floor's colour, the hard
-  case for colour floor expansion (NAVI II-B); a carpet runner ahead
+  case for colour floor expansion (NAVI II-B)
 seed: 3
 elements:
   - type: corridor
