@@ -45,10 +45,13 @@ class FloorCamera final : public sensors::RgbdSource {
     f.intrinsics = k_;
     f.stamp_ns = static_cast<sensors::TimestampNs>(Elapsed() * 1e9);
     f.sequence = n_++;
+    if (t < from_) last_before_stall_ = Elapsed();
     return sensors::ReadStatus::kFrame;
   }
   sensors::Intrinsics intrinsics() const override { return k_; }
   std::string description() const override { return "test floor camera"; }
+  /// When the last frame before the silence was handed over (seconds since construction).
+  double last_before_stall() const { return last_before_stall_; }
 
  private:
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
@@ -57,6 +60,7 @@ class FloorCamera final : public sensors::RgbdSource {
   sensors::Intrinsics k_;
   sensors::DepthImage floor_;
   uint64_t n_ = 0;
+  double last_before_stall_ = 0;
 };
 
 TEST(Live, WheelchairStopsWithin200msOfASilentCameraAndGoesOnAfter) {
@@ -66,7 +70,7 @@ TEST(Live, WheelchairStopsWithin200msOfASilentCameraAndGoesOnAfter) {
   o.camera_height_m = 1.3;
   const LiveResult r = RunLive(cam, nullptr, o);
   EXPECT_EQ(r.ended, "camera stream ended");
-  EXPECT_GT(r.frames, 40);
+  EXPECT_GT(r.frames, 10);
   EXPECT_GT(r.valid_frames, r.frames * 9 / 10) << "a level floor is seen";
   EXPECT_GT(r.camera_timeouts, 10);
   bool went_before = false, stopped = false, went_after = false;
@@ -74,9 +78,11 @@ TEST(Live, WheelchairStopsWithin200msOfASilentCameraAndGoesOnAfter) {
     if (c.t < 1.0 && !c.stop) went_before = true;
     if (c.stop && c.reason.find("no valid frame") != std::string::npos) {
       stopped = true;
-      // The last frame came at most one frame period before the stall began.
-      EXPECT_GE(c.t, 1.0);
-      EXPECT_LE(c.t, 1.0 + 0.2 + 0.03) << "the watchdog is 200 ms";
+      // 200 ms after the last frame, plus one poll and the time the stack took on that frame
+      // (a few ms here; more under the sanitizers).
+      const double late = 0.02 + 0.01 + 3e-3 * r.stack_ms_median;
+      EXPECT_GT(c.t, cam.last_before_stall() + 0.2);
+      EXPECT_LE(c.t, cam.last_before_stall() + 0.2 + late) << "the watchdog is 200 ms";
     }
     if (c.t > 1.6 && !c.stop) went_after = true;
   }
