@@ -16,23 +16,24 @@ std::string TumStamp(TimestampNs ns) {
   return buf;
 }
 
-namespace {
-// A text file written as it goes under "<path>.tmp" and renamed by Close().
-struct StreamFile {
-  explicit StreamFile(std::string p) : path(std::move(p)), out(path + ".tmp", std::ios::trunc) {
-    if (!out) throw std::runtime_error(path + ": cannot open for writing");
-    out.setf(std::ios::fixed);
-    out.precision(9);
-  }
-  void Close() {
-    out.close();
-    if (!out) throw std::runtime_error(path + ": write failed");
-    fs::rename(path + ".tmp", path);
-  }
-  std::string path;
-  std::ofstream out;
-};
-}  // namespace
+void ToTumDepth(const DepthImage& mm, DepthImage& tum) {
+  if (tum.width != mm.width || tum.height != mm.height) tum.Resize(mm.width, mm.height);
+  for (size_t i = 0; i < mm.mm.size(); ++i)
+    tum.mm[i] = static_cast<uint16_t>(std::min<uint32_t>(65535u, mm.mm[i] * 5u));
+}
+
+TextFileWriter::TextFileWriter(std::string path)
+    : path_(std::move(path)), out_(path_ + ".tmp", std::ios::trunc) {
+  if (!out_) throw std::runtime_error(path_ + ": cannot open for writing");
+  out_.setf(std::ios::fixed);
+  out_.precision(9);
+}
+
+void TextFileWriter::Close() {
+  out_.close();
+  if (!out_) throw std::runtime_error(path_ + ": write failed");
+  fs::rename(path_ + ".tmp", path_);
+}
 
 struct TumWriter::Impl {
   explicit Impl(const fs::path& d)
@@ -44,7 +45,7 @@ struct TumWriter::Impl {
         imu_csv((d / "imu0" / "data.csv").string()),
         att_csv((d / "imu0" / "attitude.csv").string()) {}
   fs::path dir;
-  StreamFile rgb_txt, depth_txt, assoc, acc, imu_csv, att_csv;
+  TextFileWriter rgb_txt, depth_txt, assoc, acc, imu_csv, att_csv;
   DepthImage tum_depth;
   bool closed = false;
 };
@@ -57,16 +58,16 @@ TumWriter::TumWriter(const std::string& dir, const Intrinsics& k, const std::str
   }
   impl_ = std::make_unique<Impl>(dir);
   const std::string head = "# recorded by wayfind from " + source + "\n";
-  impl_->rgb_txt.out << "# color images\n" << head << "# timestamp filename\n";
-  impl_->depth_txt.out << "# depth images (value / 5000 = metres)\n"
-                       << head << "# timestamp filename\n";
-  impl_->assoc.out << "# timestamp depth timestamp rgb\n";
-  impl_->acc.out << "# accelerometer data (IMU frame: x forward, y left, z up)\n"
-                 << head << "# timestamp ax ay az\n";
-  impl_->imu_csv.out << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],"
-                        "w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],"
-                        "a_RS_S_z [m s^-2]\n";
-  impl_->att_csv.out << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
+  impl_->rgb_txt.out() << "# color images\n" << head << "# timestamp filename\n";
+  impl_->depth_txt.out() << "# depth images (value / 5000 = metres)\n"
+                         << head << "# timestamp filename\n";
+  impl_->assoc.out() << "# timestamp depth timestamp rgb\n";
+  impl_->acc.out() << "# accelerometer data (IMU frame: x forward, y left, z up)\n"
+                   << head << "# timestamp ax ay az\n";
+  impl_->imu_csv.out() << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],"
+                          "w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],"
+                          "a_RS_S_z [m s^-2]\n";
+  impl_->att_csv.out() << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
   std::ostringstream cam;
   cam << "# depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres\n"
       << "source: " << source << "\nwidth: " << k.width << "\nheight: " << k.height
@@ -88,34 +89,35 @@ void TumWriter::AddFrame(const RgbdFrame& f) {
   if (f.depth.empty()) return;
   const std::string stamp = TumStamp(f.stamp_ns);
   const std::string depth_name = "depth/" + stamp + ".png";
-  auto& d = impl_->tum_depth;
-  if (d.width != f.depth.width || d.height != f.depth.height)
-    d.Resize(f.depth.width, f.depth.height);
-  for (size_t i = 0; i < f.depth.mm.size(); ++i)
-    d.mm[i] = static_cast<uint16_t>(std::min<uint32_t>(65535u, f.depth.mm[i] * 5u));
-  WriteDepthPng((impl_->dir / depth_name).string(), d);
-  impl_->depth_txt.out << stamp << " " << depth_name << "\n";
+  ToTumDepth(f.depth, impl_->tum_depth);
+  WriteDepthPng((impl_->dir / depth_name).string(), impl_->tum_depth);
+  impl_->depth_txt.out() << stamp << " " << depth_name << "\n";
   if (!f.color.empty()) {
     const std::string rgb_name = "rgb/" + stamp + ".png";
     WriteColorPng((impl_->dir / rgb_name).string(), f.color);
-    impl_->rgb_txt.out << stamp << " " << rgb_name << "\n";
-    impl_->assoc.out << stamp << " " << depth_name << " " << stamp << " " << rgb_name << "\n";
+    impl_->rgb_txt.out() << stamp << " " << rgb_name << "\n";
+    impl_->assoc.out() << stamp << " " << depth_name << " " << stamp << " " << rgb_name << "\n";
   } else {
-    impl_->assoc.out << stamp << " " << depth_name << "\n";
+    impl_->assoc.out() << stamp << " " << depth_name << "\n";
   }
   ++frames_;
 }
 
-void TumWriter::AddImu(const ImuSample& s) {
+void WriteImuRows(std::ostream& acc, std::ostream& imu_csv, std::ostream& att_csv,
+                  const ImuSample& s) {
   const auto& a = s.accel_mps2;
   const auto& w = s.gyro_radps;
-  impl_->acc.out << TumStamp(s.stamp_ns) << " " << a.x() << " " << a.y() << " " << a.z() << "\n";
-  impl_->imu_csv.out << s.stamp_ns << "," << w.x() << "," << w.y() << "," << w.z() << "," << a.x()
-                     << "," << a.y() << "," << a.z() << "\n";
+  acc << TumStamp(s.stamp_ns) << " " << a.x() << " " << a.y() << " " << a.z() << "\n";
+  imu_csv << s.stamp_ns << "," << w.x() << "," << w.y() << "," << w.z() << "," << a.x() << ","
+          << a.y() << "," << a.z() << "\n";
   if (s.rpy_rad) {
-    impl_->att_csv.out << s.stamp_ns << "," << (*s.rpy_rad)[0] << "," << (*s.rpy_rad)[1] << ","
-                       << (*s.rpy_rad)[2] << "\n";
+    att_csv << s.stamp_ns << "," << (*s.rpy_rad)[0] << "," << (*s.rpy_rad)[1] << ","
+            << (*s.rpy_rad)[2] << "\n";
   }
+}
+
+void TumWriter::AddImu(const ImuSample& s) {
+  WriteImuRows(impl_->acc.out(), impl_->imu_csv.out(), impl_->att_csv.out(), s);
   ++imu_samples_;
 }
 

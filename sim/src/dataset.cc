@@ -16,25 +16,6 @@ namespace wayfind::sim {
 namespace fs = std::filesystem;
 namespace {
 
-// A text file written as it goes under "<path>.tmp" and renamed by Close().
-class StreamFile {
- public:
-  explicit StreamFile(std::string path)
-      : path_(std::move(path)), out_(path_ + ".tmp", std::ios::trunc) {
-    if (!out_) throw std::runtime_error(path_ + ": cannot open for writing");
-  }
-  std::ofstream& out() { return out_; }
-  void Close() {
-    out_.close();
-    if (!out_) throw std::runtime_error(path_ + ": write failed");
-    fs::rename(path_ + ".tmp", path_);
-  }
-
- private:
-  std::string path_;
-  std::ofstream out_;
-};
-
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json TruthJson(const scenes::Scene& s) {
@@ -123,9 +104,10 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   const uint64_t expected = opt.max_frames >= 0
                                 ? std::min<uint64_t>(expected_from_duration, opt.max_frames)
                                 : expected_from_duration;
-  StreamFile rgb_txt((dir / "rgb.txt").string()), depth_txt((dir / "depth.txt").string()),
-      assoc((dir / "associations.txt").string()), gt((dir / "groundtruth.txt").string()),
-      acc((dir / "accelerometer.txt").string()), imu_csv((dir / "imu0" / "data.csv").string()),
+  sensors::TextFileWriter rgb_txt((dir / "rgb.txt").string()),
+      depth_txt((dir / "depth.txt").string()), assoc((dir / "associations.txt").string()),
+      gt((dir / "groundtruth.txt").string()), acc((dir / "accelerometer.txt").string()),
+      imu_csv((dir / "imu0" / "data.csv").string()),
       att_csv((dir / "imu0" / "attitude.csv").string());
   const std::string head = "# wayfind scenario " + sc.name + "\n";
   rgb_txt.out() << "# color images\n" << head << "# timestamp filename\n";
@@ -138,10 +120,6 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   imu_csv.out() << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
                    "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
   att_csv.out() << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
-  for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) {
-    f->out().setf(std::ios::fixed);
-    f->out().precision(9);
-  }
 
   ScenarioRun run(sc, true);
   ScenarioRun::Output what;
@@ -160,16 +138,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     if (!run.Advance(what)) break;
     const std::string stamp = TumStamp(run.stamp_ns());
     if (what == ScenarioRun::Output::kImu) {
-      const auto& s = run.imu();
-      const auto& a = s.accel_mps2;
-      const auto& w = s.gyro_radps;
-      acc.out() << stamp << " " << a.x() << " " << a.y() << " " << a.z() << "\n";
-      imu_csv.out() << s.stamp_ns << "," << w.x() << "," << w.y() << "," << w.z() << "," << a.x()
-                    << "," << a.y() << "," << a.z() << "\n";
-      if (s.rpy_rad) {
-        att_csv.out() << s.stamp_ns << "," << (*s.rpy_rad)[0] << "," << (*s.rpy_rad)[1] << ","
-                      << (*s.rpy_rad)[2] << "\n";
-      }
+      sensors::WriteImuRows(acc.out(), imu_csv.out(), att_csv.out(), run.imu());
       continue;
     }
     if (stamp != next) throw std::logic_error("dataset: camera clock out of step");
@@ -180,10 +149,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
       sensors::WriteColorPng(frame_path("rgb", stamp), f.color);
       sensors::WriteGray8Png(frame_path("labels", stamp), f.depth.width, f.depth.height,
                              run.view().cls);
-      tum_depth.Resize(f.depth.width, f.depth.height);
-      for (size_t i = 0; i < f.depth.mm.size(); ++i) {
-        tum_depth.mm[i] = static_cast<uint16_t>(std::min<uint32_t>(65535u, f.depth.mm[i] * 5u));
-      }
+      sensors::ToTumDepth(f.depth, tum_depth);
       sensors::WriteDepthPng(frame_path("depth", stamp), tum_depth);  // last: marks the frame done
       ++result.frames_rendered;
     }

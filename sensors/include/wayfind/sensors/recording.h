@@ -7,6 +7,7 @@
 // accelerometer.txt. Throws std::runtime_error naming the file and line on bad input.
 #pragma once
 
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -66,6 +67,27 @@ RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, co
 
 /// TUM-style time stamp: seconds with 6 decimals.
 std::string TumStamp(TimestampNs ns);
+
+/// Millimetres -> the TUM depth unit (5000 per metre), saturating at 65535.
+void ToTumDepth(const DepthImage& mm, DepthImage& tum);
+
+/// One IMU sample as a line of accelerometer.txt, of imu0/data.csv and (when it has an
+/// attitude) of imu0/attitude.csv.
+void WriteImuRows(std::ostream& accelerometer_txt, std::ostream& imu_csv,
+                  std::ostream& attitude_csv, const ImuSample& s);
+
+/// A text file written as it goes under "<path>.tmp" and given its name by Close(); numbers
+/// with 9 fixed decimals. Throws std::runtime_error naming the path.
+class TextFileWriter {
+ public:
+  explicit TextFileWriter(std::string path);
+  std::ofstream& out() { return out_; }
+  void Close();
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
 
 /// Writes a session as it happens in the layout TumSequence reads (that of `wayfind dataset`,
 /// without ground truth): depth/ (PNG, value / 5000 = z in metres) and rgb/ PNGs named by time
