@@ -39,13 +39,23 @@ bool ExtendToBorders(const cv::Vec4i& l, int w, int h, cv::Point& a, cv::Point& 
 
 void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
                         int lw, int lh, int s, const sensors::Intrinsics& k,
-                        const Eigen::Matrix3d& R_GC, const ColorFloorParams& p,
-                        ColorFloorOutput& out) {
+                        const Eigen::Matrix3d& R_GC, double camera_height_m,
+                        const ColorFloorParams& p, ColorFloorOutput& out) {
   const size_t n = static_cast<size_t>(lw) * lh;
   out.mask.assign(n, 0);
+  out.reach.assign(n, -1.0);
   out.method.clear();
   out.lines = 0;
   out.spread = 0;
+  auto finish = [&] {
+    out.far_m = out.range_far_m = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!out.mask[i] || out.reach[i] < 0) continue;
+      out.far_m = std::max(out.far_m, out.reach[i]);
+      if (labels[i] == static_cast<uint8_t>(Label::kFloor))
+        out.range_far_m = std::max(out.range_far_m, out.reach[i]);
+    }
+  };
   // Range seeds and range obstacles (anything the range labelled that is not floor).
   cv::Mat seed(lh, lw, CV_8U), obstacle(lh, lw, CV_8U), below(lh, lw, CV_8U);
   int seeds = 0;
@@ -62,10 +72,18 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
           R_GC * Eigen::Vector3d((u * s - k.cx) / k.fx, (v * s - k.cy) / k.fy, 1.0);
       below.at<uint8_t>(v, u) =
           d_G.z() < -std::sin(p.horizon_margin_deg * M_PI / 180) * d_G.norm() ? 255 : 0;
+      // Near the horizon the distance is ill-conditioned: capped.
+      if (d_G.z() < 0 && std::abs(std::atan2(d_G.y(), d_G.x())) <= 15 * M_PI / 180) {
+        out.reach[static_cast<size_t>(v) * lw + u] =
+            std::min(p.max_reach_m, camera_height_m * std::hypot(d_G.x(), d_G.y()) / -d_G.z());
+      }
     }
   }
   for (size_t i = 0; i < n; ++i) out.mask[i] = seed.data[i] ? 1 : 0;
-  if (seeds < p.min_seed_px || color.empty()) return;
+  if (seeds < p.min_seed_px || color.empty()) {
+    finish();
+    return;
+  }
 
   // a) Pyramid mean-shift filtering of the image at the grid's size.
   const cv::Mat rgb_full(color.height, color.width, CV_8UC3,
@@ -181,6 +199,7 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   m &= below | seed;
   m &= ~obstacle;
   for (size_t i = 0; i < n; ++i) out.mask[i] = m.data[i] ? 1 : 0;
+  finish();
 }
 
 }  // namespace wayfind::stack

@@ -19,13 +19,18 @@ struct ColorFloorOutput {
   std::vector<uint8_t> mask;  // per grid pixel: 1 = floor (range or colour)
   int lines = 0;              // Hough lines found
   double spread = 0;          // share of the 4x4 image blocks the lines touch
+  // How far the floor reaches ahead on the floor plane (horizontal distance in G within 15 deg
+  // of straight ahead, capped at max_reach_m): with colour, and from the range seeds alone.
+  double far_m = 0, range_far_m = 0;
+  std::vector<double> reach;  // scratch: per grid pixel, that distance (-1 = not ahead/below)
 };
 
 /// `labels` are the range labels of the grid (lw x lh); `k` the frame's intrinsics; `s` the
-/// grid's downsampling. Pixels whose ray does not point below the horizon never become floor.
+/// grid's downsampling; `camera_height_m` above the floor. Pixels whose ray does not point
+/// below the horizon never become floor.
 void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
                         int lw, int lh, int s, const sensors::Intrinsics& k,
-                        const Eigen::Matrix3d& R_GC, const ColorFloorParams& p,
-                        ColorFloorOutput& out);
+                        const Eigen::Matrix3d& R_GC, double camera_height_m,
+                        const ColorFloorParams& p, ColorFloorOutput& out);
 
 }  // namespace wayfind::stack

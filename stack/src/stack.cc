@@ -1076,29 +1076,12 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       frame.color.width == frame.depth.width && frame.color.height == frame.depth.height) {
     t = Clock::now();
     ExpandFloorByColor(frame.color, r.labels, cl.width, cl.height, P.preprocess.downsample,
-                       frame.intrinsics, r.R_GC, P.color_floor, m.color_out);
+                       frame.intrinsics, r.R_GC, r.camera_height_m, P.color_floor, m.color_out);
     r.color_floor = true;
     r.color_method = m.color_out.method;
     r.floor_expanded = m.color_out.mask;
-    // How far the floor reaches ahead, on the floor plane.
-    const double h = r.camera_height_m;
-    const int s = P.preprocess.downsample;
-    const sensors::Intrinsics& K = frame.intrinsics;
-    for (int v = 0; v < cl.height; ++v) {
-      for (int u = 0; u < cl.width; ++u) {
-        const size_t i = static_cast<size_t>(v) * cl.width + u;
-        if (!r.floor_expanded[i]) continue;
-        const Eigen::Vector3d d =
-            r.R_GC * Eigen::Vector3d((u * s - K.cx) / K.fx, (v * s - K.cy) / K.fy, 1.0);
-        if (d.z() >= 0 || std::abs(std::atan2(d.y(), d.x())) > 15 * M_PI / 180) continue;
-        // Near the horizon the distance is ill-conditioned: capped.
-        const double dist =
-            std::min(P.color_floor.max_reach_m, h * std::hypot(d.x(), d.y()) / -d.z());
-        r.floor_far_m = std::max(r.floor_far_m, dist);
-        if (r.labels[i] == static_cast<uint8_t>(Label::kFloor))
-          r.range_floor_far_m = std::max(r.range_floor_far_m, dist);
-      }
-    }
+    r.floor_far_m = m.color_out.far_m;
+    r.range_floor_far_m = m.color_out.range_far_m;
     r.times.color_ms = Ms(t);
   }
 
