@@ -220,13 +220,7 @@ int Run(const EvalArgs& a) {
         if (r.color_floor) T.stage_ms["color_floor"].Add(r.times.color_ms);
         T.stage_ms["total"].Add(r.times.total_ms);
         // Truth labels at the processed resolution.
-        const std::string stamp = [&] {
-          char b[32];
-          std::snprintf(b, sizeof b, "%lld.%06lld",
-                        static_cast<long long>(frame.stamp_ns / 1000000000),
-                        static_cast<long long>((frame.stamp_ns % 1000000000) / 1000));
-          return std::string(b);
-        }();
+        const std::string stamp = sensors::TumStamp(frame.stamp_ns);
         const sensors::ColorImage lab_rgb =
             sensors::ReadColorPng((fs::path(seq_dir) / "labels" / (stamp + ".png")).string());
         const int s = params.preprocess.downsample;

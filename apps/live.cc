@@ -24,7 +24,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   feedback::WheelchairAdvisor advisor;
   std::optional<sensors::ImuSample> att;
   double att_arrival_s = -1e9;
-  bool imu_ended = imu == nullptr, imu_reported_lost = false;
+  bool imu_reported_lost = false;
   std::vector<double> stack_ms;
   sensors::RgbdFrame frame;
   // A command is printed when it changes; numbers inside the reason do not count as a change.
@@ -65,7 +65,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
       break;
     }
     // Attitude: everything that has arrived; the newest one counts.
-    while (!imu_ended) {
+    while (imu != nullptr) {
       auto s = imu->NextFor(0.0);
       if (!s) break;
       ++res.imu_samples;

@@ -93,9 +93,9 @@ GuideOutput Guide::Tick(double t) {
     started_ = true;
     last_valid_t_ = t;  // the clock starts with the first call
   }
-  // Silence after an invalid report is the same situation: said once, repeated after the hold.
+  // Silence after an invalid report is the same situation: said once until a valid report.
   if (t - last_valid_t_ > p_.sensor_timeout_s && !sensor_lost_) {
-    if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
+    last_by_kind_[KindIndex("sensor")].clear();
     sensor_lost_ = true;
     Say(t, Priority::kDanger, "sensor", "Sensor lost. Stop.", out, "lost");
   }
