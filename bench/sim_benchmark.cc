@@ -61,13 +61,19 @@ BENCHMARK(BM_RenderDepthAndLabels)->Unit(benchmark::kMillisecond)->UseRealTime()
 void BM_RenderDepthOnly(benchmark::State& state) {
   auto& f = F();
   std::vector<float> depth;
+  const sensors::Intrinsics k = sim::ScaledIntrinsics(f.k, static_cast<int>(state.range(0)));
   int64_t i = 0;
   for (auto _ : state) {
-    f.renderer->RenderDepth(Pose(i++), f.k, depth);
+    f.renderer->RenderDepth(Pose(i++), k, depth);
     benchmark::DoNotOptimize(depth.data());
   }
 }
-BENCHMARK(BM_RenderDepthOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderDepthOnly)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("scale")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_RenderWithKinectV1Noise(benchmark::State& state) {
   auto& f = F();

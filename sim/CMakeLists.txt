@@ -14,5 +14,6 @@ target_link_libraries(wayfind_sim
   PUBLIC wayfind::sensors wayfind::scenes
   PRIVATE PkgConfig::OSMESA PkgConfig::BULLET yaml-cpp nlohmann_json::nlohmann_json)
 wayfind_warnings(wayfind_sim)
-# The per-row noise arithmetic is written to be vectorised.
-set_source_files_properties(src/noise.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+# The per-row noise arithmetic and the renderer's read-back conversions are written to be
+# vectorised.
+set_source_files_properties(src/noise.cc src/renderer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

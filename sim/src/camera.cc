@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
@@ -42,6 +43,18 @@ SimCamera::SimCamera(Renderer& renderer, const CameraConfig& config, uint64_t se
   }
 }
 
+sensors::Intrinsics ScaledIntrinsics(const sensors::Intrinsics& k, int factor) {
+  if (factor < 1) throw std::invalid_argument("ScaledIntrinsics: factor must be >= 1");
+  sensors::Intrinsics s = k;
+  s.width = k.width / factor;
+  s.height = k.height / factor;
+  s.fx = k.fx / factor;
+  s.fy = k.fy / factor;
+  s.cx = (k.cx + 0.5) / factor - 0.5;
+  s.cy = (k.cy + 0.5) / factor - 0.5;
+  return s;
+}
+
 void SimCamera::CaptureFrame(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stamp_ns,
                              uint64_t index, sensors::RgbdFrame& frame) {
   std::seed_seq seq{static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32),
@@ -57,12 +70,12 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
   RenderRequest req;
   req.color = config_.color;
   req.labels = true;
-  req.normals = config_.noise != NoiseKind::kIdeal;
+  req.incidence = config_.noise != NoiseKind::kIdeal;
   renderer_.Render(X_WC, k, req, view_);
   CleanDepth in;
   in.k = &k;
   in.depth_m = &view_.depth_m;
-  in.normal_C = &view_.normal_C;
+  in.cos_incidence = &view_.cos_incidence;
   switch (config_.noise) {
     case NoiseKind::kIdeal:
       ApplyIdeal(in, frame.depth);
@@ -70,8 +83,10 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
     case NoiseKind::kKinectV1:
       if (config_.kinect1.shadow) {
         Eigen::Isometry3d X_WP = X_WC * Eigen::Translation3d(config_.kinect1.baseline_m, 0, 0);
-        renderer_.RenderDepth(X_WP, k, projector_depth_);
+        const int s = std::max(1, config_.kinect1.projector_scale);
+        renderer_.RenderDepth(X_WP, ScaledIntrinsics(k, s), projector_depth_);
         in.projector_depth_m = &projector_depth_;
+        in.projector_scale = s;
       }
       ApplyKinectV1(in, config_.kinect1, rng_, frame.depth);
       break;

@@ -11,7 +11,10 @@ namespace wayfind::sim::internal {
 
 class FastNormal {
  public:
-  explicit FastNormal(uint64_t seed) : state_(seed), t_(table().data()) {}
+  static constexpr int kBits = 12;
+  static constexpr int kSize = 1 << kBits;
+
+  explicit FastNormal(uint64_t seed) : state_(seed), t_(Table().data()) {}
 
   uint64_t NextU64() {
     uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
@@ -35,10 +38,6 @@ class FastNormal {
     a = FromBits(static_cast<uint32_t>(r >> 32));
     b = FromBits(static_cast<uint32_t>(r));
   }
-
- private:
-  static constexpr int kBits = 12;
-  static constexpr int kSize = 1 << kBits;
 
   // Acklam's rational approximation of the inverse normal CDF (relative error 1.15e-9).
   static double InvPhi(double p) {
@@ -65,9 +64,10 @@ class FastNormal {
            (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
   }
 
+ private:
   // Entry i is the normal quantile at the centre of the i-th of kSize equal-probability bins,
   // so interpolation within a bin spans its probability mass.
-  static const std::array<float, kSize + 1>& table() {
+  static const std::array<float, kSize + 1>& Table() {
     static const std::array<float, kSize + 1> t = [] {
       std::array<float, kSize + 1> v{};
       for (int i = 0; i <= kSize; ++i) {

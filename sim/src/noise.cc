@@ -21,13 +21,21 @@ void CheckInput(const CleanDepth& in) {
   if (in.normal_C && !in.normal_C->empty() && in.normal_C->size() != 3 * n) {
     throw std::invalid_argument("noise: normal size mismatch");
   }
-  if (in.projector_depth_m && !in.projector_depth_m->empty() && in.projector_depth_m->size() != n) {
+  if (in.cos_incidence && !in.cos_incidence->empty() && in.cos_incidence->size() != n) {
+    throw std::invalid_argument("noise: incidence size mismatch");
+  }
+  const int s = in.projector_scale;
+  if (s < 1) throw std::invalid_argument("noise: projector scale must be >= 1");
+  const size_t np = static_cast<size_t>(in.k->width / s) * (in.k->height / s);
+  if (in.projector_depth_m && !in.projector_depth_m->empty() &&
+      in.projector_depth_m->size() != np) {
     throw std::invalid_argument("noise: projector depth size mismatch");
   }
 }
 
 // Cosine of the incidence angle at pixel i (1 when no normals are given). Kinect v2 path.
 inline float CosIncidence(const CleanDepth& in, int u, int v, size_t i) {
+  if (in.cos_incidence && !in.cos_incidence->empty()) return std::min(1.0f, (*in.cos_incidence)[i]);
   if (!in.normal_C || in.normal_C->empty()) return 1.0f;
   const float* n = in.normal_C->data() + 3 * i;
   const float rx = static_cast<float>((u - in.k->cx) / in.k->fx);
@@ -71,110 +79,244 @@ void ApplyIdeal(const CleanDepth& in, sensors::DepthImage& out) {
 
 namespace {
 inline int FloorInt(float x) { return static_cast<int>(x + 1024.0f) - 1024; }
+
+// Keyed counter-based hash (two multiply-xorshift rounds of Wellons' lowbias32 with a key in
+// each): every pixel's draws come from its index alone, so a row's draws are one vectorisable
+// loop and a seed still gives identical bytes.
+inline uint32_t KeyedHash(uint32_t x, uint32_t k0, uint32_t k1) {
+  x ^= k0;
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x += k1;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+// Standard normal quantiles at the centres of 2^16 equal-probability bins (|x| <= 4.3), so a
+// uniform 16-bit draw indexes a normal deviate (256 KiB, built once).
+const std::vector<float>& Normal16Table() {
+  static const std::vector<float> t = [] {
+    std::vector<float> v(1 << 16);
+    for (size_t i = 0; i < v.size(); ++i) {
+      v[i] = static_cast<float>(internal::FastNormal::InvPhi((i + 0.5) / 65536.0));
+    }
+    return v;
+  }();
+  return t;
+}
+
+struct V1Frame {
+  const float* depth;      // clean depth, W x H
+  const float* cosi;       // W x H or null
+  const float* normal;     // 3 W x H or null (used when cosi is null)
+  const float* projector;  // projector depth, W x H or null
+  const float* table;      // Normal16Table()
+  int W, H;
+  int ps, PW;  // projector scale and width
+  float fb, step, inv_step, inv_fb, cos_graze, rel, zmin, zmax, sl, axial, fx_inv, cx;
+  uint32_t k0, k1, k2, k3;
+};
+
+// Per-row work arrays, allocated once per thread and reused frame after frame.
+struct V1Scratch {
+  std::vector<float> n0, gx, gy, fx, fy, a, b, c, d, zr, cr, zq, zp;
+  std::vector<int32_t> nbin, bx, by, k, inside, pu;
+  void Resize(int W) {
+    for (auto* x : {&n0, &gx, &gy, &fx, &fy, &a, &b, &c, &d, &zr, &cr, &zq, &zp}) x->resize(W);
+    for (auto* x : {&nbin, &bx, &by, &k, &inside, &pu}) x->resize(W);
+  }
+};
+
+// One row of the Kinect v1 model. The arithmetic passes are branch-free and vectorise; the
+// table and image lookups (gathers) are short scalar passes of their own. The AVX2 clone is
+// chosen at load time where the CPU has it; both do the same IEEE operations in the same order
+// (no contraction), so the bytes do not depend on the CPU.
+__attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame& f, int v,
+                                                                   float ry, V1Scratch& s,
+                                                                   uint16_t* __restrict o) {
+  // Everything the loops read is a local and the arrays are restrict, so nothing in a loop
+  // may alias what it writes.
+  const int W = f.W, H = f.H;
+  const float* __restrict D = f.depth;
+  const float* __restrict t = f.table;
+  float* __restrict n0 = s.n0.data();
+  float* __restrict fxa = s.fx.data();
+  float* __restrict fya = s.fy.data();
+  float* __restrict A = s.a.data();
+  float* __restrict B = s.b.data();
+  float* __restrict C = s.c.data();
+  float* __restrict Dd = s.d.data();
+  float* __restrict zr = s.zr.data();
+  float* __restrict cr = s.cr.data();
+  float* __restrict zqa = s.zq.data();
+  float* __restrict zpa = s.zp.data();
+  int32_t* __restrict nbin = s.nbin.data();
+  int32_t* __restrict bx = s.bx.data();
+  int32_t* __restrict by = s.by.data();
+  float* __restrict gx = s.gx.data();
+  float* __restrict gy = s.gy.data();
+  int32_t* __restrict ka = s.k.data();
+  int32_t* __restrict inside = s.inside.data();
+  int32_t* __restrict pu = s.pu.data();
+  const uint32_t k0 = f.k0, k1 = f.k1, k2 = f.k2, k3 = f.k3;
+  const float sl = f.sl, rel = f.rel, cx = f.cx, fx_inv = f.fx_inv, cos_graze = f.cos_graze;
+  const float fb = f.fb, inv_fb = f.inv_fb, step = f.step, inv_step = f.inv_step;
+  const float axial = f.axial, zmin = f.zmin, zmax = f.zmax;
+  const float vf = static_cast<float>(v);
+  const uint32_t row = static_cast<uint32_t>(v) * static_cast<uint32_t>(W);
+  // 0. Draws: 16 bits each pick a Gaussian deviate from the table (the lateral shift in x and
+  //    y, the axial noise); then where each pixel samples, and the samples.
+  for (int u = 0; u < W; ++u) {
+    const uint32_t i = row + static_cast<uint32_t>(u);
+    const uint32_t h = KeyedHash(i, k0, k1);
+    bx[u] = static_cast<int32_t>(h >> 16);
+    by[u] = static_cast<int32_t>(h & 0xffffU);
+    nbin[u] = static_cast<int32_t>(KeyedHash(i, k2, k3) >> 16);
+  }
+  for (int u = 0; u < W; ++u) {
+    gx[u] = t[bx[u]];
+    gy[u] = t[by[u]];
+    n0[u] = t[nbin[u]];
+  }
+  for (int u = 0; u < W; ++u) {
+    const float x = static_cast<float>(u) + sl * gx[u];
+    const float y = vf + sl * gy[u];
+    const int x0 = FloorInt(x), y0 = FloorInt(y);
+    inside[u] = static_cast<int32_t>(static_cast<uint32_t>(x0) < static_cast<uint32_t>(W - 1)) &
+                static_cast<int32_t>(static_cast<uint32_t>(y0) < static_cast<uint32_t>(H - 1));
+    const int xc = std::min(std::max(x0, 0), W - 2), yc = std::min(std::max(y0, 0), H - 2);
+    ka[u] = yc * W + xc;
+    fxa[u] = x - static_cast<float>(x0);
+    fya[u] = y - static_cast<float>(y0);
+  }
+  for (int u = 0; u < W; ++u) {
+    const int k = ka[u];
+    A[u] = D[k];
+    B[u] = D[k + 1];
+    C[u] = D[k + W];
+    Dd[u] = D[k + W + 1];
+  }
+  // 1. Bilinear resampling; no reading across a discontinuity or at a surface's edge (a
+  //    neighbour sees nothing). zr = 0 marks no reading.
+  for (int u = 0; u < W; ++u) {
+    const float a = A[u], b = B[u], c4 = C[u], d4 = Dd[u], fx = fxa[u], fy = fya[u];
+    const float lo = std::min(std::min(a, b), std::min(c4, d4));
+    const float hi = std::max(std::max(a, b), std::max(c4, d4));
+    const float z = (a * (1 - fx) + b * fx) * (1 - fy) + (c4 * (1 - fx) + d4 * fx) * fy;
+    zr[u] = inside[u] && lo > 0 && hi - lo <= rel * lo ? z : 0.0f;
+  }
+  // 2. Incidence angle (cosine), given or from the normals.
+  if (f.cosi) {
+    const float* __restrict ci = f.cosi + row;
+    for (int u = 0; u < W; ++u) cr[u] = std::min(1.0f, ci[u]);
+  } else if (f.normal) {
+    const float* __restrict n = f.normal + 3 * static_cast<size_t>(row);
+    const float ry2 = ry * ry + 1.0f;
+    for (int u = 0; u < W; ++u) {
+      const float rx = (static_cast<float>(u) - cx) * fx_inv;
+      const float c =
+          std::abs(n[3 * u] * rx + n[3 * u + 1] * ry + n[3 * u + 2]) / std::sqrt(rx * rx + ry2);
+      cr[u] = std::min(1.0f, c);
+    }
+  } else {
+    for (int u = 0; u < W; ++u) cr[u] = 1.0f;
+  }
+  // 3. Axial noise added in disparity, then 1/8-px quantisation. Nguyen's sigma is the
+  //    measured total, part of which is the quantisation itself (variance step^2 / 12), so
+  //    only the rest is added. Angle term via acos(c) ~ sqrt(1 - c) (1.5707288 - 0.2121144 c
+  //    + 0.0742610 c^2 - 0.0187293 c^3) (Abramowitz & Stegun 4.4.45, 7e-5 rad).
+  for (int u = 0; u < W; ++u) {
+    const float z = std::max(zr[u], 0.05f);  // no reading (0) is masked in step 4
+    const float c = std::max(cr[u], cos_graze);
+    const float th =
+        std::sqrt(1.0f - c) * (1.5707288f + c * (-0.2121144f + c * (0.0742610f - 0.0187293f * c)));
+    const float rest = 1.5707963f - th;
+    const float zb = z - 0.4f;
+    const float sz = 0.0012f + 0.0019f * zb * zb + 0.0001f / std::sqrt(z) * th * th / (rest * rest);
+    const float dz = z * z * step * inv_fb;  // depth step of one disparity step
+    const float add = axial * std::sqrt(std::max(0.0f, sz * sz - dz * dz * (1.0f / 12.0f)));
+    const float nrm = n0[u];
+    const float disp0 = fb / z;
+    const float disp = disp0 + add * disp0 * disp0 * inv_fb * nrm;  // d(disp) = disp^2/(fb) dz
+    const float dq =
+        std::max(static_cast<float>(static_cast<int>(disp * inv_step + 0.5f)) * step, step);
+    zqa[u] = fb / dq;
+  }
+  // 4. Validity: resampling, grazing angle, projector shadow, range. The projector sits at
+  //    +baseline along x of C with the same orientation and intrinsics, so a point lands on
+  //    its row v at u - f b / z.
+  //    At projector scale s, full-resolution column x is (x + 0.5) / s - 0.5 and row v is
+  //    row v / s (the nearest).
+  const int PW = f.PW;
+  const float pscale = 1.0f / static_cast<float>(f.ps), poff = 0.5f * pscale - 0.5f;
+  const float* __restrict prow =
+      f.projector ? f.projector + static_cast<size_t>(v / f.ps) * PW : nullptr;
+  if (prow) {
+    for (int u = 0; u < W; ++u) {
+      const float xp = static_cast<float>(u) - fb / std::max(zr[u], 0.05f);
+      const int u0 = FloorInt(xp * pscale + poff + 0.5f);  // nearest projector pixel
+      pu[u] = u0 >= 0 && u0 < PW ? u0 : -1;
+    }
+    for (int u = 0; u < W; ++u) {
+      const float zp = prow[std::max(pu[u], 0)];
+      zpa[u] = pu[u] < 0 ? 0.0f : zp;
+    }
+  } else {
+    for (int u = 0; u < W; ++u) zpa[u] = 0.0f;
+  }
+  // Bitwise & and | so the loop has no branches.
+  for (int u = 0; u < W; ++u) {
+    const float z = zr[u], zq = zqa[u], zp = zpa[u];
+    const bool ok = (z > 0) & (cr[u] >= cos_graze) & (zq >= zmin) & (zq <= zmax);
+    const bool shadowed = (zp > 0) & (z > zp + std::max(0.01f, 0.02f * z));
+    const int mm = static_cast<int>(std::min(65535.0f, zq * 1000.0f + 0.5f));
+    o[u] = static_cast<uint16_t>(ok & !shadowed ? mm : 0);
+  }
+}
 }  // namespace
 
 void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_64& rng,
                    sensors::DepthImage& out) {
   CheckInput(in);
-  const int W = in.k->width, H = in.k->height;
-  const std::vector<float>& D = *in.depth_m;
-  const bool shadow = p.shadow && in.projector_depth_m && !in.projector_depth_m->empty();
-  const bool normals = in.normal_C && !in.normal_C->empty();
-  const float fb = static_cast<float>(in.k->fx * p.baseline_m);  // disparity = fb / z (px)
-  const float step = static_cast<float>(p.disparity_subpixel);
-  const float inv_step = 1.0f / step;
-  const float inv_fb = 1.0f / fb;
-  const float cos_graze = static_cast<float>(std::cos(p.grazing_max_deg * M_PI / 180.0));
-  const float rel = static_cast<float>(p.discontinuity_rel);
-  const float zmin = static_cast<float>(p.min_range_m), zmax = static_cast<float>(p.max_range_m);
-  const float sl = static_cast<float>(p.lateral_sigma_px);
-  const float axial = p.axial_noise ? 1.0f : 0.0f;
-  const float fx_inv = static_cast<float>(1.0 / in.k->fx);
-  const float cx = static_cast<float>(in.k->cx);
-  internal::FastNormal g(rng());
-  out.width = W;
-  out.height = H;
-  out.mm.resize(static_cast<size_t>(W) * H);
-  // Per-row work arrays: the first pass is scalar (random draws, resampling), the second is
-  // branch-free arithmetic the compiler vectorises.
-  std::vector<float> zr(W), nr(W), cr(W), zq(W);
-  for (int v = 0; v < H; ++v) {
+  V1Frame f{};
+  f.W = in.k->width;
+  f.H = in.k->height;
+  f.depth = in.depth_m->data();
+  f.cosi = in.cos_incidence && !in.cos_incidence->empty() ? in.cos_incidence->data() : nullptr;
+  f.normal = in.normal_C && !in.normal_C->empty() ? in.normal_C->data() : nullptr;
+  f.projector = p.shadow && in.projector_depth_m && !in.projector_depth_m->empty()
+                    ? in.projector_depth_m->data()
+                    : nullptr;
+  f.table = Normal16Table().data();
+  f.ps = in.projector_scale;
+  f.PW = f.W / f.ps;
+  f.fb = static_cast<float>(in.k->fx * p.baseline_m);  // disparity = fb / z (px)
+  f.step = static_cast<float>(p.disparity_subpixel);
+  f.inv_step = 1.0f / f.step;
+  f.inv_fb = 1.0f / f.fb;
+  f.cos_graze = static_cast<float>(std::cos(p.grazing_max_deg * M_PI / 180.0));
+  f.rel = static_cast<float>(p.discontinuity_rel);
+  f.zmin = static_cast<float>(p.min_range_m);
+  f.zmax = static_cast<float>(p.max_range_m);
+  f.sl = static_cast<float>(p.lateral_sigma_px);
+  f.axial = p.axial_noise ? 1.0f : 0.0f;
+  f.fx_inv = static_cast<float>(1.0 / in.k->fx);
+  f.cx = static_cast<float>(in.k->cx);
+  const uint64_t r0 = rng(), r1 = rng();
+  f.k0 = static_cast<uint32_t>(r0);
+  f.k1 = static_cast<uint32_t>(r0 >> 32);
+  f.k2 = static_cast<uint32_t>(r1);
+  f.k3 = static_cast<uint32_t>(r1 >> 32);
+  out.width = f.W;
+  out.height = f.H;
+  out.mm.resize(static_cast<size_t>(f.W) * f.H);
+  thread_local V1Scratch s;
+  s.Resize(f.W);
+  for (int v = 0; v < f.H; ++v) {
     const float ry = static_cast<float>((v - in.k->cy) / in.k->fy);
-    const float ry2 = ry * ry + 1.0f;
-    const size_t row = static_cast<size_t>(v) * W;
-    // 1. Lateral shift with bilinear resampling; no reading across a discontinuity or at a
-    //    surface's edge (a neighbour sees nothing). zr = 0 marks no reading.
-    for (int u = 0; u < W; ++u) {
-      float du, dv;
-      g.Normal2(du, dv);
-      nr[u] = g.Normal();
-      const float x = u + sl * du, y = v + sl * dv;
-      const int x0 = FloorInt(x), y0 = FloorInt(y);
-      float z = 0;
-      if (x0 >= 0 && y0 >= 0 && x0 + 1 < W && y0 + 1 < H) {
-        const float* r0 = D.data() + static_cast<size_t>(y0) * W + x0;
-        const float* r1 = r0 + W;
-        const float a = r0[0], b = r0[1], c4 = r1[0], d4 = r1[1];
-        const float lo = std::min(std::min(a, b), std::min(c4, d4));
-        const float hi = std::max(std::max(a, b), std::max(c4, d4));
-        if (lo > 0 && hi - lo <= rel * lo) {
-          const float fx = x - x0, fy = y - y0;
-          z = (a * (1 - fx) + b * fx) * (1 - fy) + (c4 * (1 - fx) + d4 * fx) * fy;
-        }
-      }
-      zr[u] = z;
-    }
-    // 2. Incidence angle (cosine) from the normals.
-    if (normals) {
-      const float* n = in.normal_C->data() + 3 * row;
-      for (int u = 0; u < W; ++u) {
-        const float rx = (static_cast<float>(u) - cx) * fx_inv;
-        const float c =
-            std::abs(n[3 * u] * rx + n[3 * u + 1] * ry + n[3 * u + 2]) / std::sqrt(rx * rx + ry2);
-        cr[u] = std::min(1.0f, c);
-      }
-    } else {
-      std::fill(cr.begin(), cr.end(), 1.0f);
-    }
-    // 3. Axial noise added in disparity, then 1/8-px quantisation. Nguyen's sigma is the
-    //    measured total, part of which is the quantisation itself (variance step^2 / 12), so
-    //    only the rest is added. Angle term via acos(c) ~ sqrt(1 - c) (1.5707288 - 0.2121144 c
-    //    + 0.0742610 c^2 - 0.0187293 c^3) (Abramowitz & Stegun 4.4.45, 7e-5 rad).
-    for (int u = 0; u < W; ++u) {
-      const float z = std::max(zr[u], 0.05f);  // no reading (0) is masked in step 4
-      const float c = std::max(cr[u], cos_graze);
-      const float th = std::sqrt(1.0f - c) *
-                       (1.5707288f + c * (-0.2121144f + c * (0.0742610f - 0.0187293f * c)));
-      const float rest = 1.5707963f - th;
-      const float zb = z - 0.4f;
-      const float sz =
-          0.0012f + 0.0019f * zb * zb + 0.0001f / std::sqrt(z) * th * th / (rest * rest);
-      const float dz = z * z * step * inv_fb;  // depth step of one disparity step
-      const float add = axial * std::sqrt(std::max(0.0f, sz * sz - dz * dz * (1.0f / 12.0f)));
-      const float disp0 = fb / z;
-      const float disp = disp0 + add * disp0 * disp0 * inv_fb * nr[u];  // d(disp) = disp^2/(fb) dz
-      const float dq =
-          std::max(static_cast<float>(static_cast<int>(disp * inv_step + 0.5f)) * step, step);
-      zq[u] = fb / dq;
-    }
-    // 4. Validity: resampling, grazing angle, projector shadow, range.
-    const float* prow = shadow ? in.projector_depth_m->data() + row : nullptr;
-    uint16_t* o = out.mm.data() + row;
-    for (int u = 0; u < W; ++u) {
-      o[u] = 0;
-      const float z = zr[u];
-      if (!(z > 0) || cr[u] < cos_graze || zq[u] < zmin || zq[u] > zmax) continue;
-      if (shadow) {
-        // The projector sits at +baseline along x of C with the same orientation and
-        // intrinsics, so this point lands on its row v at u - f b / z.
-        const int u0 = FloorInt(u - fb / z);
-        if (u0 >= 0 && u0 + 1 < W) {
-          const float zp = std::max(prow[u0], prow[u0 + 1]);
-          if (zp > 0 && z > zp + std::max(0.01f, 0.02f * z)) continue;
-        }
-      }
-      o[u] = static_cast<uint16_t>(std::min(65535.0f, zq[u] * 1000.0f + 0.5f));
-    }
+    KinectV1Row(f, v, ry, s, out.mm.data() + static_cast<size_t>(v) * f.W);
   }
 }
 

@@ -72,7 +72,7 @@ void main() {
   o_depth = v_pos_C.z;
   o_label = v_label;
 #ifdef WITH_NORMALS
-  o_normal = vec4(n * 0.5 + 0.5, 1.0);
+  o_normal = vec4(n * 0.5 + 0.5, abs(dot(n, normalize(-v_pos_C))));
 #endif
 #ifdef WITH_COLOR
   int kind = int(v_tex.x + 0.5);
@@ -150,9 +150,15 @@ struct Renderer::Impl {
   GLuint depth_program = 0;
   GLuint vao = 0, vbo = 0;
   GLsizei vertex_count = 0;
-  GLuint fbo = 0, rb_depth = 0;
-  GLuint tex[4] = {0, 0, 0, 0};
-  int fbo_w = 0, fbo_h = 0;
+  // Offscreen targets: [0] for full views, [1] for depth-only views (the projector, often at
+  // another size), so alternating between them never reallocates.
+  struct Target {
+    GLuint fbo = 0, rb_depth = 0;
+    GLuint tex[4] = {0, 0, 0, 0};
+    int w = 0, h = 0;
+  };
+  Target targets[2];
+  Target* cur = &targets[0];
   std::vector<uint32_t> label_buf;
   std::vector<uint8_t> normal_buf;
   std::vector<uint8_t> rgba_buf;
@@ -163,15 +169,20 @@ struct Renderer::Impl {
     }
   }
 
-  void EnsureFbo(int w, int h) {
-    if (w == fbo_w && h == fbo_h) return;
-    if (fbo) {
-      glDeleteFramebuffers(1, &fbo);
-      glDeleteTextures(4, tex);
-      glDeleteRenderbuffers(1, &rb_depth);
-    }
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  static void Free(Target& t) {
+    if (!t.fbo) return;
+    glDeleteFramebuffers(1, &t.fbo);
+    glDeleteTextures(4, t.tex);
+    glDeleteRenderbuffers(1, &t.rb_depth);
+    t = Target{};
+  }
+
+  void EnsureFbo(Target& t, int w, int h) {
+    if (w == t.w && h == t.h) return;
+    Free(t);
+    glGenFramebuffers(1, &t.fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    GLuint* tex = t.tex;
     glGenTextures(4, tex);
     const GLenum internal[4] = {GL_RGBA8, GL_R32F, GL_R32UI, GL_RGBA8};
     const GLenum format[4] = {GL_RGBA, GL_RED, GL_RED_INTEGER, GL_RGBA};
@@ -183,15 +194,15 @@ struct Renderer::Impl {
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
       glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + i, GL_TEXTURE_2D, tex[i], 0);
     }
-    glGenRenderbuffers(1, &rb_depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    glGenRenderbuffers(1, &t.rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, t.rb_depth);
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.rb_depth);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       throw std::runtime_error("offscreen framebuffer incomplete");
     }
-    fbo_w = w;
-    fbo_h = h;
+    t.w = w;
+    t.h = h;
   }
 
   void SetCamera(GLuint prog, const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k) {
@@ -220,13 +231,15 @@ struct Renderer::Impl {
       throw std::invalid_argument("render: bad intrinsics: " + err);
     }
     MakeCurrent();
-    EnsureFbo(k.width, k.height);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    cur = &targets[depth_only ? 1 : 0];
+    EnsureFbo(*cur, k.width, k.height);
+    glBindFramebuffer(GL_FRAMEBUFFER, cur->fbo);
     glViewport(0, 0, k.width, k.height);
     const GLenum all[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
                            GL_COLOR_ATTACHMENT3};
     const GLenum depth_bufs[4] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE, GL_NONE};
-    GLenum bufs[4] = {req.color ? all[0] : GL_NONE, all[1], all[2], req.normals ? all[3] : GL_NONE};
+    const bool normals = req.normals || req.incidence;
+    GLenum bufs[4] = {req.color ? all[0] : GL_NONE, all[1], all[2], normals ? all[3] : GL_NONE};
     glDrawBuffers(4, depth_only ? depth_bufs : bufs);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -243,7 +256,7 @@ struct Renderer::Impl {
       glClearBufferuiv(GL_COLOR, 2, uzero);
       glClearBufferfv(GL_COLOR, 3, zero);
     }
-    const GLuint prog = depth_only ? depth_program : program[req.color][req.normals];
+    const GLuint prog = depth_only ? depth_program : program[req.color][normals];
     SetCamera(prog, X_WC, k);
     glBindVertexArray(vao);
     glDrawArrays(GL_TRIANGLES, 0, vertex_count);
@@ -253,7 +266,7 @@ struct Renderer::Impl {
   void Read(int attachment, GLenum format, GLenum type, void* dst) {
     glReadBuffer(GL_COLOR_ATTACHMENT0 + attachment);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, fbo_w, fbo_h, format, type, dst);
+    glReadPixels(0, 0, cur->w, cur->h, format, type, dst);
   }
 };
 
@@ -289,11 +302,7 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
 Renderer::~Renderer() {
   if (!impl_->ctx) return;
   impl_->MakeCurrent();
-  if (impl_->fbo) {
-    glDeleteFramebuffers(1, &impl_->fbo);
-    glDeleteTextures(4, impl_->tex);
-    glDeleteRenderbuffers(1, &impl_->rb_depth);
-  }
+  for (auto& t : impl_->targets) Impl::Free(t);
   glDeleteBuffers(1, &impl_->vbo);
   glDeleteVertexArrays(1, &impl_->vao);
   for (auto& row : impl_->program) {
@@ -377,13 +386,26 @@ void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& 
     out.cls.clear();
     out.instance.clear();
   }
-  if (req.normals) {
-    impl_->normal_buf.resize(n * 3);
-    impl_->Read(3, GL_RGB, GL_UNSIGNED_BYTE, impl_->normal_buf.data());
-    out.normal_C.resize(n * 3);
-    for (size_t i = 0; i < n * 3; ++i) out.normal_C[i] = impl_->normal_buf[i] / 127.5f - 1.0f;
+  if (req.normals || req.incidence) {
+    // RGBA is the attachment's own layout, so the read is a copy (RGB would convert).
+    impl_->normal_buf.resize(n * 4);
+    impl_->Read(3, GL_RGBA, GL_UNSIGNED_BYTE, impl_->normal_buf.data());
+    const uint8_t* __restrict src = impl_->normal_buf.data();
+    out.cos_incidence.resize(n);
+    float* __restrict ci = out.cos_incidence.data();
+    for (size_t i = 0; i < n; ++i) ci[i] = src[4 * i + 3] * (1.0f / 255.0f);
+    if (req.normals) {
+      out.normal_C.resize(n * 3);
+      float* __restrict dst = out.normal_C.data();
+      for (size_t i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) dst[3 * i + c] = src[4 * i + c] * (1.0f / 127.5f) - 1.0f;
+      }
+    } else {
+      out.normal_C.clear();
+    }
   } else {
     out.normal_C.clear();
+    out.cos_incidence.clear();
   }
 }
 

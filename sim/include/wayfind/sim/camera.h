@@ -24,6 +24,10 @@ struct CameraConfig {
 /// width, height, fx, fy, cx, cy. Throws std::invalid_argument with the reason.
 sensors::Intrinsics IntrinsicsFor(const std::string& camera);
 
+/// The same camera with an image `factor` times smaller in each direction (pixel centres
+/// kept: cx' = (cx + 0.5) / factor - 0.5).
+sensors::Intrinsics ScaledIntrinsics(const sensors::Intrinsics& k, int factor);
+
 class SimCamera {
  public:
   /// `renderer` must outlive the camera and hold the scene already uploaded.

@@ -26,6 +26,9 @@ struct KinectV1Params {
   double discontinuity_rel = 0.04;        // neighbours differing by > 4% of z: no reading
   bool axial_noise = true;
   bool shadow = true;  // projector shadow (needs the projector depth)
+  // The projector's depth is rendered this many times smaller in each direction (shadow edges
+  // land within a projector pixel, 2 camera pixels at 2; a quarter of the render cost).
+  int projector_scale = 2;
 };
 
 struct KinectV2Params {
@@ -45,14 +48,18 @@ double DisparityStep(double z_m, double fx_px, const KinectV1Params& p);
 /// robot navigation": about 1.5 mm near, growing with z^2 and at grazing angles); metres.
 double KinectV2AxialSigma(double z_m, double theta_rad);
 
-/// The clean inputs a noise model reads. `normal_C` (3 floats a pixel) may be empty (then
-/// the angle is taken as 0); `projector_depth_m` is the depth rendered from the projector,
-/// same intrinsics, displaced by +baseline along x of C; empty disables the shadow.
+/// The clean inputs a noise model reads. The incidence angle comes from `cos_incidence` (one
+/// float a pixel) when given, else from `normal_C` (3 floats a pixel); with neither it is 0.
+/// An empty `projector_depth_m` disables the shadow.
 struct CleanDepth {
   const sensors::Intrinsics* k = nullptr;
   const std::vector<float>* depth_m = nullptr;
   const std::vector<float>* normal_C = nullptr;
+  const std::vector<float>* cos_incidence = nullptr;
+  // Depth seen from the projector (same orientation, +baseline along x of C), rendered with
+  // ScaledIntrinsics(*k, projector_scale): (width / s) x (height / s).
   const std::vector<float>* projector_depth_m = nullptr;
+  int projector_scale = 1;
 };
 
 /// Ideal: metres to millimetres, rounded; 0 stays 0; beyond 65.535 m gives 0.

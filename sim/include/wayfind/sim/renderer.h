@@ -22,6 +22,7 @@ struct RenderRequest {
   bool color = true;
   bool labels = true;
   bool normals = false;
+  bool incidence = false;  // cos_incidence only (what the noise models need; cheaper)
 };
 
 /// One rendered view. Row-major, image rows top to bottom.
@@ -33,6 +34,9 @@ struct RenderedView {
   std::vector<uint8_t> cls;        // scenes::SurfaceClass ids (when labels requested)
   std::vector<uint16_t> instance;  // element instance ids (when labels requested)
   std::vector<float> normal_C;     // 3 floats a pixel (when normals requested)
+  // |cos| of the angle between the surface normal and the viewing ray, 8-bit precision
+  // (when normals or incidence requested).
+  std::vector<float> cos_incidence;
 };
 
 /// Owns one offscreen OSMesa context. Not thread-safe; one per thread.
