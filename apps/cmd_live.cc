@@ -30,6 +30,8 @@ struct LiveArgs {
   double camera_height = 0;
   double chair_speed = 0.5;
   bool no_color = false;
+  std::string belt;
+  int belt_baud = 115200;
 };
 
 std::unique_ptr<sensors::RgbdSource> OpenCamera(const LiveArgs& a) {
@@ -70,6 +72,19 @@ int Run(const LiveArgs& a, bool record_only) {
       return 3;
     }
   }
+  std::unique_ptr<feedback::BeltLink> belt;
+  if (!a.belt.empty()) {
+    if (a.user != "guide") {
+      std::cerr << "error: --belt is for the pedestrian guide (--user guide)\n";
+      return 2;
+    }
+    try {
+      belt = std::make_unique<feedback::BeltLink>(a.belt, a.belt_baud);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 3;
+    }
+  }
   std::cout << "camera: " << camera->description() << "\n"
             << "attitude: " << (imu ? imu->description() : "none (tilt from the floor plane)")
             << "\n";
@@ -91,6 +106,7 @@ int Run(const LiveArgs& a, bool record_only) {
   o.max_frames = a.frames;
   o.max_duration_s = a.duration;
   o.record = writer.get();
+  o.belt = belt.get();
   o.stop = &g_stop;
   o.print = [](const std::string& s) { std::cout << s << std::endl; };
   g_stop = false;
@@ -151,6 +167,10 @@ void RegisterLive(CLI::App& app) {
   AddSourceOptions(cmd, live);
   cmd->add_option("--user", live.user, "guide or wheelchair")->capture_default_str();
   cmd->add_option("--record", live.record, "Also write what was seen to this folder");
+  cmd->add_option("--belt", live.belt,
+                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
+  cmd->add_option("--belt-baud", live.belt_baud, "Serial baud rate of the belt")
+      ->capture_default_str();
   cmd->add_option("--camera-height", live.camera_height,
                   "Expected camera height above the floor (m)");
   cmd->add_option("--chair-speed", live.chair_speed,

@@ -2,6 +2,7 @@
 // `wayfind dataset` / `record`, or a public TUM sequence), printing the feedback as it happens.
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "commands.h"
 #include "wayfind/feedback/guide.h"
@@ -19,6 +20,7 @@ struct ReplayArgs {
   std::string intrinsics;
   double camera_height = 0;
   bool no_imu = false;
+  std::string belt;
 };
 
 int Run(const ReplayArgs& a) {
@@ -34,6 +36,15 @@ int Run(const ReplayArgs& a) {
   if (a.user != "guide" && a.user != "wheelchair") {
     std::cerr << "error: --user must be guide or wheelchair\n";
     return 2;
+  }
+  std::unique_ptr<feedback::BeltLink> belt;
+  if (!a.belt.empty()) {
+    try {
+      belt = std::make_unique<feedback::BeltLink>(a.belt);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 3;
+    }
   }
   stack::StackParams p;
   p.camera_height_m = a.camera_height;
@@ -60,7 +71,9 @@ int Run(const ReplayArgs& a) {
     ++frames;
     valid += r.valid;
     if (a.user == "guide") {
-      for (const auto& m : guide.Update(t, r).speech) std::cout << feedback::ConsoleLine(m) << "\n";
+      auto out = guide.Update(t, r);
+      if (belt) belt->Deliver(t, out);
+      for (const auto& m : out.speech) std::cout << feedback::ConsoleLine(m) << "\n";
     } else {
       const auto c = advisor.Update(t, r, 0.5);
       if (c.reason != last_reason) {
@@ -70,6 +83,7 @@ int Run(const ReplayArgs& a) {
       }
     }
   }
+  if (belt) belt->Off(static_cast<double>(f.stamp_ns) * 1e-9);
   std::cout << "replayed " << frames << " frames of " << a.dir << " (" << valid
             << " the stack could see)\n";
   return frames > 0 ? 0 : 1;
@@ -87,6 +101,8 @@ void RegisterReplay(CLI::App& app) {
   cmd->add_option("--camera-height", args.camera_height,
                   "Expected camera height above the floor (m)");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore recorded attitude");
+  cmd->add_option("--belt", args.belt,
+                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

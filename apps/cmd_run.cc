@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "commands.h"
@@ -22,6 +23,7 @@ struct RunArgs {
   std::string scenario = "walk_tour";
   std::string user;
   std::string out = "out/run";
+  std::string belt;
 };
 
 sensors::ColorImage GridImage(const stack::DrivabilityGrid& g) {
@@ -78,6 +80,16 @@ int Run(const RunArgs& a) {
     return 3;
   }
   opt.audio = opt.user == User::kGuide;
+  std::unique_ptr<feedback::BeltLink> belt;
+  if (!a.belt.empty()) {
+    try {
+      belt = std::make_unique<feedback::BeltLink>(a.belt);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 3;
+    }
+    opt.belt = belt.get();
+  }
   std::ofstream events((fs::path(a.out) / "feedback.jsonl.tmp").string());
   opt.on_message = [&](const feedback::Message& m) {
     std::cout << feedback::ConsoleLine(m) << "\n";
@@ -90,19 +102,15 @@ int Run(const RunArgs& a) {
   };
   std::vector<Moment> moments;
   double last_image_t = -1e9;
-  size_t seen_messages = 0;
-  LoopResult* live = nullptr;
   LoopResult res;
   opt.on_frame = [&](const sensors::RgbdFrame& f, const stack::SceneReport& r,
                      const sim::ScenarioRun& run) {
-    (void)live;
     const double t = run.time_s();
     std::string why;
     if (moments.empty()) why = "start";
     if (t - last_image_t >= 3.0) why = "every 3 s";
     if (!r.valid) why = "cannot see: " + r.status;
     if (r.stairs.found && r.stairs.distance_m < 2.0 && t - last_image_t > 1.0) why = "stairs";
-    (void)seen_messages;
     if (why.empty()) return;
     last_image_t = t;
     char name[32];
@@ -196,6 +204,8 @@ void RegisterRun(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--user", args.user, "guide or wheelchair (default: from the scenario's walker)");
   cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
+  cmd->add_option("--belt", args.belt,
+                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

@@ -44,7 +44,8 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
       print(line);
     }
   };
-  auto speak = [&](const feedback::GuideOutput& out) {
+  auto speak = [&](feedback::GuideOutput out) {
+    if (o.belt) o.belt->Deliver(now_s(), out);
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
       print(feedback::ConsoleLine(m));
@@ -115,6 +116,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
     res.stack_ms_median = stack_ms[stack_ms.size() / 2];
   }
   res.wall_s = now_s();
+  if (o.belt) o.belt->Off(res.wall_s);
   return res;
 }
 

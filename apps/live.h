@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "wayfind/feedback/guide.h"
+#include "wayfind/feedback/sinks.h"
 #include "wayfind/feedback/wheelchair.h"
 #include "wayfind/sensors/recording.h"
 #include "wayfind/sensors/sources.h"
@@ -25,6 +26,7 @@ struct LiveOptions {
   int64_t max_frames = -1;               // stop after this many frames (-1 = no limit)
   double max_duration_s = -1;            // stop after this long (-1 = no limit)
   sensors::TumWriter* record = nullptr;  // where to write what was seen, if anywhere
+  feedback::BeltLink* belt = nullptr;    // the guide's belt patterns go here, if anywhere
   const std::atomic<bool>* stop = nullptr;        // set from a signal handler to end the session
   std::function<void(const std::string&)> print;  // console lines as they happen
 };

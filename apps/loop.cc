@@ -23,7 +23,8 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     return std::any_of(opt.faults.begin(), opt.faults.end(),
                        [&](const Fault& f) { return f.kind == k && t >= f.from_s && t < f.to_s; });
   };
-  auto deliver = [&](const feedback::GuideOutput& out, double t) {
+  auto deliver = [&](feedback::GuideOutput out, double t) {
+    if (opt.belt) opt.belt->Deliver(t, out);
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
       res.message_positions_W.push_back(run.walker().BodyPose().translation());
@@ -105,6 +106,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     res.collisions += e.kind == sim::SimEvent::Kind::kCollision;
     res.falls += e.kind == sim::SimEvent::Kind::kFall;
   }
+  if (opt.belt) opt.belt->Off(run.time_s());
   res.events = run.events();
   res.goal_reached = run.walker().goal_reached();
   res.final_position_W = run.walker().BodyPose().translation();

@@ -26,6 +26,7 @@ struct LoopOptions {
   User user = User::kGuide;
   std::vector<Fault> faults;
   bool audio = false;  // mix beeps (and speech when espeak-ng is there) into `audio`
+  feedback::BeltLink* belt = nullptr;  // the guide's belt patterns go here, if anywhere
   std::function<void(const feedback::Message&)> on_message;
   /// Called for every processed frame with the frame, the report and the clean view.
   std::function<void(const sensors::RgbdFrame&, const stack::SceneReport&, const sim::ScenarioRun&)>

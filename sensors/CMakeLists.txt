@@ -7,7 +7,8 @@ add_library(wayfind_sensors
   src/visualize.cc
   src/recording.cc
   src/tum_writer.cc
-  src/jy901_serial.cc)
+  src/jy901_serial.cc
+  src/serial_port.cc)
 add_library(wayfind::sensors ALIAS wayfind_sensors)
 target_include_directories(wayfind_sensors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wayfind_sensors PUBLIC Eigen3::Eigen PRIVATE PkgConfig::PNG)

@@ -27,7 +27,7 @@ add_dependencies(scenes_test wayfind_scene_data)
 wayfind_unit_test(stack_test stack_test.cc)
 target_link_libraries(stack_test PRIVATE wayfind::stack)
 
-wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc)
+wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc feedback_belt_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 
 wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc)

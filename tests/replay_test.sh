@@ -9,6 +9,19 @@ out=$("$wf" replay "$work/walk_stairs_down" --camera-height 1.3)
 echo "$out"
 echo "$out" | grep -q "replayed 90 frames" || { echo "not all frames replayed" >&2; exit 1; }
 echo "$out" | grep -q "Stairs going down" || { echo "no stairs warning on replay" >&2; exit 1; }
+# The belt's lines (docs/belt.md) go to a file: the stairs ahead drive the front motor, and the
+# session ends with every motor off.
+"$wf" replay "$work/walk_stairs_down" --camera-height 1.3 --belt "$work/belt.txt" > /dev/null
+grep -Eq '^BELT( [0-9]+){3} [1-9][0-9]*( [0-9]+){10}$' "$work/belt.txt" ||
+  { echo "no belt line with the front motor on" >&2; exit 1; }
+[ "$(tail -n 1 "$work/belt.txt")" = "BELT 0 0 0 0 0 0 0 0 0 0 0 0 0 0" ] ||
+  { echo "the belt was not switched off at the end" >&2; exit 1; }
+set +e
+"$wf" replay "$work/walk_stairs_down" --belt /nonexistent_dir/belt 2> "$work/err.txt"
+code=$?
+set -e
+[ "$code" = 3 ] && grep -q "cannot open belt /nonexistent_dir/belt" "$work/err.txt" ||
+  { echo "a bad belt path was not a clear error (exit $code)" >&2; exit 1; }
 if "$wf" replay "$work/no_such_sequence" 2> "$work/err.txt"; then
   echo "a missing folder was accepted" >&2
   exit 1

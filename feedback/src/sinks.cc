@@ -1,7 +1,9 @@
 #include "wayfind/feedback/sinks.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 #include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/serial_port.h"
 
 namespace wayfind::feedback {
 namespace {
@@ -90,6 +93,53 @@ std::string BeltLine(const BeltPattern& p) {
   for (double h : p.pulse_hz) o << " " << static_cast<int>(std::lround(h * 10));
   o << "\n";
   return o.str();
+}
+
+BeltLink::BeltLink(const std::string& path, int baud, double keepalive_s)
+    : path_(path), keepalive_s_(keepalive_s) {
+  struct sigaction old {};
+  if (::sigaction(SIGPIPE, nullptr, &old) == 0 && old.sa_handler == SIG_DFL) {
+    ::signal(SIGPIPE, SIG_IGN);
+  }
+  fd_ = sensors::OpenSerialPort(path, baud, sensors::SerialMode::kWrite, "belt").fd;
+}
+
+void BeltLink::Off(double t) {
+  last_t_ = t;
+  last_line_ = BeltLine(BeltPattern{});
+  Write(last_line_);
+}
+
+BeltLink::~BeltLink() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool BeltLink::Send(double t, const BeltPattern& p) {
+  if (!ok()) return false;
+  std::string line = BeltLine(p);
+  if (line == last_line_ && t - last_t_ < keepalive_s_) return true;
+  last_t_ = t;
+  last_line_ = std::move(line);
+  Write(last_line_);
+  return ok();
+}
+
+void BeltLink::Deliver(double t, GuideOutput& out) {
+  if (Send(t, out.belt) || failure_said_) return;
+  failure_said_ = true;
+  out.speech.push_back({t, Priority::kWarning, "sensor", "Belt disconnected."});
+}
+
+void BeltLink::Write(const std::string& line) {
+  if (!ok()) return;
+  const ssize_t n = ::write(fd_, line.data(), line.size());
+  if (n == static_cast<ssize_t>(line.size())) {
+    ++lines_;
+  } else if (n >= 0 || errno == EAGAIN || errno == EINTR) {
+    ++dropped_;  // a partial line is ended by the next one's "BELT"; the belt resynchronises
+  } else {
+    error_ = "belt " + path_ + ": " + std::strerror(errno);
+  }
 }
 
 void AudioTrack::Ensure(size_t n) {

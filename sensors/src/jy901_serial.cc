@@ -1,5 +1,7 @@
 #include "wayfind/sensors/jy901_serial.h"
 
+#include "wayfind/sensors/serial_port.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
@@ -20,68 +22,13 @@ int64_t NowNs() {
       .count();
 }
 
-speed_t BaudConstant(int baud) {
-  switch (baud) {
-    case 2400:
-      return B2400;
-    case 4800:
-      return B4800;
-    case 9600:
-      return B9600;
-    case 19200:
-      return B19200;
-    case 38400:
-      return B38400;
-    case 57600:
-      return B57600;
-    case 115200:
-      return B115200;
-    case 230400:
-      return B230400;
-    case 460800:
-      return B460800;
-    case 921600:
-      return B921600;
-    default:
-      return 0;
-  }
-}
-
 }  // namespace
 
 Jy901Serial::Jy901Serial(const std::string& path, int baud) : path_(path), baud_(baud) {
-  const speed_t speed = BaudConstant(baud);
-  if (speed == 0) {
-    throw std::runtime_error("attitude sensor: baud rate " + std::to_string(baud) +
-                             " is not one of 2400 ... 921600");
-  }
-  fd_ = ::open(path.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC);
-  if (fd_ < 0) {
-    throw std::runtime_error("cannot open attitude sensor " + path + ": " + std::strerror(errno) +
-                             (errno == EACCES ? " (add the user to the dialout group)" : ""));
-  }
-  is_tty_ = ::isatty(fd_) == 1;
-  if (is_tty_) {
-    termios tio{};
-    if (::tcgetattr(fd_, &tio) != 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd_);
-      throw std::runtime_error("attitude sensor " + path + ": tcgetattr: " + why);
-    }
-    ::cfmakeraw(&tio);
-    tio.c_cflag |= CLOCAL | CREAD;
-    tio.c_cflag &= ~(CSTOPB | PARENB | CRTSCTS);
-    tio.c_cc[VMIN] = 0;
-    tio.c_cc[VTIME] = 0;
-    ::cfsetispeed(&tio, speed);
-    ::cfsetospeed(&tio, speed);
-    if (::tcsetattr(fd_, TCSANOW, &tio) != 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd_);
-      throw std::runtime_error("attitude sensor " + path + ": tcsetattr: " + why);
-    }
-    ::tcflush(fd_, TCIFLUSH);
-  }
+  const SerialPort port = OpenSerialPort(path, baud, SerialMode::kRead, "attitude sensor");
+  fd_ = port.fd;
+  is_tty_ = port.is_tty;
+  if (is_tty_) ::tcflush(fd_, TCIFLUSH);
   t0_ns_ = NowNs();
 }
 

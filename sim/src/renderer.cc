@@ -70,9 +70,9 @@ void main() {
   vec3 n = normalize(v_normal_C);
   if (dot(n, v_pos_C) > 0.0) n = -n;
   o_depth = v_pos_C.z;
-  o_label = v_label;
+  o_label = (v_label & 0xffffffu) | (uint(abs(dot(n, normalize(-v_pos_C))) * 255.0 + 0.5) << 24);
 #ifdef WITH_NORMALS
-  o_normal = vec4(n * 0.5 + 0.5, abs(dot(n, normalize(-v_pos_C))));
+  o_normal = vec4(n * 0.5 + 0.5, 1.0);
 #endif
 #ifdef WITH_COLOR
   int kind = int(v_tex.x + 0.5);
@@ -238,7 +238,7 @@ struct Renderer::Impl {
     const GLenum all[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
                            GL_COLOR_ATTACHMENT3};
     const GLenum depth_bufs[4] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE, GL_NONE};
-    const bool normals = req.normals || req.incidence;
+    const bool normals = req.normals;
     GLenum bufs[4] = {req.color ? all[0] : GL_NONE, all[1], all[2], normals ? all[3] : GL_NONE};
     glDrawBuffers(4, depth_only ? depth_bufs : bufs);
     glEnable(GL_DEPTH_TEST);
@@ -372,40 +372,46 @@ void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& 
   } else {
     out.rgb.clear();
   }
-  if (req.labels) {
+  // The label attachment holds class | instance << 8 | round(255 |cos incidence|) << 24.
+  if (req.labels || req.incidence) {
     impl_->label_buf.resize(n);
     impl_->Read(2, GL_RED_INTEGER, GL_UNSIGNED_INT, impl_->label_buf.data());
+  }
+  const uint32_t* __restrict lab = impl_->label_buf.data();
+  if (req.labels) {
     out.cls.resize(n);
     out.instance.resize(n);
+    uint8_t* __restrict cls = out.cls.data();
+    uint16_t* __restrict inst = out.instance.data();
     for (size_t i = 0; i < n; ++i) {
-      const uint32_t l = impl_->label_buf[i];
-      out.cls[i] = static_cast<uint8_t>(l & 0xff);
-      out.instance[i] = static_cast<uint16_t>(l >> 8);
+      cls[i] = static_cast<uint8_t>(lab[i] & 0xff);
+      inst[i] = static_cast<uint16_t>(lab[i] >> 8);
     }
   } else {
     out.cls.clear();
     out.instance.clear();
   }
-  if (req.normals || req.incidence) {
+  if (req.incidence || req.normals) {
+    out.cos_incidence.resize(n);
+    float* __restrict ci = out.cos_incidence.data();
+    for (size_t i = 0; i < n; ++i) {
+      ci[i] = static_cast<float>(static_cast<int32_t>(lab[i] >> 24)) * (1.0f / 255.0f);
+    }
+  } else {
+    out.cos_incidence.clear();
+  }
+  if (req.normals) {
     // RGBA is the attachment's own layout, so the read is a copy (RGB would convert).
     impl_->normal_buf.resize(n * 4);
     impl_->Read(3, GL_RGBA, GL_UNSIGNED_BYTE, impl_->normal_buf.data());
     const uint8_t* __restrict src = impl_->normal_buf.data();
-    out.cos_incidence.resize(n);
-    float* __restrict ci = out.cos_incidence.data();
-    for (size_t i = 0; i < n; ++i) ci[i] = src[4 * i + 3] * (1.0f / 255.0f);
-    if (req.normals) {
-      out.normal_C.resize(n * 3);
-      float* __restrict dst = out.normal_C.data();
-      for (size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) dst[3 * i + c] = src[4 * i + c] * (1.0f / 127.5f) - 1.0f;
-      }
-    } else {
-      out.normal_C.clear();
+    out.normal_C.resize(n * 3);
+    float* __restrict dst = out.normal_C.data();
+    for (size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) dst[3 * i + c] = src[4 * i + c] * (1.0f / 127.5f) - 1.0f;
     }
   } else {
     out.normal_C.clear();
-    out.cos_incidence.clear();
   }
 }
 

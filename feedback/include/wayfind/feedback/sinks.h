@@ -18,6 +18,44 @@ std::string JsonLine(const Message& m);
 /// motor 0 far left to 6 far right.
 std::string BeltLine(const BeltPattern& p);
 
+/// Sends belt patterns to a belt on a serial line (docs/belt.md): a tty (set raw, 8N1), a
+/// FIFO or a file. A line goes out when the pattern changes and otherwise every `keepalive_s`
+/// (less than the belt's 500 ms silence limit). A write never blocks: a full line buffer drops
+/// the line (counted). A failed write (unplugged, hung up) does not throw: ok() turns false and
+/// error() says why, so the caller can tell the user the belt is gone.
+class BeltLink {
+ public:
+  /// Throws std::runtime_error naming the path and the reason when it cannot be opened.
+  /// Ignores SIGPIPE (if nobody handles it) so a reader that goes away is a write error.
+  explicit BeltLink(const std::string& path, int baud = 115200, double keepalive_s = 0.2);
+  ~BeltLink();
+  BeltLink(const BeltLink&) = delete;
+  BeltLink& operator=(const BeltLink&) = delete;
+
+  /// The pattern at time t (seconds). Returns false once the link has failed.
+  bool Send(double t, const BeltPattern& p);
+  /// All motors off now (at the end of a session).
+  void Off(double t);
+  /// Sends `out.belt`; when the link has just failed, adds the warning "Belt disconnected."
+  /// to `out.speech` (once), so the user hears that the belt is gone.
+  void Deliver(double t, GuideOutput& out);
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+  int64_t lines() const { return lines_; }
+  int64_t dropped() const { return dropped_; }
+
+ private:
+  void Write(const std::string& line);
+  std::string path_;
+  int fd_ = -1;
+  double keepalive_s_;
+  double last_t_ = -1e9;
+  std::string last_line_;
+  std::string error_;
+  int64_t lines_ = 0, dropped_ = 0;
+  bool failure_said_ = false;
+};
+
 /// A stereo 16-bit audio track at 22050 Hz (espeak-ng's rate), mixed as events come.
 class AudioTrack {
  public:
