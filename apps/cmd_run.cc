@@ -91,6 +91,9 @@ int Run(const RunArgs& a) {
     opt.belt = belt.get();
   }
   std::ofstream events((fs::path(a.out) / "feedback.jsonl.tmp").string());
+  opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
+    std::cout << feedback::CommandLine(t, c) << "\n";
+  };
   opt.on_message = [&](const feedback::Message& m) {
     std::cout << feedback::ConsoleLine(m) << "\n";
     events << feedback::JsonLine(m) << "\n";

@@ -28,20 +28,12 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   std::vector<double> stack_ms;
   sensors::RgbdFrame frame;
   // A command is printed when it changes; numbers inside the reason do not count as a change.
-  auto gist = [](const std::string& r) {
-    std::string g;
-    for (char ch : r)
-      if (!std::isdigit(static_cast<unsigned char>(ch)) && ch != '.') g += ch;
-    return g;
-  };
   auto command = [&](double t, const feedback::WheelchairCommand& c) {
-    if (res.commands.empty() || gist(res.commands.back().reason) != gist(c.reason) ||
+    if (res.commands.empty() ||
+        feedback::ReasonGist(res.commands.back().reason) != feedback::ReasonGist(c.reason) ||
         res.commands.back().stop != c.stop) {
       res.commands.push_back({t, c.speed_limit_mps, c.stop, c.reason});
-      char line[160];
-      std::snprintf(line, sizeof line, "[%7.2f s] wheelchair: %s, limit %.2f m/s: %s", t,
-                    c.stop ? "STOP" : "go", c.speed_limit_mps, c.reason.c_str());
-      print(line);
+      print(feedback::CommandLine(t, c));
     }
   };
   auto speak = [&](feedback::GuideOutput out) {

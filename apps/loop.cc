@@ -50,6 +50,17 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
       for (const auto& b : out.beeps) res.audio.AddBeep(t, b);
     }
   };
+  feedback::WheelchairCommand said;  // the last command reported through on_command
+  said.reason = "(none)";
+  auto advise = [&](double t, const feedback::WheelchairCommand& c, bool record) {
+    if (record) res.commands.push_back({t, c.speed_limit_mps, c.stop, c.reason});
+    run.walker().SetSpeedLimit(c.speed_limit_mps);
+    if (c.stop != said.stop ||
+        feedback::ReasonGist(c.reason) != feedback::ReasonGist(said.reason)) {
+      said = c;
+      if (opt.on_command) opt.on_command(t, c);
+    }
+  };
   sim::ScenarioRun::Output what;
   sensors::RgbdFrame frame;
   double last_frame_t = 0;
@@ -63,10 +74,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
       }
       // Between frames the watchdog keeps time.
       if (opt.user == User::kWheelchair) {
-        const auto cmd = advisor.Tick(t);
-        if (t - last_frame_t > 0.1)
-          res.commands.push_back({t, cmd.speed_limit_mps, cmd.stop, cmd.reason});
-        run.walker().SetSpeedLimit(cmd.speed_limit_mps);
+        advise(t, advisor.Tick(t), t - last_frame_t > 0.1);
       } else {
         deliver(guide.Tick(t), t);
       }
@@ -87,9 +95,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     stack_ms.push_back(r.times.total_ms);
     if (opt.on_frame) opt.on_frame(frame, r, run);
     if (opt.user == User::kWheelchair) {
-      const auto cmd = advisor.Update(t, r, run.walker().commanded_speed());
-      res.commands.push_back({t, cmd.speed_limit_mps, cmd.stop, cmd.reason});
-      run.walker().SetSpeedLimit(cmd.speed_limit_mps);
+      advise(t, advisor.Update(t, r, run.walker().commanded_speed()), true);
     } else {
       deliver(guide.Update(t, r), t);
       double limit = -1;

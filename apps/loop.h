@@ -28,6 +28,8 @@ struct LoopOptions {
   bool audio = false;  // mix beeps (and speech when espeak-ng is there) into `audio`
   feedback::BeltLink* belt = nullptr;  // the guide's belt patterns go here, if anywhere
   std::function<void(const feedback::Message&)> on_message;
+  /// The wheelchair advisor's command, each time its stop, limit or reason changes.
+  std::function<void(double t, const feedback::WheelchairCommand&)> on_command;
   /// Called for every processed frame with the frame, the report and the clean view.
   std::function<void(const sensors::RgbdFrame&, const stack::SceneReport&, const sim::ScenarioRun&)>
       on_frame;

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
+#include <string>
 
 #include "loop.h"
 
@@ -85,6 +87,56 @@ TEST(ClosedLoop, DefaultTourIsWalkedWithoutHarm) {
   ASSERT_NE(stairs, nullptr);
   EXPECT_LT(ramp->t, stairs->t);  // in the order they come
 }
+
+// Every bundled scenario whose goal is reachable, walked or driven start to goal, with the
+// warning its scene calls for. (The platform edge and the 1:8 ramp are not reachable: the tests
+// above check that the user stops short.)
+struct Walk {
+  const char* scenario;
+  const char* must_hear;  // a phrase the guide says (null for the wheelchair)
+};
+void PrintTo(const Walk& w, std::ostream* os) { *os << w.scenario; }
+
+class EveryScenario : public ::testing::TestWithParam<Walk> {};
+
+TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
+  const Walk& w = GetParam();
+  const sim::Scenario sc = sim::LoadScenario(w.scenario);
+  LoopOptions opt;
+  opt.user =
+      sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_TRUE(r.goal_reached) << "ended at " << r.final_position_W.transpose();
+  if (w.must_hear) {
+    bool heard = false;
+    for (const auto& m : r.messages) heard = heard || m.text.find(w.must_hear) != std::string::npos;
+    EXPECT_TRUE(heard) << "never said \"" << w.must_hear << "\"";
+  }
+  // The wheelchair drives on: no stop lasts longer than half a second (the obstacles are
+  // passed clear of its lane, and the 2 cm cable is no obstacle).
+  double stop_from = -1, longest = 0;
+  for (const auto& c : r.commands) {
+    if (c.stop && stop_from < 0) stop_from = c.t;
+    if (!c.stop && stop_from >= 0) {
+      longest = std::max(longest, c.t - stop_from);
+      stop_from = -1;
+    }
+  }
+  EXPECT_LT(longest, 0.5) << "the chair stood still for " << longest << " s";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bundled, EveryScenario,
+    ::testing::Values(
+        Walk{"walk_corridor", "available way"}, Walk{"walk_corridor_lino", "available way"},
+        Walk{"walk_doorway", "available way"}, Walk{"walk_kiosk", "available way"},
+        Walk{"walk_obstacles", "obstacle in front"}, Walk{"walk_ramps", "Ramp going up"},
+        Walk{"walk_rough_patch", "available way"}, Walk{"walk_stairs_down", "Stairs going down"},
+        Walk{"walk_stairs_up", "Stairs going up"}, Walk{"walk_t_junction", "available way is left"},
+        Walk{"walk_tour", "Stairs going down"}, Walk{"wheelchair_obstacles", nullptr}),
+    [](const ::testing::TestParamInfo<Walk>& i) { return std::string(i.param.scenario); });
 
 // Faults: the stack says so, the wheelchair stops within 200 ms, and it recovers.
 class Faults : public ::testing::TestWithParam<Fault::Kind> {};

@@ -1,16 +1,34 @@
 #include "wayfind/feedback/wheelchair.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace wayfind::feedback {
 
+std::string ReasonGist(const std::string& r) {
+  std::string g;
+  for (char ch : r)
+    if (!std::isdigit(static_cast<unsigned char>(ch)) && ch != '.') g += ch;
+  return g;
+}
+
+std::string CommandLine(double t, const WheelchairCommand& c) {
+  char line[200];
+  std::snprintf(line, sizeof line, "[%7.2f s] wheelchair: %s, limit %.2f m/s: %s", t,
+                c.stop ? "STOP" : "go", c.speed_limit_mps, c.reason.c_str());
+  return line;
+}
+
 WheelchairCommand WheelchairAdvisor::Tick(double t) {
-  if (t - last_valid_t_ > p_.watchdog_s) {
-    last_ = {0.0, 0.0, true,
-             "no valid frame for " + std::to_string(static_cast<int>((t - last_valid_t_) * 1000)) +
-                 " ms"};
+  if (last_valid_t_ < -1e8) {
+    last_ = {0.0, 0.0, true, "no valid frame yet"};
+  } else if (t - last_valid_t_ > p_.watchdog_s) {
+    last_ = {
+        0.0, 0.0, true,
+        "no valid frame for " + std::to_string(std::lround((t - last_valid_t_) * 1000)) + " ms"};
   }
   return last_;
 }

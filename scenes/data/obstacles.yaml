@@ -10,8 +10,8 @@ elements:
   - type: box
     position: [3.0, 0.5, 0]
     size: [0.5, 0.6, 0.8]
-  - type: cylinder          # a person
-    position: [5.0, -0.6, 0]
+  - type: cylinder          # a person (2.3 m past the box: room for a wheelchair's lane change)
+    position: [5.6, -0.6, 0]
     radius: 0.25
     height: 1.75
     appearance:

@@ -314,7 +314,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       const double span = (pl.max_G - pl.min_G).head<2>().norm();
       pl.cls = span >= 0.8 ? Label::kWall : Label::kOther;  // risers are decided below
     } else if (tl >= P.ramp_min_deg && tl <= P.ramp_max_deg && r.floor_found &&
-               pl.min_G.z() - floor_z < 0.3 && pl.max_G.z() - floor_z > -0.3) {
+               pl.min_G.z() - floor_z < 0.3 && pl.max_G.z() - floor_z > -0.3 &&
+               (pl.max_G - pl.min_G).x() > 0.5 && (pl.max_G - pl.min_G).y() > 0.5) {
+      // A ramp is a surface one can use: at least half a metre each way (ADA: 36 in wide);
+      // tilted strips where the floor meets a wall or an object are not.
       pl.cls = Label::kRamp;
     } else {
       pl.cls = Label::kOther;
@@ -333,14 +336,21 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     constexpr double kBin = 0.01;
     constexpr int kHalf = 160;  // +-1.6 m around the floor
     std::vector<double> hist(2 * kHalf + 1, 0.0);
+    // The histogram is of heights of level surfaces (the guide paper's): not of vertical
+    // planes (walls, risers, the pieces at a wall's foot, object faces), whose points pile up
+    // at every height, nor of the ceiling. Unfitted pixels count (far treads are too thin to
+    // fit as planes).
+    auto on_level_surface = [&](size_t i) {
+      const int reg = m.seg.pixel_region[i];
+      return reg < 0 ||
+             (std::abs(r.planes[reg].normal_G.z()) > sin_v && r.planes[reg].cls != Label::kCeiling);
+    };
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = m.pts_G[i];
       if (!std::isfinite(q.z()) || q.x() < 0.3 || q.x() > P.range_m ||
           std::abs(q.y()) > P.stair_lane_m)
         continue;
-      const int reg = m.seg.pixel_region[i];
-      if (reg >= 0 && (r.planes[reg].cls == Label::kWall || r.planes[reg].cls == Label::kCeiling))
-        continue;
+      if (!on_level_surface(i)) continue;
       const int b = static_cast<int>(std::lround((q.z() - floor_z) / kBin)) + kHalf;
       if (b >= 0 && b < static_cast<int>(hist.size())) hist[b] += 1;
     }
@@ -459,9 +469,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         if (!std::isfinite(q.z()) || q.x() < 0.3 || q.x() > P.range_m ||
             std::abs(q.y()) > P.stair_lane_m)
           continue;
-        const int reg = m.seg.pixel_region[i];
-        if (reg >= 0 && (r.planes[reg].cls == Label::kWall || r.planes[reg].cls == Label::kCeiling))
-          continue;
+        if (!on_level_surface(i)) continue;
         const double h = q.z() - floor_z;
         for (size_t k = 0; k < supported; ++k) {
           if (std::abs(h - lv[k]) > 0.025) continue;

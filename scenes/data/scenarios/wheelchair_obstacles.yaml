@@ -4,7 +4,10 @@ scene: obstacles
 walker:
   type: wheelchair
   start: start
-  waypoints: [[2.2, -0.3, 0], [3.6, -0.3, 0], [4.4, 0.05, 0], [8.2, 0.05, 0], [9.6, -0.45, 0]]
+  # Clear of each obstacle by the advisor's lane (0.45 m either side of the chair's axis),
+  # changing lanes at about 20 deg so the straight lane ahead never meets a wall.
+  waypoints: [[2.0, -0.35, 0], [3.4, -0.35, 0], [5.0, 0.2, 0], [6.3, 0.2, 0], [7.8, -0.4, 0],
+              [10.2, -0.4, 0]]
   goal: goal
   speed: 0.5
 sensors:

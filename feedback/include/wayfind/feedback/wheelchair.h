@@ -29,6 +29,12 @@ struct WheelchairCommand {
   std::string reason;  // "ok", "drop-off 1.2 m ahead", "no valid frame", ...
 };
 
+/// The reason without its numbers ("drop-off . m ahead"): it changes when the situation does,
+/// not with every distance.
+std::string ReasonGist(const std::string& reason);
+/// One console line for a command: "[  12.30 s] wheelchair: STOP, limit 0.00 m/s: <reason>".
+std::string CommandLine(double t, const WheelchairCommand& c);
+
 class WheelchairAdvisor {
  public:
   explicit WheelchairAdvisor(const WheelchairParams& p = {}) : p_(p) {}
