@@ -498,7 +498,7 @@ int Run(const EvalArgs& a) {
                       {"bump_cases", T.bumps_as_bumps.total}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
                      {"detection_rate", T.dropoffs_detect.Rate()}};
-  {
+  if (!a.no_color_floor) {  // whole-image floor figures need the colour floor's pass
     Totals::FloorBin all;
     for (int b = 0; b < 3; ++b) {
       all.truth += T.by_dist[b].truth;

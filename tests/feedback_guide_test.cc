@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/feedback/wheelchair.h"
@@ -79,6 +81,20 @@ TEST(Belt, MotorsFollowTheBearingAndDistance) {
   EXPECT_GT(p.pulse_hz[3], p.pulse_hz[0]);
   EXPECT_EQ(p.intensity[6], 0.0);
   EXPECT_EQ(BeltLine(p).substr(0, 5), "BELT ");
+}
+
+TEST(Wheelchair, AFasterChairIsHeldBackMoreBeforeTheSameHazard) {
+  // A drop-off 1.2 m from the camera leaves 0.4 m after front (0.45) and margin (0.35); at
+  // 1 m/s the 0.1 s reaction eats 0.1 m of it, so the limit falls from sqrt(2 0.8 0.4) to
+  // sqrt(2 0.8 0.3) m/s.
+  WheelchairAdvisor adv;
+  auto r = Clear();
+  r.dropoff = {true, 1.2, 0.9, 0.0};
+  EXPECT_NEAR(adv.Update(0.0, r, 0.0).speed_limit_mps, std::sqrt(2 * 0.8 * 0.4), 1e-6);
+  EXPECT_NEAR(adv.Update(0.1, r, 1.0).speed_limit_mps, std::sqrt(2 * 0.8 * 0.3), 1e-6);
+  r.dropoff = {true, 0.85, 0.9, 0.0};  // 5 cm of room at rest, none at 0.5 m/s
+  EXPECT_FALSE(adv.Update(0.2, r, 0.0).stop);
+  EXPECT_TRUE(adv.Update(0.3, r, 0.5).stop);
 }
 
 TEST(Wheelchair, StopsWithinTheBrakingDistanceAndOnTheWatchdog) {

@@ -34,7 +34,6 @@ WheelchairCommand WheelchairAdvisor::Tick(double t) {
 }
 
 WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& r, double speed) {
-  (void)speed;
   if (!r.valid) {
     last_ = {0.0, 0.0, true, "cannot see: " + r.status};
     return last_;
@@ -72,7 +71,9 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
       break;
     }
   }
-  const double room = hazard - p_.front_m - p_.margin_m;
+  // What is left to brake in, after the distance covered at the current speed before the
+  // command takes effect.
+  const double room = hazard - p_.front_m - p_.margin_m - std::max(0.0, speed) * p_.reaction_s;
   double limit = p_.max_speed_mps;
   std::ostringstream o;
   o.precision(2);

@@ -19,6 +19,7 @@ struct WheelchairParams {
   double ramp_speed_mps = 0.4;
   double max_slope_deg = 4.76;  // ADA 405.2: 1:12
   double watchdog_s = 0.2;
+  double reaction_s = 0.1;          // frame age plus the chair's response: travelled before braking
   double lane_half_width_m = 0.45;  // obstacles inside this lane block the way
 };
 
