@@ -131,11 +131,12 @@ INSTANTIATE_TEST_SUITE_P(
     Bundled, EveryScenario,
     ::testing::Values(
         Walk{"walk_corridor", "available way"}, Walk{"walk_corridor_lino", "available way"},
-        Walk{"walk_doorway", "available way"}, Walk{"walk_kiosk", "available way"},
-        Walk{"walk_obstacles", "obstacle in front"}, Walk{"walk_ramps", "Ramp going up"},
-        Walk{"walk_rough_patch", "available way"}, Walk{"walk_stairs_down", "Stairs going down"},
-        Walk{"walk_stairs_up", "Stairs going up"}, Walk{"walk_t_junction", "available way is left"},
-        Walk{"walk_tour", "Stairs going down"}, Walk{"wheelchair_obstacles", nullptr}),
+        Walk{"walk_corridor_shadows", "available way"}, Walk{"walk_doorway", "available way"},
+        Walk{"walk_kiosk", "available way"}, Walk{"walk_obstacles", "obstacle in front"},
+        Walk{"walk_ramps", "Ramp going up"}, Walk{"walk_rough_patch", "available way"},
+        Walk{"walk_stairs_down", "Stairs going down"}, Walk{"walk_stairs_up", "Stairs going up"},
+        Walk{"walk_t_junction", "available way is left"}, Walk{"walk_tour", "Stairs going down"},
+        Walk{"wheelchair_obstacles", nullptr}),
     [](const ::testing::TestParamInfo<Walk>& i) { return std::string(i.param.scenario); });
 
 // Faults: the stack says so, the wheelchair stops within 200 ms, and it recovers.

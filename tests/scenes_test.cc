@@ -218,6 +218,19 @@ TEST(BundledSceneTruth, RampsAreOneInTwelveAndOneInEight) {
   EXPECT_FALSE(s.truth.ramps[1].up);
 }
 
+TEST(BundledSceneTruth, ShadowsCorridorHasTwoLightsAndAGlossyFloor) {
+  const Scene s = LoadScene(ResolveScene("corridor_shadows"));
+  ASSERT_EQ(s.lights.size(), 2u);
+  EXPECT_NEAR(s.lights[0].position_W.z(), 2.65, 1e-6);
+  EXPECT_NEAR(s.lights[1].intensity, 1.2, 1e-6);
+  bool glossy_floor = false;
+  for (const auto& t : s.triangles) {
+    glossy_floor =
+        glossy_floor || (t.cls == SurfaceClass::kFloor && s.materials[t.material].gloss > 0.5f);
+  }
+  EXPECT_TRUE(glossy_floor);
+}
+
 TEST(BundledSceneTruth, MeshSceneClassesComeFromMaterials) {
   const Scene s = LoadScene(ResolveScene("kiosk"));
   const auto h = s.ClassHistogram();
@@ -275,7 +288,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"short_vector", "elements:\n  - type: box\n    size: [1, 1]\n", ":3:", "size"},
         BadCase{"tall_bump", "elements:\n  - type: bump\n    length: 1\n    height: 0.3\n",
                 ":4:", "height"},
-        BadCase{"empty_elements", "elements: []\n", ":1:", "elements"}),
+        BadCase{"empty_elements", "elements: []\n", ":1:", "elements"},
+        BadCase{"light_without_position",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\nlights:\n  - intensity: 2\n",
+                ":5:", "position"},
+        BadCase{"too_many_lights",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\nlights:\n  - position: [0, 0, 2]\n"
+                "  - position: [1, 0, 2]\n  - position: [2, 0, 2]\n",
+                ":5:", "lights"},
+        BadCase{"gloss_above_one",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\n    gloss: 1.5\n", ":4:", "gloss"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(BadInputMesh, MeshWithoutTrianglesIsRejected) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "sim_test_util.h"
 #include "wayfind/sim/renderer.h"
@@ -108,6 +109,46 @@ TEST_F(RendererTest, TreadAndRiserLabelsAreExactOnARenderedStair) {
   EXPECT_GT(treads, 1000);
   EXPECT_GT(risers, 1000);
   EXPECT_EQ(bad, 0);
+}
+
+TEST_F(RendererTest, ALightCastsAShadowAndShinesOnAGlossyFloor) {
+  // A light 2.5 m over (2, 0); a thin 1.5 m pillar at x = 3 shadows the floor behind it along
+  // +x. Floor point (3.6, 0) is in its shadow (the ray to the light passes x = 3 at 0.94 m);
+  // (3.6, 0.8) is not (that ray passes the pillar 0.5 m to its side). The camera, 0.8 m to
+  // the left, sees both past the pillar.
+  const char* yaml =
+      "elements:\n  - type: floor\n    position: [5, 0, 0]\n    size: [12, 6, 0]\n"
+      "    color: [0.6, 0.6, 0.6]\n    gloss: %s\n"
+      "  - type: box\n    position: [3, 0, 0]\n    size: [0.1, 0.1, 1.5]\n"
+      "lights:\n  - position: [2, 0, 2.5]\n";
+  char buf[512];
+  std::snprintf(buf, sizeof buf, yaml, "0");
+  renderer_.Upload(testing::SceneFromYaml(buf));
+  const auto k = sensors::Intrinsics::KinectV1();
+  RenderedView view;
+  auto grey = [&](const Eigen::Isometry3d& X_WC, const Eigen::Vector3d& p_W) {
+    renderer_.Render(X_WC, k, {true, true, false}, view);
+    const Eigen::Vector3d p = X_WC.inverse() * p_W;
+    const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
+    const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
+    EXPECT_TRUE(p.z() > 0 && u >= 0 && v >= 0 && u < k.width && v < k.height) << p_W.transpose();
+    if (!(p.z() > 0 && u >= 0 && v >= 0 && u < k.width && v < k.height)) return 0.0;
+    const size_t i = static_cast<size_t>(v) * k.width + u;
+    EXPECT_EQ(view.cls[i], static_cast<uint8_t>(scenes::SurfaceClass::kFloor)) << p_W.transpose();
+    return (view.rgb[3 * i] + view.rgb[3 * i + 1] + view.rgb[3 * i + 2]) / 3.0;
+  };
+  const Eigen::Isometry3d side = CameraPoseFromBody({0, 0.8, 1.5}, 0, 0.35, 0);
+  const double shadow = grey(side, {3.6, 0, 0}), lit = grey(side, {3.6, 0.8, 0});
+  EXPECT_LT(shadow, 0.6 * lit) << "shadow " << shadow << " lit " << lit;
+  // Matte, the floor is lit evenly; polished, the light's reflection brightens it where the
+  // mirror angle sends the light to the camera (1.5 / (1.5 + 2.5) of the way to the light).
+  const Eigen::Isometry3d down = CameraPoseFromBody({0, 0, 1.5}, 0, 1.05, 0);
+  const Eigen::Vector3d mirror(2 * 1.5 / (1.5 + 2.5), 0, 0);
+  const double matte = grey(down, mirror);
+  std::snprintf(buf, sizeof buf, yaml, "0.9");
+  renderer_.Upload(testing::SceneFromYaml(buf));
+  EXPECT_GT(grey(down, mirror), matte + 30) << "no reflection of the light";
+  EXPECT_LT(grey(side, {3.6, 0, 0}), 0.6 * grey(side, {3.6, 0.8, 0})) << "the shadow stays";
 }
 
 TEST_F(RendererTest, SameInputsGiveIdenticalPixels) {

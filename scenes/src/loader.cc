@@ -77,6 +77,7 @@ class Builder {
       Element(elements[i], "elements[" + std::to_string(i) + "]");
     }
     if (top.Has("poses")) Poses(top.Take("poses"));
+    if (top.Has("lights")) Lights(top, top.Take("lights"));
     top.Finish();
     if (scene_.triangles.empty()) top.Fail("elements", "the scene has no triangles");
     if (scene_.triangles.size() > 60000) {
@@ -86,6 +87,21 @@ class Builder {
   }
 
  private:
+  void Lights(Fields& top, const YAML::Node& lights) {
+    if (!lights.IsSequence()) top.Fail("lights", "expected a list of lights");
+    if (lights.size() > static_cast<size_t>(kMaxLights)) {
+      top.Fail("lights", "at most " + std::to_string(kMaxLights) + " lights");
+    }
+    for (size_t i = 0; i < lights.size(); ++i) {
+      Fields f(lights[i], origin_, "lights[" + std::to_string(i) + "]");
+      Light l;
+      l.position_W = f.Vec3("position").cast<float>();
+      l.intensity = static_cast<float>(f.Positive("intensity", 1.0));
+      f.Finish();
+      scene_.lights.push_back(l);
+    }
+  }
+
   void Poses(const YAML::Node& poses) {
     Fields pf(poses, origin_, "poses");
     for (auto it = poses.begin(); it != poses.end(); ++it) {
@@ -114,11 +130,15 @@ class Builder {
         f.Choice("texture", {"none", "checker", "speckle", "carpet", "stripes"}, "none");
     const bool has_scale = f.Has("texture_scale");
     const double scale = f.Positive("texture_scale", 0.3);
+    const bool has_gloss = f.Has("gloss");
+    const double gloss = f.Number("gloss", 0.0);
+    if (gloss < 0 || gloss > 1) f.Fail("gloss", "must be in [0, 1]");
     for (int c = 0; c < kNumClasses; ++c) {
       Material m = DefaultMaterial(static_cast<SurfaceClass>(c));
       if (has_color) m.color = color.cast<float>();
       if (has_tex) m.texture = *TextureFromName(tex);
       if (has_scale) m.texture_scale = static_cast<float>(scale);
+      if (has_gloss) m.gloss = static_cast<float>(gloss);
       mb.material_for[c] = Intern(m);
     }
     if (!f.Has("appearance")) return;
@@ -141,6 +161,11 @@ class Builder {
       }
       if (cf.Has("texture_scale"))
         m.texture_scale = static_cast<float>(cf.Positive("texture_scale"));
+      if (cf.Has("gloss")) {
+        const double g = cf.Number("gloss");
+        if (g < 0 || g > 1) cf.Fail("gloss", "must be in [0, 1]");
+        m.gloss = static_cast<float>(g);
+      }
       cf.Finish();
       mb.material_for[static_cast<int>(*cls)] = Intern(m);
       af.Take(cname);
@@ -150,7 +175,8 @@ class Builder {
   uint16_t Intern(const Material& m) {
     for (size_t i = 0; i < scene_.materials.size(); ++i) {
       const Material& o = scene_.materials[i];
-      if (o.color == m.color && o.texture == m.texture && o.texture_scale == m.texture_scale) {
+      if (o.color == m.color && o.texture == m.texture && o.texture_scale == m.texture_scale &&
+          o.gloss == m.gloss) {
         return static_cast<uint16_t>(i);
       }
     }

@@ -5,7 +5,9 @@
 #include <GL/glext.h>
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +23,7 @@ layout(location = 1) in vec3 a_normal_W;
 layout(location = 2) in vec3 a_color;
 layout(location = 3) in vec2 a_tex;       // texture kind, scale (m)
 layout(location = 4) in uint a_label;     // class | instance << 8
+layout(location = 5) in float a_gloss;
 uniform mat3 u_R_CW;
 uniform vec3 u_t_CW;
 uniform vec4 u_proj;                      // 2fx/W, 2(cx+.5)/W-1, 2fy/H, 2(cy+.5)/H-1
@@ -31,6 +34,7 @@ flat out vec3 v_normal_C;
 flat out vec3 v_color;
 flat out vec2 v_tex;
 flat out uint v_label;
+flat out float v_gloss;
 void main() {
   vec3 p = u_R_CW * a_pos_W + u_t_CW;     // optical frame: z forward, y down
   v_pos_C = p;
@@ -39,6 +43,7 @@ void main() {
   v_color = a_color;
   v_tex = a_tex;
   v_label = a_label;
+  v_gloss = a_gloss;
   // Image rows map to GL rows directly (row 0 = top), so no flip is needed on read-back.
   gl_Position = vec4(u_proj.x * p.x + u_proj.y * p.z, u_proj.z * p.y + u_proj.w * p.z,
                      u_zmap.x * p.z + u_zmap.y, p.z);
@@ -54,7 +59,26 @@ flat in vec3 v_normal_C;
 flat in vec3 v_color;
 flat in vec2 v_tex;
 flat in uint v_label;
+flat in float v_gloss;
 uniform vec3 u_up_C;
+// Ceiling lights: position in C, intensity, the world-to-light transform and the light's square
+// depth map (z in the light's frame, 0 = nothing) for shadows.
+uniform int u_nlights;
+uniform vec3 u_light_C[2];
+uniform float u_light_int[2];
+uniform mat3 u_L_R[2];
+uniform vec3 u_L_t[2];
+uniform vec3 u_L_proj;  // f, c (pixels), size
+uniform sampler2D u_shadow0;
+uniform sampler2D u_shadow1;
+float Lit(int i, vec3 pW) {
+  vec3 p = u_L_R[i] * pW + u_L_t[i];
+  if (p.z <= 0.05) return 1.0;
+  vec2 uv = (u_L_proj.x * p.xy / p.z + u_L_proj.y + 0.5) / u_L_proj.z;
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
+  float zs = i == 0 ? texture(u_shadow0, uv).r : texture(u_shadow1, uv).r;
+  return (zs > 0.0 && p.z > zs + 0.03 + 0.01 * p.z) ? 0.0 : 1.0;
+}
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out float o_depth;
 layout(location = 2) out uint o_label;
@@ -88,9 +112,27 @@ void main() {
   } else if (kind == 4) {
     k = fract((p.x + p.y + p.z) / s) < 0.5 ? 0.8 : 1.0;
   }
-  float head = abs(dot(n, normalize(-v_pos_C)));
-  float over = max(dot(n, u_up_C), 0.0);
-  o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
+  if (u_nlights > 0) {
+    // Diffuse with distance falloff and shadows, plus a specular reflection of each light on
+    // glossy surfaces (Blinn-Phong).
+    vec3 V = normalize(-v_pos_C);
+    float diff = 0.0, spec = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      if (i >= u_nlights) break;
+      vec3 Lv = u_light_C[i] - v_pos_C;
+      float d2 = dot(Lv, Lv);
+      vec3 L = Lv * inversesqrt(d2);
+      float lit = Lit(i, v_pos_W) * u_light_int[i] / (1.0 + 0.08 * d2);
+      diff += lit * max(dot(n, L), 0.0);
+      spec += lit * pow(max(dot(n, normalize(L + V)), 0.0), 60.0);
+    }
+    o_color = vec4(clamp(v_color * k * (0.3 + 1.1 * diff) + vec3(v_gloss * 1.5 * spec), 0.0, 1.0),
+                   1.0);
+  } else {
+    float head = abs(dot(n, normalize(-v_pos_C)));
+    float over = max(dot(n, u_up_C), 0.0);
+    o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
+  }
 #endif
 }
 )";
@@ -139,7 +181,12 @@ struct Vertex {
   float color[3];
   float tex[2];
   uint32_t label;
+  float gloss;
 };
+
+// The light's depth map: square, looking straight down, 70 deg either side.
+constexpr int kLightMapPx = 1024;
+constexpr double kLightHalfFovDeg = 70.0;
 
 }  // namespace
 
@@ -159,6 +206,77 @@ struct Renderer::Impl {
   };
   Target targets[2];
   Target* cur = &targets[0];
+  Target light_maps[scenes::kMaxLights];
+  std::vector<scenes::Light> lights;
+
+  static sensors::Intrinsics LightIntrinsics() {
+    sensors::Intrinsics k;
+    k.width = k.height = kLightMapPx;
+    k.fx = k.fy = 0.5 * kLightMapPx / std::tan(kLightHalfFovDeg * M_PI / 180);
+    k.cx = k.cy = 0.5 * kLightMapPx - 0.5;
+    return k;
+  }
+  // Light frame L: optical, z straight down (world -z), x along world x.
+  static Eigen::Isometry3d LightPose(const scenes::Light& l) {
+    Eigen::Isometry3d X_WL = Eigen::Isometry3d::Identity();
+    X_WL.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+    X_WL.translation() = l.position_W.cast<double>();
+    return X_WL;
+  }
+
+  // Depth maps from each light, once per upload (the scene and its lights are static).
+  void RenderLightMaps() {
+    const sensors::Intrinsics k = LightIntrinsics();
+    const GLenum bufs[4] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE, GL_NONE};
+    for (size_t i = 0; i < lights.size(); ++i) {
+      EnsureFbo(light_maps[i], k.width, k.height);
+      glBindFramebuffer(GL_FRAMEBUFFER, light_maps[i].fbo);
+      glViewport(0, 0, k.width, k.height);
+      glDrawBuffers(4, bufs);
+      glEnable(GL_DEPTH_TEST);
+      glDepthFunc(GL_LESS);
+      const float zero[4] = {0, 0, 0, 0};
+      const float one = 1.0f;
+      glClearBufferfv(GL_DEPTH, 0, &one);
+      glClearBufferfv(GL_COLOR, 1, zero);
+      SetCamera(depth_program, LightPose(lights[i]), k);
+      glBindVertexArray(vao);
+      glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+    }
+    glFinish();
+  }
+
+  void SetLights(GLuint prog, const Eigen::Isometry3d& X_WC) {
+    const GLint nl = glGetUniformLocation(prog, "u_nlights");
+    if (nl < 0) return;
+    glUniform1i(nl, static_cast<GLint>(lights.size()));
+    if (lights.empty()) return;
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    const sensors::Intrinsics k = LightIntrinsics();
+    glUniform3f(glGetUniformLocation(prog, "u_L_proj"), static_cast<float>(k.fx),
+                static_cast<float>(k.cx), static_cast<float>(k.width));
+    // Names built with snprintf: GCC 12 at -O3 warns falsely (-Wrestrict) on string concatenation.
+    char name[32];
+    auto loc = [&](const char* base, size_t i) {
+      std::snprintf(name, sizeof name, "%s[%zu]", base, i);
+      return glGetUniformLocation(prog, name);
+    };
+    for (size_t i = 0; i < lights.size(); ++i) {
+      const Eigen::Vector3f p_C = (X_CW * lights[i].position_W.cast<double>()).cast<float>();
+      const Eigen::Isometry3d X_LW = LightPose(lights[i]).inverse();
+      const Eigen::Matrix3f R = X_LW.rotation().cast<float>();
+      const Eigen::Vector3f t = X_LW.translation().cast<float>();
+      glUniform3fv(loc("u_light_C", i), 1, p_C.data());
+      glUniform1f(loc("u_light_int", i), lights[i].intensity);
+      glUniformMatrix3fv(loc("u_L_R", i), 1, GL_FALSE, R.data());
+      glUniform3fv(loc("u_L_t", i), 1, t.data());
+      glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
+      glBindTexture(GL_TEXTURE_2D, light_maps[i].tex[1]);
+      std::snprintf(name, sizeof name, "u_shadow%zu", i);
+      glUniform1i(glGetUniformLocation(prog, name), static_cast<GLint>(i));
+    }
+    glActiveTexture(GL_TEXTURE0);
+  }
   std::vector<uint32_t> label_buf;
   std::vector<uint8_t> normal_buf;
   std::vector<uint8_t> rgba_buf;
@@ -258,6 +376,7 @@ struct Renderer::Impl {
     }
     const GLuint prog = depth_only ? depth_program : program[req.color][normals];
     SetCamera(prog, X_WC, k);
+    if (!depth_only && req.color) SetLights(prog, X_WC);
     glBindVertexArray(vao);
     glDrawArrays(GL_TRIANGLES, 0, vertex_count);
     glFinish();
@@ -303,6 +422,7 @@ Renderer::~Renderer() {
   if (!impl_->ctx) return;
   impl_->MakeCurrent();
   for (auto& t : impl_->targets) Impl::Free(t);
+  for (auto& t : impl_->light_maps) Impl::Free(t);
   glDeleteBuffers(1, &impl_->vbo);
   glDeleteVertexArrays(1, &impl_->vao);
   for (auto& row : impl_->program) {
@@ -337,6 +457,7 @@ void Renderer::Upload(const scenes::Scene& scene) {
       x.tex[0] = static_cast<float>(m.texture);
       x.tex[1] = m.texture_scale;
       x.label = static_cast<uint32_t>(t.cls) | (static_cast<uint32_t>(t.instance) << 8);
+      x.gloss = m.gloss;
       verts.push_back(x);
     }
   }
@@ -355,7 +476,13 @@ void Renderer::Upload(const scenes::Scene& scene) {
   glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, tex)));
   glEnableVertexAttribArray(4);
   glVertexAttribIPointer(4, 1, GL_UNSIGNED_INT, sizeof(Vertex), off(offsetof(Vertex, label)));
+  glEnableVertexAttribArray(5);
+  glVertexAttribPointer(5, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, gloss)));
   impl_->vertex_count = static_cast<GLsizei>(verts.size());
+  impl_->lights.assign(
+      scene.lights.begin(),
+      scene.lights.begin() + std::min<size_t>(scene.lights.size(), scenes::kMaxLights));
+  impl_->RenderLightMaps();
 }
 
 void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,

@@ -37,6 +37,18 @@ bool ExtendToBorders(const cv::Vec4i& l, int w, int h, cv::Point& a, cv::Point& 
 
 }  // namespace
 
+struct ColorFloorOutput::Work {
+  cv::Mat seed, obstacle, below, rgb, filt, hsv, gray, seed_v, seed_hs, backproj, image_seed, tmp,
+      edges, regions, cuts, flat, marks, bgr, region_mask, h, m;
+  cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  std::vector<cv::Vec4i> lines;
+  struct Acc {
+    int px = 0, range_seed = 0, image_seed = 0, obst = 0, below = 0;
+  };
+  std::vector<Acc> acc;
+  std::vector<uint8_t> is_floor;
+};
+
 void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
                         int lw, int lh, int s, const sensors::Intrinsics& k,
                         const Eigen::Matrix3d& R_GC, double camera_height_m,
@@ -47,6 +59,8 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   out.method.clear();
   out.lines = 0;
   out.spread = 0;
+  if (!out.work) out.work = std::make_shared<ColorFloorOutput::Work>();
+  ColorFloorOutput::Work& w = *out.work;
   auto finish = [&] {
     out.far_m = out.range_far_m = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -57,7 +71,10 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
     }
   };
   // Range seeds and range obstacles (anything the range labelled that is not floor).
-  cv::Mat seed(lh, lw, CV_8U), obstacle(lh, lw, CV_8U), below(lh, lw, CV_8U);
+  cv::Mat &seed = w.seed, &obstacle = w.obstacle, &below = w.below;
+  seed.create(lh, lw, CV_8U);
+  obstacle.create(lh, lw, CV_8U);
+  below.create(lh, lw, CV_8U);
   int seeds = 0;
   for (int v = 0; v < lh; ++v) {
     for (int u = 0; u < lw; ++u) {
@@ -88,7 +105,7 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   // a) Pyramid mean-shift filtering of the image at the grid's size.
   const cv::Mat rgb_full(color.height, color.width, CV_8UC3,
                          const_cast<uint8_t*>(color.rgb.data()));
-  cv::Mat rgb, filt, hsv, gray;
+  cv::Mat &rgb = w.rgb, &filt = w.filt, &hsv = w.hsv, &gray = w.gray;
   cv::resize(rgb_full, rgb, cv::Size(lw, lh), 0, 0, cv::INTER_AREA);
   cv::pyrMeanShiftFiltering(rgb, filt, p.mean_shift_spatial, p.mean_shift_color,
                             p.mean_shift_levels);
@@ -102,7 +119,7 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   const float* v_ranges[] = {vr};
   const float* hs_ranges[] = {hr, sr};
   const int v_ch[] = {2}, hs_ch[] = {0, 1};
-  cv::Mat seed_v, seed_hs, backproj;
+  cv::Mat &seed_v = w.seed_v, &seed_hs = w.seed_hs, &backproj = w.backproj;
   cv::calcHist(&hsv, 1, v_ch, seed, seed_v, 1, &vbins, v_ranges);
   // c) Hue: back-projection of the seed's hue-saturation histogram. Intensity is left out, so
   //    shadows and reflections (which change intensity, not hue) do not break the floor.
@@ -110,13 +127,18 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   cv::calcHist(&hsv, 1, hs_ch, seed, seed_hs, 2, hs_bins, hs_ranges);
   cv::normalize(seed_hs, seed_hs, 0, 255, cv::NORM_MINMAX);
   cv::calcBackProject(&hsv, 1, hs_ch, seed_hs, backproj, hs_ranges);
-  cv::Mat image_seed = (backproj >= p.hue_min) & below & ~obstacle & ~seed;
+  cv::Mat& image_seed = w.image_seed;  // hue fits, below the horizon, not range-labelled
+  cv::compare(backproj, p.hue_min, image_seed, cv::CMP_GE);
+  cv::bitwise_and(image_seed, below, image_seed);
+  cv::bitwise_or(obstacle, seed, w.tmp);
+  cv::bitwise_not(w.tmp, w.tmp);
+  cv::bitwise_and(image_seed, w.tmp, image_seed);
 
   // d) Regions: polygons from Canny + probabilistic Hough lines extended to the borders, or
   //    watershed from the Canny marks when the lines are too few, too many or bunched.
-  cv::Mat edges;
+  cv::Mat& edges = w.edges;
   cv::Canny(gray, edges, p.canny_low, p.canny_high);
-  std::vector<cv::Vec4i> lines;
+  std::vector<cv::Vec4i>& lines = w.lines;
   cv::HoughLinesP(edges, lines, 1, CV_PI / 180, p.hough_votes,
                   std::max(8.0, p.hough_min_length_frac * lw), 3);
   int blocks[16] = {};
@@ -130,34 +152,34 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   }
   out.lines = static_cast<int>(lines.size());
   for (int b : blocks) out.spread += b / 16.0;
-  cv::Mat regions;  // CV_32S region ids, <= 0 = boundary
+  cv::Mat& regions = w.regions;  // CV_32S region ids, <= 0 = boundary
   int nregions = 0;
   if (out.lines >= p.min_lines && out.lines <= p.max_lines && out.spread >= p.min_spread) {
     out.method = "polygonal";
-    cv::Mat cuts = cv::Mat::zeros(lh, lw, CV_8U);
+    cv::Mat& cuts = w.cuts;
+    cuts.create(lh, lw, CV_8U);
+    cuts.setTo(0);
     for (const auto& l : lines) {
       cv::Point a, b;
       if (ExtendToBorders(l, lw, lh, a, b)) cv::line(cuts, a, b, 255, 1, cv::LINE_8);
     }
-    nregions = cv::connectedComponents(cuts == 0, regions, 4, CV_32S);
+    cv::compare(cuts, 0, w.flat, cv::CMP_EQ);
+    nregions = cv::connectedComponents(w.flat, regions, 4, CV_32S);
     // Pixels on a cut belong to no polygon: give them id 0 (boundary).
   } else {
     out.method = "watershed";
-    cv::Mat marks, flat = edges == 0;
-    cv::erode(flat, flat, cv::Mat(), cv::Point(-1, -1), 2);
-    nregions = cv::connectedComponents(flat, marks, 8, CV_32S);
-    cv::Mat bgr;
-    cv::cvtColor(filt, bgr, cv::COLOR_RGB2BGR);
-    cv::watershed(bgr, marks);
-    regions = marks;
+    cv::compare(edges, 0, w.flat, cv::CMP_EQ);
+    cv::erode(w.flat, w.flat, cv::Mat(), cv::Point(-1, -1), 2);
+    nregions = cv::connectedComponents(w.flat, regions, 8, CV_32S);
+    cv::cvtColor(filt, w.bgr, cv::COLOR_RGB2BGR);
+    cv::watershed(w.bgr, regions);
   }
 
   // Regions holding floor seeds (range, or colour seeds whose region passes the lighting
   // test) and no range obstacle become floor.
-  struct Acc {
-    int px = 0, range_seed = 0, image_seed = 0, obst = 0, below = 0;
-  };
-  std::vector<Acc> acc(static_cast<size_t>(nregions) + 1);
+  using Acc = ColorFloorOutput::Work::Acc;
+  std::vector<Acc>& acc = w.acc;
+  acc.assign(static_cast<size_t>(nregions) + 1, Acc{});
   for (int v = 0; v < lh; ++v) {
     const int* rr = regions.ptr<int>(v);
     for (int u = 0; u < lw; ++u) {
@@ -171,21 +193,21 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
       a.below += below.at<uint8_t>(v, u) != 0;
     }
   }
-  std::vector<uint8_t> is_floor(acc.size(), 0);
-  cv::Mat region_mask;
+  std::vector<uint8_t>& is_floor = w.is_floor;
+  is_floor.assign(acc.size(), 0);
   for (int r = 1; r <= nregions; ++r) {
     const Acc& a = acc[r];
     if (a.px == 0 || a.obst > p.max_obstacle_share * a.px || a.below < 0.9 * a.px) continue;
     bool floor = a.range_seed >= 1;
     if (!floor && a.image_seed >= std::max(3.0, p.min_image_seed_share * a.px)) {
-      region_mask = regions == r;
-      cv::Mat h;
-      cv::calcHist(&hsv, 1, v_ch, region_mask, h, 1, &vbins, v_ranges);
-      floor = cv::compareHist(h, seed_v, cv::HISTCMP_CORREL) >= p.lighting_min;  // formula 3
+      cv::compare(regions, r, w.region_mask, cv::CMP_EQ);
+      cv::calcHist(&hsv, 1, v_ch, w.region_mask, w.h, 1, &vbins, v_ranges);
+      floor = cv::compareHist(w.h, seed_v, cv::HISTCMP_CORREL) >= p.lighting_min;  // formula 3
     }
     is_floor[r] = floor;
   }
-  cv::Mat m(lh, lw, CV_8U);
+  cv::Mat& m = w.m;
+  m.create(lh, lw, CV_8U);
   for (int v = 0; v < lh; ++v) {
     const int* rr = regions.ptr<int>(v);
     for (int u = 0; u < lw; ++u) {
@@ -195,9 +217,11 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
     }
   }
   // Close the one-pixel cuts and boundaries between floor regions.
-  cv::morphologyEx(m, m, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-  m &= below | seed;
-  m &= ~obstacle;
+  cv::morphologyEx(m, m, cv::MORPH_CLOSE, w.close_kernel);
+  cv::bitwise_or(below, seed, w.tmp);
+  cv::bitwise_and(m, w.tmp, m);
+  cv::bitwise_not(obstacle, w.tmp);
+  cv::bitwise_and(m, w.tmp, m);
   for (size_t i = 0; i < n; ++i) out.mask[i] = m.data[i] ? 1 : 0;
   finish();
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct ColorFloorOutput {
   // of straight ahead, capped at max_reach_m): with colour, and from the range seeds alone.
   double far_m = 0, range_far_m = 0;
   std::vector<double> reach;  // scratch: per grid pixel, that distance (-1 = not ahead/below)
+  // The OpenCV images and lists of the pass, kept from frame to frame so they are allocated
+  // once (defined in color_floor.cc; OpenCV stays out of this header).
+  struct Work;
+  std::shared_ptr<Work> work;
 };
 
 /// `labels` are the range labels of the grid (lw x lh); `k` the frame's intrinsics; `s` the

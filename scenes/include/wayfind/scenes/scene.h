@@ -47,6 +47,15 @@ struct Material {
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  // linear RGB in [0, 1]
   Texture texture = Texture::kNone;
   float texture_scale = 0.3f;  // metres per texture period
+  float gloss = 0.0f;          // 0 matte .. 1 polished: strength of the lights' reflections
+};
+
+/// A ceiling light at `position_W` (world frame W), shining down: it lights what it sees and
+/// casts shadows (the renderer's shadow map covers 70 deg around straight down). A scene
+/// without lights gets the renderer's ambient-and-headlamp shading.
+struct Light {
+  Eigen::Vector3f position_W = Eigen::Vector3f(0, 0, 2.5f);
+  float intensity = 1.0f;
 };
 
 /// One triangle in the world frame W, counter-clockwise seen from its front side.
@@ -121,12 +130,15 @@ struct ElementInfo {
 };
 
 /// A built scene: immutable triangles, materials, truth and named poses.
+constexpr int kMaxLights = 2;
+
 struct Scene {
   std::string name;
   std::string description;
   std::string source_path;  // file it was loaded from, if any
   std::vector<Triangle> triangles;
   std::vector<Material> materials;
+  std::vector<Light> lights;  // at most kMaxLights
   SceneTruth truth;
   std::map<std::string, Pose2> poses;  // "start", "goal", ...
   std::vector<ElementInfo> elements;
