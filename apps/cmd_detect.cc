@@ -157,7 +157,7 @@ void RegisterDetect(CLI::App& app) {
                   "Attitude of the camera body (REP-103), roll,pitch,yaw in degrees");
   cmd->add_option("--camera-height", args.camera_height,
                   "Expected camera height above the floor (m)");
-  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac")
+  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac, normals")
       ->capture_default_str();
   cmd->add_option("--color", args.color,
                   "Colour PNG registered to the depth: expand the floor with colour (NAVI II-B)");

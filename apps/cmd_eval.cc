@@ -600,7 +600,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("DATASET", args.datasets,
                   "Dataset folders (a sequence, or a folder of sequences)")
       ->required();
-  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac")
+  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac, normals")
       ->capture_default_str();
   cmd->add_option("--params", args.params, "Stack parameters (YAML)");
   cmd->add_option("--json", args.json_out, "Write the metrics as JSON");

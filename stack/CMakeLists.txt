@@ -3,6 +3,7 @@
 add_library(wayfind_stack
   src/preprocess.cc
   src/planes.cc
+  src/planes_normals.cc
   src/stack.cc
   src/params.cc
   src/color_floor.cc)
@@ -12,5 +13,5 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 # OpenCV stays private: no public header includes it.
 target_link_libraries(wayfind_stack PUBLIC wayfind::sensors Eigen3::Eigen
                                     PRIVATE yaml-cpp opencv_core opencv_imgproc)
-set_source_files_properties(src/planes.cc src/stack.cc PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/planes.cc src/planes_normals.cc src/stack.cc PROPERTIES COMPILE_OPTIONS "-O3")
 wayfind_warnings(wayfind_stack)

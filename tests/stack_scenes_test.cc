@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "wayfind/scenes/scene.h"
 #include "wayfind/sensors/recording.h"
@@ -20,7 +21,9 @@ class StackOnScenes : public ::testing::Test {
   // Renders `scene` from a chest camera (1.3 m, pitched 20 deg down) at (x, y) looking +x and
   // runs the stack with the attitude of that pose.
   const stack::SceneReport& See(const std::string& scene, double x, double y, double z0 = 0,
-                                double pitch_deg = 20, bool color_floor = false) {
+                                double pitch_deg = 20, bool color_floor = false,
+                                stack::PlaneMethod method = stack::PlaneMethod::kCells,
+                                bool with_imu = true) {
     renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
     sim::CameraConfig cfg;
     sim::SimCamera cam(renderer_, cfg, 42);
@@ -30,8 +33,9 @@ class StackOnScenes : public ::testing::Test {
     stack::StackParams p;
     p.camera_height_m = 1.3;
     p.color_floor.enabled = color_floor;
+    p.method = method;
     stack_ = std::make_unique<stack::Stack>(p);
-    return stack_->Process(frame_, imu);
+    return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
@@ -50,6 +54,25 @@ TEST_F(StackOnScenes, CorridorFloorAndWallsAndAFreePathAhead) {
   EXPECT_FALSE(r.stairs.found);
   EXPECT_TRUE(r.obstacles.empty());
   EXPECT_FALSE(r.dropoff.found);
+}
+
+TEST_F(StackOnScenes, TheGuidePapersNormalMethodFindsFloorWallsAndStairs) {
+  for (bool with_imu : {true, false}) {
+    const auto& r = See("corridor", 1.0, 0, 0, 20, false, stack::PlaneMethod::kNormals, with_imu);
+    ASSERT_TRUE(r.valid) << r.status;
+    EXPECT_EQ(r.tilt_from_imu, with_imu);
+    EXPECT_NEAR(r.camera_height_m, 1.3, 0.03) << (with_imu ? "levelled by the IMU" : "by normals");
+    int walls = 0;
+    for (const auto& p : r.planes) walls += p.cls == stack::Label::kWall;
+    EXPECT_EQ(walls, 2);
+    EXPECT_TRUE(r.free.ahead);
+    EXPECT_TRUE(r.obstacles.empty());
+  }
+  const auto& s = See("stairs_down", 4.0 - 1.7, 0, 0, 20, false, stack::PlaneMethod::kNormals);
+  ASSERT_TRUE(s.valid) << s.status;
+  ASSERT_TRUE(s.stairs.found);
+  EXPECT_FALSE(s.stairs.up);
+  EXPECT_NEAR(s.stairs.distance_m, 1.7, 0.15);
 }
 
 TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {

@@ -27,6 +27,8 @@ StackParams LoadStackParams(const std::string& path) {
                        {"merge_angle_deg", &p.merge_angle_deg},
                        {"horizontal_deg", &p.horizontal_deg},
                        {"vertical_deg", &p.vertical_deg},
+                       {"normal_radius_m", &p.normal_radius_m},
+                       {"normal_max_curvature", &p.normal_max_curvature},
                        {"ramp_min_deg", &p.ramp_min_deg},
                        {"ramp_max_deg", &p.ramp_max_deg},
                        {"riser_min_m", &p.riser_min_m},

@@ -64,6 +64,10 @@ const char* PlaneMethodName(PlaneMethod m) {
 std::string StackParams::Validate() const {
   if (const std::string e = preprocess.Validate(); !e.empty()) return "preprocess: " + e;
   if (cell_px < 4 || cell_px > 64) return "cell_px must be in [4, 64]";
+  if (!(normal_radius_m > 0.005 && normal_radius_m < 0.5))
+    return "normal_radius_m must be in (0.005, 0.5)";
+  if (!(normal_max_curvature > 0 && normal_max_curvature <= 1 / 3.0))
+    return "normal_max_curvature must be in (0, 1/3]";
   if (!(riser_min_m > 0 && riser_max_m > riser_min_m)) return "need 0 < riser_min_m < riser_max_m";
   if (!(voxel_m > 0.005 && voxel_m < 0.5)) return "voxel_m must be in (0.005, 0.5)";
   if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
@@ -95,7 +99,7 @@ struct Stack::Impl {
   internal::Segmentation seg;
   std::vector<Sums> cell_sums;
   std::vector<int> cell_region;
-  std::vector<Eigen::Vector3f> normals_G;
+  internal::NormalsWork normals_work;
   std::vector<uint16_t> voxel_count;
   std::vector<int> voxel_label;
   std::vector<float> grid_sum;
@@ -108,11 +112,6 @@ struct Stack::Impl {
 Stack::Stack(const StackParams& params) : params_(params), impl_(std::make_unique<Impl>()) {
   if (const std::string e = params.Validate(); !e.empty()) {
     throw std::invalid_argument("stack parameters: " + e);
-  }
-  if (params.method == PlaneMethod::kNormals) {
-    throw std::invalid_argument(
-        "stack parameters: plane method 'normals' (the guide paper's) is not available in this "
-        "build; use 'cells' or 'ransac'");
   }
 }
 
@@ -197,6 +196,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   t = Clock::now();
   if (P.method == PlaneMethod::kRansac) {
     internal::SegmentRansac(cl, P, m.seg);
+  } else if (P.method == PlaneMethod::kNormals) {
+    Eigen::Vector3d up_C;
+    if (imu) up_C = stages::LevelFromImu(*imu).transpose() * Eigen::Vector3d::UnitZ();
+    internal::SegmentNormals(cl, P, imu ? &up_C : nullptr, m.normals_work, m.seg);
   } else {
     internal::SegmentCells(cl, P, m.seg, m.cell_sums, m.cell_region);
   }

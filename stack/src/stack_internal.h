@@ -2,7 +2,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "wayfind/stack/stack.h"
@@ -53,5 +55,19 @@ struct Segmentation {
 void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg,
                   std::vector<Sums>& cell_sums, std::vector<int>& cell_region);
 void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg);
+
+/// Buffers of the normal-component method, reused frame to frame.
+struct NormalsWork {
+  std::vector<std::array<double, 10>> integral;  // (W + 1) x (H + 1) sums of the points
+  std::vector<Eigen::Vector3f> normal_C;         // per pixel, facing the camera (0 = none)
+  std::vector<uint8_t> kind;                     // 0 none, 1 level, 2 vertical, 3 tilted
+  std::vector<int> stack, members;
+  Eigen::Vector3d up_C = Eigen::Vector3d::Zero();  // the up used (0 when none was found)
+  double threshold = 0;                            // the adaptive level threshold on |n . up|
+};
+/// The guide paper's method (planes_normals.cc). `up_hint_C` (gravity up in C, from the
+/// attitude sensor) may be null: up is then taken from the normals facing the image's up.
+void SegmentNormals(const OrganizedCloud& cloud, const StackParams& p,
+                    const Eigen::Vector3d* up_hint_C, NormalsWork& w, Segmentation& seg);
 
 }  // namespace wayfind::stack::internal

@@ -51,9 +51,11 @@ struct StackParams {
   int cell_px = 8;                // cell side on the processed grid
   double merge_angle_deg = 12.0;  // region growing: normal agreement
   int min_region_cells = 3;
-  double horizontal_deg = 2.5;  // tilt below this: horizontal (levelled by the IMU)
-  double vertical_deg = 15.0;   // within this of vertical: vertical
-  double ramp_min_deg = 2.5;    // ADA: steeper than 1:20 (2.86 deg) is a ramp
+  double normal_radius_m = 0.03;       // normals method: the guide paper's search radius
+  double normal_max_curvature = 0.05;  // normals method: no normal where the patch bends more
+  double horizontal_deg = 2.5;         // tilt below this: horizontal (levelled by the IMU)
+  double vertical_deg = 15.0;          // within this of vertical: vertical
+  double ramp_min_deg = 2.5;           // ADA: steeper than 1:20 (2.86 deg) is a ramp
   double ramp_max_deg = 15.0;
   int ransac_iterations = 200;
   double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
