@@ -379,9 +379,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       }
     }
     // Walk the levels up and down from the floor in riser-sized steps.
-    // When the floor is assumed (out of view, as one stands right before stairs going up), the
-    // first level may be hidden below the image too: the walk may then begin two risers up,
-    // and `skipped` counts the hidden level.
+    // When the floor is assumed (out of view, as one stands right before or on stairs going
+    // up), the first levels may be hidden below the image too: the walk may then begin up to
+    // kMaxHidden + 1 risers up, and `skipped` counts the hidden levels.
+    constexpr int kMaxHidden = 3;
     auto chain = [&](int sign, int& skipped) {
       std::vector<double> levels;
       double last = 0;
@@ -391,8 +392,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         bool found = false;
         for (double pk : peaks) {
           const double dz = sign * (pk - last);
-          const bool gap = levels.empty() && r.floor_assumed && dz >= 2 * P.riser_min_m &&
-                           dz <= 2 * P.riser_max_m;
+          // Hidden first levels: the fewest risers of a valid height that make up dz.
+          const int hidden = static_cast<int>(std::ceil(dz / P.riser_max_m - 1e-9)) - 1;
+          const bool gap = levels.empty() && r.floor_assumed && hidden >= 1 &&
+                           hidden <= kMaxHidden && dz / (hidden + 1) >= P.riser_min_m;
           if ((dz >= P.riser_min_m && dz <= P.riser_max_m) || gap) {
             if (!levels.empty()) {
               const double prev = levels.size() >= 2
@@ -407,7 +410,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
           }
         }
         if (!found) break;
-        if (levels.empty() && sign * best > P.riser_max_m) skipped = 1;
+        if (levels.empty() && sign * best > P.riser_max_m)
+          skipped = static_cast<int>(std::ceil(sign * best / P.riser_max_m - 1e-9)) - 1;
         levels.push_back(best);
         last = best;
       }
@@ -531,9 +535,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
         st.tread_m = diffs[diffs.size() / 2];
       }
-      // A hidden first level: its edge lies one tread nearer than the first one seen.
+      // Hidden first levels: their edges lie a tread each nearer than the first one seen.
       if (skipped && is_up)
-        st.distance_m = std::max(0.0, st.distance_m - (st.tread_m > 0 ? st.tread_m : 0.29));
+        st.distance_m =
+            std::max(0.0, st.distance_m - skipped * (st.tread_m > 0 ? st.tread_m : 0.29));
       st.bearing_rad = std::atan2(ls[0].ysum / std::max(1, ls[0].n), std::max(0.1, st.distance_m));
       // Pixels of the stair by height: at a level - tread; between levels - riser.
       const double xs0 = is_up ? ls[0].xmin - 0.05 : st.distance_m - 0.05;
