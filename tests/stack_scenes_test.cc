@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <utility>
 
 #include "wayfind/scenes/scene.h"
 #include "wayfind/sensors/recording.h"
@@ -112,6 +113,21 @@ TEST_F(StackOnScenes, StairsGoingUpWithRiserAndTread) {
   EXPECT_NEAR(r.stairs.distance_m, 2.0, 0.12);
   EXPECT_NEAR(r.stairs.tread_m, 0.29, 0.06);
   EXPECT_TRUE(r.obstacles.empty()) << "the stair itself is not an obstacle";
+}
+
+TEST_F(StackOnScenes, StairsGoingUpFromTheirFootAndFromTheFirstTread) {
+  // 0.4 m before the first riser the floor and the first two treads are below the image;
+  // standing on the first tread (x = 4.15, 0.17 m up) the next ones are ahead. Both times the
+  // stair goes up, with its riser, and is no obstacle.
+  for (const auto& [x, z0] : {std::pair{3.6, 0.0}, std::pair{4.15, 0.17}}) {
+    const auto& r = See("stairs_up", x, 0, z0);
+    ASSERT_TRUE(r.valid) << r.status;
+    ASSERT_TRUE(r.stairs.found) << "at x = " << x;
+    EXPECT_TRUE(r.stairs.up);
+    EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.015);
+    EXPECT_LT(r.stairs.distance_m, 0.8) << "at x = " << x;
+    EXPECT_TRUE(r.obstacles.empty()) << "at x = " << x << ": the stair itself is not an obstacle";
+  }
 }
 
 TEST_F(StackOnScenes, OneInTwelveRampUpWithItsSlope) {
