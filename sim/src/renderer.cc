@@ -256,7 +256,7 @@ struct Renderer::Impl {
     glUniform3f(glGetUniformLocation(prog, "u_L_proj"), static_cast<float>(k.fx),
                 static_cast<float>(k.cx), static_cast<float>(k.width));
     // Names built with snprintf: GCC 12 at -O3 warns falsely (-Wrestrict) on string concatenation.
-    char name[32];
+    char name[64];
     auto loc = [&](const char* base, size_t i) {
       std::snprintf(name, sizeof name, "%s[%zu]", base, i);
       return glGetUniformLocation(prog, name);
