@@ -53,8 +53,37 @@ TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
   EXPECT_EQ(g.Update(5.5, r).speech.size(), 1u);  // the way changed
 }
 
-TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
+TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
   Guide g;
+  auto r = Clear();
+  int said = 0;
+  auto ramp_messages = [&](const GuideOutput& o) {
+    int n = 0;
+    for (const auto& m : o.speech) n += m.kind == "ramp";
+    return n;
+  };
+  // A rough floor: a "ramp" flipping up and down every frame is never announced.
+  for (int i = 0; i < 30; ++i) {
+    r.ramp = {true, i % 2 == 0, 6.0, 2.0, 0.0};
+    said += ramp_messages(g.Update(i / 30.0, r));
+  }
+  EXPECT_EQ(said, 0);
+  // A real ramp, seen steadily: told on its third frame, once.
+  for (int i = 30; i < 60; ++i) {
+    r.ramp = {true, true, 4.8, 2.5, 0.0};
+    const int n = ramp_messages(g.Update(i / 30.0, r));
+    if (n) {
+      EXPECT_EQ(i, 32);
+    }
+    said += n;
+  }
+  EXPECT_EQ(said, 1);
+}
+
+TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
+  GuideParams gp;
+  gp.ramp_confirm_frames = 1;  // the ramp is told at once here
+  Guide g(gp);
   auto r = Clear();
   r.dropoff = {true, 1.2, 0.9, 0.0};
   r.ramp = {true, true, 4.8, 2.0, 0.0};

@@ -140,7 +140,11 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff");
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
-  if (r.ramp.found && r.ramp.distance_m < 3.0) {
+  // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
+  const bool ramp_now = r.ramp.found && r.ramp.distance_m < 3.0;
+  ramp_streak_ = ramp_now ? (ramp_streak_ > 0 && ramp_up_ == r.ramp.up ? ramp_streak_ + 1 : 1) : 0;
+  ramp_up_ = r.ramp.up;
+  if (ramp_now && ramp_streak_ >= p_.ramp_confirm_frames) {
     std::ostringstream o;
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";

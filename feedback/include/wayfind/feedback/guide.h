@@ -41,6 +41,7 @@ struct GuideParams {
   double stairs_warn_m = 3.0;     // announce stairs within this distance
   double dropoff_warn_m = 2.5;
   double obstacle_warn_m = 2.0;  // NAVI safety distance
+  int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
 };
 
 struct GuideOutput {
@@ -66,6 +67,8 @@ class Guide {
   double last_valid_t_ = 0;
   bool sensor_lost_ = false;
   bool stairs_near_ = false;
+  int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
+  bool ramp_up_ = false;
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[8];
