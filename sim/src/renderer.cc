@@ -50,8 +50,8 @@ void main() {
 }
 )";
 
-// Variants are compiled with WITH_COLOR / WITH_NORMALS defined: colour shading is the costly
-// part on llvmpipe, so frames that do not need it skip it.
+// Variants are compiled with WITH_COLOR / WITH_NORMALS / WITH_LIGHTS defined: colour shading is the
+// costly part on llvmpipe, so frames that do not need it skip it.
 const char* kFragmentShader = R"(
 in vec3 v_pos_C;
 in vec3 v_pos_W;
@@ -112,7 +112,8 @@ void main() {
   } else if (kind == 4) {
     k = fract((p.x + p.y + p.z) / s) < 0.5 ? 0.8 : 1.0;
   }
-  if (u_nlights > 0) {
+#ifdef WITH_LIGHTS
+  {
     // Diffuse with distance falloff and shadows, plus a specular reflection of each light on
     // glossy surfaces (Blinn-Phong).
     vec3 V = normalize(-v_pos_C);
@@ -128,11 +129,12 @@ void main() {
     }
     o_color = vec4(clamp(v_color * k * (0.3 + 1.1 * diff) + vec3(v_gloss * 1.5 * spec), 0.0, 1.0),
                    1.0);
-  } else {
-    float head = abs(dot(n, normalize(-v_pos_C)));
-    float over = max(dot(n, u_up_C), 0.0);
-    o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
   }
+#else
+  float head = abs(dot(n, normalize(-v_pos_C)));
+  float over = max(dot(n, u_up_C), 0.0);
+  o_color = vec4(clamp(v_color * k * (0.25 + 0.5 * head + 0.3 * over), 0.0, 1.0), 1.0);
+#endif
 #endif
 }
 )";
@@ -194,6 +196,7 @@ struct Renderer::Impl {
   OSMesaContext ctx = nullptr;
   std::vector<uint8_t> dummy;  // default framebuffer (unused; rendering goes to the FBO)
   GLuint program[2][2] = {{0, 0}, {0, 0}};  // [color][normals]
+  GLuint lit_program[2] = {0, 0};           // [normals]: colour lit by the scene's lights
   GLuint depth_program = 0;
   GLuint vao = 0, vbo = 0;
   GLsizei vertex_count = 0;
@@ -374,7 +377,9 @@ struct Renderer::Impl {
       glClearBufferuiv(GL_COLOR, 2, uzero);
       glClearBufferfv(GL_COLOR, 3, zero);
     }
-    const GLuint prog = depth_only ? depth_program : program[req.color][normals];
+    const GLuint prog = depth_only                     ? depth_program
+                        : req.color && !lights.empty() ? lit_program[normals]
+                                                       : program[req.color][normals];
     SetCamera(prog, X_WC, k);
     if (!depth_only && req.color) SetLights(prog, X_WC);
     glBindVertexArray(vao);
@@ -412,6 +417,10 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
                                (n ? "#define WITH_NORMALS\n" : "");
       impl_->program[c][n] = Link(kVertexShader, defs + kFragmentShader);
     }
+    // Lit colour is its own variant: the lighting code costs on llvmpipe even when unused.
+    impl_->lit_program[c] = Link(
+        kVertexShader, std::string("#version 330 core\n#define WITH_COLOR\n#define WITH_LIGHTS\n") +
+                           (c ? "#define WITH_NORMALS\n" : "") + kFragmentShader);
   }
   impl_->depth_program = Link(kVertexShader, kDepthFragmentShader);
   glGenVertexArrays(1, &impl_->vao);
@@ -428,6 +437,7 @@ Renderer::~Renderer() {
   for (auto& row : impl_->program) {
     for (GLuint p : row) glDeleteProgram(p);
   }
+  for (GLuint p : impl_->lit_program) glDeleteProgram(p);
   glDeleteProgram(impl_->depth_program);
   OSMesaDestroyContext(impl_->ctx);
 }
