@@ -27,6 +27,20 @@ TEST_F(RendererTest, DepthOfAFrontoParallelPlaneIsAnalyticWithinOneMillimetre) {
   EXPECT_LT(worst, 1e-3);
 }
 
+TEST_F(RendererTest, NormalsWithoutLabelsStillCarryTheIncidence) {
+  // The incidence travels in the label attachment: asking for normals alone must read it too.
+  renderer_.Upload(testing::WallAt(2.0));
+  const auto k = sensors::Intrinsics::KinectV1();
+  RenderedView view;
+  renderer_.Render(CameraPoseFromBody({0, 0, 0}, 0, 0, 0), k, {false, false, true}, view);
+  ASSERT_EQ(view.cos_incidence.size(), 640u * 480u);
+  EXPECT_TRUE(view.cls.empty());
+  // Centre pixel looks straight at the wall; a corner pixel's ray is about 34 deg off.
+  EXPECT_NEAR(view.cos_incidence[240 * 640 + 320], 1.0, 2.0 / 255);
+  const double rx = (0 - k.cx) / k.fx, ry = (0 - k.cy) / k.fy;
+  EXPECT_NEAR(view.cos_incidence[0], 1.0 / std::sqrt(1 + rx * rx + ry * ry), 2.0 / 255);
+}
+
 TEST_F(RendererTest, DepthOfATiltedViewIsTheZCoordinateNotTheRange) {
   renderer_.Upload(testing::WallAt(2.5));
   const auto k = sensors::Intrinsics::KinectV2();

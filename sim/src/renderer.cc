@@ -510,7 +510,8 @@ void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& 
     out.rgb.clear();
   }
   // The label attachment holds class | instance << 8 | round(255 |cos incidence|) << 24.
-  if (req.labels || req.incidence) {
+  const bool incidence = req.incidence || req.normals;
+  if (req.labels || incidence) {
     impl_->label_buf.resize(n);
     impl_->Read(2, GL_RED_INTEGER, GL_UNSIGNED_INT, impl_->label_buf.data());
   }
@@ -528,7 +529,7 @@ void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& 
     out.cls.clear();
     out.instance.clear();
   }
-  if (req.incidence || req.normals) {
+  if (incidence) {
     out.cos_incidence.resize(n);
     float* __restrict ci = out.cos_incidence.data();
     for (size_t i = 0; i < n; ++i) {
