@@ -11,7 +11,7 @@ target_include_directories(wayfind_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_live PUBLIC wayfind::stack wayfind::feedback wayfind::sensors)
 wayfind_warnings(wayfind_live)
 
-add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc)
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc options.cc)
 target_link_libraries(wayfind PRIVATE wayfind_loop wayfind_live wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11
                                       nlohmann_json::nlohmann_json)

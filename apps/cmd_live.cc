@@ -72,19 +72,12 @@ int Run(const LiveArgs& a, bool record_only) {
       return 3;
     }
   }
-  std::unique_ptr<feedback::BeltLink> belt;
-  if (!a.belt.empty()) {
-    if (a.user != "guide") {
-      std::cerr << "error: --belt is for the pedestrian guide (--user guide)\n";
-      return 2;
-    }
-    try {
-      belt = std::make_unique<feedback::BeltLink>(a.belt, a.belt_baud);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 3;
-    }
+  if (!a.belt.empty() && a.user != "guide") {
+    std::cerr << "error: --belt is for the pedestrian guide (--user guide)\n";
+    return 2;
   }
+  std::unique_ptr<feedback::BeltLink> belt;
+  if (!OpenBelt(a.belt, a.belt_baud, belt)) return 3;
   std::cout << "camera: " << camera->description() << "\n"
             << "attitude: " << (imu ? imu->description() : "none (tilt from the floor plane)")
             << "\n";
@@ -167,8 +160,7 @@ void RegisterLive(CLI::App& app) {
   AddSourceOptions(cmd, live);
   cmd->add_option("--user", live.user, "guide or wheelchair")->capture_default_str();
   cmd->add_option("--record", live.record, "Also write what was seen to this folder");
-  cmd->add_option("--belt", live.belt,
-                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
+  AddBeltOption(cmd, live.belt);
   cmd->add_option("--belt-baud", live.belt_baud, "Serial baud rate of the belt")
       ->capture_default_str();
   cmd->add_option("--camera-height", live.camera_height,

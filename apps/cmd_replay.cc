@@ -38,14 +38,7 @@ int Run(const ReplayArgs& a) {
     return 2;
   }
   std::unique_ptr<feedback::BeltLink> belt;
-  if (!a.belt.empty()) {
-    try {
-      belt = std::make_unique<feedback::BeltLink>(a.belt);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 3;
-    }
-  }
+  if (!OpenBelt(a.belt, 115200, belt)) return 3;
   stack::StackParams p;
   p.camera_height_m = a.camera_height;
   stack::Stack st(p);
@@ -101,8 +94,7 @@ void RegisterReplay(CLI::App& app) {
   cmd->add_option("--camera-height", args.camera_height,
                   "Expected camera height above the floor (m)");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore recorded attitude");
-  cmd->add_option("--belt", args.belt,
-                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
+  AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

@@ -81,15 +81,8 @@ int Run(const RunArgs& a) {
   }
   opt.audio = opt.user == User::kGuide;
   std::unique_ptr<feedback::BeltLink> belt;
-  if (!a.belt.empty()) {
-    try {
-      belt = std::make_unique<feedback::BeltLink>(a.belt);
-    } catch (const std::runtime_error& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return 3;
-    }
-    opt.belt = belt.get();
-  }
+  if (!OpenBelt(a.belt, 115200, belt)) return 3;
+  opt.belt = belt.get();
   std::ofstream events((fs::path(a.out) / "feedback.jsonl.tmp").string());
   opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
     std::cout << feedback::CommandLine(t, c) << "\n";
@@ -207,8 +200,7 @@ void RegisterRun(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--user", args.user, "guide or wheelchair (default: from the scenario's walker)");
   cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
-  cmd->add_option("--belt", args.belt,
-                  "Send the belt's patterns to this serial device, FIFO or file (docs/belt.md)");
+  AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

@@ -3,6 +3,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "wayfind/feedback/sinks.h"
 
 namespace wayfind::apps {
 
@@ -14,6 +18,12 @@ void RegisterDetect(CLI::App& app);
 void RegisterRun(CLI::App& app);
 void RegisterReplay(CLI::App& app);
 void RegisterLive(CLI::App& app);
+
+/// --belt DEVICE on `cmd`, into `path` (docs/belt.md).
+void AddBeltOption(CLI::App* cmd, std::string& path);
+/// Opens the belt at `path` into `belt` (nothing when `path` is empty). On failure prints
+/// "error: <why>" and returns false; the caller exits 3.
+bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltLink>& belt);
 
 void SetExitCode(int code);
 int ExitCode();
