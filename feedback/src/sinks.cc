@@ -136,7 +136,7 @@ void BeltLink::Write(const std::string& line) {
   if (n == static_cast<ssize_t>(line.size())) {
     ++lines_;
   } else if (n >= 0 || errno == EAGAIN || errno == EINTR) {
-    ++dropped_;  // a partial line is ended by the next one's "BELT"; the belt resynchronises
+    ++dropped_;  // a partial line runs into the next one, which the belt rejects as malformed
   } else {
     error_ = "belt " + path_ + ": " + std::strerror(errno);
   }
