@@ -19,7 +19,8 @@ struct DetectArgs {
   std::string depth;
   std::string intrinsics = "kinect1";
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  double depth_per_metre = 1000;
+  bool planes = false;
+  double depth_per_metre = 0;  // 0: the camera.yaml's depth_scale, else 1000
   std::string rpy;
   double camera_height = 0;
   std::string method = "cells";
@@ -80,6 +81,7 @@ namespace {
 
 int Run(const DetectArgs& a) {
   sensors::Intrinsics k;
+  double yaml_scale = 1000;
   try {
     if (a.fx > 0) {
       sensors::DepthImage d = sensors::ReadDepthPng(a.depth);
@@ -94,9 +96,10 @@ int Run(const DetectArgs& a) {
     } else if (a.intrinsics == "kinect2") {
       k = sensors::Intrinsics::KinectV2();
     } else {
-      k = sensors::ReadCameraYaml(a.intrinsics);
+      k = sensors::ReadCameraYaml(a.intrinsics, &yaml_scale);
     }
-    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, a.depth_per_metre, k, a.color);
+    const double per_metre = a.depth_per_metre > 0 ? a.depth_per_metre : yaml_scale;
+    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, per_metre, k, a.color);
     if (!a.color.empty() && frame.color.empty()) {
       std::cerr << "error: " << a.color << " is not the size of the depth image\n";
       return 1;
@@ -121,6 +124,18 @@ int Run(const DetectArgs& a) {
     }
     const auto& r = st.Process(frame, imu);
     std::cout << DescribeReport(r);
+    if (a.planes) {
+      std::cout << std::fixed << std::setprecision(2);
+      for (size_t i = 0; i < r.planes.size(); ++i) {
+        const stack::Plane& pl = r.planes[i];
+        const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z()))) * 180 / M_PI;
+        std::cout << "plane " << i << " " << stack::LabelName(pl.cls) << ": tilt " << tilt
+                  << " deg, height " << pl.height_m << " m, x " << pl.min_G.x() << ".."
+                  << pl.max_G.x() << " y " << pl.min_G.y() << ".." << pl.max_G.y() << " z "
+                  << pl.min_G.z() << ".." << pl.max_G.z() << " m, " << pl.pixels << " px, rms "
+                  << pl.rms_m * 1000 << " mm\n";
+      }
+    }
     if (r.color_floor) {
       std::cout << "floor by colour (" << r.color_method << "): reaches " << std::setprecision(2)
                 << std::fixed << r.floor_far_m << " m ahead; the depth floor reaches "
@@ -151,8 +166,9 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--cx", args.cx, "Principal point x (px); default the centre");
   cmd->add_option("--cy", args.cy, "Principal point y (px); default the centre");
   cmd->add_option("--depth-per-metre", args.depth_per_metre,
-                  "PNG units per metre: 1000 (mm) or 5000 (TUM)")
-      ->capture_default_str();
+                  "PNG units per metre: 1000 (mm) or 5000 (TUM); default the camera.yaml's "
+                  "depth_scale, else 1000")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--rpy", args.rpy,
                   "Attitude of the camera body (REP-103), roll,pitch,yaw in degrees");
   cmd->add_option("--camera-height", args.camera_height,
@@ -162,6 +178,7 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--color", args.color,
                   "Colour PNG registered to the depth: expand the floor with colour (NAVI II-B)");
   cmd->add_option("--labels", args.labels_out, "Write the pseudo-coloured labels to this PNG");
+  cmd->add_flag("--planes", args.planes, "List every plane (class, tilt, height, extent in G)");
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

@@ -29,6 +29,7 @@ struct EvalArgs {
   std::string params;
   std::string json_out;
   std::string images;
+  int images_every = 30;
   bool verbose = false;
   bool no_imu = false;
   double within_m = 4.0;
@@ -198,6 +199,7 @@ int Run(const EvalArgs& a) {
       size_t fi = 0;
       const std::string name = fs::path(seq_dir).filename().string();
       Counter seq_stairs;
+      std::map<std::pair<int, int>, long> frame_floor_err;  // --verbose: this frame's floor errors
       while (seq->Next(frame)) {
         if (fi >= gt.size()) break;
         const Pose& pose = gt[fi++];
@@ -240,7 +242,17 @@ int Run(const EvalArgs& a) {
             const int tc = TruthToStack(lab_rgb.rgb[3 * (static_cast<size_t>(vs) * k.width + us)]);
             const int pc = r.labels[static_cast<size_t>(v) * r.label_width + u];
             T.confusion[{tc, pc}]++;
+            if (a.verbose && (tc == 1) != (pc == 1)) frame_floor_err[{tc, pc}]++;
           }
+        }
+        if (a.verbose && !frame_floor_err.empty()) {
+          std::cout << name << " " << stamp << " floor errors (truth>pred px):";
+          for (const auto& [kk, n] : frame_floor_err)
+            if (n >= 500)
+              std::cout << " " << stack::LabelName(static_cast<stack::Label>(kk.first)) << ">"
+                        << stack::LabelName(static_cast<stack::Label>(kk.second)) << " " << n;
+          std::cout << "\n";
+          frame_floor_err.clear();
         }
         if (r.color_floor) {
           T.color_methods[r.color_method]++;
@@ -418,7 +430,7 @@ int Run(const EvalArgs& a) {
             T.dropoffs_detect.hit += r.dropoff.found;
           }
         }
-        if (!a.images.empty() && fi % 30 == 1) {
+        if (!a.images.empty() && (fi - 1) % a.images_every == 0) {
           fs::create_directories(a.images);
           const sensors::ColorImage pred =
               sensors::ColorizeLabels(r.label_width, r.label_height, r.labels);
@@ -477,6 +489,12 @@ int Run(const EvalArgs& a) {
     if (u > 0) iou[stack::LabelName(static_cast<stack::Label>(c))] = static_cast<double>(tp(c)) / u;
   }
   out["iou"] = iou;
+  // Pixel confusion: truth class -> predicted class -> pixels.
+  json conf = json::object();
+  for (const auto& [kk, n] : T.confusion)
+    conf[stack::LabelName(static_cast<stack::Label>(kk.first))]
+        [stack::LabelName(static_cast<stack::Label>(kk.second))] = n;
+  out["confusion"] = conf;
   out["stairs"] = {{"frames_with_2_steps_within_3m", T.stairs_detect.total},
                    {"detection_rate", T.stairs_detect.Rate()},
                    {"step_count_exact_rate", T.stairs_count_visible.Rate()},
@@ -605,6 +623,8 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--params", args.params, "Stack parameters (YAML)");
   cmd->add_option("--json", args.json_out, "Write the metrics as JSON");
   cmd->add_option("--images", args.images, "Write truth | prediction label images to this folder");
+  cmd->add_option("--images-every", args.images_every, "Write an image every N frames")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--within", args.within_m, "Pixel metrics only within this depth (m)")
       ->capture_default_str();
   cmd->add_option(

@@ -72,7 +72,7 @@ double Num(const std::string& s, const std::string& path, int line) {
 
 }  // namespace
 
-Intrinsics ReadCameraYaml(const std::string& path) {
+Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::map<std::string, std::pair<int, std::string>> kv;
@@ -105,6 +105,11 @@ Intrinsics ReadCameraYaml(const std::string& path) {
   k.cy = get("cy");
   if (const std::string err = k.Validate(); !err.empty())
     throw std::runtime_error(path + ": " + err);
+  if (depth_scale && kv.count("depth_scale")) {
+    const double v = get("depth_scale");
+    if (!(v > 0)) Fail(path, kv["depth_scale"].first, "depth_scale must be positive");
+    *depth_scale = v;
+  }
   return k;
 }
 

@@ -49,10 +49,13 @@ StackParams LoadStackParams(const std::string& path) {
     const char* key;
     int* v;
   };
-  const I ints[] = {
-      {"downsample", &p.preprocess.downsample},      {"cell_px", &p.cell_px},
-      {"min_region_cells", &p.min_region_cells},     {"ransac_iterations", &p.ransac_iterations},
-      {"min_cluster_voxels", &p.min_cluster_voxels}, {"mask_cells", &p.mask_cells}};
+  const I ints[] = {{"downsample", &p.preprocess.downsample},
+                    {"cell_px", &p.cell_px},
+                    {"min_region_cells", &p.min_region_cells},
+                    {"refine_passes", &p.refine_passes},
+                    {"ransac_iterations", &p.ransac_iterations},
+                    {"min_cluster_voxels", &p.min_cluster_voxels},
+                    {"mask_cells", &p.mask_cells}};
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.Scalar();
     const int line = it->second.Mark().line + 1;

@@ -27,24 +27,49 @@ PlaneFit Fit(const Sums& s) {
 
 namespace {
 
+// A nearly level region that a level plane fits about as well as its own fit takes the
+// level plane (gravity from the attitude sensor): a floor fitted across a shallow crease
+// leans towards the ramp beyond it and would keep the ramp's first pixels. A tilt the
+// attitude sensor got wrong fits much worse over a floor's depth and keeps the region's own.
+void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, PlaneFit& f) {
+  if (s.n < 3 || std::abs(f.normal.dot(up)) < cos_level) return;
+  const Eigen::Matrix3d cov = s.ss / s.n - f.mean * f.mean.transpose();
+  const double mse_level = up.dot(cov * up);
+  if (mse_level > 1.5 * f.mse + 1e-6) return;
+  f.normal = f.normal.dot(up) > 0 ? up : Eigen::Vector3d(-up);
+  f.mse = mse_level;
+  f.d = -f.normal.dot(f.mean);
+}
+
 // Assigns the pixels of each cell to the best plane among its own and its 8 neighbours'
-// regions, within the sensor noise; refits the regions from their pixels.
+// regions, within the sensor noise; refits the regions from their pixels. Where two planes
+// both fit a pixel (near a shallow crease, within the noise of both), the side of their
+// bisecting plane decides: depth noise moves a point along its ray, which changes its
+// distance to both planes alike but its side of the bisector hardly at all.
 void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
-                  const std::vector<int>& cell_region, Segmentation& seg) {
+                  const std::vector<Sums>& cell_sums, const std::vector<int>& cell_region,
+                  const Eigen::Vector3d* up_C, double cos_level, Segmentation& seg) {
   std::vector<PlaneFit> fits(seg.regions.size());
-  for (size_t r = 0; r < seg.regions.size(); ++r) fits[r] = Fit(seg.regions[r]);
+  for (size_t r = 0; r < seg.regions.size(); ++r) {
+    fits[r] = Fit(seg.regions[r]);
+    if (up_C) LevelIfLevel(seg.regions[r], *up_C, cos_level, fits[r]);
+  }
   std::vector<Sums> refit(seg.regions.size());
   seg.pixel_region.assign(cloud.points_C.size(), -1);
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       int cand[9];
+      Eigen::Vector3d where[9];  // a cell of that region next to this one
       int nc = 0;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx, y = cy + dy;
           if (x < 0 || y < 0 || x >= cw || y >= ch) continue;
-          const int r = cell_region[y * cw + x];
+          const int c = y * cw + x;
+          const int r = cell_region[c];
           if (r < 0 || std::find(cand, cand + nc, r) != cand + nc) continue;
+          where[nc] =
+              cell_sums[c].n > 0 ? Eigen::Vector3d(cell_sums[c].s / cell_sums[c].n) : fits[r].mean;
           cand[nc++] = r;
         }
       }
@@ -56,14 +81,33 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           if (!std::isfinite(pf.z())) continue;
           const Eigen::Vector3d q = pf.cast<double>();
           const double thr = std::max(0.012, 3.0 * SensorSigma(q.z()));
-          double best = thr;
-          int br = -1;
+          double best = thr, second = thr;
+          int br = -1, bk = -1, sk = -1;
           for (int k = 0; k < nc; ++k) {
             const double dist = std::abs(fits[cand[k]].normal.dot(q) + fits[cand[k]].d);
             if (dist < best) {
+              second = best;
+              sk = bk;
               best = dist;
+              bk = k;
               br = cand[k];
+            } else if (dist < second) {
+              second = dist;
+              sk = k;
             }
+          }
+          if (sk >= 0) {
+            const PlaneFit& a = fits[cand[bk]];
+            const PlaneFit& b = fits[cand[sk]];
+            Eigen::Vector3d nb = b.normal;
+            double db = b.d;
+            if (a.normal.dot(nb) < 0) {
+              nb = -nb;
+              db = -db;
+            }
+            auto side = [&](const Eigen::Vector3d& x) { return (a.normal - nb).dot(x) + a.d - db; };
+            const double sq = side(q), sa = side(where[bk]), sb = side(where[sk]);
+            if (sq * sb > 0 && sq * sa < 0) br = cand[sk];
           }
           if (br >= 0) {
             seg.pixel_region[i] = br;
@@ -78,10 +122,45 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
   }
 }
 
+// Each cell takes the region most of its pixels went to (none when none did), so that a
+// region whose cells were claimed by a neighbour across a shallow crease gets them back.
+void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, const Segmentation& seg,
+                     std::vector<int>& cell_region) {
+  for (int cy = 0; cy < ch; ++cy) {
+    for (int cx = 0; cx < cw; ++cx) {
+      int ids[10], counts[10];
+      int nc = 0;
+      for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+        for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
+          const int r = seg.pixel_region[static_cast<size_t>(v) * cloud.width + u];
+          if (r < 0) continue;
+          int k = 0;
+          while (k < nc && ids[k] != r) ++k;
+          if (k == nc) {
+            if (nc == 10) continue;
+            ids[nc] = r;
+            counts[nc++] = 0;
+          }
+          ++counts[k];
+        }
+      }
+      int best = -1, best_n = cell * cell / 4;  // a quarter of the cell at least
+      for (int k = 0; k < nc; ++k) {
+        if (counts[k] > best_n) {
+          best_n = counts[k];
+          best = ids[k];
+        }
+      }
+      cell_region[cy * cw + cx] = best;
+    }
+  }
+}
+
 }  // namespace
 
-void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg,
-                  std::vector<Sums>& cell_sums, std::vector<int>& cell_region) {
+void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen::Vector3d* up_C,
+                  Segmentation& seg, std::vector<Sums>& cell_sums, std::vector<int>& cell_region) {
+  const double cos_level = std::cos(p.horizontal_deg * M_PI / 180);
   const int cell = p.cell_px;
   const int cw = cloud.width / cell, ch = cloud.height / cell;
   cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
@@ -178,8 +257,13 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentatio
   for (auto& r : cell_region) {
     if (r >= 0) r = compact[r];
   }
-  // 5. Pixel-level refinement at the boundaries.
-  RefinePixels(cloud, cell, cw, ch, cell_region, seg);
+  // 5. Pixel-level refinement at the boundaries, repeated with the cells relabelled from
+  // their pixels so that a boundary can move by more than one cell.
+  RefinePixels(cloud, cell, cw, ch, cell_sums, cell_region, up_C, cos_level, seg);
+  for (int pass = 1; pass < p.refine_passes; ++pass) {
+    CellsFromPixels(cloud, cell, cw, ch, seg, cell_region);
+    RefinePixels(cloud, cell, cw, ch, cell_sums, cell_region, up_C, cos_level, seg);
+  }
 }
 
 void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg) {

@@ -64,6 +64,7 @@ const char* PlaneMethodName(PlaneMethod m) {
 std::string StackParams::Validate() const {
   if (const std::string e = preprocess.Validate(); !e.empty()) return "preprocess: " + e;
   if (cell_px < 4 || cell_px > 64) return "cell_px must be in [4, 64]";
+  if (refine_passes < 1 || refine_passes > 5) return "refine_passes must be in [1, 5]";
   if (!(normal_radius_m > 0.005 && normal_radius_m < 0.5))
     return "normal_radius_m must be in (0.005, 0.5)";
   if (!(normal_max_curvature > 0 && normal_max_curvature <= 1 / 3.0))
@@ -79,6 +80,10 @@ std::string StackParams::Validate() const {
 }
 
 namespace {
+
+// Floor within this height of the floor one stands on is ground one may reach (a landing
+// above or below a ramp); other floors are levels seen across an edge.
+constexpr double kNearLevel = 0.5;
 
 double Ms(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
@@ -194,14 +199,14 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
 
   // ---- 4. Planes (in C; rotation-free) ----
   t = Clock::now();
+  Eigen::Vector3d up_C = Eigen::Vector3d::Zero();
+  if (imu) up_C = stages::LevelFromImu(*imu).transpose() * Eigen::Vector3d::UnitZ();
   if (P.method == PlaneMethod::kRansac) {
     internal::SegmentRansac(cl, P, m.seg);
   } else if (P.method == PlaneMethod::kNormals) {
-    Eigen::Vector3d up_C;
-    if (imu) up_C = stages::LevelFromImu(*imu).transpose() * Eigen::Vector3d::UnitZ();
     internal::SegmentNormals(cl, P, imu ? &up_C : nullptr, m.normals_work, m.seg);
   } else {
-    internal::SegmentCells(cl, P, m.seg, m.cell_sums, m.cell_region);
+    internal::SegmentCells(cl, P, imu ? &up_C : nullptr, m.seg, m.cell_sums, m.cell_region);
   }
   std::vector<PlaneFit> fits;
   fits.reserve(m.seg.regions.size());
@@ -598,12 +603,14 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   }
 
   // Other large level planes near the floor's height (a landing above a ramp, the corridor
-  // beyond it) are floor too, at another level.
+  // beyond it) or below it (the floor at the foot of stairs, the track below a platform) are
+  // floor too, at another level; it is ground one can reach only within kNearLevel.
   if (r.floor_found) {
     for (auto& pl : r.planes) {
       if (pl.cls != Label::kOther || std::abs(pl.normal_G.z()) < cos_h) continue;
       const Eigen::Vector3d ext = pl.max_G - pl.min_G;
-      if (std::abs(pl.height_m) < 0.5 && ext.x() > 0.6 && ext.y() > 0.6) pl.cls = Label::kFloor;
+      if (pl.height_m < kNearLevel && pl.height_m > -3.0 && ext.x() > 0.6 && ext.y() > 0.6)
+        pl.cls = Label::kFloor;
     }
   }
   // Pixel labels from the planes, and the stair's pixels by height.
@@ -772,7 +779,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     for (size_t i = 0; i < N; ++i) {
       if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
       const Eigen::Vector3f& q = m.pts_G[i];
-      if (std::abs(q.y()) < 0.4 && q.x() > 0) fx.push_back(q.x());
+      if (std::abs(q.y()) < 0.4 && q.x() > 0 && q.z() - floor_z > -kNearLevel) fx.push_back(q.x());
     }
     if (!fx.empty()) {
       const size_t k = fx.size() * 98 / 100;
@@ -823,7 +830,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       if (l == Label::kObstacle || l == Label::kWall || l == Label::kStairRiser ||
           l == Label::kStairTread)
         hard[c] = 2;
-      if (l == Label::kFloor || l == Label::kRamp) ground[c] = 1;
+      if ((l == Label::kFloor && q.z() - floor_z > -kNearLevel) || l == Label::kRamp) ground[c] = 1;
       if (l == Label::kBump && hard[c] == 0) hard[c] = 1;
     }
     g.height_m.assign(nc, std::numeric_limits<float>::quiet_NaN());

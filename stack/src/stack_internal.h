@@ -52,8 +52,10 @@ struct Segmentation {
   std::vector<Sums> regions;
 };
 
-void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg,
-                  std::vector<Sums>& cell_sums, std::vector<int>& cell_region);
+/// The default method. `up_C` (gravity up in C, from the attitude sensor) may be null; with
+/// it, nearly level regions that a level plane fits as well take the level plane.
+void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen::Vector3d* up_C,
+                  Segmentation& seg, std::vector<Sums>& cell_sums, std::vector<int>& cell_region);
 void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg);
 
 /// Buffers of the normal-component method, reused frame to frame.

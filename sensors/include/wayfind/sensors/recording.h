@@ -115,6 +115,8 @@ class TumWriter {
 };
 
 /// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy).
-Intrinsics ReadCameraYaml(const std::string& path);
+/// `depth_scale`, when given, receives the file's `depth_scale` (PNG units per metre) or is
+/// left as it is when the file has none.
+Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale = nullptr);
 
 }  // namespace wayfind::sensors

@@ -51,6 +51,7 @@ struct StackParams {
   int cell_px = 8;                // cell side on the processed grid
   double merge_angle_deg = 12.0;  // region growing: normal agreement
   int min_region_cells = 3;
+  int refine_passes = 2;               // pixel refinement passes at region boundaries
   double normal_radius_m = 0.03;       // normals method: the guide paper's search radius
   double normal_max_curvature = 0.05;  // normals method: no normal where the patch bends more
   double horizontal_deg = 2.5;         // tilt below this: horizontal (levelled by the IMU)
