@@ -349,21 +349,34 @@ int Run(const EvalArgs& a) {
         long ramp_px = 0;
         for (size_t i = 0; i < frame.depth.mm.size(); i += 4)
           ramp_px += lab_rgb.rgb[3 * i] == 4 && frame.depth.mm[i] > 0;
+        // A frame counts when a ramp reaches within 3 m ahead; the slope is compared with the
+        // true ramp the report lies on (nearest along the walk), which may be another one.
+        bool ramp_ahead = false;
+        const json* ramp_match = nullptr;
+        double ramp_gap = 1e9;
         for (const auto& rj : truth["ramps"]) {
           const Eigen::Vector3d s0 = toG(V(rj["start_W"])), s1 = toG(V(rj["end_W"]));
-          const double near = std::min(s0.x(), s1.x());
-          if (near < 3.0 && std::max(s0.x(), s1.x()) > 0.3 && ramp_px > 300) {
-            T.ramps_detect.total++;
-            if (r.ramp.found) {
-              T.ramps_detect.hit++;
-              T.slope_err.Add(std::abs(r.ramp.slope_deg - rj["slope_deg"].get<double>()));
-            }
-            if (a.verbose) {
-              std::cout << name << " " << stamp << " ramp truth " << rj["slope_deg"].get<double>()
-                        << " deg; found " << r.ramp.found << " " << r.ramp.slope_deg << " deg "
-                        << (r.ramp.up ? "up" : "down") << "\n";
-            }
-            break;
+          const double near = std::min(s0.x(), s1.x()), far = std::max(s0.x(), s1.x());
+          if (near < 3.0 && far > 0.3 && ramp_px > 300) ramp_ahead = true;
+          const double gap = r.ramp.distance_m < near  ? near - r.ramp.distance_m
+                             : r.ramp.distance_m > far ? r.ramp.distance_m - far
+                                                       : 0.0;
+          if (gap < ramp_gap) {
+            ramp_gap = gap;
+            ramp_match = &rj;
+          }
+        }
+        if (ramp_ahead) {
+          T.ramps_detect.total++;
+          const double truth_deg = ramp_match ? (*ramp_match)["slope_deg"].get<double>() : 0.0;
+          if (r.ramp.found) {
+            T.ramps_detect.hit++;
+            T.slope_err.Add(std::abs(r.ramp.slope_deg - truth_deg));
+          }
+          if (a.verbose) {
+            std::cout << name << " " << stamp << " ramp truth " << truth_deg << " deg; found "
+                      << r.ramp.found << " " << r.ramp.slope_deg << " deg "
+                      << (r.ramp.up ? "up" : "down") << " at " << r.ramp.distance_m << " m\n";
           }
         }
         // Obstacles and bumps within 3 m, centre in the image.

@@ -27,6 +27,9 @@ PlaneFit Fit(const Sums& s) {
 
 namespace {
 
+// Pixels farther than this from a plane may still be on it (model error, edges).
+constexpr double kMinPixelTol = 0.012;
+
 // A nearly level region that a level plane fits about as well as its own fit takes the
 // level plane (gravity from the attitude sensor): a floor fitted across a shallow crease
 // leans towards the ramp beyond it and would keep the ramp's first pixels. A tilt the
@@ -80,11 +83,13 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           const Eigen::Vector3f& pf = cloud.points_C[i];
           if (!std::isfinite(pf.z())) continue;
           const Eigen::Vector3d q = pf.cast<double>();
-          const double thr = std::max(0.012, 3.0 * SensorSigma(q.z()));
-          double best = thr, second = thr;
+          const double sig3 = 3.0 * SensorSigma(q.z());
+          double best = 1e9, second = 1e9;
           int br = -1, bk = -1, sk = -1;
           for (int k = 0; k < nc; ++k) {
-            const double dist = std::abs(fits[cand[k]].normal.dot(q) + fits[cand[k]].d);
+            const PlaneFit& f = fits[cand[k]];
+            const double dist = std::abs(f.normal.dot(q) + f.d);
+            if (dist > std::max(kMinPixelTol, sig3)) continue;
             if (dist < best) {
               second = best;
               sk = bk;
@@ -211,7 +216,9 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen
         if (n < 0 || !planar[n] || cell_region[n] >= 0) continue;
         if (std::abs(rf.normal.dot(fits[n].normal)) < cos_merge) continue;
         const double off = std::abs(rf.normal.dot(fits[n].mean) + rf.d);
-        if (off > CentroidTolerance(fits[n].mean.z(), cell_sums[n].n, p.quant_m_per_m2)) continue;
+        if (off > CentroidTolerance(fits[n].mean.z(), cell_sums[n].n, p.quant_m_per_m2,
+                                    Incidence(rf.normal, fits[n].mean)))
+          continue;
         cell_region[n] = id;
         members.push_back(n);
         sums.Add(cell_sums[n]);

@@ -39,10 +39,16 @@ PlaneFit Fit(const Sums& s);
 
 /// Nguyen's axial noise at depth z (metres), the stack's model of the sensor.
 inline double SensorSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
-/// Tolerance on a cell centroid's distance to a plane: averaged noise plus quantisation.
-inline double CentroidTolerance(double z, double n, double quant_m_per_m2) {
-  return std::max(0.006, 3.0 * SensorSigma(z) / std::sqrt(std::max(1.0, n))) +
-         0.5 * quant_m_per_m2 * z * z;
+/// The share of a depth error along the ray that moves a point off a plane: |n . ray| for
+/// the unit ray to `p` (C; the camera at the origin), at least 0.2 (edges, model error).
+inline double Incidence(const Eigen::Vector3d& normal, const Eigen::Vector3d& p) {
+  return std::max(0.2, std::abs(normal.dot(p)) / std::max(1e-9, p.norm()));
+}
+/// Tolerance on a cell centroid's distance to a plane: averaged noise plus quantisation,
+/// both along the ray, so scaled by the incidence.
+inline double CentroidTolerance(double z, double n, double quant_m_per_m2, double incidence = 1) {
+  return std::max(0.006, 3.0 * incidence * SensorSigma(z) / std::sqrt(std::max(1.0, n))) +
+         0.5 * incidence * quant_m_per_m2 * z * z;
 }
 
 /// Segmentation output shared by the methods: a region id per pixel (-1 none) and the sums
