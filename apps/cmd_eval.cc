@@ -98,7 +98,8 @@ struct Totals {
   // Pixel confusion per class id 0..11 (truth x predicted).
   std::map<std::pair<int, int>, long> confusion;
   Counter stairs_detect, stairs_count_visible, stairs_direction, ramps_detect, obstacles_recall,
-      obstacles_precision, bumps_as_bumps, cable_not_obstacle, dropoffs_detect, frames_valid;
+      obstacles_precision, bumps_as_bumps, bumps_precision, cable_not_obstacle, dropoffs_detect,
+      frames_valid;
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
@@ -381,10 +382,32 @@ int Run(const EvalArgs& a) {
         }
         // Obstacles and bumps within 3 m, centre in the image.
         std::vector<bool> matched(r.obstacles.size(), false);
+        std::vector<bool> bump_matched(r.bumps.size(), false);
         for (const auto& oj : truth["obstacles"]) {
           const Eigen::Vector3d c_G = toG(V(oj["center_W"]));
           const Eigen::Vector3d size = V(oj["size_m"]);
-          const double near = c_G.x() - std::max(size.x(), size.y()) / 2;
+          // Nearest point ahead: the box's corners (a cable across the way is near all along).
+          const double yaw_o = oj.value("yaw_rad", 0.0);
+          const Eigen::Vector3d ax_o(std::cos(yaw_o), std::sin(yaw_o), 0),
+              ay_o(-std::sin(yaw_o), std::cos(yaw_o), 0);
+          Eigen::Vector2d foot_lo = Eigen::Vector2d::Constant(1e9), foot_hi = -foot_lo;
+          for (int cx = -1; cx <= 1; cx += 2) {
+            for (int cy = -1; cy <= 1; cy += 2) {
+              const Eigen::Vector2d corner =
+                  toG(V(oj["center_W"]) + cx * size.x() / 2 * ax_o + cy * size.y() / 2 * ay_o)
+                      .head<2>();
+              foot_lo = foot_lo.cwiseMin(corner);
+              foot_hi = foot_hi.cwiseMax(corner);
+            }
+          }
+          const double near = foot_lo.x();
+          // A bump report anywhere on a true object's footprint (within 0.3 m) is true.
+          for (size_t q = 0; q < r.bumps.size(); ++q) {
+            const auto& b = r.bumps[q];
+            if (b.max_G.x() > foot_lo.x() - 0.3 && b.min_G.x() < foot_hi.x() + 0.3 &&
+                b.max_G.y() > foot_lo.y() - 0.3 && b.min_G.y() < foot_hi.y() + 0.3)
+              bump_matched[q] = true;
+          }
           const Eigen::Vector3d c_C = pose.X_WC.inverse() * V(oj["center_W"]);
           const double u = k.fx * c_C.x() / c_C.z() + k.cx, v = k.fy * c_C.y() / c_C.z() + k.cy;
           const bool bump = oj["traversable"].get<bool>();
@@ -433,6 +456,16 @@ int Run(const EvalArgs& a) {
                       << r.obstacles[q].center_G.transpose() << " h " << r.obstacles[q].height_m
                       << " w " << r.obstacles[q].width_m << " pts " << r.obstacles[q].points
                       << "\n";
+          }
+        }
+        for (size_t q = 0; q < r.bumps.size(); ++q) {
+          if (r.bumps[q].distance_m > 3.0) continue;
+          T.bumps_precision.total++;
+          T.bumps_precision.hit += bump_matched[q];
+          if (a.verbose && !bump_matched[q]) {
+            std::cout << name << " " << stamp << " unmatched bump at "
+                      << r.bumps[q].center_G.transpose() << " h " << r.bumps[q].height_m << " w "
+                      << r.bumps[q].width_m << " pts " << r.bumps[q].points << "\n";
           }
         }
         // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
@@ -525,6 +558,8 @@ int Run(const EvalArgs& a) {
                       {"precision", T.obstacles_precision.Rate()},
                       {"position_error_m_mean", T.obstacle_pos_err.Mean()},
                       {"bumps_reported_as_bumps", T.bumps_as_bumps.Rate()},
+                      {"bump_reports_within_3m", T.bumps_precision.total},
+                      {"bump_precision", T.bumps_precision.Rate()},
                       {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
                       {"bump_cases", T.bumps_as_bumps.total}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
@@ -578,7 +613,8 @@ int Run(const EvalArgs& a) {
             << T.obstacles_recall.total << ", precision " << T.obstacles_precision.Rate()
             << ", position err " << T.obstacle_pos_err.Mean() << " m\n"
             << "bumps      as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
-            << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << "\n"
+            << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
+            << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n"
             << "drop-offs  detected " << T.dropoffs_detect.Rate() << " of "
             << T.dropoffs_detect.total << "\n"
             << "time       total median " << T.stage_ms["total"].Quantile(0.5) << " ms, p95 "

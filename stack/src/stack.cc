@@ -651,12 +651,21 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       // Floor removal; floor points clearly above the floor plane (beyond its noise) stay, so
       // that a cable or a threshold shows up as a bump.
       if (l == static_cast<uint8_t>(Label::kFloor)) {
-        if (h < std::max(P.bump_min_m, 2.5 * internal::SensorSigma(q.x()))) return false;
+        // The depth noise runs along the ray: its share in height is |z| / range.
+        const double range = q.norm();
+        if (h <
+            std::max(P.bump_min_m, 2.5 * internal::SensorSigma(range) * std::abs(q.z()) / range))
+          return false;
       } else if (l != 0 && l != static_cast<uint8_t>(Label::kOther)) {
         return false;
       }
       const Eigen::Vector3d qd = q.cast<double>();
       for (const Plane* w : surfaces) {
+        // A floor point was weighed against the floor one stands on above, with the noise
+        // in height; other levels still take their own points.
+        if (w->cls == Label::kFloor && std::abs(w->height_m) < 0.04 &&
+            l == static_cast<uint8_t>(Label::kFloor))
+          continue;
         if ((qd.array() < w->min_G.array() - 0.1).any() ||
             (qd.array() > w->max_G.array() + 0.1).any())
           continue;
@@ -804,6 +813,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
 
   // ---- 7. Terrain: height map, gradients, connected averaging mask, five classes ----
   t = Clock::now();
+  std::vector<uint8_t> ramp_cell;  // grid cells holding ramp points
   if (r.floor_found) {
     DrivabilityGrid& g = r.grid;
     g.cell_m = P.grid_cell_m;
@@ -816,6 +826,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     m.grid_n.assign(nc, 0);
     std::vector<uint8_t> hard(nc, 0);    // cells holding obstacle, wall, stair or bump points
     std::vector<uint8_t> ground(nc, 0);  // cells holding floor or ramp points
+    ramp_cell.assign(nc, 0);
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = m.pts_G[i];
       if (!std::isfinite(q.z())) continue;
@@ -832,6 +843,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         hard[c] = 2;
       if ((l == Label::kFloor && q.z() - floor_z > -kNearLevel) || l == Label::kRamp) ground[c] = 1;
       if (l == Label::kBump && hard[c] == 0) hard[c] = 1;
+      if (l == Label::kRamp) ramp_cell[c] = 1;
     }
     g.height_m.assign(nc, std::numeric_limits<float>::quiet_NaN());
     for (size_t c = 0; c < nc; ++c) {
@@ -937,7 +949,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     for (int j0 = 0; j0 < g.ny; ++j0) {
       for (int i0 = 0; i0 < g.nx; ++i0) {
         const size_t c0 = static_cast<size_t>(j0) * g.nx + i0;
-        if (g.cells[c0] != Drivability::kBump || seen[c0]) continue;
+        // A ramp's own slope makes bump-sized gradients; it is no bump.
+        if (g.cells[c0] != Drivability::kBump || seen[c0] || ramp_cell[c0]) continue;
         std::vector<int> comp = {static_cast<int>(c0)};
         seen[c0] = 1;
         int touching = 0;  // cells next to an obstacle cell
@@ -948,7 +961,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
               const int x = ci + di, y = cj + dj;
               if (x < 0 || y < 0 || x >= g.nx || y >= g.ny) continue;
               const size_t f = static_cast<size_t>(y) * g.nx + x;
-              if (g.cells[f] == Drivability::kBump && !seen[f]) {
+              if (g.cells[f] == Drivability::kBump && !seen[f] && !ramp_cell[f]) {
                 seen[f] = 1;
                 comp.push_back(static_cast<int>(f));
               }
@@ -980,6 +993,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
           b.max_G = b.max_G.cwiseMax(Eigen::Vector3d(x, y, floor_z));
           top = std::max<double>(top, g.height_m[e]);
         }
+        // Averaged heights at a few centimetres' quantisation steps make low gradients of
+        // their own: a bump stands at least bump_min_m above the floor.
+        if (top < P.bump_min_m) continue;
         b.height_m = std::min(top, P.bump_max_m);
         b.max_G.z() = floor_z + b.height_m;
         b.center_G = (b.min_G + b.max_G) / 2;
