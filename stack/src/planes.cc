@@ -38,7 +38,7 @@ void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, Pl
   if (s.n < 3 || std::abs(f.normal.dot(up)) < cos_level) return;
   const Eigen::Matrix3d cov = s.ss / s.n - f.mean * f.mean.transpose();
   const double mse_level = up.dot(cov * up);
-  if (mse_level > 1.5 * f.mse + 1e-6) return;
+  if (mse_level > 3.0 * f.mse + 1e-6) return;
   f.normal = f.normal.dot(up) > 0 ? up : Eigen::Vector3d(-up);
   f.mse = mse_level;
   f.d = -f.normal.dot(f.mean);
@@ -46,12 +46,13 @@ void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, Pl
 
 // Assigns the pixels of each cell to the best plane among its own and its 8 neighbours'
 // regions, within the sensor noise; refits the regions from their pixels. Where two planes
-// both fit a pixel (near a shallow crease, within the noise of both), the side of their
-// bisecting plane decides: depth noise moves a point along its ray, which changes its
-// distance to both planes alike but its side of the bisector hardly at all.
+// both fit a pixel (near a shallow crease, within the noise of both), the side of the crease
+// it lies on decides (the plane through the crease where both are equally far, against each
+// region's centroid): depth noise moves a point along its ray, nearly parallel to a floor
+// and a ramp, so it changes the point's distance to each far more than its side.
 void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
-                  const std::vector<Sums>& cell_sums, const std::vector<int>& cell_region,
-                  const Eigen::Vector3d* up_C, double cos_level, Segmentation& seg) {
+                  const std::vector<int>& cell_region, const Eigen::Vector3d* up_C,
+                  double cos_level, Segmentation& seg) {
   std::vector<PlaneFit> fits(seg.regions.size());
   for (size_t r = 0; r < seg.regions.size(); ++r) {
     fits[r] = Fit(seg.regions[r]);
@@ -62,7 +63,6 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       int cand[9];
-      Eigen::Vector3d where[9];  // a cell of that region next to this one
       int nc = 0;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
@@ -71,8 +71,6 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           const int c = y * cw + x;
           const int r = cell_region[c];
           if (r < 0 || std::find(cand, cand + nc, r) != cand + nc) continue;
-          where[nc] =
-              cell_sums[c].n > 0 ? Eigen::Vector3d(cell_sums[c].s / cell_sums[c].n) : fits[r].mean;
           cand[nc++] = r;
         }
       }
@@ -111,7 +109,7 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
               db = -db;
             }
             auto side = [&](const Eigen::Vector3d& x) { return (a.normal - nb).dot(x) + a.d - db; };
-            const double sq = side(q), sa = side(where[bk]), sb = side(where[sk]);
+            const double sq = side(q), sa = side(a.mean), sb = side(b.mean);
             if (sq * sb > 0 && sq * sa < 0) br = cand[sk];
           }
           if (br >= 0) {
@@ -165,7 +163,9 @@ void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, cons
 
 void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen::Vector3d* up_C,
                   Segmentation& seg, std::vector<Sums>& cell_sums, std::vector<int>& cell_region) {
-  const double cos_level = std::cos(p.horizontal_deg * M_PI / 180);
+  // Level candidates up to twice the horizontal tolerance: a floor fitted across a crease leans
+  // more; the fit test, not the angle, tells a true slope.
+  const double cos_level = std::cos(2 * p.horizontal_deg * M_PI / 180);
   const int cell = p.cell_px;
   const int cw = cloud.width / cell, ch = cloud.height / cell;
   cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
@@ -266,10 +266,10 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen
   }
   // 5. Pixel-level refinement at the boundaries, repeated with the cells relabelled from
   // their pixels so that a boundary can move by more than one cell.
-  RefinePixels(cloud, cell, cw, ch, cell_sums, cell_region, up_C, cos_level, seg);
+  RefinePixels(cloud, cell, cw, ch, cell_region, up_C, cos_level, seg);
   for (int pass = 1; pass < p.refine_passes; ++pass) {
     CellsFromPixels(cloud, cell, cw, ch, seg, cell_region);
-    RefinePixels(cloud, cell, cw, ch, cell_sums, cell_region, up_C, cos_level, seg);
+    RefinePixels(cloud, cell, cw, ch, cell_region, up_C, cos_level, seg);
   }
 }
 

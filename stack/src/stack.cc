@@ -770,8 +770,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       const long v = voxel_of(m.pts_G[i]);
       if (v < 0 || m.voxel_label[v] < 0) continue;
       const int k = kind[m.voxel_label[v]];
-      if (k == 1 && r.labels[i] != static_cast<uint8_t>(Label::kFloor))
-        r.labels[i] = static_cast<uint8_t>(Label::kBump);
+      if (k == 1) r.labels[i] = static_cast<uint8_t>(Label::kBump);
       if (k == 2) r.labels[i] = static_cast<uint8_t>(Label::kObstacle);
     }
     auto by_distance = [](const ObstacleReport& a, const ObstacleReport& b) {
