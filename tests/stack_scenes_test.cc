@@ -150,8 +150,8 @@ TEST_F(StackOnScenes, BoxIsAnObstacleAtItsDistance) {
   EXPECT_GT(ob.bearing_rad, 0);
 }
 
-TEST_F(StackOnScenes, TwoCentimetreCableIsNeverAnObstacle) {
-  // Reported as a bump in only part of the frames (see the eval figures); never an obstacle.
+TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
+  // From 1.6 m the cable is at the image's lower edge: never an obstacle; a bump from 1.8 m.
   for (double d : {1.6, 1.8, 2.0, 2.4, 2.8}) {
     const auto& r = See("obstacles", 7.0 - d, 0.05);
     ASSERT_TRUE(r.valid) << r.status;
@@ -161,7 +161,66 @@ TEST_F(StackOnScenes, TwoCentimetreCableIsNeverAnObstacle) {
           << "cable reported as an obstacle " << ob.distance_m << " m ahead, seen from " << d
           << " m";
     }
+    bool bump = false;
+    for (const auto& b : r.bumps) bump = bump || std::abs(b.distance_m - d) < 0.15;
+    std::string seen;
+    for (const auto& b : r.bumps) seen += " " + std::to_string(b.distance_m);
+    if (d >= 1.8) {
+      EXPECT_TRUE(bump) << "no bump " << d << " m ahead; bumps at" << seen;
+    }
   }
+}
+
+TEST_F(StackOnScenes, FloorMeetsTheRampAtItsCrease) {
+  // The 1:12 ramp starts 2 m ahead: floor pixels stop there and ramp pixels start there,
+  // within a few centimetres, though both planes fit either side within the noise for 20 cm.
+  const auto& r = See("ramps", 2.0, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  const auto& pts = stack_->cloud_G();
+  int floor_beyond = 0, ramp_before = 0, floor_n = 0, ramp_n = 0;
+  for (size_t i = 0; i < r.labels.size(); ++i) {
+    const double x = pts[i].x();
+    if (!std::isfinite(x) || x > 3.0) continue;
+    const auto l = static_cast<stack::Label>(r.labels[i]);
+    if (l == stack::Label::kFloor) {
+      ++floor_n;
+      floor_beyond += x > 2.0 + 0.05;
+    } else if (l == stack::Label::kRamp) {
+      ++ramp_n;
+      ramp_before += x < 2.0 - 0.05;
+    }
+  }
+  ASSERT_GT(floor_n, 1000);
+  ASSERT_GT(ramp_n, 1000);
+  EXPECT_LT(floor_beyond, floor_n / 100) << "floor pixels on the ramp";
+  EXPECT_LT(ramp_before, ramp_n / 100) << "ramp pixels on the floor";
+}
+
+TEST_F(StackOnScenes, TheFloorBelowTheStairsIsFloorButNotGroundToDriveOn) {
+  // 0.8 m before the top edge of five steps down, the floor 0.85 m below is in view: it is
+  // labelled floor, but the drivability grid does not call it level floor, and the edge is
+  // still a drop-off.
+  const auto& r = See("stairs_down", 4.0 - 0.8, 0);
+  ASSERT_TRUE(r.valid) << r.status;
+  const auto& pts = stack_->cloud_G();
+  const double floor_z = -r.camera_height_m;
+  int lower_floor = 0;
+  for (size_t i = 0; i < r.labels.size(); ++i) {
+    if (r.labels[i] == static_cast<uint8_t>(stack::Label::kFloor) && pts[i].z() < floor_z - 0.7)
+      ++lower_floor;
+  }
+  EXPECT_GT(lower_floor, 2000);
+  const auto& g = r.grid;
+  int level_cells_below = 0;
+  for (size_t c = 0; c < g.cells.size(); ++c) {
+    level_cells_below += g.cells[c] == stack::Drivability::kFloor && g.height_m[c] < -0.5;
+  }
+  EXPECT_EQ(level_cells_below, 0);
+  ASSERT_TRUE(r.dropoff.found);
+  EXPECT_NEAR(r.dropoff.drop_m, 0.85, 0.1);
+  // The floor one stands on is below the image: the edge may be anywhere, so it is here.
+  EXPECT_EQ(r.dropoff.distance_m, 0.0);
+  EXPECT_FALSE(r.free.ahead);
 }
 
 TEST_F(StackOnScenes, PlatformEdgeIsADropOff) {

@@ -807,6 +807,24 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         r.dropoff.drop_m = floor_z - below[below.size() / 2];
         r.dropoff.bearing_rad = 0;
       }
+    } else if (r.floor_assumed) {
+      // The floor one stands on is out of view, yet ground far below it is in view: the edge
+      // may be anywhere up to the floor's first visible point, so it is reported right here.
+      std::vector<float> bz;
+      for (size_t i = 0; i < N; ++i) {
+        const Eigen::Vector3f& q = m.pts_G[i];
+        if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.4 || q.x() <= 0 || q.x() > P.range_m ||
+            q.z() > floor_z - 0.08 || r.labels[i] == static_cast<uint8_t>(Label::kRamp))
+          continue;
+        bz.push_back(q.z());
+      }
+      if (bz.size() > 30) {
+        std::nth_element(bz.begin(), bz.begin() + bz.size() / 2, bz.end());
+        r.dropoff.found = true;
+        r.dropoff.distance_m = 0;
+        r.dropoff.drop_m = floor_z - bz[bz.size() / 2];
+        r.dropoff.bearing_rad = 0;
+      }
     }
   }
 

@@ -72,7 +72,7 @@ struct ObstacleReport {
 
 struct DropoffReport {
   bool found = false;
-  double distance_m = 0.0;  // to where the floor ends
+  double distance_m = 0.0;  // to where the floor ends; 0 when the floor is out of view
   double drop_m = 0.0;      // how far the ground below lies under the floor (0 if unseen)
   double bearing_rad = 0.0;
 };
