@@ -24,7 +24,7 @@ class StackOnScenes : public ::testing::Test {
   const stack::SceneReport& See(const std::string& scene, double x, double y, double z0 = 0,
                                 double pitch_deg = 20, bool color_floor = false,
                                 stack::PlaneMethod method = stack::PlaneMethod::kCells,
-                                bool with_imu = true) {
+                                bool with_imu = true, bool same_stack = false) {
     renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
     sim::CameraConfig cfg;
     sim::SimCamera cam(renderer_, cfg, 42);
@@ -35,7 +35,7 @@ class StackOnScenes : public ::testing::Test {
     p.camera_height_m = 1.3;
     p.color_floor.enabled = color_floor;
     p.method = method;
-    stack_ = std::make_unique<stack::Stack>(p);
+    if (!same_stack || !stack_) stack_ = std::make_unique<stack::Stack>(p);
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
   sim::Renderer renderer_;
@@ -128,6 +128,28 @@ TEST_F(StackOnScenes, StairsGoingUpFromTheirFootAndFromTheFirstTread) {
     EXPECT_LT(r.stairs.distance_m, 0.8) << "at x = " << x;
     EXPECT_TRUE(r.obstacles.empty()) << "at x = " << x << ": the stair itself is not an obstacle";
   }
+}
+
+TEST_F(StackOnScenes, FromOnTheStairsTheLandingIsFloorNotAnObstacle) {
+  // Seen from 2 m before them, the stairs go up; then, standing on the second tread with the
+  // treads ahead below the image, the landing three risers up is floor, not an obstacle
+  // 1.5 m wide (which a fresh stack, without the stairs in memory, reports).
+  const auto& before = See("stairs_up", 2.0, 0);
+  ASSERT_TRUE(before.stairs.found);
+  ASSERT_TRUE(before.stairs.up);
+  const auto& r = See("stairs_up", 4.42, 0, 0.34, 20, false, stack::PlaneMethod::kCells, true,
+                      /*same_stack=*/true);
+  ASSERT_TRUE(r.valid) << r.status;
+  for (const auto& ob : r.obstacles)
+    EXPECT_LT(ob.width_m, 0.5) << "obstacle " << ob.distance_m << " m ahead, " << ob.height_m
+                               << " m high";
+  const auto& pts = stack_->cloud_G();
+  int landing = 0;
+  for (size_t i = 0; i < r.labels.size(); ++i) {
+    landing += r.labels[i] == static_cast<uint8_t>(stack::Label::kFloor) &&
+               pts[i].z() > -r.camera_height_m + 0.5;
+  }
+  EXPECT_GT(landing, 2000);
 }
 
 TEST_F(StackOnScenes, OneInTwelveRampUpWithItsSlope) {

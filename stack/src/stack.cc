@@ -112,6 +112,9 @@ struct Stack::Impl {
   std::vector<float> smooth_h;
   std::vector<uint8_t> stair_pixel;
   SceneReport report;
+  // Stairs going up seen lately: their riser and when (a landing stays floor from on them).
+  double recent_up_riser_m = 0;
+  int64_t recent_up_stamp_ns = 0;
 };
 
 Stack::Stack(const StackParams& params) : params_(params), impl_(std::make_unique<Impl>()) {
@@ -256,6 +259,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     pl.min_G = Eigen::Vector3d::Constant(1e9);
     pl.max_G = Eigen::Vector3d::Constant(-1e9);
   }
+  std::vector<char> at_edge(R, 0);  // the region reaches the image's top or side (cut by the view)
   for (size_t i = 0; i < N; ++i) {
     const int reg = m.seg.pixel_region[i];
     if (reg < 0) continue;
@@ -264,6 +268,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     pl.min_G = pl.min_G.cwiseMin(q);
     pl.max_G = pl.max_G.cwiseMax(q);
     ++pl.pixels;
+    const size_t u = i % cl.width;
+    if (i < 3 * static_cast<size_t>(cl.width) || u < 3 || u + 3 >= static_cast<size_t>(cl.width))
+      at_edge[reg] = 1;
   }
   const double cos_h = std::cos(P.horizontal_deg * M_PI / 180);
   const double sin_v = std::sin(P.vertical_deg * M_PI / 180);
@@ -318,9 +325,13 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         pl.cls = Label::kOther;  // stair treads are decided below
       }
     } else if (std::abs(pl.normal_G.z()) <= sin_v) {
-      // Walls are wide; a narrow vertical patch (a person, a post, a box face) is an object.
+      // Walls are wide; a narrow vertical patch (a person, a post, a box face) is an object,
+      // unless it runs along the way, rising from the floor out of the view's top or side: the
+      // part of a side wall in sight. (Objects in the way face the camera.)
       const double span = (pl.max_G - pl.min_G).head<2>().norm();
-      pl.cls = span >= 0.8 ? Label::kWall : Label::kOther;  // risers are decided below
+      const bool side_wall = at_edge[i] && r.floor_found && pl.min_G.z() - floor_z < 0.3 &&
+                             std::abs(pl.normal_G.y()) > 2 * std::abs(pl.normal_G.x());
+      pl.cls = span >= 0.8 || side_wall ? Label::kWall : Label::kOther;  // risers: below
     } else if (tl >= P.ramp_min_deg && tl <= P.ramp_max_deg && r.floor_found &&
                pl.min_G.z() - floor_z < 0.3 && pl.max_G.z() - floor_z > -0.3 &&
                (pl.max_G - pl.min_G).x() > 0.5 && (pl.max_G - pl.min_G).y() > 0.5) {
@@ -575,6 +586,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       }
     }
   }
+  if (r.stairs.found && r.stairs.up && r.stairs.riser_m > 0) {
+    m.recent_up_riser_m = r.stairs.riser_m;
+    m.recent_up_stamp_ns = frame.stamp_ns;
+  }
   // Horizontal planes that are neither floor nor treads nor ceiling stay "other".
   r.times.stairs_ms = Ms(t);
 
@@ -611,6 +626,16 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       const Eigen::Vector3d ext = pl.max_G - pl.min_G;
       if (pl.height_m < kNearLevel && pl.height_m > -3.0 && ext.x() > 0.6 && ext.y() > 0.6)
         pl.cls = Label::kFloor;
+      // On stairs going up, seen within the last 3 s, with the floor underfoot out of view: a
+      // wide level plane a whole number of those risers up is the landing, not an obstacle
+      // (a table is not at a multiple of the riser the user just climbed).
+      const double riser = m.recent_up_riser_m;
+      if (pl.cls == Label::kOther && r.floor_assumed && riser > 0 &&
+          frame.stamp_ns - m.recent_up_stamp_ns < 3'000'000'000LL && ext.y() > 0.8 &&
+          ext.x() > 0.3 && pl.height_m > 0.5 * riser) {
+        const double k = std::round(pl.height_m / riser);
+        if (k >= 1 && k <= 8 && std::abs(pl.height_m - k * riser) < 0.03) pl.cls = Label::kFloor;
+      }
     }
   }
   // Pixel labels from the planes, and the stair's pixels by height.
