@@ -113,6 +113,12 @@ struct Stack::Impl {
   std::vector<uint8_t> stair_pixel;
   SceneReport report;
   // Stairs going up seen lately: their riser and when (a landing stays floor from on them).
+  std::vector<char> at_edge;                    // per region: reaches the image's top or side
+  std::vector<uint8_t> ramp_cell;               // per grid cell: holds ramp points
+  std::vector<float> floor_x, below_z;          // drop-offs
+  std::vector<uint8_t> grid_hard, grid_ground;  // terrain
+  std::vector<float> grid_filled;
+  std::vector<int> grid_stamp, grid_seen, grid_stack;
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
 };
@@ -259,7 +265,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     pl.min_G = Eigen::Vector3d::Constant(1e9);
     pl.max_G = Eigen::Vector3d::Constant(-1e9);
   }
-  std::vector<char> at_edge(R, 0);  // the region reaches the image's top or side (cut by the view)
+  std::vector<char>& at_edge = m.at_edge;  // the region reaches the image's top or side
+  at_edge.assign(R, 0);
   for (size_t i = 0; i < N; ++i) {
     const int reg = m.seg.pixel_region[i];
     if (reg < 0) continue;
@@ -808,7 +815,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
 
   // ---- Drop-offs: the floor ends ahead and the ground beyond lies lower ----
   if (r.floor_found) {
-    std::vector<float> fx;
+    std::vector<float>& fx = m.floor_x;
+    fx.clear();
     for (size_t i = 0; i < N; ++i) {
       if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
       const Eigen::Vector3f& q = m.pts_G[i];
@@ -818,7 +826,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       const size_t k = fx.size() * 98 / 100;
       std::nth_element(fx.begin(), fx.begin() + k, fx.end());
       const double edge = fx[k];
-      std::vector<float> below;
+      std::vector<float>& below = m.below_z;
+      below.clear();
       for (size_t i = 0; i < N; ++i) {
         const Eigen::Vector3f& q = m.pts_G[i];
         if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.4) continue;
@@ -835,7 +844,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     } else if (r.floor_assumed) {
       // The floor one stands on is out of view, yet ground far below it is in view: the edge
       // may be anywhere up to the floor's first visible point, so it is reported right here.
-      std::vector<float> bz;
+      std::vector<float>& bz = m.below_z;
+      bz.clear();
       for (size_t i = 0; i < N; ++i) {
         const Eigen::Vector3f& q = m.pts_G[i];
         if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.4 || q.x() <= 0 || q.x() > P.range_m ||
@@ -855,7 +865,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
 
   // ---- 7. Terrain: height map, gradients, connected averaging mask, five classes ----
   t = Clock::now();
-  std::vector<uint8_t> ramp_cell;  // grid cells holding ramp points
+  std::vector<uint8_t>& ramp_cell = m.ramp_cell;  // grid cells holding ramp points
+  ramp_cell.clear();
   if (r.floor_found) {
     DrivabilityGrid& g = r.grid;
     g.cell_m = P.grid_cell_m;
@@ -866,8 +877,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     const size_t nc = static_cast<size_t>(g.nx) * g.ny;
     m.grid_sum.assign(nc, 0.0f);
     m.grid_n.assign(nc, 0);
-    std::vector<uint8_t> hard(nc, 0);    // cells holding obstacle, wall, stair or bump points
-    std::vector<uint8_t> ground(nc, 0);  // cells holding floor or ramp points
+    std::vector<uint8_t>& hard = m.grid_hard;  // cells holding obstacle, wall, stair or bump points
+    std::vector<uint8_t>& ground = m.grid_ground;  // cells holding floor or ramp points
+    hard.assign(nc, 0);
+    ground.assign(nc, 0);
     ramp_cell.assign(nc, 0);
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = m.pts_G[i];
@@ -892,7 +905,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       if (m.grid_n[c]) g.height_m[c] = m.grid_sum[c] / static_cast<float>(m.grid_n[c]);
     }
     // Fill small gaps with the mean of the neighbours that have data.
-    std::vector<float> filled = g.height_m;
+    std::vector<float>& filled = m.grid_filled;
+    filled = g.height_m;
     for (int j = 1; j + 1 < g.ny; ++j) {
       for (int i = 1; i + 1 < g.nx; ++i) {
         const size_t c = static_cast<size_t>(j) * g.nx + i;
@@ -943,8 +957,9 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     // cells of a mask_cells window that connect to it without crossing other classes.
     m.smooth_h.assign(nc, std::numeric_limits<float>::quiet_NaN());
     const int half = P.mask_cells / 2;
-    std::vector<int> stamp(nc, -1);
-    std::vector<int> stack;
+    std::vector<int>& stamp = m.grid_stamp;
+    std::vector<int>& stack = m.grid_stack;
+    stamp.assign(nc, -1);
     for (int j = 0; j < g.ny; ++j) {
       for (int i = 0; i < g.nx; ++i) {
         const size_t c = static_cast<size_t>(j) * g.nx + i;
@@ -987,7 +1002,8 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   // show in the grid's averaged heights: connected bump cells away from obstacles.
   if (r.floor_found && !r.grid.cells.empty()) {
     const DrivabilityGrid& g = r.grid;
-    std::vector<int> seen(g.cells.size(), 0);
+    std::vector<int>& seen = m.grid_seen;
+    seen.assign(g.cells.size(), 0);
     for (int j0 = 0; j0 < g.ny; ++j0) {
       for (int i0 = 0; i0 < g.nx; ++i0) {
         const size_t c0 = static_cast<size_t>(j0) * g.nx + i0;

@@ -1,7 +1,9 @@
 // The perception stack: RGB-D frame + latest attitude sample -> SceneReport.
 // Sees only sensors/ types, so the same code runs on the simulator and on a real camera.
-// Buffers are allocated on the first frame and reused; Process() allocates nothing more for
-// frames of the same size.
+// Per-pixel and per-grid-cell buffers are allocated on the first frame and reused; what
+// Process() still allocates is small and bounded (lists of planes, clusters, stair levels).
+// Keeps a little state between frames: stairs going up seen in the last 3 s (their riser),
+// so that from on them the landing stays floor.
 #pragma once
 
 #include <memory>
