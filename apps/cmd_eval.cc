@@ -100,7 +100,7 @@ struct Totals {
   Counter stairs_detect, stairs_count_visible, stairs_direction, ramps_detect, obstacles_recall,
       obstacles_precision, bumps_as_bumps, bumps_precision, cable_not_obstacle, dropoffs_detect,
       frames_valid;
-  Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err;
+  Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
   // Floor over the whole image (no depth needed), range only vs range + colour, by the
@@ -470,10 +470,21 @@ int Run(const EvalArgs& a) {
         }
         // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
         for (const auto& dj : truth["dropoffs"]) {
-          const Eigen::Vector3d e = toG((V(dj["edge_a_W"]) + V(dj["edge_b_W"])) / 2);
-          if (e.x() > 0.3 && e.x() < 3.0 && std::abs(e.y()) < 1.0) {
+          const Eigen::Vector3d e_W = (V(dj["edge_a_W"]) + V(dj["edge_b_W"])) / 2;
+          const Eigen::Vector3d e = toG(e_W);
+          // Only while the edge is in the image (a down-looking camera sees 2 m or less).
+          const Eigen::Vector3d e_C = pose.X_WC.inverse() * e_W;
+          const double eu = k.fx * e_C.x() / e_C.z() + k.cx, ev = k.fy * e_C.y() / e_C.z() + k.cy;
+          const bool in_view = e_C.z() > 0 && eu >= 0 && ev >= 0 && eu < k.width && ev < k.height;
+          if (in_view && e.x() > 0.3 && e.x() < 3.0 && std::abs(e.y()) < 1.0) {
             T.dropoffs_detect.total++;
             T.dropoffs_detect.hit += r.dropoff.found;
+            if (r.dropoff.found) T.dropoff_dist_err.Add(std::abs(r.dropoff.distance_m - e.x()));
+            if (a.verbose) {
+              std::cout << name << " " << stamp << " drop-off truth " << e.x() << " m; found "
+                        << r.dropoff.found << " at " << r.dropoff.distance_m << " m, "
+                        << r.dropoff.drop_m << " m down\n";
+            }
           }
         }
         if (!a.images.empty() && (fi - 1) % a.images_every == 0) {
@@ -506,7 +517,10 @@ int Run(const EvalArgs& a) {
     }
   }
   // Metrics.
-  auto tp = [&](int c) { return T.confusion[{c, c}]; };
+  auto tp = [&](int c) {
+    const auto it = T.confusion.find({c, c});
+    return it == T.confusion.end() ? 0L : it->second;
+  };
   auto row = [&](int c) {
     long s = 0;
     for (const auto& [kk, n] : T.confusion)
@@ -563,7 +577,8 @@ int Run(const EvalArgs& a) {
                       {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
                       {"bump_cases", T.bumps_as_bumps.total}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
-                     {"detection_rate", T.dropoffs_detect.Rate()}};
+                     {"detection_rate", T.dropoffs_detect.Rate()},
+                     {"distance_error_m_mean", T.dropoff_dist_err.Mean()}};
   if (!a.no_color_floor) {  // whole-image floor figures need the colour floor's pass
     Totals::FloorBin all;
     for (int b = 0; b < 3; ++b) {
@@ -616,7 +631,7 @@ int Run(const EvalArgs& a) {
             << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
             << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n"
             << "drop-offs  detected " << T.dropoffs_detect.Rate() << " of "
-            << T.dropoffs_detect.total << "\n"
+            << T.dropoffs_detect.total << ", distance err " << T.dropoff_dist_err.Mean() << " m\n"
             << "time       total median " << T.stage_ms["total"].Quantile(0.5) << " ms, p95 "
             << T.stage_ms["total"].Quantile(0.95) << " ms\n";
   if (out.contains("floor_whole_image")) {
