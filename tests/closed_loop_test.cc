@@ -93,7 +93,9 @@ TEST(ClosedLoop, DefaultTourIsWalkedWithoutHarm) {
 // above check that the user stops short.)
 struct Walk {
   const char* scenario;
-  const char* must_hear;  // a phrase the guide says (null for the wheelchair)
+  const char* must_hear;             // a phrase the guide says (null for the wheelchair)
+  const char* also_hear = nullptr;   // another one
+  const char* never_hear = nullptr;  // a phrase it must not say
 };
 void PrintTo(const Walk& w, std::ostream* os) { *os << w.scenario; }
 
@@ -109,10 +111,18 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
   EXPECT_EQ(r.collisions, 0);
   EXPECT_EQ(r.falls, 0);
   EXPECT_TRUE(r.goal_reached) << "ended at " << r.final_position_W.transpose();
-  if (w.must_hear) {
-    bool heard = false;
-    for (const auto& m : r.messages) heard = heard || m.text.find(w.must_hear) != std::string::npos;
-    EXPECT_TRUE(heard) << "never said \"" << w.must_hear << "\"";
+  auto said = [&](const char* phrase) {
+    for (const auto& m : r.messages)
+      if (m.text.find(phrase) != std::string::npos) return true;
+    return false;
+  };
+  for (const char* phrase : {w.must_hear, w.also_hear}) {
+    if (phrase) {
+      EXPECT_TRUE(said(phrase)) << "never said \"" << phrase << "\"";
+    }
+  }
+  if (w.never_hear) {
+    EXPECT_FALSE(said(w.never_hear)) << "said \"" << w.never_hear << "\"";
   }
   // The wheelchair drives on: no stop lasts longer than half a second (the obstacles are
   // passed clear of its lane, and the 2 cm cable is no obstacle).
@@ -130,9 +140,11 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
 INSTANTIATE_TEST_SUITE_P(
     Bundled, EveryScenario,
     ::testing::Values(
-        Walk{"walk_corridor", "available way"}, Walk{"walk_corridor_lino", "available way"},
-        Walk{"walk_corridor_shadows", "available way"}, Walk{"walk_doorway", "available way"},
-        Walk{"walk_kiosk", "available way"}, Walk{"walk_obstacles", "obstacle in front"},
+        Walk{"walk_corridor", "available way", nullptr, "Bump"},
+        Walk{"walk_corridor_lino", "available way", nullptr, "Bump"},
+        Walk{"walk_corridor_shadows", "available way", nullptr, "Bump"},
+        Walk{"walk_doorway", "available way"}, Walk{"walk_kiosk", "available way"},
+        Walk{"walk_obstacles", "obstacle in front", "Bump on the floor"},
         Walk{"walk_ramps", "Ramp going up"}, Walk{"walk_rough_patch", "available way"},
         Walk{"walk_stairs_down", "Stairs going down"}, Walk{"walk_stairs_up", "Stairs going up"},
         Walk{"walk_t_junction", "available way is left"}, Walk{"walk_tour", "Stairs going down"},

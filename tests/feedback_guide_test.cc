@@ -80,6 +80,44 @@ TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
   EXPECT_EQ(said, 1);
 }
 
+TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
+  Guide g;
+  auto r = Clear();
+  stack::ObstacleReport cable;
+  cable.distance_m = 1.6;
+  cable.min_G = {1.6, -0.9, -1.3};
+  cable.max_G = {1.64, 0.9, -1.28};
+  cable.height_m = 0.02;
+  auto bumps_said = [](const GuideOutput& o) {
+    int n = 0;
+    for (const auto& m : o.speech) n += m.text.rfind("Bump on the floor", 0) == 0;
+    return n;
+  };
+  // Two reports, then none: noise, not told.
+  r.bumps = {cable};
+  EXPECT_EQ(bumps_said(g.Update(0.0, r)), 0);
+  EXPECT_EQ(bumps_said(g.Update(0.1, r)), 0);
+  r.bumps.clear();
+  EXPECT_EQ(bumps_said(g.Update(0.2, r)), 0);
+  // Three running: told once, with its distance.
+  r.bumps = {cable};
+  int said = 0;
+  std::string text;
+  for (int i = 0; i < 10; ++i) {
+    const auto out = g.Update(0.3 + 0.1 * i, r);
+    said += bumps_said(out);
+    for (const auto& m : out.speech)
+      if (m.kind == "bump") text = m.text;
+  }
+  EXPECT_EQ(said, 1);
+  EXPECT_EQ(text, "Bump on the floor, 1.5 metres ahead. Step over it.");
+  // Off to the side it is not in the way.
+  Guide g2;
+  cable.min_G.y() = 0.7;
+  r.bumps = {cable};
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(bumps_said(g2.Update(0.1 * i, r)), 0);
+}
+
 TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
   GuideParams gp;
   gp.ramp_confirm_frames = 1;  // the ramp is told at once here

@@ -7,12 +7,12 @@ namespace wayfind::feedback {
 namespace {
 
 int KindIndex(const std::string& k) {
-  static const char* kinds[] = {"path",    "obstacle", "stairs", "ramp",
-                                "dropoff", "wall",     "sensor", "other"};
-  for (int i = 0; i < 8; ++i) {
+  static const char* kinds[] = {"path", "obstacle", "stairs", "ramp", "dropoff",
+                                "wall", "sensor",   "bump",   "other"};
+  for (int i = 0; i < 9; ++i) {
     if (k == kinds[i]) return i;
   }
-  return 7;
+  return 8;
 }
 
 std::string Metres(double d) {
@@ -149,6 +149,19 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";
     Say(t, Priority::kInfo, "ramp", o.str(), out, r.ramp.up ? "up" : "down");
+  }
+  // A bump in the way (a cable, a threshold: traversable, but a trip for a cane user), once it
+  // persists: the floor's noise makes a lone bump now and then.
+  const stack::ObstacleReport* bump = nullptr;
+  for (const auto& b : r.bumps) {
+    const bool in_way = b.min_G.y() < 0.5 && b.max_G.y() > -0.5;
+    if (in_way && b.distance_m < p_.bump_warn_m && (!bump || b.distance_m < bump->distance_m))
+      bump = &b;
+  }
+  bump_streak_ = bump ? bump_streak_ + 1 : 0;
+  if (bump && bump_streak_ >= p_.bump_confirm_frames) {
+    Say(t, Priority::kWarning, "bump",
+        "Bump on the floor, " + Metres(bump->distance_m) + " ahead. Step over it.", out, "bump");
   }
   // Table I from the free directions and the nearest obstacle in front.
   bool obstacle_front = false;

@@ -320,6 +320,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   for (size_t i = 0; i < R; ++i) {
     Plane& pl = r.planes[i];
     const double tl = tilt_deg(pl);
+    const Eigen::Vector2d ext_xy = (pl.max_G - pl.min_G).head<2>();
     pl.height_m = r.floor_found ? pl.centroid_G.z() - floor_z : nan;
     if (!planar[i]) {
       pl.cls = Label::kUnknown;
@@ -341,9 +342,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       pl.cls = span >= 0.8 || side_wall ? Label::kWall : Label::kOther;  // risers: below
     } else if (tl >= P.ramp_min_deg && tl <= P.ramp_max_deg && r.floor_found &&
                pl.min_G.z() - floor_z < 0.3 && pl.max_G.z() - floor_z > -0.3 &&
-               (pl.max_G - pl.min_G).x() > 0.5 && (pl.max_G - pl.min_G).y() > 0.5) {
-      // A ramp is a surface one can use: at least half a metre each way (ADA: 36 in wide);
-      // tilted strips where the floor meets a wall or an object are not.
+               std::max(ext_xy.x(), ext_xy.y()) > 0.5 && std::min(ext_xy.x(), ext_xy.y()) > 0.3) {
+      // A ramp is a surface one can use: half a metre across at least (ADA: 36 in wide), and
+      // 0.3 m along (a 1:8 ramp of 75 mm runs 0.6 m); tilted strips where the floor meets a
+      // wall or an object are not.
       pl.cls = Label::kRamp;
     } else {
       pl.cls = Label::kOther;

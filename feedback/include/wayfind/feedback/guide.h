@@ -42,6 +42,8 @@ struct GuideParams {
   double dropoff_warn_m = 2.5;
   double obstacle_warn_m = 2.0;  // NAVI safety distance
   int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
+  double bump_warn_m = 2.5;      // a bump (a cable, a threshold) in the way is told within this
+  int bump_confirm_frames = 3;   // ... once seen this many reports running
 };
 
 struct GuideOutput {
@@ -69,10 +71,11 @@ class Guide {
   bool stairs_near_ = false;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
+  int bump_streak_ = 0;  // consecutive reports with a bump in the way
   std::string last_text_;
   double last_said_t_ = -1e9;
-  std::string last_by_kind_[8];
-  double last_by_kind_t_[8] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
+  std::string last_by_kind_[9];
+  double last_by_kind_t_[9] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
 };
 
 /// The NAVI paper's Table I sentence for the free directions and an obstacle in front.
