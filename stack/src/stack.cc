@@ -955,35 +955,48 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
         g.cells[c] = dv;
       }
     }
-    // Connected averaging mask: each floor/ramp cell's height is averaged over the floor/ramp
-    // cells of a mask_cells window that connect to it without crossing other classes.
+    // Connected averaging mask: each floor cell's height is averaged over the floor cells of a
+    // mask_cells window that belong to its own connected stretch of floor, so no average
+    // crosses an obstacle's or a bump's edge into floor beyond it. (Connection is taken over
+    // the whole grid, not only inside the window: floor on both sides of a post, joined
+    // around it, is the same floor.)
     m.smooth_h.assign(nc, std::numeric_limits<float>::quiet_NaN());
     const int half = P.mask_cells / 2;
-    std::vector<int>& stamp = m.grid_stamp;
+    std::vector<int>& comp = m.grid_stamp;  // connected floor stretch of each cell, -1 none
     std::vector<int>& stack = m.grid_stack;
-    stamp.assign(nc, -1);
+    comp.assign(nc, -1);
+    int comps = 0;
+    for (size_t c0 = 0; c0 < nc; ++c0) {
+      if (g.cells[c0] != Drivability::kFloor || comp[c0] >= 0) continue;
+      comp[c0] = comps;
+      stack.assign(1, static_cast<int>(c0));
+      while (!stack.empty()) {
+        const int e = stack.back();
+        stack.pop_back();
+        const int ei = e % g.nx, ej = e / g.nx;
+        const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
+        for (const auto& b : nb) {
+          if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
+          const int f = b[1] * g.nx + b[0];
+          if (comp[f] >= 0 || g.cells[f] != Drivability::kFloor) continue;
+          comp[f] = comps;
+          stack.push_back(f);
+        }
+      }
+      ++comps;
+    }
     for (int j = 0; j < g.ny; ++j) {
       for (int i = 0; i < g.nx; ++i) {
         const size_t c = static_cast<size_t>(j) * g.nx + i;
-        if (g.cells[c] != Drivability::kFloor) continue;
+        if (comp[c] < 0) continue;
         double s = 0;
         int n = 0;
-        stack.assign(1, static_cast<int>(c));
-        stamp[c] = static_cast<int>(c);
-        while (!stack.empty()) {
-          const int e = stack.back();
-          stack.pop_back();
-          s += g.height_m[e];
-          ++n;
-          const int ei = e % g.nx, ej = e / g.nx;
-          const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
-          for (const auto& b : nb) {
-            if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
-            if (std::abs(b[0] - i) > half || std::abs(b[1] - j) > half) continue;
-            const int f = b[1] * g.nx + b[0];
-            if (stamp[f] == static_cast<int>(c) || g.cells[f] != Drivability::kFloor) continue;
-            stamp[f] = static_cast<int>(c);
-            stack.push_back(f);
+        for (int y = std::max(0, j - half); y <= std::min(g.ny - 1, j + half); ++y) {
+          const size_t row = static_cast<size_t>(y) * g.nx;
+          for (int x = std::max(0, i - half); x <= std::min(g.nx - 1, i + half); ++x) {
+            if (comp[row + x] != comp[c]) continue;
+            s += g.height_m[row + x];
+            ++n;
           }
         }
         m.smooth_h[c] = static_cast<float>(s / n);
