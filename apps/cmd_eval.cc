@@ -447,27 +447,23 @@ int Run(const EvalArgs& a) {
                       << as_obstacle << " bump " << as_bump << "\n";
           }
         }
-        for (size_t q = 0; q < r.obstacles.size(); ++q) {
-          if (r.obstacles[q].distance_m > 3.0) continue;
-          T.obstacles_precision.total++;
-          T.obstacles_precision.hit += matched[q];
-          if (a.verbose && !matched[q]) {
-            std::cout << name << " " << stamp << " unmatched obstacle at "
-                      << r.obstacles[q].center_G.transpose() << " h " << r.obstacles[q].height_m
-                      << " w " << r.obstacles[q].width_m << " pts " << r.obstacles[q].points
-                      << "\n";
+        // Precision of the reports within 3 m; --verbose names the ones matching no truth.
+        auto precision = [&](const std::vector<stack::ObstacleReport>& reports,
+                             const std::vector<bool>& hit, Counter& counter, const char* what) {
+          for (size_t q = 0; q < reports.size(); ++q) {
+            const stack::ObstacleReport& o = reports[q];
+            if (o.distance_m > 3.0) continue;
+            counter.total++;
+            counter.hit += hit[q];
+            if (a.verbose && !hit[q]) {
+              std::cout << name << " " << stamp << " unmatched " << what << " at "
+                        << o.center_G.transpose() << " h " << o.height_m << " w " << o.width_m
+                        << " pts " << o.points << "\n";
+            }
           }
-        }
-        for (size_t q = 0; q < r.bumps.size(); ++q) {
-          if (r.bumps[q].distance_m > 3.0) continue;
-          T.bumps_precision.total++;
-          T.bumps_precision.hit += bump_matched[q];
-          if (a.verbose && !bump_matched[q]) {
-            std::cout << name << " " << stamp << " unmatched bump at "
-                      << r.bumps[q].center_G.transpose() << " h " << r.bumps[q].height_m << " w "
-                      << r.bumps[q].width_m << " pts " << r.bumps[q].points << "\n";
-          }
-        }
+        };
+        precision(r.obstacles, matched, T.obstacles_precision, "obstacle");
+        precision(r.bumps, bump_matched, T.bumps_precision, "bump");
         // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
         for (const auto& dj : truth["dropoffs"]) {
           const Eigen::Vector3d e_W = (V(dj["edge_a_W"]) + V(dj["edge_b_W"])) / 2;

@@ -68,8 +68,7 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx, y = cy + dy;
           if (x < 0 || y < 0 || x >= cw || y >= ch) continue;
-          const int c = y * cw + x;
-          const int r = cell_region[c];
+          const int r = cell_region[y * cw + x];
           if (r < 0 || std::find(cand, cand + nc, r) != cand + nc) continue;
           cand[nc++] = r;
         }
@@ -81,13 +80,13 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           const Eigen::Vector3f& pf = cloud.points_C[i];
           if (!std::isfinite(pf.z())) continue;
           const Eigen::Vector3d q = pf.cast<double>();
-          const double sig3 = 3.0 * SensorSigma(q.z());
+          const double thr = std::max(kMinPixelTol, 3.0 * SensorSigma(q.z()));
           double best = 1e9, second = 1e9;
           int br = -1, bk = -1, sk = -1;
           for (int k = 0; k < nc; ++k) {
             const PlaneFit& f = fits[cand[k]];
             const double dist = std::abs(f.normal.dot(q) + f.d);
-            if (dist > std::max(kMinPixelTol, sig3)) continue;
+            if (dist > thr) continue;
             if (dist < best) {
               second = best;
               sk = bk;

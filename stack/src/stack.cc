@@ -84,6 +84,8 @@ namespace {
 // Floor within this height of the floor one stands on is ground one may reach (a landing
 // above or below a ramp); other floors are levels seen across an edge.
 constexpr double kNearLevel = 0.5;
+// A level plane within this height of the floor is the floor one stands on.
+constexpr double kFloorLevelTol = 0.04;
 
 double Ms(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
@@ -112,13 +114,13 @@ struct Stack::Impl {
   std::vector<float> smooth_h;
   std::vector<uint8_t> stair_pixel;
   SceneReport report;
-  // Stairs going up seen lately: their riser and when (a landing stays floor from on them).
   std::vector<char> at_edge;                    // per region: reaches the image's top or side
   std::vector<uint8_t> ramp_cell;               // per grid cell: holds ramp points
   std::vector<float> floor_x, below_z;          // drop-offs
   std::vector<uint8_t> grid_hard, grid_ground;  // terrain
   std::vector<float> grid_filled;
-  std::vector<int> grid_stamp, grid_seen, grid_stack;
+  std::vector<int> grid_comp, grid_seen, grid_stack;
+  // Stairs going up seen lately: their riser and when (a landing stays floor from on them).
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
 };
@@ -325,7 +327,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     if (!planar[i]) {
       pl.cls = Label::kUnknown;
     } else if (std::abs(pl.normal_G.z()) >= cos_h) {
-      if (r.floor_found && std::abs(pl.height_m) < 0.04) {  // at the floor's level
+      if (r.floor_found && std::abs(pl.height_m) < kFloorLevelTol) {  // at the floor's level
         pl.cls = Label::kFloor;
       } else if (pl.centroid_G.z() > 0.3) {
         pl.cls = Label::kCeiling;
@@ -697,7 +699,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       for (const Plane* w : surfaces) {
         // A floor point was weighed against the floor one stands on above, with the noise
         // in height; other levels still take their own points.
-        if (w->cls == Label::kFloor && std::abs(w->height_m) < 0.04 &&
+        if (w->cls == Label::kFloor && std::abs(w->height_m) < kFloorLevelTol &&
             l == static_cast<uint8_t>(Label::kFloor))
           continue;
         if ((qd.array() < w->min_G.array() - 0.1).any() ||
@@ -824,44 +826,37 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
       const Eigen::Vector3f& q = m.pts_G[i];
       if (std::abs(q.y()) < 0.4 && q.x() > 0 && q.z() - floor_z > -kNearLevel) fx.push_back(q.x());
     }
+    // Ground below the floor's level beyond where the floor ends (`edge`).
+    std::vector<float>& below = m.below_z;
+    below.clear();
+    double edge = 0;
     if (!fx.empty()) {
       const size_t k = fx.size() * 98 / 100;
       std::nth_element(fx.begin(), fx.begin() + k, fx.end());
-      const double edge = fx[k];
-      std::vector<float>& below = m.below_z;
-      below.clear();
+      edge = fx[k];
       for (size_t i = 0; i < N; ++i) {
         const Eigen::Vector3f& q = m.pts_G[i];
         if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.4) continue;
         if (q.x() > edge - 0.05 && q.x() < edge + 2.0 && q.z() < floor_z - 0.08)
           below.push_back(q.z());
       }
-      if (below.size() > 30) {
-        std::nth_element(below.begin(), below.begin() + below.size() / 2, below.end());
-        r.dropoff.found = true;
-        r.dropoff.distance_m = edge;
-        r.dropoff.drop_m = floor_z - below[below.size() / 2];
-        r.dropoff.bearing_rad = 0;
-      }
     } else if (r.floor_assumed) {
       // The floor one stands on is out of view, yet ground far below it is in view: the edge
       // may be anywhere up to the floor's first visible point, so it is reported right here.
-      std::vector<float>& bz = m.below_z;
-      bz.clear();
       for (size_t i = 0; i < N; ++i) {
         const Eigen::Vector3f& q = m.pts_G[i];
         if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.4 || q.x() <= 0 || q.x() > P.range_m ||
             q.z() > floor_z - 0.08 || r.labels[i] == static_cast<uint8_t>(Label::kRamp))
           continue;
-        bz.push_back(q.z());
+        below.push_back(q.z());
       }
-      if (bz.size() > 30) {
-        std::nth_element(bz.begin(), bz.begin() + bz.size() / 2, bz.end());
-        r.dropoff.found = true;
-        r.dropoff.distance_m = 0;
-        r.dropoff.drop_m = floor_z - bz[bz.size() / 2];
-        r.dropoff.bearing_rad = 0;
-      }
+    }
+    if (below.size() > 30) {
+      std::nth_element(below.begin(), below.begin() + below.size() / 2, below.end());
+      r.dropoff.found = true;
+      r.dropoff.distance_m = edge;
+      r.dropoff.drop_m = floor_z - below[below.size() / 2];
+      r.dropoff.bearing_rad = 0;
     }
   }
 
@@ -962,7 +957,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     // around it, is the same floor.)
     m.smooth_h.assign(nc, std::numeric_limits<float>::quiet_NaN());
     const int half = P.mask_cells / 2;
-    std::vector<int>& comp = m.grid_stamp;  // connected floor stretch of each cell, -1 none
+    std::vector<int>& comp = m.grid_comp;  // connected floor stretch of each cell, -1 none
     std::vector<int>& stack = m.grid_stack;
     comp.assign(nc, -1);
     int comps = 0;
