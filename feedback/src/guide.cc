@@ -1,18 +1,21 @@
 #include "wayfind/feedback/guide.h"
 
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 namespace wayfind::feedback {
 namespace {
 
+constexpr const char* kKindNames[] = {"path", "obstacle", "stairs", "ramp", "dropoff",
+                                      "wall", "sensor",   "bump",   "other"};
+constexpr int kKindCount = static_cast<int>(std::size(kKindNames));
+
 int KindIndex(const std::string& k) {
-  static const char* kinds[] = {"path", "obstacle", "stairs", "ramp", "dropoff",
-                                "wall", "sensor",   "bump",   "other"};
-  for (int i = 0; i < 9; ++i) {
-    if (k == kinds[i]) return i;
+  for (int i = 0; i < kKindCount; ++i) {
+    if (k == kKindNames[i]) return i;
   }
-  return 8;
+  return kKindCount - 1;  // "other"
 }
 
 std::string Metres(double d) {
@@ -75,6 +78,7 @@ void Guide::Say(double t, Priority pr, const std::string& kind, const std::strin
                 GuideOutput& out, const std::string& key_in) {
   // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
   // 1.5 m" are one situation, repeated only after the hold time.
+  static_assert(kKindCount == kKinds, "one name per message kind");
   const std::string key = key_in.empty() ? text : key_in;
   const int k = KindIndex(kind);
   if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;

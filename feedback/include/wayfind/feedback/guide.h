@@ -74,8 +74,9 @@ class Guide {
   int bump_streak_ = 0;  // consecutive reports with a bump in the way
   std::string last_text_;
   double last_said_t_ = -1e9;
-  std::string last_by_kind_[9];
-  double last_by_kind_t_[9] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
+  static constexpr int kKinds = 9;  // message kinds (guide.cc names them)
+  std::string last_by_kind_[kKinds];
+  double last_by_kind_t_[kKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
 };
 
 /// The NAVI paper's Table I sentence for the free directions and an obstacle in front.
