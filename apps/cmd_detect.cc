@@ -106,8 +106,8 @@ int Run(const DetectArgs& a) {
     }
     stack::StackParams p;
     p.color_floor.enabled = !a.color.empty();
-    p.method = stack::PlaneMethodFromName(a.method);
-    p.camera_height_m = a.camera_height;
+    p.planes.method = stack::PlaneMethodFromName(a.method);
+    p.camera.height_m = a.camera_height;
     stack::Stack st(p);
     std::optional<sensors::ImuSample> imu;
     if (!a.rpy.empty()) {

@@ -126,7 +126,7 @@ int Run(const EvalArgs& a) {
   stack::StackParams params;
   try {
     if (!a.params.empty()) params = stack::LoadStackParams(a.params);
-    params.method = stack::PlaneMethodFromName(a.method);
+    params.planes.method = stack::PlaneMethodFromName(a.method);
     if (!a.no_color_floor) params.color_floor.enabled = true;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -173,7 +173,7 @@ int Run(const EvalArgs& a) {
       {
         stack::StackParams sp = params;
         if (a.camera_height_m >= 0) {
-          sp.camera_height_m = a.camera_height_m;
+          sp.camera.height_m = a.camera_height_m;
         } else {
           std::ifstream sf(fs::path(seq_dir) / "scenario.yaml");
           std::string line;
@@ -190,7 +190,7 @@ int Run(const EvalArgs& a) {
               }
             }
           }
-          sp.camera_height_m = given ? h : (chair ? 1.0 : 1.3);
+          sp.camera.height_m = given ? h : (chair ? 1.0 : 1.3);
         }
         st = std::make_unique<stack::Stack>(sp);
       }
@@ -212,16 +212,9 @@ int Run(const EvalArgs& a) {
         ++T.frames;
         T.frames_valid.total++;
         if (r.valid) T.frames_valid.hit++;
-        T.stage_ms["preprocess"].Add(r.times.preprocess_ms);
-        T.stage_ms["level"].Add(r.times.level_ms);
-        T.stage_ms["normals"].Add(r.times.normals_ms);
-        T.stage_ms["planes"].Add(r.times.planes_ms);
-        T.stage_ms["stairs"].Add(r.times.stairs_ms);
-        T.stage_ms["obstacles"].Add(r.times.obstacles_ms);
-        T.stage_ms["terrain"].Add(r.times.terrain_ms);
-        T.stage_ms["smoothness"].Add(r.times.smoothness_ms);
-        if (r.color_floor) T.stage_ms["color_floor"].Add(r.times.color_ms);
-        T.stage_ms["total"].Add(r.times.total_ms);
+        for (const auto& e : r.times.Entries()) {
+          if (std::string(e.name) != "color_floor" || r.color_floor) T.stage_ms[e.name].Add(e.ms);
+        }
         // Truth labels at the processed resolution.
         const std::string stamp = sensors::TumStamp(frame.stamp_ns);
         const sensors::ColorImage lab_rgb =

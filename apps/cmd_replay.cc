@@ -40,7 +40,7 @@ int Run(const ReplayArgs& a) {
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
   stack::StackParams p;
-  p.camera_height_m = a.camera_height;
+  p.camera.height_m = a.camera_height;
   stack::Stack st(p);
   feedback::Guide guide;
   feedback::WheelchairAdvisor advisor;

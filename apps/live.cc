@@ -18,7 +18,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   };
   LiveResult res;
   stack::StackParams sp;
-  sp.camera_height_m = o.camera_height_m;
+  sp.camera.height_m = o.camera_height_m;
   stack::Stack st(sp);
   feedback::Guide guide;
   feedback::WheelchairAdvisor advisor;

@@ -10,7 +10,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   LoopResult res;
   sim::ScenarioRun run(sc, true);
   stack::StackParams sp;
-  sp.camera_height_m = sc.walker.camera_height_m;
+  sp.camera.height_m = sc.walker.camera_height_m;
   stack::Stack st(sp);
   feedback::Guide guide;
   feedback::WheelchairAdvisor advisor;

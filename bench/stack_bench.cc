@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
     }
   }
   stack::StackParams p;
-  p.camera_height_m = sc.walker.camera_height_m;
+  p.camera.height_m = sc.walker.camera_height_m;
   stack::Stack st(p);
   stack::StackParams pc = p;
   pc.color_floor.enabled = true;

@@ -32,9 +32,9 @@ class StackOnScenes : public ::testing::Test {
     sensors::ImuSample imu;
     imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
     stack::StackParams p;
-    p.camera_height_m = 1.3;
+    p.camera.height_m = 1.3;
     p.color_floor.enabled = color_floor;
-    p.method = method;
+    p.planes.method = method;
     if (!same_stack || !stack_) stack_ = std::make_unique<stack::Stack>(p);
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
@@ -267,7 +267,7 @@ TEST(StackSafety, SaysWhenItCannotSee) {
   f.depth.Resize(320, 240);  // does not match the intrinsics
   EXPECT_FALSE(st.Process(f, std::nullopt).valid);
   stack::StackParams bad;
-  bad.cell_px = 1;
+  bad.planes.cell_px = 1;
   EXPECT_THROW(stack::Stack{bad}, std::invalid_argument);
 }
 

@@ -42,6 +42,12 @@ Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw) {
       .toRotationMatrix();
 }
 
+Eigen::Matrix3d OpticalFromBody() {
+  Eigen::Matrix3d R_BC;
+  R_BC << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return R_BC;
+}
+
 Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));

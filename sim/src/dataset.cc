@@ -79,8 +79,6 @@ std::string CameraYaml(const Scenario& s) {
 
 }  // namespace
 
-std::string TumStamp(sensors::TimestampNs ns) { return sensors::TumStamp(ns); }
-
 std::vector<std::string> ShardOf(const std::vector<std::string>& items, int i, int n) {
   if (n < 1 || i < 0 || i >= n) throw std::invalid_argument("shard must be i/N with 0 <= i < N");
   std::vector<std::string> out;
@@ -133,10 +131,10 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
         std::llround(static_cast<double>((result.frames + 1) *
                                          std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
                      1e9 / sc.physics_rate_hz));
-    const std::string next = TumStamp(next_stamp);
+    const std::string next = sensors::TumStamp(next_stamp);
     run.set_render_frames(!fs::exists(frame_path("depth", next)));
     if (!run.Advance(what)) break;
-    const std::string stamp = TumStamp(run.stamp_ns());
+    const std::string stamp = sensors::TumStamp(run.stamp_ns());
     if (what == ScenarioRun::Output::kImu) {
       sensors::WriteImuRows(acc.out(), imu_csv.out(), att_csv.out(), run.imu());
       continue;

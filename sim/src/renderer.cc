@@ -560,16 +560,10 @@ void Renderer::RenderDepth(const Eigen::Isometry3d& X_WC, const sensors::Intrins
   impl_->Read(1, GL_RED, GL_FLOAT, depth_m.data());
 }
 
-Eigen::Matrix3d OpticalFromBody() {
-  Eigen::Matrix3d R_BC;
-  R_BC << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  return R_BC;
-}
-
 Eigen::Isometry3d CameraPoseFromBody(const Eigen::Vector3d& p_W, double roll, double pitch,
                                      double yaw) {
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() = sensors::RotationFromRpy(roll, pitch, yaw) * OpticalFromBody();
+  X_WC.linear() = sensors::RotationFromRpy(roll, pitch, yaw) * sensors::OpticalFromBody();
   X_WC.translation() = p_W;
   return X_WC;
 }

@@ -233,7 +233,7 @@ bool ScenarioRun::Advance(Output& what) {
     if (pending_camera_) {
       pending_camera_ = false;
       X_WC_ = walker_->CameraBodyPose();
-      X_WC_.linear() = X_WC_.linear() * OpticalFromBody();
+      X_WC_.linear() = X_WC_.linear() * sensors::OpticalFromBody();
       if (camera_ && render_frames_) {
         camera_->CaptureFrame(X_WC_, stamp_ns_, camera_count_, frame_);
       } else {

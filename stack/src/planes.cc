@@ -1,12 +1,15 @@
-// Plane segmentation in the camera frame: cell-based region growing (default) and sequential
-// RANSAC. Classification into floor, walls, ... happens later in the gravity-aligned frame.
+// Stage: planes. Plane segmentation in the camera frame C: plane fits, the default cell-based
+// region growing, the method factory. RANSAC and normals have files of their own;
+// classification into floor, walls, ... happens later in the gravity frame (classify.cc).
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
 #include <random>
 
-#include "stack_internal.h"
+#include <stdexcept>
+
+#include "stages.h"
 
 namespace wayfind::stack::internal {
 
@@ -160,11 +163,12 @@ void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, cons
 
 }  // namespace
 
-void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen::Vector3d* up_C,
-                  Segmentation& seg, std::vector<Sums>& cell_sums, std::vector<int>& cell_region) {
+void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
+                  const Eigen::Vector3d* up_C, Segmentation& seg, std::vector<Sums>& cell_sums,
+                  std::vector<int>& cell_region) {
   // Level candidates up to twice the horizontal tolerance: a floor fitted across a crease leans
   // more; the fit test, not the angle, tells a true slope.
-  const double cos_level = std::cos(2 * p.horizontal_deg * M_PI / 180);
+  const double cos_level = std::cos(2 * p.level_fit_deg * M_PI / 180);
   const int cell = p.cell_px;
   const int cw = cloud.width / cell, ch = cloud.height / cell;
   cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
@@ -215,7 +219,7 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen
         if (n < 0 || !planar[n] || cell_region[n] >= 0) continue;
         if (std::abs(rf.normal.dot(fits[n].normal)) < cos_merge) continue;
         const double off = std::abs(rf.normal.dot(fits[n].mean) + rf.d);
-        if (off > CentroidTolerance(fits[n].mean.z(), cell_sums[n].n, p.quant_m_per_m2,
+        if (off > CentroidTolerance(fits[n].mean.z(), cell_sums[n].n, quant_m_per_m2,
                                     Incidence(rf.normal, fits[n].mean)))
           continue;
         cell_region[n] = id;
@@ -243,7 +247,7 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen
       if (remap[j] != static_cast<int>(j)) continue;
       const PlaneFit a = Fit(seg.regions[i]), b = Fit(seg.regions[j]);
       if (std::abs(a.normal.dot(b.normal)) < std::cos(5 * M_PI / 180)) continue;
-      const double tol = CentroidTolerance(std::max(a.mean.z(), b.mean.z()), 16, p.quant_m_per_m2);
+      const double tol = CentroidTolerance(std::max(a.mean.z(), b.mean.z()), 16, quant_m_per_m2);
       if (std::abs(a.normal.dot(b.mean) + a.d) > tol || std::abs(b.normal.dot(a.mean) + b.d) > tol)
         continue;
       seg.regions[i].Add(seg.regions[j]);
@@ -272,78 +276,44 @@ void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen
   }
 }
 
-void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg) {
-  // Sequential RANSAC (NAVI, Section II-A): fit the plane with the most inliers among the
-  // remaining points, remove them, repeat while planes of useful size are found.
-  std::mt19937_64 rng(p.ransac_seed);
-  std::vector<int> idx;
-  for (size_t i = 0; i < cloud.points_C.size(); i += 3) {
-    if (std::isfinite(cloud.points_C[i].z())) idx.push_back(static_cast<int>(i));
+namespace {
+
+// The default method: cell-based region growing (the idea of CAPE), owning its cell buffers.
+class CellSegmenter final : public PlaneSegmenter {
+ public:
+  CellSegmenter(const PlaneParams& p, const CameraParams& cam)
+      : p_(p), quant_(cam.quant_m_per_m2) {}
+  void Segment(const OrganizedCloud& cloud, const Eigen::Vector3d* up_C,
+               Segmentation& seg) override {
+    SegmentCells(cloud, p_, quant_, up_C, seg, cell_sums_, cell_region_);
   }
-  seg.regions.clear();
-  seg.pixel_region.assign(cloud.points_C.size(), -1);
-  const size_t min_inliers = std::max<size_t>(200, idx.size() / 100);
-  for (int plane = 0; plane < 12 && idx.size() > min_inliers; ++plane) {
-    std::uniform_int_distribution<size_t> pick(0, idx.size() - 1);
-    Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
-    double best_d = 0;
-    size_t best_count = 0;
-    for (int it = 0; it < p.ransac_iterations; ++it) {
-      const Eigen::Vector3d a = cloud.points_C[idx[pick(rng)]].cast<double>();
-      const Eigen::Vector3d b = cloud.points_C[idx[pick(rng)]].cast<double>();
-      const Eigen::Vector3d c = cloud.points_C[idx[pick(rng)]].cast<double>();
-      Eigen::Vector3d n = (b - a).cross(c - a);
-      if (n.norm() < 1e-9) continue;
-      n.normalize();
-      const double d = -n.dot(a);
-      size_t count = 0;
-      for (size_t k = 0; k < idx.size(); k += 4) {
-        const Eigen::Vector3d q = cloud.points_C[idx[k]].cast<double>();
-        if (std::abs(n.dot(q) + d) < std::max(0.015, 2.5 * SensorSigma(q.z()))) ++count;
-      }
-      if (count > best_count) {
-        best_count = count;
-        best_n = n;
-        best_d = d;
-      }
-    }
-    Sums sums;
-    std::vector<int> rest;
-    for (int i : idx) {
-      const Eigen::Vector3d q = cloud.points_C[i].cast<double>();
-      if (std::abs(best_n.dot(q) + best_d) < std::max(0.015, 2.5 * SensorSigma(q.z()))) {
-        sums.Add(q);
-      } else {
-        rest.push_back(i);
-      }
-    }
-    if (sums.n < static_cast<double>(min_inliers)) break;
-    seg.regions.push_back(sums);
-    idx.swap(rest);
+
+ private:
+  PlaneParams p_;
+  double quant_;
+  std::vector<Sums> cell_sums_;
+  std::vector<int> cell_region_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlaneSegmenter> MakePlaneSegmenter(const PlaneParams& p, const CameraParams& cam) {
+  switch (p.method) {
+    case PlaneMethod::kCells:
+      return std::make_unique<CellSegmenter>(p, cam);
+    case PlaneMethod::kRansac:
+      return MakeRansacSegmenter(p);
+    case PlaneMethod::kNormals:
+      return MakeNormalsSegmenter(p);
   }
-  // Every valid pixel to the nearest plane within the noise.
-  std::vector<PlaneFit> fits;
-  for (const auto& r : seg.regions) fits.push_back(Fit(r));
-  std::vector<Sums> refit(fits.size());
-  for (size_t i = 0; i < cloud.points_C.size(); ++i) {
-    const Eigen::Vector3f& pf = cloud.points_C[i];
-    if (!std::isfinite(pf.z())) continue;
-    const Eigen::Vector3d q = pf.cast<double>();
-    double best = std::max(0.015, 2.5 * SensorSigma(q.z()));
-    int br = -1;
-    for (size_t r = 0; r < fits.size(); ++r) {
-      const double dist = std::abs(fits[r].normal.dot(q) + fits[r].d);
-      if (dist < best) {
-        best = dist;
-        br = static_cast<int>(r);
-      }
-    }
-    seg.pixel_region[i] = br;
-    if (br >= 0) refit[br].Add(q);
-  }
-  for (size_t r = 0; r < refit.size(); ++r) {
-    if (refit[r].n >= 3) seg.regions[r] = refit[r];
-  }
+  throw std::invalid_argument("unknown plane method");
+}
+
+void SegmentPlanes(PlaneSegmenter& method, FrameState& s) {
+  method.Segment(s.cloud, s.has_up_C ? &s.up_C : nullptr, s.seg);
+  s.fits.clear();
+  s.fits.reserve(s.seg.regions.size());
+  for (const auto& r : s.seg.regions) s.fits.push_back(Fit(r));
 }
 
 }  // namespace wayfind::stack::internal

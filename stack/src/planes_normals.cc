@@ -1,6 +1,6 @@
-// The guide paper's plane segmentation (its Section 3.3-3.4): per-point normals by PCA over a
-// 0.03 m neighbourhood, levelled; the vertical component against an adaptive threshold finds
-// floor and ceiling; the horizontal components (the direction a vertical surface faces) part
+// Plane method: the guide paper's plane segmentation (its Section 3.3-3.4): per-point normals by
+// PCA over a 0.03 m neighbourhood, levelled; the vertical component against an adaptive threshold
+// finds floor and ceiling; the horizontal components (the direction a vertical surface faces) part
 // the walls; what is left (tilted) goes on as ramps or stair pieces. Regions are then grown in
 // the image among pixels of one kind, so downstream stages see planes as from the other
 // methods.
@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "stack_internal.h"
+#include "stages.h"
 
 namespace wayfind::stack::internal {
 namespace {
@@ -39,7 +39,7 @@ double Otsu(const std::vector<double>& hist) {
 
 }  // namespace
 
-void SegmentNormals(const OrganizedCloud& cloud, const StackParams& p,
+void SegmentNormals(const OrganizedCloud& cloud, const PlaneParams& p,
                     const Eigen::Vector3d* up_hint_C, NormalsWork& w, Segmentation& seg) {
   const int W = cloud.width, H = cloud.height;
   const size_t N = cloud.points_C.size();
@@ -127,7 +127,7 @@ void SegmentNormals(const OrganizedCloud& cloud, const StackParams& p,
     hist[std::min(99, static_cast<int>(c * 100))] += 1;
   }
   const double t_h = std::clamp(Otsu(hist), std::cos(25 * M_PI / 180), std::cos(5 * M_PI / 180));
-  const double t_v = std::sin(p.vertical_deg * M_PI / 180);
+  const double t_v = std::sin(p.normal_vertical_deg * M_PI / 180);
   w.threshold = t_h;
   for (size_t i = 0; i < N; ++i) {
     if (!w.kind[i]) continue;
@@ -186,6 +186,27 @@ void SegmentNormals(const OrganizedCloud& cloud, const StackParams& p,
     seg.regions.push_back(sums);
   }
   for (auto& r : seg.pixel_region) r = std::max(r, -1);
+}
+
+namespace {
+
+class NormalsSegmenter final : public PlaneSegmenter {
+ public:
+  explicit NormalsSegmenter(const PlaneParams& p) : p_(p) {}
+  void Segment(const OrganizedCloud& cloud, const Eigen::Vector3d* up_C,
+               Segmentation& seg) override {
+    SegmentNormals(cloud, p_, up_C, work_, seg);
+  }
+
+ private:
+  PlaneParams p_;
+  NormalsWork work_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlaneSegmenter> MakeNormalsSegmenter(const PlaneParams& p) {
+  return std::make_unique<NormalsSegmenter>(p);
 }
 
 }  // namespace wayfind::stack::internal

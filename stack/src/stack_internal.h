@@ -5,9 +5,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
-#include "wayfind/stack/stack.h"
+#include "wayfind/stack/params.h"
 
 namespace wayfind::stack::internal {
 
@@ -37,6 +38,12 @@ struct PlaneFit {
 };
 PlaneFit Fit(const Sums& s);
 
+/// Floor within this height of the floor one stands on is ground one may reach (a landing
+/// above or below a ramp); other floors are levels seen across an edge.
+constexpr double kNearLevel = 0.5;
+/// A level plane within this height of the floor is the floor one stands on.
+constexpr double kFloorLevelTol = 0.04;
+
 /// Nguyen's axial noise at depth z (metres), the stack's model of the sensor.
 inline double SensorSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
 /// The share of a depth error along the ray that moves a point off a plane: |n . ray| for
@@ -58,11 +65,13 @@ struct Segmentation {
   std::vector<Sums> regions;
 };
 
-/// The default method. `up_C` (gravity up in C, from the attitude sensor) may be null; with
-/// it, nearly level regions that a level plane fits as well take the level plane.
-void SegmentCells(const OrganizedCloud& cloud, const StackParams& p, const Eigen::Vector3d* up_C,
-                  Segmentation& seg, std::vector<Sums>& cell_sums, std::vector<int>& cell_region);
-void SegmentRansac(const OrganizedCloud& cloud, const StackParams& p, Segmentation& seg);
+/// The default method (planes.cc). `up_C` (gravity up in C, from the attitude sensor) may be
+/// null; with it, nearly level regions that a level plane fits as well take the level plane.
+void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
+                  const Eigen::Vector3d* up_C, Segmentation& seg, std::vector<Sums>& cell_sums,
+                  std::vector<int>& cell_region);
+/// The NAVI paper's sequential RANSAC (planes_ransac.cc).
+void SegmentRansac(const OrganizedCloud& cloud, const PlaneParams& p, Segmentation& seg);
 
 /// Buffers of the normal-component method, reused frame to frame.
 struct NormalsWork {
@@ -75,7 +84,11 @@ struct NormalsWork {
 };
 /// The guide paper's method (planes_normals.cc). `up_hint_C` (gravity up in C, from the
 /// attitude sensor) may be null: up is then taken from the normals facing the image's up.
-void SegmentNormals(const OrganizedCloud& cloud, const StackParams& p,
+void SegmentNormals(const OrganizedCloud& cloud, const PlaneParams& p,
                     const Eigen::Vector3d* up_hint_C, NormalsWork& w, Segmentation& seg);
+
+class PlaneSegmenter;
+std::unique_ptr<PlaneSegmenter> MakeRansacSegmenter(const PlaneParams& p);
+std::unique_ptr<PlaneSegmenter> MakeNormalsSegmenter(const PlaneParams& p);
 
 }  // namespace wayfind::stack::internal

@@ -95,5 +95,8 @@ Eigen::Vector2d TiltFromAccel(const Eigen::Vector3d& accel_mps2);
 Eigen::Matrix3d RotationFromRpy(double roll, double pitch, double yaw);
 /// Inverse of RotationFromRpy; pitch in [-pi/2, pi/2].
 Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R);
+/// Camera body frame B (x forward, y left, z up) to optical frame C (z forward, x right,
+/// y down): R_BC.
+Eigen::Matrix3d OpticalFromBody();
 
 }  // namespace wayfind::sensors

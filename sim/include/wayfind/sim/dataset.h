@@ -39,7 +39,4 @@ SequenceResult WriteSequence(const Scenario& scenario, const std::string& dir,
 /// The scenarios of shard i (0-based) of n: every n-th of the list, starting at i.
 std::vector<std::string> ShardOf(const std::vector<std::string>& items, int i, int n);
 
-/// TUM-style time stamp: seconds with 6 decimals.
-std::string TumStamp(sensors::TimestampNs ns);
-
 }  // namespace wayfind::sim

@@ -67,8 +67,6 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Camera body frame B (x forward, y left, z up) to optical frame C: R_BC.
-Eigen::Matrix3d OpticalFromBody();
 /// X_WC from a body pose in W: position and roll, pitch, yaw in radians (Z-Y-X; positive
 /// pitch looks down).
 Eigen::Isometry3d CameraPoseFromBody(const Eigen::Vector3d& p_W, double roll, double pitch,

@@ -102,9 +102,27 @@ struct Smoothness {
   int samples = 0;
 };
 
+/// Thread-agnostic wall time of each stage of one frame, in milliseconds (0 when the stage
+/// did not run). normals_ms is the part of smoothness_ms spent on normals.
 struct StageTimes {
-  double preprocess_ms = 0, level_ms = 0, normals_ms = 0, planes_ms = 0, stairs_ms = 0,
-         obstacles_ms = 0, terrain_ms = 0, smoothness_ms = 0, color_ms = 0, total_ms = 0;
+  double preprocess_ms = 0, planes_ms = 0, level_ms = 0, classify_ms = 0, stairs_ms = 0,
+         ramps_ms = 0, levels_ms = 0, labels_ms = 0, obstacles_ms = 0, dropoffs_ms = 0,
+         terrain_ms = 0, free_ms = 0, smoothness_ms = 0, normals_ms = 0, color_ms = 0, total_ms = 0;
+  struct Entry {
+    const char* name;
+    double ms;
+  };
+  /// Every stage's time with its name, in the order the stages run, then "total".
+  std::vector<Entry> Entries() const {
+    return {{"preprocess", preprocess_ms}, {"planes", planes_ms},
+            {"level", level_ms},           {"classify", classify_ms},
+            {"stairs", stairs_ms},         {"ramps", ramps_ms},
+            {"levels", levels_ms},         {"labels", labels_ms},
+            {"obstacles", obstacles_ms},   {"dropoffs", dropoffs_ms},
+            {"terrain", terrain_ms},       {"free", free_ms},
+            {"smoothness", smoothness_ms}, {"normals", normals_ms},
+            {"color_floor", color_ms},     {"total", total_ms}};
+  }
 };
 
 struct SceneReport {

@@ -1,0 +1,168 @@
+// Parameters of the perception stack: one struct per stage, each with Validate() (empty when
+// valid, else the reason). Lengths in metres, angles in degrees. StackParams gathers them;
+// LoadStackParams reads them from YAML, one section per struct and one key per field.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "wayfind/stack/preprocess.h"
+
+namespace wayfind::stack {
+
+enum class PlaneMethod {
+  kCells,    // default: cell-based region growing (the idea of CAPE)
+  kRansac,   // the NAVI paper: sequential RANSAC with Manhattan-world classification
+  kNormals,  // the guide paper: normal-component thresholds with adaptive thresholds
+};
+PlaneMethod PlaneMethodFromName(const std::string& name);  // throws std::invalid_argument
+const char* PlaneMethodName(PlaneMethod m);
+
+/// The camera as worn or mounted, and its depth quantisation.
+struct CameraParams {
+  double height_m = 0.0;           // expected height above the floor; 0 = unknown
+  double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
+  std::string Validate() const;
+};
+
+/// Plane segmentation (planes.cc, planes_ransac.cc, planes_normals.cc).
+struct PlaneParams {
+  PlaneMethod method = PlaneMethod::kCells;
+  int cell_px = 8;                     // cells: cell side on the processed grid
+  double merge_angle_deg = 12.0;       // cells: region growing's normal agreement
+  int min_region_cells = 3;            // cells: smaller regions are dropped
+  int refine_passes = 2;               // cells: pixel refinement passes at region boundaries
+  double level_fit_deg = 2.5;          // cells: regions within twice this of level may go level
+  int ransac_iterations = 200;         // ransac: hypotheses per plane
+  uint64_t ransac_seed = 1;            // ransac: its generator's seed
+  double normal_radius_m = 0.03;       // normals: the guide paper's search radius
+  double normal_max_curvature = 0.05;  // normals: no normal where the patch bends more
+  double normal_vertical_deg = 15.0;   // normals: within this of vertical is a wall normal
+  std::string Validate() const;
+};
+
+/// Plane classes in the gravity frame (classify.cc).
+struct ClassifyParams {
+  double horizontal_deg = 2.5;  // tilt below this: horizontal (levelled by the IMU)
+  double vertical_deg = 15.0;   // within this of vertical: vertical
+  double ramp_min_deg = 2.5;    // ADA: steeper than 1:20 (2.86 deg) is a ramp
+  double ramp_max_deg = 15.0;
+  double min_wall_span_m = 0.8;    // a narrower vertical plane is an object's face
+  double ramp_min_across_m = 0.5;  // ADA: 36 in wide
+  double ramp_min_along_m = 0.3;   // a 1:8 ramp of 75 mm runs 0.6 m
+  std::string Validate() const;
+};
+
+/// Stairs from the height histogram (stairs.cc). Building codes: risers 102-185 mm.
+struct StairParams {
+  double riser_min_m = 0.08, riser_max_m = 0.22;
+  double lane_m = 1.0;   // half-width of the lane searched ahead
+  double range_m = 4.0;  // how far ahead the lane reaches
+  std::string Validate() const;
+};
+
+/// The ramp report (ramps.cc).
+struct RampParams {
+  int min_pixels = 200;  // the largest ramp plane needs this many pixels
+  std::string Validate() const;
+};
+
+/// Floor at other levels (levels.cc).
+struct LevelParams {
+  double min_extent_m = 0.6;      // a level plane this wide both ways is floor
+  double max_below_m = 3.0;       // down to this far below the floor one stands on
+  double landing_memory_s = 3.0;  // stairs going up seen this recently make landings floor
+  std::string Validate() const;
+};
+
+/// Obstacles and bumps by voxel clustering (obstacles.cc; the obstacle paper's chain).
+struct ObstacleParams {
+  double voxel_m = 0.04;
+  double range_m = 4.0;       // pass-through ahead
+  double bump_max_m = 0.05;   // lower clusters are bumps, higher obstacles
+  double bump_min_m = 0.012;  // nearer the floor is floor
+  int min_cluster_voxels = 3;
+  std::string Validate() const;
+};
+
+/// Drop-offs: where the floor ends and ground lies lower (dropoffs.cc).
+struct DropoffParams {
+  double lane_m = 0.4;       // half-width of the lane ahead
+  double min_drop_m = 0.08;  // ground this far below the floor is lower
+  int min_points = 30;       // of lower ground beyond the edge
+  double range_m = 4.0;      // lower ground searched this far when the floor is out of view
+  std::string Validate() const;
+};
+
+/// The wheelchair paper's drivability grid and the bumps it shows (terrain.cc).
+struct TerrainParams {
+  double cell_m = 0.05;
+  double range_m = 4.0;
+  double bump_gradient_m = 0.015;
+  double obstacle_gradient_m = 0.10;
+  int mask_cells = 15;        // the connected averaging mask's side, in cells
+  double ramp_min_deg = 2.5;  // smoothed gradients steeper than this are ramp
+  double bump_min_m = 0.012;  // a grid bump stands this high at least
+  double bump_max_m = 0.05;   // lower ground not ground to drive on is an obstacle below this
+  std::string Validate() const;
+};
+
+/// Free directions (free_directions.cc; NAVI).
+struct FreeParams {
+  double safety_distance_m = 2.0;  // a direction is free this far
+  std::string Validate() const;
+};
+
+/// The guide paper's smoothness measures (smoothness.cc).
+struct SmoothnessParams {
+  double r1_m = 0.03, r2_m = 0.10;  // the two normal radii
+  std::string Validate() const;
+};
+
+/// Colour floor expansion (the NAVI paper, Section II-B; color_floor.cc). Off by default: it
+/// costs more than the range stack; `wayfind eval` measures both.
+struct ColorFloorParams {
+  bool enabled = false;
+  int min_seed_px = 50;             // range floor pixels needed to start
+  double mean_shift_spatial = 6.0;  // pyramid mean-shift window radius (grid pixels)
+  double mean_shift_color = 18.0;   // colour window radius
+  int mean_shift_levels = 1;
+  double hue_min = 30;                // back-projection value (0-255) of a colour seed
+  double lighting_min = 0.3;          // formula 3 correlation a colour-seeded region needs
+  double min_image_seed_share = 0.2;  // of a region's pixels, to count without range seeds
+  double max_obstacle_share = 0.02;   // range obstacle pixels a floor region may hold
+  double canny_low = 30, canny_high = 90;
+  int hough_votes = 30;
+  double hough_min_length_frac = 0.08;  // of the grid width
+  int min_lines = 6, max_lines = 80;    // polygonal segmentation between these,
+  double min_spread = 0.4;              // and lines touching this share of 4x4 blocks
+  double horizon_margin_deg = 0.5;      // floor only below the horizon by this much
+  double max_reach_m = 20.0;            // reported reach is capped here
+  std::string Validate() const;
+};
+
+struct StackParams {
+  PreprocessParams preprocess{0.4, 8.0, 2};
+  CameraParams camera;
+  PlaneParams planes;
+  ClassifyParams classify;
+  StairParams stairs;
+  RampParams ramps;
+  LevelParams levels;
+  ObstacleParams obstacles;
+  DropoffParams dropoffs;
+  TerrainParams terrain;
+  FreeParams free;
+  SmoothnessParams smoothness;
+  ColorFloorParams color_floor;
+
+  std::string Validate() const;  // empty when valid, else "section: reason"
+};
+
+/// Reads parameters from a YAML file: a map of sections named as the fields of StackParams
+/// (`planes:`, `stairs:`, ...), each a map of that struct's fields; `planes.method` is a name.
+/// Missing keys keep their defaults. Throws std::runtime_error naming the file, the line and
+/// the field of an unknown key, a wrong type or an invalid value.
+StackParams LoadStackParams(const std::string& path);
+
+}  // namespace wayfind::stack

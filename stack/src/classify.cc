@@ -1,0 +1,129 @@
+// Stage: classification. Each region's statistics in G (extent, pixels, rms), whether it is
+// a plane within the sensor's noise, the floor one stands on, and a first class per plane:
+// floor, wall, ceiling, ramp, unknown (not planar) or other (stairs and levels decide later).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+namespace {
+
+// Per plane: its statistics in G; per region: whether it reaches the image's top or side.
+void PlaneStatistics(FrameState& s) {
+  SceneReport& r = s.report;
+  const size_t R = s.fits.size(), N = s.cloud.points_C.size();
+  const int width = s.cloud.width;
+  r.planes.resize(R);
+  for (size_t i = 0; i < R; ++i) {
+    Plane& pl = r.planes[i];
+    pl.normal_G = r.R_GC * s.fits[i].normal;
+    pl.d = s.fits[i].d;
+    pl.centroid_G = r.R_GC * s.fits[i].mean;
+    pl.rms_m = std::sqrt(s.fits[i].mse);
+    pl.pixels = 0;
+    pl.min_G = Eigen::Vector3d::Constant(1e9);
+    pl.max_G = Eigen::Vector3d::Constant(-1e9);
+  }
+  s.at_edge.assign(R, 0);
+  for (size_t i = 0; i < N; ++i) {
+    const int reg = s.seg.pixel_region[i];
+    if (reg < 0) continue;
+    Plane& pl = r.planes[reg];
+    const Eigen::Vector3d q = s.pts_G[i].cast<double>();
+    pl.min_G = pl.min_G.cwiseMin(q);
+    pl.max_G = pl.max_G.cwiseMax(q);
+    ++pl.pixels;
+    const size_t u = i % width;
+    if (i < 3 * static_cast<size_t>(width) || u < 3 || u + 3 >= static_cast<size_t>(width))
+      s.at_edge[reg] = 1;
+  }
+}
+
+// With an expected camera height (a worn or mounted camera), only a plane near it is the
+// floor the user stands on; when none is in view (the floor right ahead is below the image
+// as one nears a stair) the floor is taken at the expected height, so that levels keep
+// their meaning. Without one, the largest plane below the camera is the floor.
+void FindFloor(const CameraParams& cam, FrameState& s) {
+  SceneReport& r = s.report;
+  int floor = -1;
+  for (size_t i = 0; i < r.planes.size(); ++i) {
+    const Plane& pl = r.planes[i];
+    if (!s.planar[i] || std::abs(pl.normal_G.z()) < s.cos_level || pl.centroid_G.z() > -0.3 ||
+        pl.pixels < 50)
+      continue;
+    if (cam.height_m > 0 && std::abs(-pl.centroid_G.z() - cam.height_m) > 0.1) continue;
+    if (floor < 0 || pl.pixels > r.planes[floor].pixels) floor = static_cast<int>(i);
+  }
+  s.floor_z = std::numeric_limits<double>::quiet_NaN();
+  if (floor >= 0) {
+    s.floor_z = r.planes[floor].centroid_G.z();
+    r.floor_found = true;
+    r.camera_height_m = -s.floor_z;
+  } else if (cam.height_m > 0 && r.tilt_from_imu) {
+    s.floor_z = -cam.height_m;
+    r.floor_found = true;
+    r.floor_assumed = true;
+    r.camera_height_m = cam.height_m;
+  }
+}
+
+Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
+  const SceneReport& r = s.report;
+  const Plane& pl = r.planes[i];
+  const double tilt_deg = std::acos(std::min(1.0, std::abs(pl.normal_G.z()))) * 180 / M_PI;
+  const Eigen::Vector2d ext_xy = (pl.max_G - pl.min_G).head<2>();
+  if (!s.planar[i]) return Label::kUnknown;
+  if (std::abs(pl.normal_G.z()) >= s.cos_level) {
+    if (r.floor_found && std::abs(pl.height_m) < kFloorLevelTol) return Label::kFloor;
+    if (pl.centroid_G.z() > 0.3) return Label::kCeiling;
+    return Label::kOther;  // stair treads and other levels are decided later
+  }
+  if (std::abs(pl.normal_G.z()) <= s.sin_vertical) {
+    // Walls are wide; a narrow vertical patch (a person, a post, a box face) is an object,
+    // unless it runs along the way, rising from the floor out of the view's top or side: the
+    // part of a side wall in sight. (Objects in the way face the camera.)
+    const double span = ext_xy.norm();
+    const bool side_wall = s.at_edge[i] && r.floor_found && pl.min_G.z() - s.floor_z < 0.3 &&
+                           std::abs(pl.normal_G.y()) > 2 * std::abs(pl.normal_G.x());
+    return span >= p.min_wall_span_m || side_wall ? Label::kWall : Label::kOther;  // risers later
+  }
+  // A ramp is a surface one can use: wide enough across and long enough along; tilted strips
+  // where the floor meets a wall or an object are not.
+  if (tilt_deg >= p.ramp_min_deg && tilt_deg <= p.ramp_max_deg && r.floor_found &&
+      pl.min_G.z() - s.floor_z < 0.3 && pl.max_G.z() - s.floor_z > -0.3 &&
+      std::max(ext_xy.x(), ext_xy.y()) > p.ramp_min_across_m &&
+      std::min(ext_xy.x(), ext_xy.y()) > p.ramp_min_along_m)
+    return Label::kRamp;
+  return Label::kOther;
+}
+
+}  // namespace
+
+void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
+  SceneReport& r = s.report;
+  PlaneStatistics(s);
+  const size_t R = r.planes.size();
+  s.cos_level = std::cos(p.horizontal_deg * M_PI / 180);
+  s.sin_vertical = std::sin(p.vertical_deg * M_PI / 180);
+  // A region is a plane only if its points lie on it within the sensor's noise (a curved
+  // surface such as a person grows into a region of many nearly-planar cells).
+  s.planar.assign(R, 1);
+  for (size_t i = 0; i < R; ++i) {
+    const double z = s.fits[i].mean.z();
+    const double allowed = std::max(0.008, 2.0 * SensorSigma(z) + 0.3 * cam.quant_m_per_m2 * z * z);
+    if (r.planes[i].rms_m > allowed) s.planar[i] = 0;
+  }
+  FindFloor(cam, s);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < R; ++i) {
+    Plane& pl = r.planes[i];
+    pl.height_m = r.floor_found ? pl.centroid_G.z() - s.floor_z : nan;
+    pl.cls = ClassOf(p, s, i);
+  }
+  if (!r.floor_found) r.status = "no floor found";
+}
+
+}  // namespace wayfind::stack::internal

@@ -1,0 +1,69 @@
+// The stack's state: what one frame's stages hand each other (FrameState), and the little
+// kept from frame to frame (StackMemory). Like MuJoCo's mjData, every field says which stage
+// writes it and which read it. Frames: C is the camera optical frame (z forward, x right,
+// y down); G the gravity-aligned frame of report.h (origin at the camera, z up, x the
+// horizontal heading of the optical axis, y left). Metres.
+//
+// Buffers keep their capacity from frame to frame; Stack::Process resets the values.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "stack_internal.h"
+#include "wayfind/sensors/frames.h"
+#include "wayfind/stack/report.h"
+
+namespace wayfind::stack::internal {
+
+struct FrameState {
+  // Inputs, set by Process: the frame and the attitude sample (null when none).
+  const sensors::RgbdFrame* frame = nullptr;
+  const sensors::ImuSample* imu = nullptr;
+
+  // preprocess -> every later stage. The organized cloud in C (NaN where invalid).
+  OrganizedCloud cloud;
+  // GravityHint (before planes) -> planes, level. Up in C from the attitude sensor.
+  bool has_up_C = false;
+  Eigen::Vector3d up_C = Eigen::Vector3d::Zero();
+  // planes -> level, classify, stairs, labels. A region per pixel and each region's sums (C).
+  Segmentation seg;
+  // planes -> level, classify. The plane fit of each region (C).
+  std::vector<PlaneFit> fits;
+  // level -> classify and every later stage. The cloud in G (NaN stays NaN).
+  std::vector<Eigen::Vector3f> pts_G;
+  // classify -> stairs, levels, labels, obstacles, dropoffs, terrain: the floor one stands
+  // on, as z in G (NaN when none), and the cosine / sine bounds by which planes were called
+  // level (|n_z| >= cos_level) and vertical (|n_z| <= sin_vertical).
+  double floor_z = std::numeric_limits<double>::quiet_NaN();
+  double cos_level = 1, sin_vertical = 0;
+  // classify's own scratch: per region, within the noise of a plane; reaches the image edge.
+  std::vector<char> planar, at_edge;
+  // stairs -> levels, labels: per plane, the class the stair gives it (kStairTread,
+  // kStairRiser) or kUnknown where it gives none; per pixel, the stair's label by height
+  // (tread, riser, or floor on a landing), 0 elsewhere.
+  std::vector<Label> stair_class;
+  std::vector<uint8_t> stair_pixel;
+  // levels -> labels: per plane, 1 when it is floor at another level.
+  std::vector<char> level_floor;
+
+  // The report, the stack's output. Written by: stamp_ns, status, valid - Process;
+  // R_GC, tilt_from_imu - level; camera_height_m, floor_found, floor_assumed, planes (their
+  // first class) - classify; stairs - stairs; ramp - ramps; planes' final class and labels -
+  // labels; obstacles, bumps and their pixels in labels - obstacles; dropoff - dropoffs;
+  // grid and the bumps only the grid shows - terrain; free - free directions; smoothness -
+  // smoothness; colour fields - colour floor; times - Process.
+  SceneReport report;
+};
+
+/// Kept across frames. Written by stairs (stairs going up: their riser and when they were
+/// seen), read by levels (from on the stairs, a landing a whole number of risers up is floor).
+struct StackMemory {
+  double recent_up_riser_m = 0;
+  int64_t recent_up_stamp_ns = 0;
+};
+
+}  // namespace wayfind::stack::internal

@@ -1,0 +1,38 @@
+// Stage: floor at other levels. Other large level planes near the floor's height (a landing
+// above a ramp, the corridor beyond it) or below it (the floor at the foot of stairs, the
+// track below a platform) are floor too, at another level; it is ground one can reach only
+// within kNearLevel (terrain and drop-offs keep to that).
+#include <cmath>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& memory) {
+  const SceneReport& r = s.report;
+  s.level_floor.assign(r.planes.size(), 0);
+  if (!r.floor_found) return;
+  const int64_t memory_ns = static_cast<int64_t>(p.landing_memory_s * 1e9);
+  for (size_t i = 0; i < r.planes.size(); ++i) {
+    const Plane& pl = r.planes[i];
+    const Label cls = s.stair_class[i] != Label::kUnknown ? s.stair_class[i] : pl.cls;
+    if (cls != Label::kOther || std::abs(pl.normal_G.z()) < s.cos_level) continue;
+    const Eigen::Vector3d ext = pl.max_G - pl.min_G;
+    if (pl.height_m < kNearLevel && pl.height_m > -p.max_below_m && ext.x() > p.min_extent_m &&
+        ext.y() > p.min_extent_m) {
+      s.level_floor[i] = 1;
+      continue;
+    }
+    // On stairs going up, seen lately, with the floor underfoot out of view: a wide level
+    // plane a whole number of those risers up is the landing, not an obstacle (a table is
+    // not at a multiple of the riser the user just climbed).
+    const double riser = memory.recent_up_riser_m;
+    if (r.floor_assumed && riser > 0 && s.frame->stamp_ns - memory.recent_up_stamp_ns < memory_ns &&
+        ext.y() > 0.8 && ext.x() > 0.3 && pl.height_m > 0.5 * riser) {
+      const double k = std::round(pl.height_m / riser);
+      if (k >= 1 && k <= 8 && std::abs(pl.height_m - k * riser) < 0.03) s.level_floor[i] = 1;
+    }
+  }
+}
+
+}  // namespace wayfind::stack::internal

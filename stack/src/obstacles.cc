@@ -1,0 +1,200 @@
+// Stage: obstacles and bumps (the obstacle paper's chain). Points above the floor that no
+// classified surface explains go into a voxel grid in G (pass-through ahead); connected
+// voxels (26-neighbourhood) are clusters; their points' boxes are reported as bumps (lower
+// than bump_max_m) or obstacles, except what lies on the stair's own footprint.
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+namespace {
+
+// The voxel grid over the ground ahead: x in [0, range), y in [-2.5, 2.5), z from the floor
+// up 2 m.
+struct VoxelGrid {
+  double vs = 0.04, floor_z = 0;
+  int nx = 0, ny = 0, nz = 0;
+  long Of(const Eigen::Vector3f& q) const {
+    const int ix = static_cast<int>(q.x() / vs), iy = static_cast<int>((q.y() + 2.5) / vs),
+              iz = static_cast<int>((q.z() - floor_z) / vs);
+    if (q.x() < 0 || ix >= nx || iy < 0 || iy >= ny || iz < 0 || iz >= nz) return -1;
+    return (static_cast<long>(iz) * ny + iy) * nx + ix;
+  }
+  size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
+};
+
+// Whether point i is a candidate: ahead, above the floor, and not on a classified surface.
+class Candidates {
+ public:
+  Candidates(const ObstacleParams& p, const FrameState& s) : p_(p), s_(s) {
+    // Points near a classified plane (within its extent) are that surface, not an obstacle.
+    for (const auto& pl : s.report.planes) {
+      if (pl.cls != Label::kUnknown && pl.cls != Label::kOther && pl.cls != Label::kCeiling)
+        surfaces_.push_back(&pl);
+    }
+  }
+  bool operator()(size_t i) const {
+    const Eigen::Vector3f& q = s_.pts_G[i];
+    if (!std::isfinite(q.z()) || q.x() < 0.2 || q.x() > p_.range_m) return false;  // pass-through
+    const double h = q.z() - s_.floor_z;
+    if (h < p_.bump_min_m || h > 2.0) return false;
+    const uint8_t l = s_.report.labels[i];
+    // Floor removal; floor points clearly above the floor plane (beyond its noise) stay, so
+    // that a cable or a threshold shows up as a bump.
+    if (l == static_cast<uint8_t>(Label::kFloor)) {
+      // The depth noise runs along the ray: its share in height is |z| / range.
+      const double range = q.norm();
+      if (h < std::max(p_.bump_min_m, 2.5 * SensorSigma(range) * std::abs(q.z()) / range))
+        return false;
+    } else if (l != 0 && l != static_cast<uint8_t>(Label::kOther)) {
+      return false;
+    }
+    const Eigen::Vector3d qd = q.cast<double>();
+    for (const Plane* w : surfaces_) {
+      // A floor point was weighed against the floor one stands on above, with the noise in
+      // height; other levels still take their own points.
+      if (w->cls == Label::kFloor && std::abs(w->height_m) < kFloorLevelTol &&
+          l == static_cast<uint8_t>(Label::kFloor))
+        continue;
+      if ((qd.array() < w->min_G.array() - 0.1).any() ||
+          (qd.array() > w->max_G.array() + 0.1).any())
+        continue;
+      const double tol = std::max(0.03, 3 * SensorSigma(qd.x()));
+      if (std::abs(w->normal_G.dot(qd) + w->d) < tol) return false;  // G shares C's origin
+    }
+    return true;
+  }
+
+ private:
+  const ObstacleParams& p_;
+  const FrameState& s_;
+  std::vector<const Plane*> surfaces_;
+};
+
+// Connected voxels holding two points or more form clusters: their voxel bounds, points and
+// voxel count. Writes the cluster id of each such voxel into `label`.
+void Cluster(const VoxelGrid& g, const std::vector<uint16_t>& count, std::vector<int>& label,
+             std::vector<ObstacleReport>& clusters, std::vector<int>& cluster_voxels) {
+  std::deque<long> q;
+  const size_t nv = g.size();
+  for (size_t v0 = 0; v0 < nv; ++v0) {
+    if (count[v0] < 2 || label[v0] >= 0) continue;
+    const int id = static_cast<int>(clusters.size());
+    ObstacleReport ob;
+    ob.min_G = Eigen::Vector3d::Constant(1e9);
+    ob.max_G = Eigen::Vector3d::Constant(-1e9);
+    int voxels = 0;
+    label[v0] = id;
+    q.assign(1, static_cast<long>(v0));
+    while (!q.empty()) {
+      const long v = q.front();
+      q.pop_front();
+      ++voxels;
+      ob.points += count[v];
+      const int ix = static_cast<int>(v % g.nx), iy = static_cast<int>((v / g.nx) % g.ny),
+                iz = static_cast<int>(v / (static_cast<long>(g.nx) * g.ny));
+      const Eigen::Vector3d lo(ix * g.vs, iy * g.vs - 2.5, iz * g.vs + g.floor_z);
+      ob.min_G = ob.min_G.cwiseMin(lo);
+      ob.max_G = ob.max_G.cwiseMax(lo + Eigen::Vector3d::Constant(g.vs));
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = ix + dx, y = iy + dy, z = iz + dz;
+            if (x < 0 || y < 0 || z < 0 || x >= g.nx || y >= g.ny || z >= g.nz) continue;
+            const long w = (static_cast<long>(z) * g.ny + y) * g.nx + x;
+            if (count[w] < 2 || label[w] >= 0) continue;
+            label[w] = id;
+            q.push_back(w);
+          }
+        }
+      }
+    }
+    clusters.push_back(ob);
+    cluster_voxels.push_back(voxels);
+  }
+}
+
+}  // namespace
+
+void ObstacleStage::Run(const ObstacleParams& p, FrameState& s) {
+  SceneReport& r = s.report;
+  if (!r.floor_found) return;
+  VoxelGrid g;
+  g.vs = p.voxel_m;
+  g.floor_z = s.floor_z;
+  g.nx = static_cast<int>(std::ceil(p.range_m / g.vs));
+  g.ny = static_cast<int>(std::ceil(5.0 / g.vs));
+  g.nz = static_cast<int>(std::ceil(2.0 / g.vs));
+  voxel_count_.assign(g.size(), 0);
+  voxel_label_.assign(g.size(), -1);
+  const Candidates candidate(p, s);
+  const size_t N = s.pts_G.size();
+  for (size_t i = 0; i < N; ++i) {
+    if (!candidate(i)) continue;
+    const long v = g.Of(s.pts_G[i]);
+    if (v >= 0 && voxel_count_[v] < 65535) ++voxel_count_[v];
+  }
+  std::vector<ObstacleReport> clusters;
+  std::vector<int> cluster_voxels;
+  Cluster(g, voxel_count_, voxel_label_, clusters, cluster_voxels);
+  // Boxes from the cluster's points (tighter than voxel bounds), then labels.
+  std::vector<Eigen::Vector3d> lo(clusters.size(), Eigen::Vector3d::Constant(1e9)),
+      hi(clusters.size(), Eigen::Vector3d::Constant(-1e9));
+  for (size_t i = 0; i < N; ++i) {
+    if (!candidate(i)) continue;
+    const long v = g.Of(s.pts_G[i]);
+    if (v < 0 || voxel_label_[v] < 0) continue;
+    const int c = voxel_label_[v];
+    lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
+    hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
+  }
+  // The stairs' own footprint: what lies there is part of the stair.
+  Eigen::Vector3d stair_lo = Eigen::Vector3d::Constant(1e9),
+                  stair_hi = Eigen::Vector3d::Constant(-1e9);
+  for (const auto& pl : r.planes) {
+    if (pl.cls == Label::kStairTread || pl.cls == Label::kStairRiser) {
+      stair_lo = stair_lo.cwiseMin(pl.min_G);
+      stair_hi = stair_hi.cwiseMax(pl.max_G);
+    }
+  }
+  std::vector<int> kind(clusters.size(), 0);  // 0 dropped, 1 bump, 2 obstacle
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    if (cluster_voxels[c] < p.min_cluster_voxels) continue;
+    const Eigen::Vector3d mid = (lo[c] + hi[c]) / 2;
+    if (r.stairs.found && (mid.array() > stair_lo.array() - 0.1).all() &&
+        (mid.array() < stair_hi.array() + 0.1).all())
+      continue;
+    // Beyond the first edge of stairs going up, across their width, lies more stair.
+    if (r.stairs.found && r.stairs.up && lo[c].x() > r.stairs.distance_m - 0.1 &&
+        lo[c].y() > stair_lo.y() - 0.1 && hi[c].y() < stair_hi.y() + 0.1)
+      continue;
+    ObstacleReport ob = clusters[c];
+    ob.min_G = lo[c];
+    ob.max_G = hi[c];
+    ob.center_G = (lo[c] + hi[c]) / 2;
+    ob.height_m = hi[c].z() - s.floor_z;
+    ob.width_m = hi[c].y() - lo[c].y();
+    ob.distance_m = std::max(0.0, lo[c].x());
+    ob.bearing_rad = std::atan2(ob.center_G.y(), ob.center_G.x());
+    kind[c] = ob.height_m < p.bump_max_m ? 1 : 2;
+    (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
+  }
+  for (size_t i = 0; i < N; ++i) {
+    if (!candidate(i)) continue;
+    const long v = g.Of(s.pts_G[i]);
+    if (v < 0 || voxel_label_[v] < 0) continue;
+    const int k = kind[voxel_label_[v]];
+    if (k == 1) r.labels[i] = static_cast<uint8_t>(Label::kBump);
+    if (k == 2) r.labels[i] = static_cast<uint8_t>(Label::kObstacle);
+  }
+  auto by_distance = [](const ObstacleReport& a, const ObstacleReport& b) {
+    return a.distance_m < b.distance_m;
+  };
+  std::sort(r.obstacles.begin(), r.obstacles.end(), by_distance);
+  std::sort(r.bumps.begin(), r.bumps.end(), by_distance);
+}
+
+}  // namespace wayfind::stack::internal

@@ -1,0 +1,33 @@
+// Stage: ramps. The largest plane classed as ramp gives the ramp report: its slope, whether
+// it rises away from the camera, how far its near edge is and its bearing (G).
+#include <algorithm>
+#include <cmath>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+void ReportRamp(const RampParams& p, FrameState& s) {
+  SceneReport& r = s.report;
+  int best = -1;
+  for (size_t i = 0; i < r.planes.size(); ++i) {
+    if (r.planes[i].cls == Label::kRamp &&
+        (best < 0 || r.planes[i].pixels > r.planes[best].pixels)) {
+      best = static_cast<int>(i);
+    }
+  }
+  if (best < 0 || r.planes[best].pixels <= p.min_pixels) return;
+  const Plane& pl = r.planes[best];
+  Eigen::Vector3d n = pl.normal_G;
+  if (n.z() < 0) n = -n;
+  RampReport& rp = r.ramp;
+  rp.found = true;
+  rp.slope_deg = std::acos(std::min(1.0, n.z())) * 180 / M_PI;
+  // Height rises along -n's horizontal part; up when that points away from the camera.
+  const Eigen::Vector2d rise(-n.x(), -n.y());
+  rp.up = rise.dot(pl.centroid_G.head<2>()) > 0;
+  rp.distance_m = std::max(0.0, pl.min_G.x());
+  rp.bearing_rad = std::atan2(pl.centroid_G.y(), pl.centroid_G.x());
+}
+
+}  // namespace wayfind::stack::internal

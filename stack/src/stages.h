@@ -1,0 +1,111 @@
+// The stages of the perception stack, in the order Stack::Process runs them (one file each).
+// Each reads and writes the FrameState fields its comment names (frame_state.h has who
+// writes and who reads each field); frames C and G as there. Stages that keep buffers from
+// frame to frame are small classes owning them; the others are functions.
+#pragma once
+
+#include <memory>
+
+#include "frame_state.h"
+#include "wayfind/stack/params.h"
+
+namespace wayfind::stack::internal {
+
+/// level.cc. Rotation G <- C from an attitude sample: R_GC = Ry(pitch) Rx(roll) R_KC (the
+/// guide paper's Formula 1 with the yaw left out, since G keeps the camera's heading).
+Eigen::Matrix3d LevelFromImu(const sensors::ImuSample& s);
+/// level.cc. Rotation G <- C that makes `up_C` (in C) the z axis of G.
+Eigen::Matrix3d LevelFromUp(const Eigen::Vector3d& up_C);
+/// level.cc. Reads imu; writes has_up_C, up_C (the hint the plane methods may use).
+void GravityHint(FrameState& s);
+/// level.cc. Reads imu, up_C, fits, seg.regions, cloud. Writes report.R_GC,
+/// report.tilt_from_imu and pts_G. Returns false when gravity is unknown (no attitude sample
+/// and no plane facing up-ish); report.status then says so.
+bool Level(FrameState& s);
+
+/// A plane segmentation method (planes.cc, planes_ransac.cc, planes_normals.cc), owning its
+/// scratch. Reads cloud and, when has_up_C, up_C; writes seg (regions' sums and a region
+/// per pixel, in C).
+class PlaneSegmenter {
+ public:
+  virtual ~PlaneSegmenter() = default;
+  virtual void Segment(const OrganizedCloud& cloud, const Eigen::Vector3d* up_C,
+                       Segmentation& seg) = 0;
+};
+/// Adding a method: one file with its PlaneSegmenter and one line here.
+std::unique_ptr<PlaneSegmenter> MakePlaneSegmenter(const PlaneParams& p, const CameraParams& cam);
+/// planes.cc. Runs `method` and fits every region. Writes seg, fits.
+void SegmentPlanes(PlaneSegmenter& method, FrameState& s);
+
+/// classify.cc. Reads seg, fits, pts_G, report.R_GC. Writes report.planes (statistics in G,
+/// first class), floor_z, cos_level, sin_vertical, report.floor_found, floor_assumed,
+/// camera_height_m, and the "no floor found" status.
+void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s);
+
+/// stairs.cc. The height histogram of level surfaces in a lane ahead, walked in riser steps
+/// from the floor and checked against the step planes. Reads pts_G, seg, report.planes,
+/// floor_z, cos_level, sin_vertical. Writes report.stairs, stair_class, stair_pixel, and
+/// `memory` (stairs going up).
+void DetectStairs(const StairParams& p, FrameState& s, StackMemory& memory);
+
+/// ramps.cc. The largest ramp plane. Reads report.planes; writes report.ramp.
+void ReportRamp(const RampParams& p, FrameState& s);
+
+/// levels.cc. Floor at other levels: large level planes near the floor's height (a landing)
+/// or below it (the foot of stairs), and from on stairs going up a landing a whole number of
+/// risers up. Reads report.planes, stair_class, floor_z, cos_level, memory. Writes level_floor.
+void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& memory);
+
+/// labels.cc. Each plane's final class (stairs' and levels' decisions over classify's) and a
+/// label per pixel from its plane, then the stair's pixels by height. Reads seg,
+/// stair_class, level_floor, stair_pixel. Writes report.planes[].cls and report.labels.
+void AssignLabels(FrameState& s);
+
+/// obstacles.cc. Voxel grid, pass-through, floor removal, Euclidean clusters, boxes. Reads
+/// pts_G, floor_z, report.planes, report.stairs, report.labels. Writes report.obstacles,
+/// report.bumps (sorted by distance) and their pixels in report.labels.
+class ObstacleStage {
+ public:
+  void Run(const ObstacleParams& p, FrameState& s);
+
+ private:
+  std::vector<uint16_t> voxel_count_;
+  std::vector<int> voxel_label_;
+};
+
+/// dropoffs.cc. Where the floor ends ahead and the ground beyond lies lower. Reads pts_G,
+/// floor_z, report.labels, report.floor_assumed. Writes report.dropoff.
+class DropoffStage {
+ public:
+  void Run(const DropoffParams& p, FrameState& s);
+
+ private:
+  std::vector<float> floor_x_, below_z_;
+};
+
+/// terrain.cc. The wheelchair paper's grid: height map, gradients, the connected averaging
+/// mask, five classes; then the bumps only the grid's averaged heights show (a 2 cm cable).
+/// Reads pts_G, floor_z, report.labels, report.bumps. Writes report.grid, adds to
+/// report.bumps.
+class TerrainStage {
+ public:
+  void Run(const TerrainParams& p, FrameState& s);
+
+ private:
+  void Classes(const TerrainParams& p, FrameState& s);
+  void Smooth(const TerrainParams& p, FrameState& s);
+  void GridBumps(const TerrainParams& p, FrameState& s);
+  std::vector<float> sum_, filled_, smooth_h_;
+  std::vector<int> n_, comp_, seen_, stack_;
+  std::vector<uint8_t> hard_, ground_, ramp_cell_;
+};
+
+/// free_directions.cc. Left, ahead and right free within the safety distance (NAVI). Reads
+/// report.grid, report.dropoff. Writes report.free.
+void FindFreeDirections(const FreeParams& p, FrameState& s);
+
+/// smoothness.cc. UPD, VAR and DNV over floor pixels (the guide paper). Reads cloud, pts_G,
+/// report.labels. Writes report.smoothness and report.times.normals_ms.
+void MeasureSmoothness(const SmoothnessParams& p, FrameState& s);
+
+}  // namespace wayfind::stack::internal

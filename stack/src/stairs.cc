@@ -1,0 +1,309 @@
+// Stage: stairs. The height histogram of level surfaces in a lane ahead (the guide paper's),
+// walked up and down from the floor in riser-sized steps; each level checked against a level
+// plane or a strong peak, stairs going up against a riser facing the camera. Then the
+// stair's extent, riser, tread, distance and bearing, the class of its planes and of its
+// pixels by height.
+#include <algorithm>
+#include <cmath>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+namespace {
+
+constexpr double kBin = 0.01;
+constexpr int kHalf = 160;  // the histogram spans +-1.6 m around the floor
+// When the floor is assumed (out of view, as one stands right before or on stairs going
+// up), the first levels may be hidden below the image too: the walk may then begin up to
+// kMaxHidden + 1 risers up.
+constexpr int kMaxHidden = 3;
+
+// What the stages of the stair search hand each other.
+struct StairSearch {
+  std::vector<double> hist;   // counts per height bin above the floor
+  std::vector<double> peaks;  // heights of the smoothed histogram's peaks
+  double total = 0;           // points in the histogram
+  std::vector<double> lv;     // the levels walked, heights above the floor
+  bool up = true;
+  int skipped = 0;               // hidden first levels
+  std::vector<int> level_plane;  // per level, the largest level plane at it (-1 none)
+  size_t supported = 0;          // levels that count, from the first
+  struct LevelStats {
+    double xmin = 1e9, xmax = -1e9, ysum = 0, hsum = 0;
+    int n = 0;
+  };
+  std::vector<LevelStats> ls;  // per supported level, from the lane's points at its height
+};
+
+// The histogram is of heights of level surfaces: not of vertical planes (walls, risers, the
+// pieces at a wall's foot, object faces), whose points pile up at every height, nor of the
+// ceiling. Unfitted pixels count (far treads are too thin to fit as planes).
+bool OnLevelSurface(const FrameState& s, size_t i) {
+  const int reg = s.seg.pixel_region[i];
+  return reg < 0 || (std::abs(s.report.planes[reg].normal_G.z()) > s.sin_vertical &&
+                     s.report.planes[reg].cls != Label::kCeiling);
+}
+
+bool InLane(const StairParams& p, const Eigen::Vector3f& q) {
+  return std::isfinite(q.z()) && q.x() >= 0.3 && q.x() <= p.range_m && std::abs(q.y()) <= p.lane_m;
+}
+
+void Histogram(const StairParams& p, const FrameState& s, StairSearch& st) {
+  st.hist.assign(2 * kHalf + 1, 0.0);
+  for (size_t i = 0; i < s.pts_G.size(); ++i) {
+    const Eigen::Vector3f& q = s.pts_G[i];
+    if (!InLane(p, q) || !OnLevelSurface(s, i)) continue;
+    const int b = static_cast<int>(std::lround((q.z() - s.floor_z) / kBin)) + kHalf;
+    if (b >= 0 && b < static_cast<int>(st.hist.size())) st.hist[b] += 1;
+  }
+  // Gaussian smoothing (sigma 1.5 bins), then peaks.
+  const int nb = static_cast<int>(st.hist.size());
+  std::vector<double> sm(st.hist.size(), 0.0);
+  for (int i = 0; i < nb; ++i) {
+    double acc = 0, w = 0;
+    for (int k = -4; k <= 4; ++k) {
+      const int j = i + k;
+      if (j < 0 || j >= nb) continue;
+      const double g = std::exp(-0.5 * k * k / 2.25);
+      acc += g * st.hist[j];
+      w += g;
+    }
+    sm[i] = acc / w;
+  }
+  st.total = 0;
+  for (double h : st.hist) st.total += h;
+  st.peaks.clear();
+  for (int i = 1; i + 1 < nb; ++i) {
+    if (sm[i] >= sm[i - 1] && sm[i] > sm[i + 1] && sm[i] > std::max(8.0, 0.002 * st.total))
+      st.peaks.push_back((i - kHalf) * kBin);
+  }
+}
+
+// Walks the levels from the floor in riser-sized steps, up (sign +1) or down (-1);
+// `skipped` counts the hidden first levels.
+std::vector<double> Chain(const StairParams& p, bool floor_assumed,
+                          const std::vector<double>& peaks, int sign, int& skipped) {
+  std::vector<double> levels;
+  double last = 0;
+  skipped = 0;
+  for (int guard = 0; guard < 30; ++guard) {
+    double best = 0;
+    bool found = false;
+    for (double pk : peaks) {
+      const double dz = sign * (pk - last);
+      // Hidden first levels: the fewest risers of a valid height that make up dz.
+      const int hidden = static_cast<int>(std::ceil(dz / p.riser_max_m - 1e-9)) - 1;
+      const bool gap = levels.empty() && floor_assumed && hidden >= 1 && hidden <= kMaxHidden &&
+                       dz / (hidden + 1) >= p.riser_min_m;
+      if ((dz >= p.riser_min_m && dz <= p.riser_max_m) || gap) {
+        if (!levels.empty()) {
+          const double prev = levels.size() >= 2
+                                  ? std::abs(levels.back() - levels[levels.size() - 2])
+                                  : std::abs(levels.back()) / (1 + skipped);
+          if (std::abs(dz - prev) > 0.04) continue;
+        }
+        if (!found || std::abs(pk - last) < std::abs(best - last)) {
+          best = pk;
+          found = true;
+        }
+      }
+    }
+    if (!found) break;
+    if (levels.empty() && sign * best > p.riser_max_m)
+      skipped = static_cast<int>(std::ceil(sign * best / p.riser_max_m - 1e-9)) - 1;
+    levels.push_back(best);
+    last = best;
+  }
+  return levels;
+}
+
+// Which of the walked levels count: each must be a level plane in the lane or a strong peak
+// (far treads are too thin in the image to fit as planes, but their points still pile up at
+// one height); stairs going up always show a riser facing the camera.
+void Support(const StairParams& p, const FrameState& s, StairSearch& st) {
+  const SceneReport& r = s.report;
+  st.level_plane.assign(st.lv.size(), -1);
+  for (size_t k = 0; k < st.lv.size(); ++k) {
+    for (size_t i = 0; i < r.planes.size(); ++i) {
+      const Plane& pl = r.planes[i];
+      if (std::abs(pl.normal_G.z()) < s.cos_level || pl.cls == Label::kCeiling) continue;
+      if (std::abs(pl.height_m - st.lv[k]) > 0.03) continue;
+      if (st.level_plane[k] < 0 || pl.pixels > r.planes[st.level_plane[k]].pixels)
+        st.level_plane[k] = static_cast<int>(i);
+    }
+  }
+  auto peak_mass = [&](double h) {
+    const int b = static_cast<int>(std::lround(h / kBin)) + kHalf;
+    double acc = 0;
+    for (int k = -2; k <= 2; ++k) {
+      if (b + k >= 0 && b + k < static_cast<int>(st.hist.size())) acc += st.hist[b + k];
+    }
+    return acc;
+  };
+  st.supported = 0;
+  while (st.supported < st.lv.size() &&
+         (st.level_plane[st.supported] >= 0 ||
+          peak_mass(st.lv[st.supported]) >= std::max(60.0, 0.01 * st.total))) {
+    ++st.supported;
+  }
+  if (st.supported >= 2 && st.up) {
+    bool riser = false;
+    for (const auto& pl : r.planes) {
+      if (std::abs(pl.normal_G.z()) > s.sin_vertical || pl.cls == Label::kUnknown) continue;
+      const double zlo = pl.min_G.z() - s.floor_z, zhi = pl.max_G.z() - s.floor_z;
+      riser = riser || (zlo > -0.05 && zhi < st.lv[st.supported - 1] + 0.05 &&
+                        zhi - zlo < p.riser_max_m + 0.06 && zhi - zlo > 0.5 * p.riser_min_m);
+    }
+    if (!riser) st.supported = 0;
+  }
+}
+
+// The extent and mean height of each level from the lane's points; the riser by least
+// squares through the floor; the classes of the step planes.
+void MeasureLevels(const StairParams& p, FrameState& s, StairSearch& st) {
+  SceneReport& r = s.report;
+  st.ls.assign(st.supported, {});
+  for (size_t i = 0; i < s.pts_G.size(); ++i) {
+    const Eigen::Vector3f& q = s.pts_G[i];
+    if (!InLane(p, q) || !OnLevelSurface(s, i)) continue;
+    const double h = q.z() - s.floor_z;
+    for (size_t k = 0; k < st.supported; ++k) {
+      if (std::abs(h - st.lv[k]) > 0.025) continue;
+      StairSearch::LevelStats& L = st.ls[k];
+      L.xmin = std::min<double>(L.xmin, q.x());
+      L.xmax = std::max<double>(L.xmax, q.x());
+      L.ysum += q.y();
+      L.hsum += h;
+      ++L.n;
+    }
+  }
+  double num = 0, den = 0;
+  for (size_t k = 0; k < st.supported; ++k) {
+    const double h = st.level_plane[k] >= 0 ? r.planes[st.level_plane[k]].height_m
+                                            : st.ls[k].hsum / std::max(1, st.ls[k].n);
+    const double idx = static_cast<double>(k + 1 + st.skipped);
+    num += idx * std::abs(h);
+    den += idx * idx;
+  }
+  r.stairs.riser_m = num / den;
+  for (size_t k = 0; k < st.supported; ++k) {
+    if (st.level_plane[k] >= 0) s.stair_class[st.level_plane[k]] = Label::kStairTread;
+  }
+  // Risers: vertical planes spanning about one riser within the stair's height range.
+  const double top = st.lv[st.supported - 1];
+  const double lo = std::min(0.0, top) - 0.05, hi = std::max(0.0, top) + 0.05;
+  for (size_t i = 0; i < r.planes.size(); ++i) {
+    const Plane& pl = r.planes[i];
+    if (std::abs(pl.normal_G.z()) > s.sin_vertical || pl.cls == Label::kUnknown) continue;
+    const double zlo = pl.min_G.z() - s.floor_z, zhi = pl.max_G.z() - s.floor_z;
+    if (zlo >= lo && zhi <= hi && zhi - zlo < p.riser_max_m + 0.06)
+      s.stair_class[i] = Label::kStairRiser;
+  }
+}
+
+// Edges: up - where each level begins (its nearest x); down - where each ends (its farthest
+// x), the first being where the floor ends. The distance to the first, the tread from their
+// spacing, the bearing.
+void MeasureEdges(const StairParams& p, FrameState& s, const StairSearch& st) {
+  StairReport& sr = s.report.stairs;
+  std::vector<double> edges;
+  if (st.up) {
+    for (size_t k = 0; k < st.supported; ++k) edges.push_back(st.ls[k].xmin);
+    sr.distance_m = edges.front();
+  } else {
+    double fmax = -1e9;
+    for (const Eigen::Vector3f& q : s.pts_G) {
+      if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > p.range_m) continue;
+      if (std::abs(q.z() - s.floor_z) < 0.025) fmax = std::max<double>(fmax, q.x());
+    }
+    edges.push_back(fmax);
+    for (size_t k = 0; k + 1 < st.supported; ++k) edges.push_back(st.ls[k].xmax);
+    sr.distance_m = fmax > 0 ? fmax : st.ls[0].xmin;
+  }
+  std::vector<double> diffs;
+  for (size_t k = 1; k < edges.size(); ++k) {
+    const double dd = edges[k] - edges[k - 1];
+    if (dd > 0.2 && dd < 0.5) diffs.push_back(dd);
+  }
+  if (!diffs.empty()) {
+    std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
+    sr.tread_m = diffs[diffs.size() / 2];
+  }
+  // Hidden first levels: their edges lie a tread each nearer than the first one seen.
+  if (st.skipped && st.up)
+    sr.distance_m =
+        std::max(0.0, sr.distance_m - st.skipped * (sr.tread_m > 0 ? sr.tread_m : 0.29));
+  sr.bearing_rad =
+      std::atan2(st.ls[0].ysum / std::max(1, st.ls[0].n), std::max(0.1, sr.distance_m));
+}
+
+// Pixels of the stair by height: at a level - tread; between levels - riser; a level much
+// deeper than a tread is a landing, floor at another level.
+void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
+  const SceneReport& r = s.report;
+  const double top = st.lv[st.supported - 1];
+  const double lo = std::min(0.0, top) - 0.05, hi = std::max(0.0, top) + 0.05;
+  const double xs0 = st.up ? st.ls[0].xmin - 0.05 : r.stairs.distance_m - 0.05;
+  double xs1 = 0;
+  for (const auto& L : st.ls) xs1 = std::max(xs1, L.xmax);
+  const size_t N = s.pts_G.size();
+  for (size_t i = 0; i < N; ++i) {
+    const Eigen::Vector3f& q = s.pts_G[i];
+    if (!std::isfinite(q.z()) || q.x() < xs0 || q.x() > xs1 + 0.05 || std::abs(q.y()) > p.lane_m)
+      continue;
+    const int reg = s.seg.pixel_region[i];
+    if (reg >= 0) {
+      const Label c =
+          s.stair_class[reg] != Label::kUnknown ? s.stair_class[reg] : r.planes[reg].cls;
+      if (c == Label::kWall || c == Label::kCeiling) continue;
+    }
+    const double h = q.z() - s.floor_z;
+    if (st.up ? (h < 0.03 || h > lo + hi + 0.05) : (h > -0.03 || h < lo - 0.05)) continue;
+    bool at_level = false;
+    for (size_t k = 0; k < st.supported; ++k) at_level = at_level || std::abs(h - st.lv[k]) < 0.025;
+    s.stair_pixel[i] = at_level ? static_cast<uint8_t>(Label::kStairTread)
+                                : static_cast<uint8_t>(Label::kStairRiser);
+  }
+  for (size_t k = 0; k < st.supported; ++k) {
+    if (st.ls[k].xmax - st.ls[k].xmin < 0.6 || (st.up && k + 1 < st.supported)) continue;
+    for (size_t i = 0; i < N; ++i) {
+      if (s.stair_pixel[i] != static_cast<uint8_t>(Label::kStairTread)) continue;
+      if (std::abs(s.pts_G[i].z() - s.floor_z - st.lv[k]) < 0.025)
+        s.stair_pixel[i] = static_cast<uint8_t>(Label::kFloor);
+    }
+  }
+}
+
+}  // namespace
+
+void DetectStairs(const StairParams& p, FrameState& s, StackMemory& memory) {
+  SceneReport& r = s.report;
+  s.stair_pixel.assign(s.pts_G.size(), 0);
+  s.stair_class.assign(r.planes.size(), Label::kUnknown);
+  if (r.floor_found) {
+    StairSearch st;
+    Histogram(p, s, st);
+    int skipped_up = 0, skipped_down = 0;
+    std::vector<double> up = Chain(p, r.floor_assumed, st.peaks, +1, skipped_up);
+    std::vector<double> down = Chain(p, r.floor_assumed, st.peaks, -1, skipped_down);
+    st.up = up.size() >= down.size();
+    st.lv = st.up ? std::move(up) : std::move(down);
+    st.skipped = st.up ? skipped_up : skipped_down;
+    Support(p, s, st);
+    if (st.supported >= 2) {
+      r.stairs.found = true;
+      r.stairs.up = st.up;
+      r.stairs.steps = static_cast<int>(st.supported) + st.skipped;
+      MeasureLevels(p, s, st);
+      MeasureEdges(p, s, st);
+      StairPixels(p, s, st);
+    }
+  }
+  if (r.stairs.found && r.stairs.up && r.stairs.riser_m > 0) {
+    memory.recent_up_riser_m = r.stairs.riser_m;
+    memory.recent_up_stamp_ns = s.frame->stamp_ns;
+  }
+}
+
+}  // namespace wayfind::stack::internal

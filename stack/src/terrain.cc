@@ -1,0 +1,245 @@
+// Stage: terrain (the wheelchair paper). A height map over the floor in G, small gaps
+// filled; the first gradient map against bump and obstacle thresholds (Cockrell et al.,
+// formula 1); the connected averaging mask and the second gradient map for ramps; then the
+// bumps the voxel stage cannot see (a 2 cm cable is within the noise of single points) from
+// the grid's averaged heights.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stages.h"
+
+namespace wayfind::stack::internal {
+
+namespace {
+
+// The gradient of heights `h` at cell (i, j): central differences, missing neighbours 0.
+float Gradient(const DrivabilityGrid& g, const std::vector<float>& h, size_t c, int i, int j) {
+  auto d = [&](int di, int dj) {
+    const int x = i + di, y = j + dj;
+    if (x < 0 || y < 0 || x >= g.nx || y >= g.ny) return 0.0f;
+    const float o = h[static_cast<size_t>(y) * g.nx + x];
+    return std::isfinite(o) ? std::abs(h[c] - o) : 0.0f;
+  };
+  const float gx = d(-1, 0) + d(1, 0), gy = d(0, -1) + d(0, 1);
+  return std::sqrt(gx * gx + gy * gy);
+}
+
+}  // namespace
+
+void TerrainStage::Run(const TerrainParams& p, FrameState& s) {
+  SceneReport& r = s.report;
+  ramp_cell_.clear();
+  if (r.floor_found) {
+    DrivabilityGrid& g = r.grid;
+    g.cell_m = p.cell_m;
+    g.nx = static_cast<int>(std::ceil(p.range_m / g.cell_m));
+    g.ny = static_cast<int>(std::ceil(4.0 / g.cell_m));
+    g.x0 = 0.0;
+    g.y0 = -2.0;
+    const size_t nc = static_cast<size_t>(g.nx) * g.ny;
+    sum_.assign(nc, 0.0f);
+    n_.assign(nc, 0);
+    hard_.assign(nc, 0);    // cells holding obstacle, wall or stair (2) or bump (1) points
+    ground_.assign(nc, 0);  // cells holding floor or ramp points
+    ramp_cell_.assign(nc, 0);
+    for (size_t i = 0; i < s.pts_G.size(); ++i) {
+      const Eigen::Vector3f& q = s.pts_G[i];
+      if (!std::isfinite(q.z())) continue;
+      const int ix = static_cast<int>((q.x() - g.x0) / g.cell_m),
+                iy = static_cast<int>((q.y() - g.y0) / g.cell_m);
+      if (q.x() < g.x0 || ix >= g.nx || iy < 0 || iy >= g.ny) continue;
+      const Label l = static_cast<Label>(r.labels[i]);
+      if (l == Label::kCeiling) continue;
+      const size_t c = static_cast<size_t>(iy) * g.nx + ix;
+      sum_[c] += static_cast<float>(q.z() - s.floor_z);
+      ++n_[c];
+      if (l == Label::kObstacle || l == Label::kWall || l == Label::kStairRiser ||
+          l == Label::kStairTread)
+        hard_[c] = 2;
+      if ((l == Label::kFloor && q.z() - s.floor_z > -kNearLevel) || l == Label::kRamp)
+        ground_[c] = 1;
+      if (l == Label::kBump && hard_[c] == 0) hard_[c] = 1;
+      if (l == Label::kRamp) ramp_cell_[c] = 1;
+    }
+    g.height_m.assign(nc, std::numeric_limits<float>::quiet_NaN());
+    for (size_t c = 0; c < nc; ++c) {
+      if (n_[c]) g.height_m[c] = sum_[c] / static_cast<float>(n_[c]);
+    }
+    // Fill small gaps with the mean of the neighbours that have data.
+    filled_ = g.height_m;
+    for (int j = 1; j + 1 < g.ny; ++j) {
+      for (int i = 1; i + 1 < g.nx; ++i) {
+        const size_t c = static_cast<size_t>(j) * g.nx + i;
+        if (std::isfinite(g.height_m[c])) continue;
+        float sum = 0;
+        int n = 0;
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            const float h = g.height_m[c + dj * g.nx + di];
+            if (std::isfinite(h)) {
+              sum += h;
+              ++n;
+            }
+          }
+        }
+        if (n >= 4) filled_[c] = sum / static_cast<float>(n);
+      }
+    }
+    g.height_m.swap(filled_);
+    Classes(p, s);
+    Smooth(p, s);
+  }
+  if (r.floor_found && !r.grid.cells.empty()) GridBumps(p, s);
+}
+
+// The first gradient map with the bump and obstacle thresholds; lower ground that is not
+// ground to drive on is an obstacle.
+void TerrainStage::Classes(const TerrainParams& p, FrameState& s) {
+  DrivabilityGrid& g = s.report.grid;
+  g.cells.assign(static_cast<size_t>(g.nx) * g.ny, Drivability::kUnknown);
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t c = static_cast<size_t>(j) * g.nx + i;
+      if (!std::isfinite(g.height_m[c])) continue;
+      const float gr = Gradient(g, g.height_m, c, i, j);
+      Drivability dv = Drivability::kFloor;
+      if (gr >= p.obstacle_gradient_m || hard_[c] == 2 ||
+          (g.height_m[c] < -p.bump_max_m && !ground_[c])) {
+        dv = Drivability::kObstacle;
+      } else if (gr >= p.bump_gradient_m || hard_[c] == 1) {
+        dv = Drivability::kBump;
+      }
+      g.cells[c] = dv;
+    }
+  }
+}
+
+// Connected averaging mask: each floor cell's height is averaged over the floor cells of a
+// mask_cells window that belong to its own connected stretch of floor, so no average crosses
+// an obstacle's or a bump's edge into floor beyond it. (Connection is taken over the whole
+// grid, not only inside the window: floor on both sides of a post, joined around it, is the
+// same floor.) Then the second gradient map on the smoothed heights: floor against ramp.
+void TerrainStage::Smooth(const TerrainParams& p, FrameState& s) {
+  DrivabilityGrid& g = s.report.grid;
+  const size_t nc = g.cells.size();
+  smooth_h_.assign(nc, std::numeric_limits<float>::quiet_NaN());
+  const int half = p.mask_cells / 2;
+  comp_.assign(nc, -1);  // connected floor stretch of each cell, -1 none
+  int comps = 0;
+  for (size_t c0 = 0; c0 < nc; ++c0) {
+    if (g.cells[c0] != Drivability::kFloor || comp_[c0] >= 0) continue;
+    comp_[c0] = comps;
+    stack_.assign(1, static_cast<int>(c0));
+    while (!stack_.empty()) {
+      const int e = stack_.back();
+      stack_.pop_back();
+      const int ei = e % g.nx, ej = e / g.nx;
+      const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
+      for (const auto& b : nb) {
+        if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
+        const int f = b[1] * g.nx + b[0];
+        if (comp_[f] >= 0 || g.cells[f] != Drivability::kFloor) continue;
+        comp_[f] = comps;
+        stack_.push_back(f);
+      }
+    }
+    ++comps;
+  }
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t c = static_cast<size_t>(j) * g.nx + i;
+      if (comp_[c] < 0) continue;
+      double sum = 0;
+      int n = 0;
+      for (int y = std::max(0, j - half); y <= std::min(g.ny - 1, j + half); ++y) {
+        const size_t row = static_cast<size_t>(y) * g.nx;
+        for (int x = std::max(0, i - half); x <= std::min(g.nx - 1, i + half); ++x) {
+          if (comp_[row + x] != comp_[c]) continue;
+          sum += g.height_m[row + x];
+          ++n;
+        }
+      }
+      smooth_h_[c] = static_cast<float>(sum / n);
+    }
+  }
+  const float ramp_grad = static_cast<float>(2 * g.cell_m * std::tan(p.ramp_min_deg * M_PI / 180));
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t c = static_cast<size_t>(j) * g.nx + i;
+      if (g.cells[c] != Drivability::kFloor) continue;
+      if (Gradient(g, smooth_h_, c, i, j) > ramp_grad * 1.2f) g.cells[c] = Drivability::kRamp;
+    }
+  }
+}
+
+// Connected bump cells away from obstacles and off ramps (a ramp's own slope makes
+// bump-sized gradients) are bumps, unless the voxel stage reported them already.
+void TerrainStage::GridBumps(const TerrainParams& p, FrameState& s) {
+  SceneReport& r = s.report;
+  const DrivabilityGrid& g = r.grid;
+  seen_.assign(g.cells.size(), 0);
+  std::vector<int> comp;
+  for (int j0 = 0; j0 < g.ny; ++j0) {
+    for (int i0 = 0; i0 < g.nx; ++i0) {
+      const size_t c0 = static_cast<size_t>(j0) * g.nx + i0;
+      if (g.cells[c0] != Drivability::kBump || seen_[c0] || ramp_cell_[c0]) continue;
+      comp.assign(1, static_cast<int>(c0));
+      seen_[c0] = 1;
+      for (size_t k = 0; k < comp.size(); ++k) {
+        const int ci = comp[k] % g.nx, cj = comp[k] / g.nx;
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            const int x = ci + di, y = cj + dj;
+            if (x < 0 || y < 0 || x >= g.nx || y >= g.ny) continue;
+            const size_t f = static_cast<size_t>(y) * g.nx + x;
+            if (g.cells[f] == Drivability::kBump && !seen_[f] && !ramp_cell_[f]) {
+              seen_[f] = 1;
+              comp.push_back(static_cast<int>(f));
+            }
+          }
+        }
+      }
+      int touching = 0;  // cells next to an obstacle cell
+      for (int e : comp) {
+        const int ci = e % g.nx, cj = e / g.nx;
+        bool near = false;
+        for (int dj = -1; dj <= 1 && !near; ++dj) {
+          for (int di = -1; di <= 1 && !near; ++di) {
+            const int x = ci + di, y = cj + dj;
+            near = x >= 0 && y >= 0 && x < g.nx && y < g.ny &&
+                   g.cells[static_cast<size_t>(y) * g.nx + x] == Drivability::kObstacle;
+          }
+        }
+        touching += near;
+      }
+      // The skirt of an obstacle touches it all round; a cable meets a wall at its ends only.
+      if (comp.size() < 4 || touching * 2 > static_cast<int>(comp.size())) continue;
+      ObstacleReport b;
+      b.min_G = Eigen::Vector3d::Constant(1e9);
+      b.max_G = Eigen::Vector3d::Constant(-1e9);
+      double top = 0;
+      for (int e : comp) {
+        const double x = g.x0 + (e % g.nx + 0.5) * g.cell_m, y = g.y0 + (e / g.nx + 0.5) * g.cell_m;
+        b.min_G = b.min_G.cwiseMin(Eigen::Vector3d(x, y, s.floor_z));
+        b.max_G = b.max_G.cwiseMax(Eigen::Vector3d(x, y, s.floor_z));
+        top = std::max<double>(top, g.height_m[e]);
+      }
+      // Averaged heights at a few centimetres' quantisation steps make low gradients of
+      // their own: a bump stands at least bump_min_m above the floor.
+      if (top < p.bump_min_m) continue;
+      b.height_m = std::min(top, p.bump_max_m);
+      b.max_G.z() = s.floor_z + b.height_m;
+      b.center_G = (b.min_G + b.max_G) / 2;
+      b.width_m = b.max_G.y() - b.min_G.y() + g.cell_m;
+      b.distance_m = std::max(0.0, b.min_G.x() - g.cell_m / 2);
+      b.bearing_rad = std::atan2(b.center_G.y(), b.center_G.x());
+      b.points = static_cast<int>(comp.size());
+      bool dup = false;  // already reported by the voxel stage
+      for (const auto& o : r.bumps) dup = dup || (o.center_G - b.center_G).head<2>().norm() < 0.3;
+      if (!dup && b.distance_m < 3.0) r.bumps.push_back(b);
+    }
+  }
+}
+
+}  // namespace wayfind::stack::internal
