@@ -27,6 +27,11 @@ add_dependencies(scenes_test wayfind_scene_data)
 wayfind_unit_test(stack_test stack_test.cc)
 target_link_libraries(stack_test PRIVATE wayfind::stack)
 
+# The stack's stages one by one, on depth images ray-cast in the test (stack/src/stages.h).
+wayfind_unit_test(stack_stages_test stack_stages_test.cc)
+target_link_libraries(stack_stages_test PRIVATE wayfind::stack)
+target_include_directories(stack_stages_test PRIVATE ${PROJECT_SOURCE_DIR}/stack/src)
+
 wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc feedback_belt_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 

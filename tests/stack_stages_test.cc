@@ -1,0 +1,404 @@
+// Unit tests of the stack's stages (stack/src/stages.h) on depth images ray-cast in the test
+// from a few analytic solids (no sim/): a floor, a crease into a ramp, five steps up and
+// down, a box on the floor, a cable, a drop edge. World frame W: x forward, y left, z up,
+// the floor at z = 0 (REP-103).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include "stages.h"
+#include "wayfind/stack/stack.h"
+
+namespace wayfind::stack::internal {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+// A solid: an axis-aligned box, or a ramp (its top face z = hi.z + (x - lo.x) * slope over
+// the box's x and y extent).
+struct Solid {
+  Eigen::Vector3d lo, hi;
+  double slope = 0;  // ramp when > 0
+};
+
+// The nearest hit of the ray o + t d (t > 0) with the solids, or infinity.
+double Cast(const std::vector<Solid>& solids, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Solid& s : solids) {
+    if (s.slope > 0) {
+      // The ramp's top face: n . p = c with n = (-slope, 0, 1), through (lo.x, *, hi.z).
+      const Eigen::Vector3d n(-s.slope, 0, 1);
+      const double den = n.dot(d);
+      if (std::abs(den) < 1e-12) continue;
+      const double t = (n.dot(Eigen::Vector3d(s.lo.x(), 0, s.hi.z())) - n.dot(o)) / den;
+      const Eigen::Vector3d p = o + t * d;
+      if (t > 0 && t < best && p.x() >= s.lo.x() && p.x() <= s.hi.x() && p.y() >= s.lo.y() &&
+          p.y() <= s.hi.y())
+        best = t;
+      continue;
+    }
+    double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+    bool miss = false;
+    for (int a = 0; a < 3 && !miss; ++a) {
+      if (std::abs(d[a]) < 1e-12) {
+        miss = o[a] < s.lo[a] || o[a] > s.hi[a];
+        continue;
+      }
+      double ta = (s.lo[a] - o[a]) / d[a], tb = (s.hi[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      miss = t0 > t1;
+    }
+    if (!miss && t0 > 0 && t0 < best) best = t0;
+  }
+  return best;
+}
+
+// A Kinect v1 frame of `solids` from a camera `height` m above the floor at x = 0, looking
+// along +x pitched `pitch_deg` down; depth in millimetres as the sensor gives it.
+sensors::RgbdFrame Render(const std::vector<Solid>& solids, double height, double pitch_deg,
+                          sensors::TimestampNs stamp = 0) {
+  sensors::RgbdFrame f;
+  f.stamp_ns = stamp;
+  f.intrinsics = sensors::Intrinsics::KinectV1();
+  const sensors::Intrinsics& k = f.intrinsics;
+  f.depth.Resize(k.width, k.height);
+  const Eigen::Matrix3d R_WC =
+      sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
+  const Eigen::Vector3d o(0, 0, height);
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d ray_C((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      const double z = Cast(solids, o, R_WC * ray_C);  // ray_C.z() = 1: t is the depth
+      f.depth.at(u, v) = z < 8.0 ? static_cast<uint16_t>(std::lround(z * 1000)) : 0;
+    }
+  }
+  return f;
+}
+
+Solid Floor(double x0 = -1, double x1 = 10, double z = 0) { return {{x0, -3, z - 1}, {x1, 3, z}}; }
+
+// Five steps of 0.17 m risers and 0.29 m treads from x = x0, up or down, 1.2 m wide, with a
+// landing after.
+std::vector<Solid> FiveSteps(double x0, bool up) {
+  std::vector<Solid> s;
+  if (up) {
+    s.push_back(Floor(-1, x0));
+    for (int i = 1; i <= 5; ++i) {
+      const double x1 = i < 5 ? x0 + i * 0.29 : x0 + 10;
+      s.push_back({{x0 + (i - 1) * 0.29, -0.6, -1}, {x1, 0.6, i * 0.17}});
+    }
+  } else {
+    s.push_back(Floor(-1, x0));
+    for (int i = 1; i <= 5; ++i) {
+      const double x1 = i < 5 ? x0 + i * 0.29 : x0 + 10;
+      s.push_back({{x0 + (i - 1) * 0.29, -0.6, -2}, {x1, 0.6, -i * 0.17}});
+    }
+  }
+  return s;
+}
+
+// Runs the stages in Process's order up to and including `last` on one frame.
+enum class Upto { kClassify, kStairs, kLabels, kObstacles, kDropoffs, kTerrain, kFree };
+
+struct Pipeline {
+  StackParams P;
+  FrameState s;
+  StackMemory memory;
+  std::unique_ptr<PlaneSegmenter> planes;
+  ObstacleStage obstacles;
+  DropoffStage dropoffs;
+  TerrainStage terrain;
+  std::optional<sensors::ImuSample> imu;
+
+  explicit Pipeline(double height = 0) {
+    P.camera.height_m = height;
+    planes = MakePlaneSegmenter(P.planes, P.camera);
+  }
+  const SceneReport& Run(const sensors::RgbdFrame& f, double pitch_deg, bool with_imu, Upto last) {
+    SceneReport& r = s.report;
+    r = SceneReport{};
+    s.frame = &f;
+    imu.reset();
+    if (with_imu) {
+      imu.emplace();
+      imu->stamp_ns = f.stamp_ns;
+      imu->rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
+    }
+    s.imu = imu ? &*imu : nullptr;
+    DepthToCloud(f.depth, f.intrinsics, P.preprocess, s.cloud);
+    r.labels.assign(s.cloud.points_C.size(), 0);
+    GravityHint(s);
+    SegmentPlanes(*planes, s);
+    if (!Level(s)) return r;
+    Classify(P.classify, P.camera, s);
+    if (last == Upto::kClassify) return r;
+    DetectStairs(P.stairs, s, memory);
+    if (last == Upto::kStairs) return r;
+    ReportRamp(P.ramps, s);
+    FindOtherLevels(P.levels, s, memory);
+    AssignLabels(s);
+    if (last == Upto::kLabels) return r;
+    obstacles.Run(P.obstacles, s);
+    if (last == Upto::kObstacles) return r;
+    dropoffs.Run(P.dropoffs, s);
+    if (last == Upto::kDropoffs) return r;
+    terrain.Run(P.terrain, s);
+    if (last == Upto::kTerrain) return r;
+    FindFreeDirections(P.free, s);
+    return r;
+  }
+};
+
+int PlanesOf(const SceneReport& r, Label l) {
+  int n = 0;
+  for (const auto& p : r.planes) n += p.cls == l;
+  return n;
+}
+
+TEST(StageLevel, AttitudeAndFloorPlaneGiveTheSameGravity) {
+  const auto f = Render({Floor()}, 1.3, 30);
+  Pipeline with_imu, without;
+  const SceneReport& a = with_imu.Run(f, 30, true, Upto::kClassify);
+  ASSERT_TRUE(a.floor_found);
+  EXPECT_TRUE(a.tilt_from_imu);
+  const Eigen::Matrix3d R_imu = a.R_GC;
+  const SceneReport& b = without.Run(f, 30, false, Upto::kClassify);
+  ASSERT_TRUE(b.floor_found);
+  EXPECT_FALSE(b.tilt_from_imu);
+  // Up in C agrees within a fraction of a degree.
+  const Eigen::Vector3d up_a = R_imu.transpose().col(2), up_b = b.R_GC.transpose().col(2);
+  EXPECT_LT(std::acos(std::min(1.0, up_a.dot(up_b))), 0.3 * kDeg);
+  EXPECT_NEAR(b.camera_height_m, 1.3, 0.01);
+}
+
+TEST(StageLevel, WithoutAttitudeOrAnUpwardPlaneGravityIsUnknown) {
+  // A wall straight ahead and nothing else: no plane faces up.
+  const auto f = Render({{{2, -3, -1}, {2.2, 3, 5}}}, 1.3, 0);
+  Pipeline p;
+  const SceneReport& r = p.Run(f, 0, false, Upto::kClassify);
+  EXPECT_FALSE(r.floor_found);
+  EXPECT_EQ(r.status.rfind("tilt unknown", 0), 0u) << r.status;
+}
+
+TEST(StageClassify, AFlatFloorIsOneFloorPlaneAtTheCameraHeight) {
+  const auto f = Render({Floor()}, 1.3, 30);
+  Pipeline p;
+  const SceneReport& r = p.Run(f, 30, true, Upto::kClassify);
+  ASSERT_TRUE(r.floor_found);
+  EXPECT_FALSE(r.floor_assumed);
+  EXPECT_NEAR(r.camera_height_m, 1.3, 0.01);
+  EXPECT_EQ(PlanesOf(r, Label::kFloor), 1);
+  EXPECT_EQ(PlanesOf(r, Label::kRamp), 0);
+  EXPECT_EQ(PlanesOf(r, Label::kWall), 0);
+}
+
+TEST(StageClassify, AnExpectedHeightRejectsATableTopAsTheFloor) {
+  // A camera 1.3 m up sees a large table top 0.75 m up that hides most of the floor.
+  const auto f = Render({Floor(), {{0.3, -2, 0}, {3, 2, 0.75}}}, 1.3, 40);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 40, true, Upto::kClassify);
+  ASSERT_TRUE(r.floor_found);
+  EXPECT_NEAR(r.camera_height_m, 1.3, 0.02) << "the table top was taken for the floor";
+}
+
+TEST(StageRamps, ACreaseIntoAOneInTwelveRampIsARampGoingUp) {
+  const double slope = 1.0 / 12;
+  const auto f = Render({Floor(-1, 1.5), {{1.5, -1, -1}, {4.5, 1, 0}, slope}}, 1.3, 25);
+  Pipeline p;
+  const SceneReport& r = p.Run(f, 25, true, Upto::kLabels);
+  ASSERT_TRUE(r.ramp.found);
+  EXPECT_TRUE(r.ramp.up);
+  EXPECT_NEAR(r.ramp.slope_deg, std::atan(slope) / kDeg, 0.3);
+  EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.15);
+  EXPECT_FALSE(r.stairs.found);
+}
+
+TEST(StageStairs, FiveStepsUpAreFiveStepsUpAtTheirFirstEdge) {
+  const auto f = Render(FiveSteps(1.5, true), 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kLabels);
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_TRUE(r.stairs.up);
+  EXPECT_EQ(r.stairs.steps, 5);
+  EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.01);
+  EXPECT_NEAR(r.stairs.distance_m, 1.5, 0.1);
+  EXPECT_NEAR(r.stairs.tread_m, 0.29, 0.04);
+  EXPECT_GT(PlanesOf(r, Label::kStairTread), 0);
+  EXPECT_GT(PlanesOf(r, Label::kStairRiser), 0);
+  EXPECT_TRUE(p.memory.recent_up_riser_m > 0.15) << "stairs going up are remembered";
+}
+
+TEST(StageStairs, FiveStepsDownAreStepsDownWhereTheFloorEnds) {
+  const auto f = Render(FiveSteps(1.6, false), 1.3, 35);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 35, true, Upto::kLabels);
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_FALSE(r.stairs.up);
+  EXPECT_GE(r.stairs.steps, 2);
+  EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.015);
+  EXPECT_NEAR(r.stairs.distance_m, 1.6, 0.1);
+}
+
+TEST(StageStairs, AFlatFloorHasNoStairs) {
+  const auto f = Render({Floor()}, 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kLabels);
+  EXPECT_FALSE(r.stairs.found);
+  EXPECT_EQ(p.memory.recent_up_riser_m, 0);
+}
+
+TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
+  const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kObstacles);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const ObstacleReport& o = r.obstacles[0];
+  EXPECT_NEAR(o.distance_m, 2.0, 0.06);
+  EXPECT_NEAR(o.height_m, 0.3, 0.03);
+  EXPECT_GT(o.bearing_rad, 0) << "the box is on the left";
+  EXPECT_TRUE(r.bumps.empty());
+  long obstacle_px = 0;
+  for (uint8_t l : r.labels) obstacle_px += l == static_cast<uint8_t>(Label::kObstacle);
+  EXPECT_GT(obstacle_px, 100);
+}
+
+TEST(StageObstacles, ATwoCentimetreCableIsABumpNeverAnObstacle) {
+  const auto f = Render({Floor(), {{1.6, -1.5, 0}, {1.62, 1.5, 0.02}}}, 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kTerrain);
+  EXPECT_TRUE(r.obstacles.empty());
+  ASSERT_FALSE(r.bumps.empty());
+  EXPECT_NEAR(r.bumps[0].distance_m, 1.6, 0.1);
+  EXPECT_LT(r.bumps[0].height_m, 0.05);
+}
+
+TEST(StageDropoffs, AFloorEndingSixtyCentimetresAboveTheGroundIsADropOffAtItsEdge) {
+  const auto f = Render({Floor(-1, 2.0), Floor(2.0, 10, -0.6)}, 1.3, 35);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 35, true, Upto::kDropoffs);
+  ASSERT_TRUE(r.dropoff.found);
+  EXPECT_NEAR(r.dropoff.distance_m, 2.0, 0.1);
+  EXPECT_NEAR(r.dropoff.drop_m, 0.6, 0.05);
+  EXPECT_TRUE(r.obstacles.empty());
+}
+
+TEST(StageDropoffs, AFlatFloorHasNoDropOff) {
+  const auto f = Render({Floor()}, 1.3, 35);
+  Pipeline p(1.3);
+  EXPECT_FALSE(p.Run(f, 35, true, Upto::kDropoffs).dropoff.found);
+}
+
+TEST(StageTerrainAndFree, AWallAcrossTheWayBlocksAheadOnly) {
+  // A box wall 1.2 m ahead, 0.8 m wide, straight ahead: left and right stay free.
+  const auto f = Render({Floor(), {{1.2, -0.4, 0}, {1.4, 0.4, 1.0}}}, 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kFree);
+  ASSERT_FALSE(r.grid.cells.empty());
+  int obstacle_cells = 0, floor_cells = 0;
+  for (Drivability c : r.grid.cells) {
+    obstacle_cells += c == Drivability::kObstacle;
+    floor_cells += c == Drivability::kFloor;
+  }
+  EXPECT_GT(obstacle_cells, 10);
+  EXPECT_GT(floor_cells, 500);
+  EXPECT_FALSE(r.free.ahead);
+  EXPECT_NEAR(r.free.ahead_m, 1.2, 0.1);
+  EXPECT_TRUE(r.free.left);
+  EXPECT_TRUE(r.free.right);
+}
+
+TEST(StackParamsFile, EverySectionLoadsAndAnUnknownKeyNamesItsLineAndField) {
+  const std::string path = ::testing::TempDir() + "/wayfind_params.yaml";
+  {
+    std::ofstream o(path);
+    o << "planes:\n  method: ransac\n  ransac_iterations: 50\nstairs:\n  riser_max_m: 0.2\n"
+         "terrain:\n  mask_cells: 9\ncamera:\n  height_m: 1.1\n";
+  }
+  const StackParams p = LoadStackParams(path);
+  EXPECT_EQ(p.planes.method, PlaneMethod::kRansac);
+  EXPECT_EQ(p.planes.ransac_iterations, 50);
+  EXPECT_DOUBLE_EQ(p.stairs.riser_max_m, 0.2);
+  EXPECT_EQ(p.terrain.mask_cells, 9);
+  EXPECT_DOUBLE_EQ(p.camera.height_m, 1.1);
+  {
+    std::ofstream o(path);
+    o << "stairs:\n  riser_max_m: 0.2\n  riser_maximum: 0.3\n";
+  }
+  try {
+    LoadStackParams(path);
+    FAIL() << "an unknown key was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: field 'stairs.riser_maximum': unknown key"),
+              std::string::npos)
+        << e.what();
+  }
+  {
+    std::ofstream o(path);
+    o << "obstacles:\n  voxel_m: fast\n";
+  }
+  EXPECT_THROW(LoadStackParams(path), std::runtime_error);
+  {
+    std::ofstream o(path);
+    o << "terrain:\n  mask_cells: 100\n";
+  }
+  try {
+    LoadStackParams(path);
+    FAIL() << "an invalid value was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("terrain: mask_cells"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+TEST(StackParamsValidate, EveryStageRejectsNonsense) {
+  StackParams p;
+  EXPECT_EQ(p.Validate(), "");
+  auto bad = [](auto mutate) {
+    StackParams q;
+    mutate(q);
+    return q.Validate();
+  };
+  EXPECT_NE(bad([](StackParams& q) { q.planes.cell_px = 1; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.classify.ramp_max_deg = 1; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.stairs.riser_min_m = 0.3; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.obstacles.voxel_m = std::nan(""); }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.dropoffs.min_points = 0; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.terrain.cell_m = 0.001; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.free.safety_distance_m = -1; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.smoothness.r2_m = 0.01; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.color_floor.canny_high = 1; }), "");
+  EXPECT_NE(bad([](StackParams& q) { q.camera.height_m = -1; }), "");
+  EXPECT_EQ(bad([](StackParams& q) { q.levels.min_extent_m = -1; }).rfind("levels:", 0), 0u);
+}
+
+TEST(StackTimes, EveryStageIsTimedAndNamed) {
+  const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);
+  Stack st;
+  sensors::ImuSample imu;
+  imu.rpy_rad = Eigen::Vector3d(0, 30 * kDeg, 0);
+  const SceneReport& r = st.Process(f, imu);
+  ASSERT_TRUE(r.valid) << r.status;
+  const auto e = r.times.Entries();
+  ASSERT_GE(e.size(), 15u);
+  EXPECT_STREQ(e.front().name, "preprocess");
+  EXPECT_STREQ(e.back().name, "total");
+  double sum = 0;
+  for (const auto& x : e) {
+    EXPECT_GE(x.ms, 0) << x.name;
+    if (std::string(x.name) != "total" && std::string(x.name) != "normals") sum += x.ms;
+  }
+  EXPECT_LE(sum, r.times.total_ms + 1e-6);
+  EXPECT_GT(r.times.obstacles_ms, 0);
+  EXPECT_GT(r.times.ramps_ms + r.times.dropoffs_ms + r.times.free_ms, 0);
+}
+
+}  // namespace
+}  // namespace wayfind::stack::internal
