@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "session.h"
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/feedback/wheelchair.h"
@@ -39,17 +40,15 @@ int Run(const ReplayArgs& a) {
   }
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
-  stack::StackParams p;
-  p.camera.height_m = a.camera_height;
-  stack::Stack st(p);
-  feedback::Guide guide;
-  feedback::WheelchairAdvisor advisor;
+  SessionOptions so;
+  so.stack.camera.height_m = a.camera_height;
+  so.wheelchair = a.user == "wheelchair";
+  so.use_attitude = !a.no_imu;
+  Session session(so);
   const auto& imu = seq->imu_samples();
   size_t ii = 0;
-  std::optional<sensors::ImuSample> att;
   sensors::RgbdFrame f;
   int frames = 0, valid = 0;
-  std::string last_reason;
   while (true) {
     try {
       if (!seq->Next(f)) break;
@@ -57,23 +56,17 @@ int Run(const ReplayArgs& a) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
     }
-    while (ii < imu.size() && imu[ii].stamp_ns <= f.stamp_ns) att = imu[ii++];
-    if (a.no_imu || (att && !att->rpy_rad)) att.reset();
+    FeedAttitude(imu, f.stamp_ns, ii, session);
     const double t = f.stamp_ns * 1e-9;
-    const auto& r = st.Process(f, att);
+    const Session::Output& out = session.Frame(t, f);
     ++frames;
-    valid += r.valid;
-    if (a.user == "guide") {
-      auto out = guide.Update(t, r);
-      if (belt) belt->Deliver(t, out);
-      for (const auto& m : out.speech) std::cout << feedback::ConsoleLine(m) << "\n";
+    valid += out.report->valid;
+    if (so.wheelchair) {
+      if (out.command_changed) std::cout << feedback::CommandLine(t, out.command) << "\n";
     } else {
-      const auto c = advisor.Update(t, r, 0.5);
-      if (c.reason != last_reason) {
-        std::cout << "[" << t << " s] limit " << c.speed_limit_mps << " m/s"
-                  << (c.stop ? " STOP" : "") << ": " << c.reason << "\n";
-        last_reason = c.reason;
-      }
+      feedback::GuideOutput g = out.guide;
+      if (belt) belt->Deliver(t, g);
+      for (const auto& m : g.speech) std::cout << feedback::ConsoleLine(m) << "\n";
     }
   }
   if (belt) belt->Off(static_cast<double>(f.stamp_ns) * 1e-9);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "wayfind/feedback/sinks.h"
@@ -17,28 +18,26 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
     if (o.print) o.print(s);
   };
   LiveResult res;
-  stack::StackParams sp;
-  sp.camera.height_m = o.camera_height_m;
-  stack::Stack st(sp);
-  feedback::Guide guide;
-  feedback::WheelchairAdvisor advisor;
-  std::optional<sensors::ImuSample> att;
-  double att_arrival_s = -1e9;
+  SessionOptions so;
+  so.stack.camera.height_m = o.camera_height_m;
+  so.wheelchair = o.wheelchair;
+  so.imu_max_age_s = o.imu_max_age_s;
+  Session session(so);
   bool imu_reported_lost = false;
   std::vector<double> stack_ms;
   sensors::RgbdFrame frame;
-  // A command is printed when it changes; numbers inside the reason do not count as a change.
-  auto command = [&](double t, const feedback::WheelchairCommand& c) {
-    if (res.commands.empty() ||
-        feedback::ReasonGist(res.commands.back().reason) != feedback::ReasonGist(c.reason) ||
-        res.commands.back().stop != c.stop) {
+  // What the session says: the guide's messages, or each change of the wheelchair's command.
+  auto tell = [&](double t, const Session::Output& out) {
+    if (o.wheelchair) {
+      if (!out.command_changed) return;
+      const feedback::WheelchairCommand& c = out.command;
       res.commands.push_back({t, c.speed_limit_mps, c.stop, c.reason});
       print(feedback::CommandLine(t, c));
+      return;
     }
-  };
-  auto speak = [&](feedback::GuideOutput out) {
-    if (o.belt) o.belt->Deliver(now_s(), out);
-    for (const auto& m : out.speech) {
+    feedback::GuideOutput g = out.guide;
+    if (o.belt) o.belt->Deliver(now_s(), g);
+    for (const auto& m : g.speech) {
       res.messages.push_back(m);
       print(feedback::ConsoleLine(m));
     }
@@ -63,13 +62,12 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
       if (!s) break;
       ++res.imu_samples;
       if (o.record) o.record->AddImu(*s);
-      if (s->rpy_rad) {
-        att = s;
-        att_arrival_s = now_s();
-        imu_reported_lost = false;
-      }
+      const double ta = now_s();
+      session.AddAttitude(ta, *s);
+      if (session.AttitudeAge(ta) == 0) imu_reported_lost = false;
     }
-    if (imu != nullptr && !imu_reported_lost && att && now_s() - att_arrival_s > o.imu_max_age_s) {
+    const double age = session.AttitudeAge(now_s());
+    if (imu != nullptr && !imu_reported_lost && std::isfinite(age) && age > o.imu_max_age_s) {
       print("attitude sensor silent: tilt now comes from the floor");
       imu_reported_lost = true;
     }
@@ -82,26 +80,16 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
     if (rs == sensors::ReadStatus::kTimeout) {
       ++res.camera_timeouts;
       if (!o.run_stack) continue;
-      if (o.wheelchair) {
-        command(tf, advisor.Tick(tf));
-      } else {
-        speak(guide.Tick(tf));
-      }
+      tell(tf, session.Tick(tf));
       continue;
     }
     ++res.frames;
     if (o.record) o.record->AddFrame(frame);
     if (!o.run_stack) continue;
-    const bool att_fresh = att && tf - att_arrival_s <= o.imu_max_age_s;
-    const auto c0 = Clock::now();
-    const auto& report = st.Process(frame, att_fresh ? att : std::nullopt);
-    stack_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - c0).count());
-    res.valid_frames += report.valid;
-    if (o.wheelchair) {
-      command(tf, advisor.Update(tf, report, o.chair_speed_mps));
-    } else {
-      speak(guide.Update(tf, report));
-    }
+    const Session::Output& out = session.Frame(tf, frame, o.chair_speed_mps);
+    stack_ms.push_back(out.report->times.total_ms);
+    res.valid_frames += out.report->valid;
+    tell(tf, out);
   }
   if (!stack_ms.empty()) {
     std::nth_element(stack_ms.begin(), stack_ms.begin() + stack_ms.size() / 2, stack_ms.end());

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "session.h"
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/feedback/wheelchair.h"

@@ -9,12 +9,10 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   LoopResult res;
   sim::ScenarioRun run(sc, true);
-  stack::StackParams sp;
-  sp.camera.height_m = sc.walker.camera_height_m;
-  stack::Stack st(sp);
-  feedback::Guide guide;
-  feedback::WheelchairAdvisor advisor;
-  std::optional<sensors::ImuSample> imu;
+  SessionOptions so;
+  so.stack.camera.height_m = sc.walker.camera_height_m;
+  so.wheelchair = opt.user == User::kWheelchair;
+  Session session(so);
   std::vector<double> stack_ms;
   double user_stop_until = -1;          // the simulated pedestrian waits after a danger message
   bool user_halted = false;             // stopped for good (a drop-off ahead)
@@ -35,13 +33,13 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
         // free way ahead.
         // A drop-off halts the user until it is known for stairs going down, which are then
         // taken carefully.
-        if (m.kind == "dropoff" && t > stairs_down_known_until) user_halted = true;
-        if (m.kind == "stairs" && m.text.find("down") != std::string::npos) {
+        if (m.kind == feedback::MessageKind::kDropoff && t > stairs_down_known_until)
+          user_halted = true;
+        if (m.kind == feedback::MessageKind::kStairs && m.action == feedback::Action::kStairsDown) {
           user_halted = false;
           stairs_down_known_until = t + 10.0;
         }
-        if (m.priority == feedback::Priority::kDanger ||
-            m.text.find("no way") != std::string::npos) {
+        if (m.priority == feedback::Priority::kDanger || m.action == feedback::Action::kNoWay) {
           user_stop_until = t + 1.0;
         }
       }
@@ -50,16 +48,11 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
       for (const auto& b : out.beeps) res.audio.AddBeep(t, b);
     }
   };
-  feedback::WheelchairCommand said;  // the last command reported through on_command
-  said.reason = "(none)";
-  auto advise = [&](double t, const feedback::WheelchairCommand& c, bool record) {
+  auto advise = [&](double t, const Session::Output& o, bool record) {
+    const feedback::WheelchairCommand& c = o.command;
     if (record) res.commands.push_back({t, c.speed_limit_mps, c.stop, c.reason});
     run.walker().SetSpeedLimit(c.speed_limit_mps);
-    if (c.stop != said.stop ||
-        feedback::ReasonGist(c.reason) != feedback::ReasonGist(said.reason)) {
-      said = c;
-      if (opt.on_command) opt.on_command(t, c);
-    }
+    if (o.command_changed && opt.on_command) opt.on_command(t, c);
   };
   sim::ScenarioRun::Output what;
   sensors::RgbdFrame frame;
@@ -68,15 +61,16 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     const double t = run.time_s();
     if (what == sim::ScenarioRun::Output::kImu) {
       if (fault_at(t, Fault::Kind::kImuGone)) {
-        imu.reset();
+        session.LoseAttitude();
       } else {
-        imu = run.imu();
+        session.AddAttitude(t, run.imu());
       }
       // Between frames the watchdog keeps time.
+      const Session::Output& o = session.Tick(t);
       if (opt.user == User::kWheelchair) {
-        advise(t, advisor.Tick(t), t - last_frame_t > 0.1);
+        advise(t, o, t - last_frame_t > 0.1);
       } else {
-        deliver(guide.Tick(t), t);
+        deliver(o.guide, t);
       }
       continue;
     }
@@ -89,15 +83,16 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
         frame.depth.mm[i] = static_cast<uint16_t>((i * 7919) % 65535 + 1);
     }
     last_frame_t = t;
-    const stack::SceneReport& r = st.Process(frame, imu);
+    const Session::Output& o = session.Frame(t, frame, run.walker().commanded_speed());
+    const stack::SceneReport& r = *o.report;
     ++res.frames;
     res.valid_frames += r.valid;
     stack_ms.push_back(r.times.total_ms);
     if (opt.on_frame) opt.on_frame(frame, r, run);
     if (opt.user == User::kWheelchair) {
-      advise(t, advisor.Update(t, r, run.walker().commanded_speed()), true);
+      advise(t, o, true);
     } else {
-      deliver(guide.Update(t, r), t);
+      deliver(o.guide, t);
       double limit = -1;
       if (t < user_stop_until) limit = 0;
       // Halted by a drop-off: edge closer to probe it (as a cane user would), never nearer

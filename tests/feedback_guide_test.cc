@@ -18,19 +18,19 @@ stack::SceneReport Clear() {
 }
 
 TEST(TableOne, SentencesOfTheNaviPaper) {
-  EXPECT_EQ(TableOneInstruction(true, false, false, false, false, false),
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, false, false).text,
             "Attention, obstacle in front of you. You should turn left.");
-  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, false),
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, false).text,
             "Attention, obstacle in front of you. You should turn right.");
-  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, true),
+  EXPECT_EQ(TableOneInstruction(true, false, false, false, true, true).text,
             "Attention, there's no way.");
-  EXPECT_EQ(TableOneInstruction(true, true, false, false, false, false),
+  EXPECT_EQ(TableOneInstruction(true, true, false, false, false, false).text,
             "Attention, obstacle in front of you. Step to the left.");
-  EXPECT_EQ(TableOneInstruction(true, false, false, true, false, false),
+  EXPECT_EQ(TableOneInstruction(true, false, false, true, false, false).text,
             "Attention, obstacle in front of you. Step to the right.");
-  EXPECT_EQ(TableOneInstruction(false, true, true, true, false, false),
+  EXPECT_EQ(TableOneInstruction(false, true, true, true, false, false).text,
             "Attention, available way is left, ahead and right.");
-  EXPECT_EQ(TableOneInstruction(false, false, true, false, true, true),
+  EXPECT_EQ(TableOneInstruction(false, false, true, false, true, true).text,
             "Attention, available way is ahead.");
 }
 
@@ -59,7 +59,7 @@ TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
   int said = 0;
   auto ramp_messages = [&](const GuideOutput& o) {
     int n = 0;
-    for (const auto& m : o.speech) n += m.kind == "ramp";
+    for (const auto& m : o.speech) n += m.kind == MessageKind::kRamp;
     return n;
   };
   // A rough floor: a "ramp" flipping up and down every frame is never announced.
@@ -107,7 +107,7 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
     const auto out = g.Update(0.3 + 0.1 * i, r);
     said += bumps_said(out);
     for (const auto& m : out.speech)
-      if (m.kind == "bump") text = m.text;
+      if (m.kind == MessageKind::kBump) text = m.text;
   }
   EXPECT_EQ(said, 1);
   EXPECT_EQ(text, "Bump on the floor, 1.5 metres ahead. Step over it.");

@@ -9,14 +9,12 @@ namespace {
 
 constexpr const char* kKindNames[] = {"path", "obstacle", "stairs", "ramp", "dropoff",
                                       "wall", "sensor",   "bump",   "other"};
-constexpr int kKindCount = static_cast<int>(std::size(kKindNames));
+static_assert(std::size(kKindNames) == kMessageKinds, "one name per message kind");
+constexpr const char* kActionNames[] = {"none",      "stop",       "no_way",     "go_straight",
+                                        "step_left", "step_right", "turn_left",  "turn_right",
+                                        "step_over", "stairs_up",  "stairs_down"};
 
-int KindIndex(const std::string& k) {
-  for (int i = 0; i < kKindCount; ++i) {
-    if (k == kKindNames[i]) return i;
-  }
-  return kKindCount - 1;  // "other"
-}
+int KindIndex(MessageKind k) { return static_cast<int>(k); }
 
 std::string Metres(double d) {
   std::ostringstream o;
@@ -30,6 +28,16 @@ std::string Metres(double d) {
 }
 
 }  // namespace
+
+const char* MessageKindName(MessageKind k) {
+  const int i = static_cast<int>(k);
+  return i >= 0 && i < kMessageKinds ? kKindNames[i] : "invalid";
+}
+
+const char* ActionName(Action a) {
+  const size_t i = static_cast<size_t>(a);
+  return i < std::size(kActionNames) ? kActionNames[i] : "invalid";
+}
 
 std::optional<int> MotorForBearing(double b) {
   if (!std::isfinite(b) || std::abs(b) > M_PI / 2) return std::nullopt;
@@ -53,38 +61,37 @@ BeltPattern BeltFor(const std::vector<std::pair<double, double>>& things) {
   return p;
 }
 
-std::string TableOneInstruction(bool obstacle, bool left, bool ahead, bool right, bool wall_left,
+Instruction TableOneInstruction(bool obstacle, bool left, bool ahead, bool right, bool wall_left,
                                 bool wall_right) {
   if (obstacle) {
     const std::string head = "Attention, obstacle in front of you. ";
-    if (ahead) return head + "Go straight.";
-    if (left) return head + "Step to the left.";
-    if (right) return head + "Step to the right.";
-    if (wall_left && wall_right) return "Attention, there's no way.";
-    if (wall_left) return head + "You should turn right.";
-    return head + "You should turn left.";
+    if (ahead) return {head + "Go straight.", Action::kGoStraight};
+    if (left) return {head + "Step to the left.", Action::kStepLeft};
+    if (right) return {head + "Step to the right.", Action::kStepRight};
+    if (wall_left && wall_right) return {"Attention, there's no way.", Action::kNoWay};
+    if (wall_left) return {head + "You should turn right.", Action::kTurnRight};
+    return {head + "You should turn left.", Action::kTurnLeft};
   }
-  if (left && ahead && right) return "Attention, available way is left, ahead and right.";
-  if (left && ahead) return "Attention, available way is left and ahead.";
-  if (ahead && right) return "Attention, available way is ahead and right.";
-  if (left && right) return "Attention, available way is left and right.";
-  if (ahead) return "Attention, available way is ahead.";
-  if (left) return "Attention, available way is left.";
-  if (right) return "Attention, available way is right.";
-  return "Attention, there's no way.";
+  if (left && ahead && right) return {"Attention, available way is left, ahead and right."};
+  if (left && ahead) return {"Attention, available way is left and ahead."};
+  if (ahead && right) return {"Attention, available way is ahead and right."};
+  if (left && right) return {"Attention, available way is left and right."};
+  if (ahead) return {"Attention, available way is ahead."};
+  if (left) return {"Attention, available way is left."};
+  if (right) return {"Attention, available way is right."};
+  return {"Attention, there's no way.", Action::kNoWay};
 }
 
-void Guide::Say(double t, Priority pr, const std::string& kind, const std::string& text,
-                GuideOutput& out, const std::string& key_in) {
+void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
+                const std::string& key_in, Action action) {
   // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
   // 1.5 m" are one situation, repeated only after the hold time.
-  static_assert(kKindCount == kKinds, "one name per message kind");
   const std::string key = key_in.empty() ? text : key_in;
   const int k = KindIndex(kind);
   if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;
   last_by_kind_[k] = key;
   last_by_kind_t_[k] = t;
-  Message m{t, pr, kind, text};
+  Message m{t, pr, kind, text, action};
   // Danger pre-empts: it goes first.
   auto it = out.speech.begin();
   while (it != out.speech.end() && it->priority >= pr) ++it;
@@ -99,9 +106,10 @@ GuideOutput Guide::Tick(double t) {
   }
   // Silence after an invalid report is the same situation: said once until a valid report.
   if (t - last_valid_t_ > p_.sensor_timeout_s && !sensor_lost_) {
-    last_by_kind_[KindIndex("sensor")].clear();
+    last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, "sensor", "Sensor lost. Stop.", out, "lost");
+    Say(t, Priority::kDanger, MessageKind::kSensor, "Sensor lost. Stop.", out, "lost",
+        Action::kStop);
   }
   return out;
 }
@@ -113,15 +121,16 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     last_valid_t_ = t;
   }
   if (!r.valid) {
-    if (!sensor_lost_) last_by_kind_[KindIndex("sensor")].clear();
+    if (!sensor_lost_) last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, "sensor", "Cannot see: " + r.status + ". Stop.", out, "lost");
+    Say(t, Priority::kDanger, MessageKind::kSensor, "Cannot see: " + r.status + ". Stop.", out,
+        "lost", Action::kStop);
     return out;
   }
   if (sensor_lost_) {
     sensor_lost_ = false;
-    last_by_kind_[KindIndex("sensor")].clear();
-    Say(t, Priority::kInfo, "sensor", "Sensor back.", out);
+    last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
+    Say(t, Priority::kInfo, MessageKind::kSensor, "Sensor back.", out);
   }
   last_valid_t_ = t;
   std::vector<std::pair<double, double>> belt;
@@ -135,13 +144,15 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
     danger = danger || near_down;
-    Say(t, near_down ? Priority::kDanger : Priority::kWarning, "stairs", o.str(), out,
-        std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""));
+    Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(), out,
+        std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""),
+        r.stairs.up ? Action::kStairsUp : Action::kStairsDown);
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     danger = true;
-    Say(t, Priority::kDanger, "dropoff",
-        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff");
+    Say(t, Priority::kDanger, MessageKind::kDropoff,
+        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff",
+        Action::kStop);
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
   // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
@@ -152,7 +163,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     std::ostringstream o;
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";
-    Say(t, Priority::kInfo, "ramp", o.str(), out, r.ramp.up ? "up" : "down");
+    Say(t, Priority::kInfo, MessageKind::kRamp, o.str(), out, r.ramp.up ? "up" : "down");
   }
   // A bump in the way (a cable, a threshold: traversable, but a trip for a cane user), once it
   // persists: the floor's noise makes a lone bump now and then.
@@ -164,8 +175,9 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   bump_streak_ = bump ? bump_streak_ + 1 : 0;
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
-    Say(t, Priority::kWarning, "bump",
-        "Bump on the floor, " + Metres(bump->distance_m) + " ahead. Step over it.", out, "bump");
+    Say(t, Priority::kWarning, MessageKind::kBump,
+        "Bump on the floor, " + Metres(bump->distance_m) + " ahead. Step over it.", out, "bump",
+        Action::kStepOver);
   }
   // Table I from the free directions and the nearest obstacle in front.
   bool obstacle_front = false;
@@ -187,12 +199,13 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     if (dist > 1.5) continue;
     (pl.centroid_G.y() > 0 ? wall_left : wall_right) = true;
   }
-  const std::string path =
+  const Instruction path =
       TableOneInstruction(obstacle_front, r.free.left, r.free.ahead && !obstacle_front,
                           r.free.right, wall_left, wall_right);
   if (!danger) {
     Say(t, obstacle_front ? Priority::kWarning : Priority::kInfo,
-        obstacle_front ? "obstacle" : "path", path, out);
+        obstacle_front ? MessageKind::kObstacle : MessageKind::kPath, path.text, out, "",
+        path.action);
   }
   out.belt = BeltFor(belt);
   return out;

@@ -80,7 +80,7 @@ std::string JsonLine(const Message& m) {
   std::ostringstream o;
   o.precision(3);
   o << std::fixed << "{\"t\": " << m.t << ", \"priority\": \"" << PriorityName(m.priority)
-    << "\", \"kind\": \"" << JsonEscape(m.kind) << "\", \"text\": \"" << JsonEscape(m.text)
+    << "\", \"kind\": \"" << MessageKindName(m.kind) << "\", \"text\": \"" << JsonEscape(m.text)
     << "\"}";
   return o.str();
 }
@@ -127,7 +127,7 @@ bool BeltLink::Send(double t, const BeltPattern& p) {
 void BeltLink::Deliver(double t, GuideOutput& out) {
   if (Send(t, out.belt) || failure_said_) return;
   failure_said_ = true;
-  out.speech.push_back({t, Priority::kWarning, "sensor", "Belt disconnected."});
+  out.speech.push_back({t, Priority::kWarning, MessageKind::kSensor, "Belt disconnected."});
 }
 
 void BeltLink::Write(const std::string& line) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,11 +17,44 @@ namespace wayfind::feedback {
 
 enum class Priority { kInfo = 0, kWarning = 1, kDanger = 2 };
 
+/// What a message is about. Each kind has its own repetition slot in the guide.
+enum class MessageKind : uint8_t {
+  kPath,      // the free directions (Table I)
+  kObstacle,  // an obstacle in front and the way around it (Table I)
+  kStairs,
+  kRamp,
+  kDropoff,
+  kWall,
+  kSensor,  // cannot see, sensor lost, sensor back
+  kBump,
+  kOther,
+};
+inline constexpr int kMessageKinds = 9;
+/// "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor", "bump", "other".
+const char* MessageKindName(MessageKind k);
+
+/// What a message asks of the user; the simulated user acts on this, never on the text.
+enum class Action : uint8_t {
+  kNone,   // news: a ramp, the way that is free, the sensor back
+  kStop,   // danger: a drop-off, the sensor lost
+  kNoWay,  // "there's no way": stop and turn back
+  kGoStraight,
+  kStepLeft,
+  kStepRight,
+  kTurnLeft,
+  kTurnRight,
+  kStepOver,    // a bump in the way
+  kStairsUp,    // stairs going up ahead
+  kStairsDown,  // stairs going down ahead: take them carefully
+};
+const char* ActionName(Action a);
+
 struct Message {
   double t = 0.0;
   Priority priority = Priority::kInfo;
-  std::string kind;  // "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor"
+  MessageKind kind = MessageKind::kOther;
   std::string text;  // what is spoken
+  Action action = Action::kNone;
 };
 
 /// The 7-motor belt (guide paper): motor 0 far left (-90 deg... sign: left is positive
@@ -61,8 +95,8 @@ class Guide {
   GuideOutput Tick(double t);
 
  private:
-  void Say(double t, Priority pr, const std::string& kind, const std::string& text,
-           GuideOutput& out, const std::string& key = "");
+  void Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
+           const std::string& key = "", Action action = Action::kNone);
 
   GuideParams p_;
   bool started_ = false;
@@ -74,13 +108,17 @@ class Guide {
   int bump_streak_ = 0;  // consecutive reports with a bump in the way
   std::string last_text_;
   double last_said_t_ = -1e9;
-  static constexpr int kKinds = 9;  // message kinds (guide.cc names them)
-  std::string last_by_kind_[kKinds];
-  double last_by_kind_t_[kKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
+  std::string last_by_kind_[kMessageKinds];
+  double last_by_kind_t_[kMessageKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
 };
 
-/// The NAVI paper's Table I sentence for the free directions and an obstacle in front.
-std::string TableOneInstruction(bool obstacle_in_front, bool left_free, bool ahead_free,
+/// The NAVI paper's Table I sentence for the free directions and an obstacle in front, and
+/// what it asks of the user.
+struct Instruction {
+  std::string text;
+  Action action = Action::kNone;
+};
+Instruction TableOneInstruction(bool obstacle_in_front, bool left_free, bool ahead_free,
                                 bool right_free, bool wall_left, bool wall_right);
 
 }  // namespace wayfind::feedback
