@@ -18,8 +18,15 @@ target_include_directories(wayfind_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_live PUBLIC wayfind_session wayfind::stack wayfind::feedback wayfind::sensors)
 wayfind_warnings(wayfind_live)
 
+# wayfind_eval: the measures of `wayfind eval` against a dataset's truth.
+add_library(wayfind_eval eval.cc)
+target_include_directories(wayfind_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wayfind_eval PUBLIC wayfind::stack wayfind::scenes wayfind::sensors
+                                          nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+wayfind_warnings(wayfind_eval)
+
 add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc options.cc)
-target_link_libraries(wayfind PRIVATE wayfind_session wayfind_loop wayfind_live wayfind::scenes wayfind::sim wayfind::stack
+target_link_libraries(wayfind PRIVATE wayfind_session wayfind_eval wayfind_loop wayfind_live wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11
                                       nlohmann_json::nlohmann_json)
 target_compile_definitions(wayfind PRIVATE WAYFIND_VERSION="${PROJECT_VERSION}")

@@ -5,12 +5,13 @@ add_library(wayfind_scenes
   src/geometry.cc
   src/loader.cc
   src/yaml_fields.cc
-  src/mesh_io.cc)
+  src/mesh_io.cc
+  src/truth_io.cc)
 add_library(wayfind::scenes ALIAS wayfind_scenes)
 target_include_directories(wayfind_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wayfind_scenes
   PUBLIC Eigen3::Eigen wayfind::sensors
-  PRIVATE yaml-cpp PkgConfig::ASSIMP)
+  PRIVATE yaml-cpp PkgConfig::ASSIMP nlohmann_json::nlohmann_json)
 target_compile_definitions(wayfind_scenes PRIVATE
   WAYFIND_SOURCE_SCENE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 wayfind_warnings(wayfind_scenes)

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wayfind/scenes/truth_io.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/recording.h"
 
@@ -17,54 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json TruthJson(const scenes::Scene& s) {
-  nlohmann::json j;
-  j["frame"] = "world W of the scene: x forward, y left, z up; metres";
-  j["scene"] = s.name;
-  j["stairs"] = nlohmann::json::array();
-  for (const auto& t : s.truth.stairs) {
-    j["stairs"].push_back({{"instance", t.instance},
-                           {"steps", t.steps},
-                           {"riser_m", t.riser_m},
-                           {"tread_m", t.tread_m},
-                           {"width_m", t.width_m},
-                           {"nosing_m", t.nosing_m},
-                           {"direction", t.up ? "up" : "down"},
-                           {"first_edge_W", Vec(t.first_edge_W)},
-                           {"direction_W", Vec(t.direction_W)}});
-  }
-  j["ramps"] = nlohmann::json::array();
-  for (const auto& r : s.truth.ramps) {
-    j["ramps"].push_back({{"instance", r.instance},
-                          {"slope_deg", r.slope_deg},
-                          {"rise_m", r.rise_m},
-                          {"run_m", r.run_m},
-                          {"width_m", r.width_m},
-                          {"direction", r.up ? "up" : "down"},
-                          {"start_W", Vec(r.start_W)},
-                          {"end_W", Vec(r.end_W)}});
-  }
-  j["obstacles"] = nlohmann::json::array();
-  for (const auto& o : s.truth.obstacles) {
-    j["obstacles"].push_back({{"instance", o.instance},
-                              {"kind", o.kind},
-                              {"center_W", Vec(o.center_W)},
-                              {"size_m", Vec(o.size_m)},
-                              {"yaw_rad", o.yaw_rad},
-                              {"height_m", o.height_m},
-                              {"traversable", o.traversable}});
-  }
-  j["dropoffs"] = nlohmann::json::array();
-  for (const auto& d : s.truth.dropoffs) {
-    j["dropoffs"].push_back({{"instance", d.instance},
-                             {"kind", d.kind},
-                             {"edge_a_W", Vec(d.edge_a_W)},
-                             {"edge_b_W", Vec(d.edge_b_W)},
-                             {"drop_m", d.drop_m}});
-  }
-  return j;
-}
 
 std::string CameraYaml(const Scenario& s) {
   const auto& k = s.camera.intrinsics;
@@ -171,7 +124,8 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   }
   sensors::WriteFileAtomic((dir / "events.json").string(), ev.dump(2) + "\n");
   sensors::WriteFileAtomic((dir / "camera.yaml").string(), CameraYaml(sc));
-  sensors::WriteFileAtomic((dir / "truth.json").string(), TruthJson(sc.scene).dump(2) + "\n");
+  sensors::WriteFileAtomic((dir / "truth.json").string(),
+                           scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
   sensors::WriteFileAtomic((dir / "scenario.yaml").string(), sc.text);
   sensors::WriteFileAtomic((dir / ".complete").string(),
                            std::to_string(result.frames) + " frames\n");

@@ -1,0 +1,536 @@
+#include "eval.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace wayfind::apps::eval {
+
+using nlohmann::json;
+
+double Stats::Quantile(double q) const {
+  if (v.empty()) return std::nan("");
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  return s[std::min(s.size() - 1, static_cast<size_t>(q * (s.size() - 1) + 0.5))];
+}
+
+double Stats::Mean() const {
+  if (v.empty()) return std::nan("");
+  double a = 0;
+  for (double x : v) a += x;
+  return a / v.size();
+}
+
+double Counter::Rate() const { return total ? static_cast<double>(hit) / total : std::nan(""); }
+
+int TruthToStack(int c) {
+  if (c == 9) return 2;
+  if (c == 10) return 1;
+  return c;
+}
+
+Eigen::Vector3d FrameTruth::ToG(const Eigen::Vector3d& p_W) const {
+  const Eigen::Vector3d c_W = X_WC.translation();
+  const Eigen::Vector3d ax = X_WC.linear().col(2);
+  const double yaw = std::atan2(ax.y(), ax.x());
+  const Eigen::Matrix3d R_GW = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return R_GW * (p_W - c_W);
+}
+
+void AddStageTimes(const stack::SceneReport& r, Totals& T) {
+  for (const auto& e : r.times.Entries()) {
+    if (std::string(e.name) != "color_floor" || r.color_floor) T.stage_ms[e.name].Add(e.ms);
+  }
+}
+
+void AddPixels(const FrameTruth& f, const stack::SceneReport& r, double within_m, Totals& T,
+               std::ostream* verbose) {
+  const int s = f.downsample;
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  std::map<std::pair<int, int>, long> floor_err;  // this frame's floor errors
+  for (int v = 0; v < r.label_height; ++v) {
+    for (int u = 0; u < r.label_width; ++u) {
+      const int us = u * s, vs = v * s;
+      const uint16_t mm = f.frame->depth.at(us, vs);
+      if (mm == 0 || mm > within_m * 1000) continue;
+      const int tc = TruthToStack(f.labels->rgb[3 * (static_cast<size_t>(vs) * k.width + us)]);
+      const int pc = r.labels[static_cast<size_t>(v) * r.label_width + u];
+      T.confusion[{tc, pc}]++;
+      if (verbose && (tc == 1) != (pc == 1)) floor_err[{tc, pc}]++;
+    }
+  }
+  if (verbose && !floor_err.empty()) {
+    *verbose << f.name << " " << f.stamp << " floor errors (truth>pred px):";
+    for (const auto& [kk, n] : floor_err)
+      if (n >= 500)
+        *verbose << " " << stack::LabelName(static_cast<stack::Label>(kk.first)) << ">"
+                 << stack::LabelName(static_cast<stack::Label>(kk.second)) << " " << n;
+    *verbose << "\n";
+  }
+}
+
+void AddColorFloor(const FrameTruth& f, const stack::SceneReport& r, Totals& T) {
+  T.color_methods[r.color_method]++;
+  const int s = f.downsample;
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  const Eigen::Matrix3d R_WC = f.X_WC.linear();
+  const Eigen::Vector3d c_W = f.X_WC.translation();
+  for (int v = 0; v < r.label_height; ++v) {
+    for (int u = 0; u < r.label_width; ++u) {
+      const int us = u * s, vs = v * s;
+      const size_t i = static_cast<size_t>(v) * r.label_width + u;
+      const bool truth_floor =
+          TruthToStack(f.labels->rgb[3 * (static_cast<size_t>(vs) * k.width + us)]) == 1;
+      const bool range = r.labels[i] == 1, colour = r.floor_expanded[i] != 0;
+      if (!truth_floor && !range && !colour) continue;
+      const Eigen::Vector3d d = R_WC * Eigen::Vector3d((us - k.cx) / k.fx, (vs - k.cy) / k.fy, 1.0);
+      const double dist = d.z() < 0 ? c_W.z() / -d.z() * std::hypot(d.x(), d.y()) : 1e9;
+      const int bin = dist < 3 ? 0 : dist < 8 ? 1 : 2;
+      for (int b : {bin, dist > 4 ? 3 : -1}) {
+        if (b < 0) continue;
+        auto& B = T.by_dist[b];
+        B.truth += truth_floor;
+        B.range_pred += range;
+        B.range_tp += range && truth_floor;
+        B.color_pred += colour;
+        B.color_tp += colour && truth_floor;
+      }
+      T.color_only_tp += colour && !range && truth_floor;
+    }
+  }
+}
+
+namespace {
+
+// The steps of a true stair in view from the truth labels back-projected: the farthest level
+// seen within 4 m (what the stack should count), and the levels seen within 3 m.
+void VisibleSteps(const FrameTruth& f, const scenes::StairTruth& st, int& visible, int& visible3) {
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  std::map<int, int> level_px;
+  const double base_z = st.first_edge_W.z();
+  for (int v = 0; v < k.height; v += 2) {
+    for (int u = 0; u < k.width; u += 2) {
+      const size_t i = static_cast<size_t>(v) * k.width + u;
+      const int tc = f.labels->rgb[3 * i];
+      if (tc != 5 && tc != 1) continue;
+      const double z = f.frame->depth.mm[i] * 1e-3;
+      if (z <= 0) continue;
+      const Eigen::Vector3d p_W =
+          f.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+      const Eigen::Vector3d pg = f.ToG(p_W);
+      const double dist = std::hypot(pg.x(), pg.y());
+      if (dist > 4.0) continue;
+      const int lvl = static_cast<int>(std::lround((p_W.z() - base_z) / st.riser_m));
+      if ((st.up && lvl >= 1) || (!st.up && lvl <= -1)) level_px[lvl * 2 + (dist <= 3.0 ? 1 : 0)]++;
+    }
+  }
+  std::map<int, int> within4, within3;
+  for (const auto& [key, px] : level_px) {
+    const int lvl = key >= 0 ? key / 2 : -((-key + 1) / 2);
+    within4[lvl] += px;
+    if (key & 1) within3[lvl] += px;
+  }
+  // Steps up to the farthest level seen (a first step below the image still counts).
+  visible = 0;
+  visible3 = 0;
+  for (const auto& [lvl, px] : within4) {
+    if (px >= 40) visible = std::max(visible, std::abs(lvl));
+  }
+  for (const auto& [lvl, px] : within3) visible3 += px >= 40;
+}
+
+}  // namespace
+
+Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
+                  std::ostream* verbose) {
+  Counter seq;
+  for (const auto& st : f.truth->stairs) {
+    const Eigen::Vector3d edge_G = f.ToG(st.first_edge_W);
+    int visible = 0, visible3 = 0;
+    VisibleSteps(f, st, visible, visible3);
+    const double truth_dist = edge_G.x();
+    if (visible3 >= 2 && truth_dist > 0) {
+      T.stairs_detect.total++;
+      if (r.stairs.found) {
+        T.stairs_detect.hit++;
+        T.stairs_direction.total++;
+        T.stairs_direction.hit += r.stairs.up == st.up;
+        T.stairs_count_visible.total++;
+        T.stairs_count_visible.hit += r.stairs.steps == visible;
+        T.riser_err.Add(std::abs(r.stairs.riser_m - st.riser_m));
+        if (r.stairs.tread_m > 0) T.tread_err.Add(std::abs(r.stairs.tread_m - st.tread_m));
+        T.stair_dist_err.Add(std::abs(r.stairs.distance_m - truth_dist));
+      }
+      seq.total++;
+      seq.hit += r.stairs.found;
+    }
+    if (verbose) {
+      *verbose << f.name << " " << f.stamp << " stairs truth " << visible << " visible "
+               << (st.up ? "up" : "down") << " at " << truth_dist << " m; found " << r.stairs.found
+               << " " << r.stairs.steps << " " << (r.stairs.up ? "up" : "down") << " riser "
+               << r.stairs.riser_m << " tread " << r.stairs.tread_m << " at " << r.stairs.distance_m
+               << " m\n";
+    }
+  }
+  return seq;
+}
+
+void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose) {
+  // Ramps within 3 m with ramp pixels in view.
+  long ramp_px = 0;
+  for (size_t i = 0; i < f.frame->depth.mm.size(); i += 4)
+    ramp_px += f.labels->rgb[3 * i] == 4 && f.frame->depth.mm[i] > 0;
+  // A frame counts when a ramp reaches within 3 m ahead; the slope is compared with the true
+  // ramp the report lies on (nearest along the walk), which may be another one.
+  bool ramp_ahead = false;
+  const scenes::RampTruth* match = nullptr;
+  double ramp_gap = 1e9;
+  for (const auto& rt : f.truth->ramps) {
+    const Eigen::Vector3d s0 = f.ToG(rt.start_W), s1 = f.ToG(rt.end_W);
+    const double near = std::min(s0.x(), s1.x()), far = std::max(s0.x(), s1.x());
+    if (near < 3.0 && far > 0.3 && ramp_px > 300) ramp_ahead = true;
+    const double gap = r.ramp.distance_m < near  ? near - r.ramp.distance_m
+                       : r.ramp.distance_m > far ? r.ramp.distance_m - far
+                                                 : 0.0;
+    if (gap < ramp_gap) {
+      ramp_gap = gap;
+      match = &rt;
+    }
+  }
+  if (!ramp_ahead) return;
+  T.ramps_detect.total++;
+  const double truth_deg = match ? match->slope_deg : 0.0;
+  if (r.ramp.found) {
+    T.ramps_detect.hit++;
+    T.slope_err.Add(std::abs(r.ramp.slope_deg - truth_deg));
+  }
+  if (verbose) {
+    *verbose << f.name << " " << f.stamp << " ramp truth " << truth_deg << " deg; found "
+             << r.ramp.found << " " << r.ramp.slope_deg << " deg " << (r.ramp.up ? "up" : "down")
+             << " at " << r.ramp.distance_m << " m\n";
+  }
+}
+
+namespace {
+
+// Precision of the reports within 3 m; `verbose` names the ones matching no truth.
+void Precision(const FrameTruth& f, const std::vector<stack::ObstacleReport>& reports,
+               const std::vector<bool>& hit, Counter& counter, const char* what,
+               std::ostream* verbose) {
+  for (size_t q = 0; q < reports.size(); ++q) {
+    const stack::ObstacleReport& o = reports[q];
+    if (o.distance_m > 3.0) continue;
+    counter.total++;
+    counter.hit += hit[q];
+    if (verbose && !hit[q]) {
+      *verbose << f.name << " " << f.stamp << " unmatched " << what << " at "
+               << o.center_G.transpose() << " h " << o.height_m << " w " << o.width_m << " pts "
+               << o.points << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
+                std::ostream* verbose) {
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  std::vector<bool> matched(r.obstacles.size(), false);
+  std::vector<bool> bump_matched(r.bumps.size(), false);
+  for (const auto& ot : f.truth->obstacles) {
+    const Eigen::Vector3d c_G = f.ToG(ot.center_W);
+    // Nearest point ahead: the box's corners (a cable across the way is near all along).
+    const Eigen::Vector3d ax_o(std::cos(ot.yaw_rad), std::sin(ot.yaw_rad), 0),
+        ay_o(-std::sin(ot.yaw_rad), std::cos(ot.yaw_rad), 0);
+    Eigen::Vector2d foot_lo = Eigen::Vector2d::Constant(1e9), foot_hi = -foot_lo;
+    for (int cx = -1; cx <= 1; cx += 2) {
+      for (int cy = -1; cy <= 1; cy += 2) {
+        const Eigen::Vector2d corner =
+            f.ToG(ot.center_W + cx * ot.size_m.x() / 2 * ax_o + cy * ot.size_m.y() / 2 * ay_o)
+                .head<2>();
+        foot_lo = foot_lo.cwiseMin(corner);
+        foot_hi = foot_hi.cwiseMax(corner);
+      }
+    }
+    const double near = foot_lo.x();
+    // A bump report anywhere on a true object's footprint (within 0.3 m) is true.
+    for (size_t q = 0; q < r.bumps.size(); ++q) {
+      const auto& b = r.bumps[q];
+      if (b.max_G.x() > foot_lo.x() - 0.3 && b.min_G.x() < foot_hi.x() + 0.3 &&
+          b.max_G.y() > foot_lo.y() - 0.3 && b.min_G.y() < foot_hi.y() + 0.3)
+        bump_matched[q] = true;
+    }
+    const Eigen::Vector3d c_C = f.X_WC.inverse() * ot.center_W;
+    const double u = k.fx * c_C.x() / c_C.z() + k.cx, v = k.fy * c_C.y() / c_C.z() + k.cy;
+    auto hits = [&](const stack::ObstacleReport& o) {
+      return c_G.x() > o.min_G.x() - 0.3 && c_G.x() < o.max_G.x() + 0.3 &&
+             c_G.y() > o.min_G.y() - 0.3 && c_G.y() < o.max_G.y() + 0.3;
+    };
+    // Any report on a true obstacle is a true positive, seen whole or not.
+    for (size_t q = 0; q < r.obstacles.size(); ++q) {
+      if (hits(r.obstacles[q])) matched[q] = true;
+    }
+    if (near > 3.0 || near < 0.3 || c_C.z() <= 0 || u < 0 || v < 0 || u >= k.width || v >= k.height)
+      continue;
+    bool as_obstacle = false;
+    for (size_t q = 0; q < r.obstacles.size(); ++q) {
+      if (!hits(r.obstacles[q])) continue;
+      as_obstacle = true;
+      if (!ot.traversable)
+        T.obstacle_pos_err.Add((r.obstacles[q].center_G.head<2>() - c_G.head<2>()).norm());
+    }
+    const bool as_bump = std::any_of(r.bumps.begin(), r.bumps.end(), hits);
+    if (ot.traversable) {
+      T.bumps_as_bumps.total++;
+      T.bumps_as_bumps.hit += as_bump;
+      T.cable_not_obstacle.total++;
+      T.cable_not_obstacle.hit += !as_obstacle;
+    } else if (ot.height_m >= 0.1) {
+      T.obstacles_recall.total++;
+      T.obstacles_recall.hit += as_obstacle;
+    }
+    if (verbose) {
+      *verbose << f.name << " " << f.stamp << " " << ot.kind << " h " << ot.height_m << " at "
+               << c_G.transpose() << ": obstacle " << as_obstacle << " bump " << as_bump << "\n";
+    }
+  }
+  Precision(f, r.obstacles, matched, T.obstacles_precision, "obstacle", verbose);
+  Precision(f, r.bumps, bump_matched, T.bumps_precision, "bump", verbose);
+}
+
+void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
+                 std::ostream* verbose) {
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
+  for (const auto& dt : f.truth->dropoffs) {
+    const Eigen::Vector3d e_W = (dt.edge_a_W + dt.edge_b_W) / 2;
+    const Eigen::Vector3d e = f.ToG(e_W);
+    // Only while the edge is in the image (a down-looking camera sees 2 m or less).
+    const Eigen::Vector3d e_C = f.X_WC.inverse() * e_W;
+    const double eu = k.fx * e_C.x() / e_C.z() + k.cx, ev = k.fy * e_C.y() / e_C.z() + k.cy;
+    const bool in_view = e_C.z() > 0 && eu >= 0 && ev >= 0 && eu < k.width && ev < k.height;
+    if (!(in_view && e.x() > 0.3 && e.x() < 3.0 && std::abs(e.y()) < 1.0)) continue;
+    T.dropoffs_detect.total++;
+    T.dropoffs_detect.hit += r.dropoff.found;
+    if (r.dropoff.found) T.dropoff_dist_err.Add(std::abs(r.dropoff.distance_m - e.x()));
+    if (verbose) {
+      *verbose << f.name << " " << f.stamp << " drop-off truth " << e.x() << " m; found "
+               << r.dropoff.found << " at " << r.dropoff.distance_m << " m, " << r.dropoff.drop_m
+               << " m down\n";
+    }
+  }
+}
+
+json Metrics(const Totals& T, bool color_floor) {
+  auto tp = [&](int c) {
+    const auto it = T.confusion.find({c, c});
+    return it == T.confusion.end() ? 0L : it->second;
+  };
+  auto row = [&](int c) {
+    long s = 0;
+    for (const auto& [kk, n] : T.confusion)
+      if (kk.first == c) s += n;
+    return s;
+  };
+  auto col = [&](int c) {
+    long s = 0;
+    for (const auto& [kk, n] : T.confusion)
+      if (kk.second == c) s += n;
+    return s;
+  };
+  const double fp = col(1) ? static_cast<double>(tp(1)) / col(1) : std::nan("");
+  const double fr = row(1) ? static_cast<double>(tp(1)) / row(1) : std::nan("");
+  json out;
+  out["frames"] = T.frames;
+  out["frames_valid"] = T.frames_valid.Rate();
+  out["floor"] = {{"precision", fp},
+                  {"recall", fr},
+                  {"f1", 2 * fp * fr / (fp + fr)},
+                  {"iou", static_cast<double>(tp(1)) / std::max(1L, row(1) + col(1) - tp(1))}};
+  json iou;
+  for (int c = 1; c <= 8; ++c) {
+    const long u = row(c) + col(c) - tp(c);
+    if (u > 0) iou[stack::LabelName(static_cast<stack::Label>(c))] = static_cast<double>(tp(c)) / u;
+  }
+  out["iou"] = iou;
+  // Pixel confusion: truth class -> predicted class -> pixels.
+  json conf = json::object();
+  for (const auto& [kk, n] : T.confusion)
+    conf[stack::LabelName(static_cast<stack::Label>(kk.first))]
+        [stack::LabelName(static_cast<stack::Label>(kk.second))] = n;
+  out["confusion"] = conf;
+  out["stairs"] = {{"frames_with_2_steps_within_3m", T.stairs_detect.total},
+                   {"detection_rate", T.stairs_detect.Rate()},
+                   {"step_count_exact_rate", T.stairs_count_visible.Rate()},
+                   {"direction_right_rate", T.stairs_direction.Rate()},
+                   {"riser_error_m_mean", T.riser_err.Mean()},
+                   {"riser_error_m_p95", T.riser_err.Quantile(0.95)},
+                   {"tread_error_m_mean", T.tread_err.Mean()},
+                   {"distance_error_m_mean", T.stair_dist_err.Mean()}};
+  out["ramps"] = {{"frames_within_3m", T.ramps_detect.total},
+                  {"detection_rate", T.ramps_detect.Rate()},
+                  {"slope_error_deg_mean", T.slope_err.Mean()},
+                  {"slope_error_deg_p95", T.slope_err.Quantile(0.95)}};
+  out["obstacles"] = {{"cases_within_3m", T.obstacles_recall.total},
+                      {"recall", T.obstacles_recall.Rate()},
+                      {"precision", T.obstacles_precision.Rate()},
+                      {"position_error_m_mean", T.obstacle_pos_err.Mean()},
+                      {"bumps_reported_as_bumps", T.bumps_as_bumps.Rate()},
+                      {"bump_reports_within_3m", T.bumps_precision.total},
+                      {"bump_precision", T.bumps_precision.Rate()},
+                      {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
+                      {"bump_cases", T.bumps_as_bumps.total}};
+  out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
+                     {"detection_rate", T.dropoffs_detect.Rate()},
+                     {"distance_error_m_mean", T.dropoff_dist_err.Mean()}};
+  if (color_floor) {  // whole-image floor figures need the colour floor's pass
+    Totals::FloorBin all;
+    for (int b = 0; b < 3; ++b) {
+      all.truth += T.by_dist[b].truth;
+      all.range_pred += T.by_dist[b].range_pred;
+      all.range_tp += T.by_dist[b].range_tp;
+      all.color_pred += T.by_dist[b].color_pred;
+      all.color_tp += T.by_dist[b].color_tp;
+    }
+    auto ratio = [](long a, long b) { return b ? static_cast<double>(a) / b : std::nan(""); };
+    auto bin_json = [&](const Totals::FloorBin& B) {
+      return json{{"truth_px", B.truth},
+                  {"range_precision", ratio(B.range_tp, B.range_pred)},
+                  {"range_recall", ratio(B.range_tp, B.truth)},
+                  {"color_precision", ratio(B.color_tp, B.color_pred)},
+                  {"color_recall", ratio(B.color_tp, B.truth)}};
+    };
+    json cf = bin_json(all);
+    cf["0_3m"] = bin_json(T.by_dist[0]);
+    cf["3_8m"] = bin_json(T.by_dist[1]);
+    cf["beyond_8m"] = bin_json(T.by_dist[2]);
+    cf["beyond_4m"] = bin_json(T.by_dist[3]);
+    cf["share_from_range"] = ratio(all.color_tp - T.color_only_tp, all.color_tp);
+    cf["share_from_color"] = ratio(T.color_only_tp, all.color_tp);
+    cf["methods"] = T.color_methods;
+    out["floor_whole_image"] = cf;
+  }
+  json times;
+  for (const auto& [kname, s] : T.stage_ms)
+    times[kname] = {{"median_ms", s.Quantile(0.5)}, {"p95_ms", s.Quantile(0.95)}};
+  out["stage_times"] = times;
+  return out;
+}
+
+namespace {
+
+Stats Stage(const Totals& T, const std::string& name) {
+  const auto it = T.stage_ms.find(name);
+  return it == T.stage_ms.end() ? Stats{} : it->second;
+}
+
+}  // namespace
+
+void PrintMetrics(const json& out, const Totals& T, double within_m, const std::string& method,
+                  std::ostream& o) {
+  o << std::fixed << std::setprecision(3);
+  const double fp = out["floor"]["precision"].is_number() ? out["floor"]["precision"].get<double>()
+                                                          : std::nan("");
+  const double fr =
+      out["floor"]["recall"].is_number() ? out["floor"]["recall"].get<double>() : std::nan("");
+  o << "frames " << T.frames << " (method " << method << ", within " << within_m << " m)\n"
+    << "floor      precision " << fp << "  recall " << fr << "  IoU "
+    << out["floor"]["iou"].get<double>() << "\n"
+    << "stairs     detected " << T.stairs_detect.Rate() << " of " << T.stairs_detect.total
+    << " frames, count exact " << T.stairs_count_visible.Rate() << ", direction "
+    << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean() << " m (p95 "
+    << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean() << " m, distance err "
+    << T.stair_dist_err.Mean() << " m\n"
+    << "ramps      detected " << T.ramps_detect.Rate() << " of " << T.ramps_detect.total
+    << ", slope err " << T.slope_err.Mean() << " deg (p95 " << T.slope_err.Quantile(0.95) << ")\n"
+    << "obstacles  recall " << T.obstacles_recall.Rate() << " of " << T.obstacles_recall.total
+    << ", precision " << T.obstacles_precision.Rate() << ", position err "
+    << T.obstacle_pos_err.Mean() << " m\n"
+    << "bumps      as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
+    << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
+    << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n"
+    << "drop-offs  detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
+    << ", distance err " << T.dropoff_dist_err.Mean() << " m\n"
+    << "time       total median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
+    << Stage(T, "total").Quantile(0.95) << " ms\n";
+  if (out.contains("floor_whole_image")) {
+    const json& cf = out["floor_whole_image"];
+    auto pr = [&](const json& b, const char* what) {
+      o << b[std::string(what) + "_precision"].get<double>() << " / "
+        << b[std::string(what) + "_recall"].get<double>();
+    };
+    o << "floor, whole image (precision / recall): range ";
+    pr(cf, "range");
+    o << ", range + colour ";
+    pr(cf, "color");
+    o << "\n";
+    for (const char* bin : {"0_3m", "3_8m", "beyond_8m", "beyond_4m"}) {
+      o << "  " << bin << ": range ";
+      pr(cf[bin], "range");
+      o << ", range + colour ";
+      pr(cf[bin], "color");
+      o << " (" << cf[bin]["truth_px"].get<long>() << " floor px)\n";
+    }
+    o << "  found floor from range " << cf["share_from_range"].get<double>() << ", from colour "
+      << cf["share_from_color"].get<double>() << "; methods";
+    for (auto it = cf["methods"].begin(); it != cf["methods"].end(); ++it)
+      o << " " << it.key() << " " << it.value().get<int>();
+    o << "; colour median " << Stage(T, "color_floor").Quantile(0.5) << " ms\n";
+  }
+  o << "IoU       ";
+  const json& iou = out["iou"];
+  for (auto it = iou.begin(); it != iou.end(); ++it)
+    o << " " << it.key() << " " << it.value().get<double>();
+  o << "\n";
+}
+
+std::vector<Pose> ReadGroundTruth(const std::string& path) {
+  std::vector<Pose> out;
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::string ts;
+    double tx, ty, tz, qx, qy, qz, qw;
+    if (!(ss >> ts >> tx >> ty >> tz >> qx >> qy >> qz >> qw))
+      throw std::runtime_error(path + ": bad line: " + line);
+    const auto dot = ts.find('.');
+    std::string frac = dot == std::string::npos ? "" : ts.substr(dot + 1);
+    frac.resize(9, '0');
+    Pose p;
+    p.t = std::stoll(ts.substr(0, dot)) * 1000000000LL + std::stoll(frac);
+    p.X_WC = Eigen::Isometry3d::Identity();
+    p.X_WC.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+    p.X_WC.translation() = Eigen::Vector3d(tx, ty, tz);
+    out.push_back(p);
+  }
+  return out;
+}
+
+double ScenarioCameraHeight(const std::string& scenario_yaml) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(scenario_yaml);
+  } catch (const YAML::Exception&) {
+    return 1.3;
+  }
+  const YAML::Node w = root.IsMap() ? root["walker"] : YAML::Node();
+  const bool chair =
+      w.IsMap() && w["type"] && w["type"].IsScalar() && w["type"].Scalar() == "wheelchair";
+  if (w.IsMap() && w["camera_height"]) {
+    try {
+      return w["camera_height"].as<double>();
+    } catch (const YAML::Exception&) {
+    }
+  }
+  return chair ? 1.0 : 1.3;
+}
+
+}  // namespace wayfind::apps::eval

@@ -1,0 +1,17 @@
+// truth.json, the analytic truth of a scene as a dataset holds it: written by `wayfind
+// dataset`, read by `wayfind eval`. One schema, both directions here. Points and directions
+// in the scene's world frame W (x forward, y left, z up; REP-103), metres.
+#pragma once
+
+#include <string>
+
+#include "wayfind/scenes/scene.h"
+
+namespace wayfind::scenes {
+
+/// The JSON text of `truth` (two-space indented, newline-terminated).
+std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth);
+/// Reads a truth.json; throws std::runtime_error naming the file and the bad field.
+SceneTruth ReadTruthJson(const std::string& path);
+
+}  // namespace wayfind::scenes
