@@ -49,6 +49,102 @@ struct ColorFloorOutput::Work {
   std::vector<uint8_t> is_floor;
 };
 
+// d) Regions: polygons from Canny + probabilistic Hough lines extended to the borders, or
+//    watershed from the Canny marks when the lines are too few, too many or bunched. Returns
+//    the number of regions in w.regions (ids 1..n; <= 0 boundary).
+namespace {
+
+// The intensity histogram of the lighting test (formula 3) and its hue-saturation partner.
+constexpr int vbins = 32, hbins = 30, sbins = 32;
+constexpr float vr[] = {0, 256};
+constexpr int v_ch[] = {2};
+
+int Regions(const ColorFloorParams& p, int lw, int lh, ColorFloorOutput::Work& w,
+            ColorFloorOutput& out) {
+  const cv::Mat& gray = w.gray;
+  const cv::Mat& filt = w.filt;
+  cv::Mat& edges = w.edges;
+  cv::Canny(gray, edges, p.canny_low, p.canny_high);
+  std::vector<cv::Vec4i>& lines = w.lines;
+  cv::HoughLinesP(edges, lines, 1, CV_PI / 180, p.hough_votes,
+                  std::max(8.0, p.hough_min_length_frac * lw), 3);
+  int blocks[16] = {};
+  for (const auto& l : lines) {
+    for (int e = 0; e < 3; ++e) {  // ends and middle
+      const double x = e == 2 ? 0.5 * (l[0] + l[2]) : l[2 * e];
+      const double y = e == 2 ? 0.5 * (l[1] + l[3]) : l[2 * e + 1];
+      blocks[std::clamp(static_cast<int>(4 * y / lh), 0, 3) * 4 +
+             std::clamp(static_cast<int>(4 * x / lw), 0, 3)] = 1;
+    }
+  }
+  out.lines = static_cast<int>(lines.size());
+  for (int b : blocks) out.spread += b / 16.0;
+  cv::Mat& regions = w.regions;  // CV_32S region ids, <= 0 = boundary
+  int nregions = 0;
+  if (out.lines >= p.min_lines && out.lines <= p.max_lines && out.spread >= p.min_spread) {
+    out.method = "polygonal";
+    cv::Mat& cuts = w.cuts;
+    cuts.create(lh, lw, CV_8U);
+    cuts.setTo(0);
+    for (const auto& l : lines) {
+      cv::Point a, b;
+      if (ExtendToBorders(l, lw, lh, a, b)) cv::line(cuts, a, b, 255, 1, cv::LINE_8);
+    }
+    cv::compare(cuts, 0, w.flat, cv::CMP_EQ);
+    nregions = cv::connectedComponents(w.flat, regions, 4, CV_32S);
+    // Pixels on a cut belong to no polygon: give them id 0 (boundary).
+  } else {
+    out.method = "watershed";
+    cv::compare(edges, 0, w.flat, cv::CMP_EQ);
+    cv::erode(w.flat, w.flat, cv::Mat(), cv::Point(-1, -1), 2);
+    nregions = cv::connectedComponents(w.flat, regions, 8, CV_32S);
+    cv::cvtColor(filt, w.bgr, cv::COLOR_RGB2BGR);
+    cv::watershed(w.bgr, regions);
+  }
+
+  return nregions;
+}
+
+// Regions holding floor seeds (range, or colour seeds whose region passes the lighting test)
+// and no range obstacle become floor: w.is_floor per region.
+void FloorRegions(const ColorFloorParams& p, int nregions, ColorFloorOutput::Work& w) {
+  const cv::Mat &regions = w.regions, &seed = w.seed, &image_seed = w.image_seed,
+                &obstacle = w.obstacle, &below = w.below, &hsv = w.hsv, &seed_v = w.seed_v;
+  const int lh = regions.rows, lw = regions.cols;
+  using Acc = ColorFloorOutput::Work::Acc;
+  std::vector<Acc>& acc = w.acc;
+  acc.assign(static_cast<size_t>(nregions) + 1, Acc{});
+  for (int v = 0; v < lh; ++v) {
+    const int* rr = regions.ptr<int>(v);
+    for (int u = 0; u < lw; ++u) {
+      const int r = rr[u];
+      if (r <= 0 || r > nregions) continue;
+      Acc& a = acc[r];
+      ++a.px;
+      a.range_seed += seed.at<uint8_t>(v, u) != 0;
+      a.image_seed += image_seed.at<uint8_t>(v, u) != 0;
+      a.obst += obstacle.at<uint8_t>(v, u) != 0;
+      a.below += below.at<uint8_t>(v, u) != 0;
+    }
+  }
+  std::vector<uint8_t>& is_floor = w.is_floor;
+  is_floor.assign(acc.size(), 0);
+  for (int r = 1; r <= nregions; ++r) {
+    const Acc& a = acc[r];
+    if (a.px == 0 || a.obst > p.max_obstacle_share * a.px || a.below < 0.9 * a.px) continue;
+    bool floor = a.range_seed >= 1;
+    if (!floor && a.image_seed >= std::max(3.0, p.min_image_seed_share * a.px)) {
+      cv::compare(regions, r, w.region_mask, cv::CMP_EQ);
+      const float* v_ranges[] = {vr};
+      cv::calcHist(&hsv, 1, v_ch, w.region_mask, w.h, 1, &vbins, v_ranges);
+      floor = cv::compareHist(w.h, seed_v, cv::HISTCMP_CORREL) >= p.lighting_min;  // formula 3
+    }
+    is_floor[r] = floor;
+  }
+}
+
+}  // namespace
+
 void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
                         int lw, int lh, int s, const sensors::Intrinsics& k,
                         const Eigen::Matrix3d& R_GC, double camera_height_m,
@@ -114,12 +210,11 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
 
   // b) Lighting: the seed's histogram of the intensity channel, compared with formula 3
   //    (correlation) region by region below.
-  const int vbins = 32, hbins = 30, sbins = 32;
-  const float vr[] = {0, 256}, hr[] = {0, 180}, sr[] = {0, 256};
-  const float* v_ranges[] = {vr};
+  const float hr[] = {0, 180}, sr[] = {0, 256};
   const float* hs_ranges[] = {hr, sr};
-  const int v_ch[] = {2}, hs_ch[] = {0, 1};
+  const int hs_ch[] = {0, 1};
   cv::Mat &seed_v = w.seed_v, &seed_hs = w.seed_hs, &backproj = w.backproj;
+  const float* v_ranges[] = {vr};
   cv::calcHist(&hsv, 1, v_ch, seed, seed_v, 1, &vbins, v_ranges);
   // c) Hue: back-projection of the seed's hue-saturation histogram. Intensity is left out, so
   //    shadows and reflections (which change intensity, not hue) do not break the floor.
@@ -134,78 +229,10 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
   cv::bitwise_not(w.tmp, w.tmp);
   cv::bitwise_and(image_seed, w.tmp, image_seed);
 
-  // d) Regions: polygons from Canny + probabilistic Hough lines extended to the borders, or
-  //    watershed from the Canny marks when the lines are too few, too many or bunched.
-  cv::Mat& edges = w.edges;
-  cv::Canny(gray, edges, p.canny_low, p.canny_high);
-  std::vector<cv::Vec4i>& lines = w.lines;
-  cv::HoughLinesP(edges, lines, 1, CV_PI / 180, p.hough_votes,
-                  std::max(8.0, p.hough_min_length_frac * lw), 3);
-  int blocks[16] = {};
-  for (const auto& l : lines) {
-    for (int e = 0; e < 3; ++e) {  // ends and middle
-      const double x = e == 2 ? 0.5 * (l[0] + l[2]) : l[2 * e];
-      const double y = e == 2 ? 0.5 * (l[1] + l[3]) : l[2 * e + 1];
-      blocks[std::clamp(static_cast<int>(4 * y / lh), 0, 3) * 4 +
-             std::clamp(static_cast<int>(4 * x / lw), 0, 3)] = 1;
-    }
-  }
-  out.lines = static_cast<int>(lines.size());
-  for (int b : blocks) out.spread += b / 16.0;
-  cv::Mat& regions = w.regions;  // CV_32S region ids, <= 0 = boundary
-  int nregions = 0;
-  if (out.lines >= p.min_lines && out.lines <= p.max_lines && out.spread >= p.min_spread) {
-    out.method = "polygonal";
-    cv::Mat& cuts = w.cuts;
-    cuts.create(lh, lw, CV_8U);
-    cuts.setTo(0);
-    for (const auto& l : lines) {
-      cv::Point a, b;
-      if (ExtendToBorders(l, lw, lh, a, b)) cv::line(cuts, a, b, 255, 1, cv::LINE_8);
-    }
-    cv::compare(cuts, 0, w.flat, cv::CMP_EQ);
-    nregions = cv::connectedComponents(w.flat, regions, 4, CV_32S);
-    // Pixels on a cut belong to no polygon: give them id 0 (boundary).
-  } else {
-    out.method = "watershed";
-    cv::compare(edges, 0, w.flat, cv::CMP_EQ);
-    cv::erode(w.flat, w.flat, cv::Mat(), cv::Point(-1, -1), 2);
-    nregions = cv::connectedComponents(w.flat, regions, 8, CV_32S);
-    cv::cvtColor(filt, w.bgr, cv::COLOR_RGB2BGR);
-    cv::watershed(w.bgr, regions);
-  }
-
-  // Regions holding floor seeds (range, or colour seeds whose region passes the lighting
-  // test) and no range obstacle become floor.
-  using Acc = ColorFloorOutput::Work::Acc;
-  std::vector<Acc>& acc = w.acc;
-  acc.assign(static_cast<size_t>(nregions) + 1, Acc{});
-  for (int v = 0; v < lh; ++v) {
-    const int* rr = regions.ptr<int>(v);
-    for (int u = 0; u < lw; ++u) {
-      const int r = rr[u];
-      if (r <= 0 || r > nregions) continue;
-      Acc& a = acc[r];
-      ++a.px;
-      a.range_seed += seed.at<uint8_t>(v, u) != 0;
-      a.image_seed += image_seed.at<uint8_t>(v, u) != 0;
-      a.obst += obstacle.at<uint8_t>(v, u) != 0;
-      a.below += below.at<uint8_t>(v, u) != 0;
-    }
-  }
-  std::vector<uint8_t>& is_floor = w.is_floor;
-  is_floor.assign(acc.size(), 0);
-  for (int r = 1; r <= nregions; ++r) {
-    const Acc& a = acc[r];
-    if (a.px == 0 || a.obst > p.max_obstacle_share * a.px || a.below < 0.9 * a.px) continue;
-    bool floor = a.range_seed >= 1;
-    if (!floor && a.image_seed >= std::max(3.0, p.min_image_seed_share * a.px)) {
-      cv::compare(regions, r, w.region_mask, cv::CMP_EQ);
-      cv::calcHist(&hsv, 1, v_ch, w.region_mask, w.h, 1, &vbins, v_ranges);
-      floor = cv::compareHist(w.h, seed_v, cv::HISTCMP_CORREL) >= p.lighting_min;  // formula 3
-    }
-    is_floor[r] = floor;
-  }
+  const int nregions = Regions(p, lw, lh, w, out);
+  FloorRegions(p, nregions, w);
+  const cv::Mat& regions = w.regions;
+  const std::vector<uint8_t>& is_floor = w.is_floor;
   cv::Mat& m = w.m;
   m.create(lh, lw, CV_8U);
   for (int v = 0; v < lh; ++v) {
