@@ -29,9 +29,7 @@ double Stats::Mean() const {
 double Counter::Rate() const { return total ? static_cast<double>(hit) / total : std::nan(""); }
 
 int TruthToStack(int c) {
-  if (c == 9) return 2;
-  if (c == 10) return 1;
-  return c;
+  return static_cast<int>(sensors::AsStackLabel(static_cast<sensors::LabelId>(c)));
 }
 
 Eigen::Vector3d FrameTruth::ToG(const Eigen::Vector3d& p_W) const {

@@ -29,6 +29,10 @@ const char* LabelName(Label l) {
       return "obstacle";
     case Label::kBump:
       return "bump";
+    case Label::kDoor:
+      return "door";
+    case Label::kRough:
+      return "rough";
     case Label::kOther:
       return "other";
   }

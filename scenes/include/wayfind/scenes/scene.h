@@ -17,22 +17,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "wayfind/sensors/labels.h"
+
 namespace wayfind::scenes {
 
 /// Ground-truth class ids. Stable: they are written into label images.
-enum class SurfaceClass : uint8_t {
-  kBackground = 0,  // no surface (the pixel sees nothing)
-  kFloor = 1,
-  kWall = 2,
-  kCeiling = 3,
-  kRamp = 4,
-  kStairTread = 5,
-  kStairRiser = 6,
-  kObstacle = 7,
-  kBump = 8,
-  kDoor = 9,
-  kRough = 10,  // rough ground (grass, gravel) beside a smooth path
-};
+using SurfaceClass = sensors::LabelId;  // sensors/labels.h: ids 0 (background) to 10
 inline constexpr int kNumClasses = 11;
 
 std::string_view ClassName(SurfaceClass c);

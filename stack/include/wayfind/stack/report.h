@@ -14,21 +14,11 @@
 #include <Eigen/Core>
 
 #include "wayfind/sensors/frames.h"
+#include "wayfind/sensors/labels.h"
 
 namespace wayfind::stack {
 
-enum class Label : uint8_t {
-  kUnknown = 0,
-  kFloor = 1,
-  kWall = 2,
-  kCeiling = 3,
-  kRamp = 4,
-  kStairTread = 5,
-  kStairRiser = 6,
-  kObstacle = 7,
-  kBump = 8,
-  kOther = 11,  // a plane of no navigational class (a table top, a slanted panel)
-};
+using Label = sensors::LabelId;  // sensors/labels.h; the stack uses 0-8 and 11 (other)
 const char* LabelName(Label l);
 
 struct Plane {
