@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "wayfind/scenes/scene.h"
 #include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/recording.h"
 #include "wayfind/sensors/visualize.h"
 #include "wayfind/sim/camera.h"
 
@@ -114,16 +115,17 @@ int Run(const RenderArgs& a) {
     const auto& k = frame.intrinsics;
     std::ostringstream cam_yaml;
     cam_yaml.precision(10);
-    cam_yaml << "# intrinsics of depth.png (pixels); depth is z in the optical frame, mm\n"
-             << "model: " << a.camera << "\nwidth: " << k.width << "\nheight: " << k.height
-             << "\nfx: " << k.fx << "\nfy: " << k.fy << "\ncx: " << k.cx << "\ncy: " << k.cy
-             << "\nnoise: " << a.noise << "\nseed: " << a.seed << "\n";
+    cam_yaml << "noise: " << a.noise << "\nseed: " << a.seed << "\n";
     const Eigen::Quaterniond q(X_WC.rotation());
     cam_yaml << "# X_WC: optical frame in the scene's world frame (tx ty tz qx qy qz qw)\n"
              << "X_WC: [" << X_WC.translation().x() << ", " << X_WC.translation().y() << ", "
              << X_WC.translation().z() << ", " << q.x() << ", " << q.y() << ", " << q.z() << ", "
              << q.w() << "]\n";
-    sensors::WriteFileAtomic((out / "camera.yaml").string(), cam_yaml.str());
+    sensors::WriteFileAtomic(
+        (out / "camera.yaml").string(),
+        sensors::CameraYamlText(
+            "intrinsics of depth.png (pixels); depth is z in the optical frame, mm (1000 a metre)",
+            k, 1000, {{"model", a.camera}}, cam_yaml.str()));
     size_t valid = 0;
     for (auto d : frame.depth.mm) valid += d > 0;
     std::cerr << "rendered " << scene.name << " (" << k.width << "x" << k.height << ", noise "

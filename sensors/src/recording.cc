@@ -72,6 +72,20 @@ double Num(const std::string& s, const std::string& path, int line) {
 
 }  // namespace
 
+std::string CameraYamlText(const std::string& comment, const Intrinsics& k, double depth_scale,
+                           const std::vector<std::pair<std::string, std::string>>& extra,
+                           const std::string& tail) {
+  std::ostringstream o;
+  o.precision(10);
+  o << "# " << comment << "\n";
+  for (const auto& [key, value] : extra) o << key << ": " << value << "\n";
+  o << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
+    << "\ncx: " << k.cx << "\ncy: " << k.cy << "\n";
+  if (depth_scale > 0) o << "depth_scale: " << depth_scale << "\n";
+  o << tail;
+  return o.str();
+}
+
 Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");

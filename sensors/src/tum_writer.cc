@@ -68,12 +68,10 @@ TumWriter::TumWriter(const std::string& dir, const Intrinsics& k, const std::str
                           "w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],"
                           "a_RS_S_z [m s^-2]\n";
   impl_->att_csv.out() << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
-  std::ostringstream cam;
-  cam << "# depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres\n"
-      << "source: " << source << "\nwidth: " << k.width << "\nheight: " << k.height
-      << "\nfx: " << k.fx << "\nfy: " << k.fy << "\ncx: " << k.cx << "\ncy: " << k.cy
-      << "\ndepth_scale: 5000\n";
-  WriteFileAtomic((fs::path(dir) / "camera.yaml").string(), cam.str());
+  WriteFileAtomic(
+      (fs::path(dir) / "camera.yaml").string(),
+      CameraYamlText("depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres", k,
+                     5000, {{"source", source}}));
 }
 
 TumWriter::~TumWriter() {

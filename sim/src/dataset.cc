@@ -20,14 +20,12 @@ namespace {
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 std::string CameraYaml(const Scenario& s) {
-  const auto& k = s.camera.intrinsics;
-  std::ostringstream o;
-  o.precision(10);
-  o << "# depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres\n"
-    << "model: " << s.camera_name << "\nnoise: " << s.noise_name << "\nwidth: " << k.width
-    << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy << "\ncx: " << k.cx
-    << "\ncy: " << k.cy << "\ndepth_scale: 5000\nrate_hz: " << s.camera_rate_hz << "\n";
-  return o.str();
+  std::ostringstream rate;
+  rate.precision(10);
+  rate << "rate_hz: " << s.camera_rate_hz << "\n";
+  return sensors::CameraYamlText(
+      "depth/ and rgb/ intrinsics (pixels); depth PNG value / 5000 = z in metres",
+      s.camera.intrinsics, 5000, {{"model", s.camera_name}, {"noise", s.noise_name}}, rate.str());
 }
 
 }  // namespace

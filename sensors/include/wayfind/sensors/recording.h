@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wayfind/sensors/sources.h"
@@ -114,6 +115,12 @@ class TumWriter {
   uint64_t frames_ = 0, imu_samples_ = 0;
 };
 
+/// The text of a camera.yaml, the one writer beside ReadCameraYaml, the one reader: a comment
+/// line, `extra` keys (model, noise, source, ...) in order, the intrinsics (10 significant
+/// digits), depth_scale (PNG units per metre) and `tail` (further key: value lines) as given.
+std::string CameraYamlText(const std::string& comment, const Intrinsics& k, double depth_scale,
+                           const std::vector<std::pair<std::string, std::string>>& extra = {},
+                           const std::string& tail = "");
 /// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy).
 /// `depth_scale`, when given, receives the file's `depth_scale` (PNG units per metre) or is
 /// left as it is when the file has none.
