@@ -102,7 +102,7 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
   eval::Counter seq_stairs;
   while (seq->Next(frame)) {
     if (fi >= gt.size()) break;
-    f.X_WC = gt[fi++].X_WC;
+    f.SetPose(gt[fi++].X_WC);
     FeedAttitude(imu, frame.stamp_ns, imu_i, session);
     const stack::SceneReport& r = *session.Frame(frame.stamp_ns * 1e-9, frame).report;
     ++T.frames;

@@ -32,12 +32,11 @@ int TruthToStack(int c) {
   return static_cast<int>(sensors::AsStackLabel(static_cast<sensors::LabelId>(c)));
 }
 
-Eigen::Vector3d FrameTruth::ToG(const Eigen::Vector3d& p_W) const {
-  const Eigen::Vector3d c_W = X_WC.translation();
+void FrameTruth::SetPose(const Eigen::Isometry3d& X_WC_in) {
+  X_WC = X_WC_in;
   const Eigen::Vector3d ax = X_WC.linear().col(2);
   const double yaw = std::atan2(ax.y(), ax.x());
-  const Eigen::Matrix3d R_GW = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return R_GW * (p_W - c_W);
+  R_GW = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 void AddStageTimes(const stack::SceneReport& r, Totals& T) {
@@ -432,10 +431,8 @@ Stats Stage(const Totals& T, const std::string& name) {
 void PrintMetrics(const json& out, const Totals& T, double within_m, const std::string& method,
                   std::ostream& o) {
   o << std::fixed << std::setprecision(3);
-  const double fp = out["floor"]["precision"].is_number() ? out["floor"]["precision"].get<double>()
-                                                          : std::nan("");
-  const double fr =
-      out["floor"]["recall"].is_number() ? out["floor"]["recall"].get<double>() : std::nan("");
+  const double fp = out["floor"]["precision"].get<double>();
+  const double fr = out["floor"]["recall"].get<double>();
   o << "frames " << T.frames << " (method " << method << ", within " << within_m << " m)\n"
     << "floor      precision " << fp << "  recall " << fr << "  IoU "
     << out["floor"]["iou"].get<double>() << "\n"

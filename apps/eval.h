@@ -53,13 +53,19 @@ struct Totals {
 /// One evaluated frame: what was seen, its truth and where the camera was.
 struct FrameTruth {
   const sensors::RgbdFrame* frame = nullptr;
-  const sensors::ColorImage* labels = nullptr;  // truth label ids in the red channel
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  const sensors::ColorImage* labels = nullptr;             // truth label ids in the red channel
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // set by SetPose
+  Eigen::Matrix3d R_GW = Eigen::Matrix3d::Identity();      // set by SetPose
   const scenes::SceneTruth* truth = nullptr;
   int downsample = 1;  // of the report's label grid
   std::string name, stamp;
-  /// A world point in G of this frame (origin at the camera, the optical axis's yaw).
-  Eigen::Vector3d ToG(const Eigen::Vector3d& p_W) const;
+  /// The camera's pose in W, and with it G of this frame (origin at the camera, the optical
+  /// axis's yaw).
+  void SetPose(const Eigen::Isometry3d& X_WC_in);
+  /// A world point in G of this frame.
+  Eigen::Vector3d ToG(const Eigen::Vector3d& p_W) const {
+    return R_GW * (p_W - X_WC.translation());
+  }
 };
 
 /// Truth label id of docs/labels.md -> the stack's (door frames are walls, rough is floor).

@@ -62,9 +62,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
       if (!s) break;
       ++res.imu_samples;
       if (o.record) o.record->AddImu(*s);
-      const double ta = now_s();
-      session.AddAttitude(ta, *s);
-      if (session.AttitudeAge(ta) == 0) imu_reported_lost = false;
+      if (session.AddAttitude(now_s(), *s)) imu_reported_lost = false;
     }
     const double age = session.AttitudeAge(now_s());
     if (imu != nullptr && !imu_reported_lost && std::isfinite(age) && age > o.imu_max_age_s) {

@@ -6,15 +6,16 @@ namespace wayfind::apps {
 
 Session::Session(const SessionOptions& o) : o_(o), stack_(o.stack) {}
 
-void Session::AddAttitude(double t, const sensors::ImuSample& s) {
-  if (!o_.use_attitude) return;
+bool Session::AddAttitude(double t, const sensors::ImuSample& s) {
+  if (!o_.use_attitude) return false;
   if (s.rpy_rad) {
     fused_seen_ = true;
   } else if (fused_seen_) {
-    return;  // a raw accelerometer packet of a sensor that also gives its fused attitude
+    return false;  // a raw accelerometer packet of a sensor that also gives its fused attitude
   }
   attitude_ = s;
   attitude_t_ = t;
+  return true;
 }
 
 void Session::LoseAttitude() { attitude_.reset(); }

@@ -33,8 +33,8 @@ class Session {
  public:
   explicit Session(const SessionOptions& o);
 
-  /// An attitude sample that arrived at t.
-  void AddAttitude(double t, const sensors::ImuSample& s);
+  /// An attitude sample that arrived at t; false when the rule above does not use it.
+  bool AddAttitude(double t, const sensors::ImuSample& s);
   /// The attitude sensor failed: the last sample no longer counts.
   void LoseAttitude();
   /// The sample a frame at t is paired with (the rule above), or none.

@@ -8,7 +8,7 @@
 
 namespace wayfind::stack::internal {
 
-void DropoffStage::Run(const DropoffParams& p, FrameState& s) {
+void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameState& s) {
   SceneReport& r = s.report;
   if (!r.floor_found) return;
   const size_t N = s.pts_G.size();
@@ -38,8 +38,9 @@ void DropoffStage::Run(const DropoffParams& p, FrameState& s) {
     // may be anywhere up to the floor's first visible point, so it is reported right here.
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
-      if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m || q.x() <= 0 || q.x() > p.range_m ||
-          q.z() > floor_z - p.min_drop_m || r.labels[i] == static_cast<uint8_t>(Label::kRamp))
+      if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m || q.x() <= 0 ||
+          q.x() > cam.range_m || q.z() > floor_z - p.min_drop_m ||
+          r.labels[i] == static_cast<uint8_t>(Label::kRamp))
         continue;
       below_z_.push_back(q.z());
     }

@@ -1,7 +1,7 @@
 // Stage: obstacles and bumps (the obstacle paper's chain). Points above the floor that no
 // classified surface explains go into a voxel grid in G (pass-through ahead); connected
 // voxels (26-neighbourhood) are clusters; their points' boxes are reported as bumps (lower
-// than bump_max_m) or obstacles, except what lies on the stair's own footprint.
+// than bumps.max_m) or obstacles, except what lies on the stair's own footprint.
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -29,7 +29,8 @@ struct VoxelGrid {
 // Whether point i is a candidate: ahead, above the floor, and not on a classified surface.
 class Candidates {
  public:
-  Candidates(const ObstacleParams& p, const FrameState& s) : p_(p), s_(s) {
+  Candidates(const BumpParams& bumps, double range_m, const FrameState& s)
+      : bumps_(bumps), range_m_(range_m), s_(s) {
     // Points near a classified plane (within its extent) are that surface, not an obstacle.
     for (const auto& pl : s.report.planes) {
       if (pl.cls != Label::kUnknown && pl.cls != Label::kOther && pl.cls != Label::kCeiling)
@@ -38,16 +39,16 @@ class Candidates {
   }
   bool operator()(size_t i) const {
     const Eigen::Vector3f& q = s_.pts_G[i];
-    if (!std::isfinite(q.z()) || q.x() < 0.2 || q.x() > p_.range_m) return false;  // pass-through
+    if (!std::isfinite(q.z()) || q.x() < 0.2 || q.x() > range_m_) return false;  // pass-through
     const double h = q.z() - s_.floor_z;
-    if (h < p_.bump_min_m || h > 2.0) return false;
+    if (h < bumps_.min_m || h > 2.0) return false;
     const uint8_t l = s_.report.labels[i];
     // Floor removal; floor points clearly above the floor plane (beyond its noise) stay, so
     // that a cable or a threshold shows up as a bump.
     if (l == static_cast<uint8_t>(Label::kFloor)) {
       // The depth noise runs along the ray: its share in height is |z| / range.
       const double range = q.norm();
-      if (h < std::max(p_.bump_min_m, 2.5 * SensorSigma(range) * std::abs(q.z()) / range))
+      if (h < std::max(bumps_.min_m, 2.5 * SensorSigma(range) * std::abs(q.z()) / range))
         return false;
     } else if (l != 0 && l != static_cast<uint8_t>(Label::kOther)) {
       return false;
@@ -69,7 +70,8 @@ class Candidates {
   }
 
  private:
-  const ObstacleParams& p_;
+  const BumpParams& bumps_;
+  double range_m_;
   const FrameState& s_;
   std::vector<const Plane*> surfaces_;
 };
@@ -119,18 +121,19 @@ void Cluster(const VoxelGrid& g, const std::vector<uint16_t>& count, std::vector
 
 }  // namespace
 
-void ObstacleStage::Run(const ObstacleParams& p, FrameState& s) {
+void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
+                        FrameState& s) {
   SceneReport& r = s.report;
   if (!r.floor_found) return;
   VoxelGrid g;
   g.vs = p.voxel_m;
   g.floor_z = s.floor_z;
-  g.nx = static_cast<int>(std::ceil(p.range_m / g.vs));
+  g.nx = static_cast<int>(std::ceil(cam.range_m / g.vs));
   g.ny = static_cast<int>(std::ceil(5.0 / g.vs));
   g.nz = static_cast<int>(std::ceil(2.0 / g.vs));
   voxel_count_.assign(g.size(), 0);
   voxel_label_.assign(g.size(), -1);
-  const Candidates candidate(p, s);
+  const Candidates candidate(bumps, cam.range_m, s);
   const size_t N = s.pts_G.size();
   for (size_t i = 0; i < N; ++i) {
     if (!candidate(i)) continue;
@@ -179,7 +182,7 @@ void ObstacleStage::Run(const ObstacleParams& p, FrameState& s) {
     ob.width_m = hi[c].y() - lo[c].y();
     ob.distance_m = std::max(0.0, lo[c].x());
     ob.bearing_rad = std::atan2(ob.center_G.y(), ob.center_G.x());
-    kind[c] = ob.height_m < p.bump_max_m ? 1 : 2;
+    kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (size_t i = 0; i < N; ++i) {

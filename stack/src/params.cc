@@ -46,6 +46,13 @@ std::string Range(const char* name, double lo, double hi) {
 std::string CameraParams::Validate() const {
   WAYFIND_CHECK_RANGE(height_m, 0, 5);
   WAYFIND_CHECK_RANGE(quant_m_per_m2, 0, 0.05);
+  if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
+  return {};
+}
+
+std::string BumpParams::Validate() const {
+  if (!(max_m > min_m && min_m > 0)) return "need 0 < min_m < max_m";
+  WAYFIND_CHECK_RANGE(max_m, 0, 0.5);
   return {};
 }
 
@@ -81,7 +88,6 @@ std::string StairParams::Validate() const {
   if (!(riser_min_m > 0 && riser_max_m > riser_min_m && riser_max_m <= 0.5))
     return "need 0 < riser_min_m < riser_max_m <= 0.5";
   WAYFIND_CHECK_RANGE(lane_m, 0.1, 5);
-  if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
   return {};
 }
 
@@ -99,9 +105,6 @@ std::string LevelParams::Validate() const {
 
 std::string ObstacleParams::Validate() const {
   if (!(voxel_m > 0.005 && voxel_m < 0.5)) return "voxel_m must be in (0.005, 0.5)";
-  if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
-  if (!(bump_max_m > bump_min_m && bump_min_m > 0)) return "need 0 < bump_min_m < bump_max_m";
-  WAYFIND_CHECK_RANGE(bump_max_m, 0, 0.5);
   WAYFIND_CHECK_RANGE(min_cluster_voxels, 1, 100000);
   return {};
 }
@@ -110,7 +113,6 @@ std::string DropoffParams::Validate() const {
   WAYFIND_CHECK_RANGE(lane_m, 0.05, 5);
   WAYFIND_CHECK_RANGE(min_drop_m, 0.01, 2);
   WAYFIND_CHECK_RANGE(min_points, 1, 1e7);
-  if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
   return {};
 }
 
@@ -121,8 +123,6 @@ std::string TerrainParams::Validate() const {
   WAYFIND_CHECK_RANGE(bump_gradient_m, 0.001, 1);
   WAYFIND_CHECK_RANGE(obstacle_gradient_m, bump_gradient_m, 2);
   WAYFIND_CHECK_RANGE(mask_cells, 1, 61);
-  WAYFIND_CHECK_RANGE(ramp_min_deg, 0, 45);
-  if (!(bump_max_m > bump_min_m && bump_min_m > 0)) return "need 0 < bump_min_m < bump_max_m";
   return {};
 }
 
@@ -161,19 +161,14 @@ std::string ColorFloorParams::Validate() const {
 #undef WAYFIND_CHECK_RANGE
 
 std::string StackParams::Validate() const {
-  const std::pair<const char*, std::string> checks[] = {{"preprocess", preprocess.Validate()},
-                                                        {"camera", camera.Validate()},
-                                                        {"planes", planes.Validate()},
-                                                        {"classify", classify.Validate()},
-                                                        {"stairs", stairs.Validate()},
-                                                        {"ramps", ramps.Validate()},
-                                                        {"levels", levels.Validate()},
-                                                        {"obstacles", obstacles.Validate()},
-                                                        {"dropoffs", dropoffs.Validate()},
-                                                        {"terrain", terrain.Validate()},
-                                                        {"free", free.Validate()},
-                                                        {"smoothness", smoothness.Validate()},
-                                                        {"color_floor", color_floor.Validate()}};
+  const std::pair<const char*, std::string> checks[] = {
+      {"preprocess", preprocess.Validate()}, {"camera", camera.Validate()},
+      {"bumps", bumps.Validate()},           {"planes", planes.Validate()},
+      {"classify", classify.Validate()},     {"stairs", stairs.Validate()},
+      {"ramps", ramps.Validate()},           {"levels", levels.Validate()},
+      {"obstacles", obstacles.Validate()},   {"dropoffs", dropoffs.Validate()},
+      {"terrain", terrain.Validate()},       {"free", free.Validate()},
+      {"smoothness", smoothness.Validate()}, {"color_floor", color_floor.Validate()}};
   for (const auto& [section, e] : checks)
     if (!e.empty()) return std::string(section) + ": " + e;
   return {};
@@ -209,7 +204,10 @@ std::vector<Section> Sections(StackParams& p) {
       {"preprocess",
        {F("min_depth_m", pp.min_depth_m), F("max_depth_m", pp.max_depth_m),
         F("downsample", pp.downsample)}},
-      {"camera", {F("height_m", cam.height_m), F("quant_m_per_m2", cam.quant_m_per_m2)}},
+      {"camera",
+       {F("height_m", cam.height_m), F("quant_m_per_m2", cam.quant_m_per_m2),
+        F("range_m", cam.range_m)}},
+      {"bumps", {F("min_m", p.bumps.min_m), F("max_m", p.bumps.max_m)}},
       {"planes",
        {{"method",
          [&pl](const YAML::Node& n) { pl.method = PlaneMethodFromName(n.as<std::string>()); }},
@@ -229,23 +227,18 @@ std::vector<Section> Sections(StackParams& p) {
         F("min_wall_span_m", c.min_wall_span_m), F("ramp_min_across_m", c.ramp_min_across_m),
         F("ramp_min_along_m", c.ramp_min_along_m)}},
       {"stairs",
-       {F("riser_min_m", st.riser_min_m), F("riser_max_m", st.riser_max_m), F("lane_m", st.lane_m),
-        F("range_m", st.range_m)}},
+       {F("riser_min_m", st.riser_min_m), F("riser_max_m", st.riser_max_m),
+        F("lane_m", st.lane_m)}},
       {"ramps", {F("min_pixels", p.ramps.min_pixels)}},
       {"levels",
        {F("min_extent_m", p.levels.min_extent_m), F("max_below_m", p.levels.max_below_m),
         F("landing_memory_s", p.levels.landing_memory_s)}},
-      {"obstacles",
-       {F("voxel_m", o.voxel_m), F("range_m", o.range_m), F("bump_max_m", o.bump_max_m),
-        F("bump_min_m", o.bump_min_m), F("min_cluster_voxels", o.min_cluster_voxels)}},
+      {"obstacles", {F("voxel_m", o.voxel_m), F("min_cluster_voxels", o.min_cluster_voxels)}},
       {"dropoffs",
-       {F("lane_m", d.lane_m), F("min_drop_m", d.min_drop_m), F("min_points", d.min_points),
-        F("range_m", d.range_m)}},
+       {F("lane_m", d.lane_m), F("min_drop_m", d.min_drop_m), F("min_points", d.min_points)}},
       {"terrain",
        {F("cell_m", t.cell_m), F("range_m", t.range_m), F("bump_gradient_m", t.bump_gradient_m),
-        F("obstacle_gradient_m", t.obstacle_gradient_m), F("mask_cells", t.mask_cells),
-        F("ramp_min_deg", t.ramp_min_deg), F("bump_min_m", t.bump_min_m),
-        F("bump_max_m", t.bump_max_m)}},
+        F("obstacle_gradient_m", t.obstacle_gradient_m), F("mask_cells", t.mask_cells)}},
       {"free", {F("safety_distance_m", p.free.safety_distance_m)}},
       {"smoothness", {F("r1_m", p.smoothness.r1_m), F("r2_m", p.smoothness.r2_m)}},
       {"color_floor",

@@ -128,13 +128,13 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     return r;
   }
   Timed(T.classify_ms, [&] { internal::Classify(P.classify, P.camera, s); });
-  Timed(T.stairs_ms, [&] { internal::DetectStairs(P.stairs, s, m.memory); });
+  Timed(T.stairs_ms, [&] { internal::DetectStairs(P.stairs, P.camera, s, m.memory); });
   Timed(T.ramps_ms, [&] { internal::ReportRamp(P.ramps, s); });
   Timed(T.levels_ms, [&] { internal::FindOtherLevels(P.levels, s, m.memory); });
   Timed(T.labels_ms, [&] { internal::AssignLabels(s); });
-  Timed(T.obstacles_ms, [&] { m.obstacles.Run(P.obstacles, s); });
-  Timed(T.dropoffs_ms, [&] { m.dropoffs.Run(P.dropoffs, s); });
-  Timed(T.terrain_ms, [&] { m.terrain.Run(P.terrain, s); });
+  Timed(T.obstacles_ms, [&] { m.obstacles.Run(P.obstacles, P.bumps, P.camera, s); });
+  Timed(T.dropoffs_ms, [&] { m.dropoffs.Run(P.dropoffs, P.camera, s); });
+  Timed(T.terrain_ms, [&] { m.terrain.Run(P.terrain, P.bumps, P.classify, s); });
   Timed(T.free_ms, [&] { internal::FindFreeDirections(P.free, s); });
   Timed(T.smoothness_ms, [&] { internal::MeasureSmoothness(P.smoothness, s); });
   // Colour floor expansion (NAVI II-B).

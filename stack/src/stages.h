@@ -46,7 +46,8 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s);
 /// from the floor and checked against the step planes. Reads pts_G, seg, report.planes,
 /// floor_z, cos_level, sin_vertical. Writes report.stairs, stair_class, stair_pixel, and
 /// `memory` (stairs going up).
-void DetectStairs(const StairParams& p, FrameState& s, StackMemory& memory);
+void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
+                  StackMemory& memory);
 
 /// ramps.cc. The largest ramp plane. Reads report.planes; writes report.ramp.
 void ReportRamp(const RampParams& p, FrameState& s);
@@ -66,7 +67,8 @@ void AssignLabels(FrameState& s);
 /// report.bumps (sorted by distance) and their pixels in report.labels.
 class ObstacleStage {
  public:
-  void Run(const ObstacleParams& p, FrameState& s);
+  void Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
+           FrameState& s);
 
  private:
   std::vector<uint16_t> voxel_count_;
@@ -77,7 +79,7 @@ class ObstacleStage {
 /// floor_z, report.labels, report.floor_assumed. Writes report.dropoff.
 class DropoffStage {
  public:
-  void Run(const DropoffParams& p, FrameState& s);
+  void Run(const DropoffParams& p, const CameraParams& cam, FrameState& s);
 
  private:
   std::vector<float> floor_x_, below_z_;
@@ -89,12 +91,14 @@ class DropoffStage {
 /// report.bumps.
 class TerrainStage {
  public:
-  void Run(const TerrainParams& p, FrameState& s);
+  /// Bumps by `bumps`; ramps where the smoothed slope is steeper than classify.ramp_min_deg.
+  void Run(const TerrainParams& p, const BumpParams& bumps, const ClassifyParams& classify,
+           FrameState& s);
 
  private:
-  void Classes(const TerrainParams& p, FrameState& s);
-  void Smooth(const TerrainParams& p, FrameState& s);
-  void GridBumps(const TerrainParams& p, FrameState& s);
+  void Classes(const TerrainParams& p, const BumpParams& bumps, FrameState& s);
+  void Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s);
+  void GridBumps(const BumpParams& bumps, FrameState& s);
   std::vector<float> sum_, filled_, smooth_h_;
   std::vector<int> n_, comp_, seen_, stack_;
   std::vector<uint8_t> hard_, ground_, ramp_cell_;

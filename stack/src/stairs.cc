@@ -45,15 +45,15 @@ bool OnLevelSurface(const FrameState& s, size_t i) {
                      s.report.planes[reg].cls != Label::kCeiling);
 }
 
-bool InLane(const StairParams& p, const Eigen::Vector3f& q) {
-  return std::isfinite(q.z()) && q.x() >= 0.3 && q.x() <= p.range_m && std::abs(q.y()) <= p.lane_m;
+bool InLane(const StairParams& p, double range_m, const Eigen::Vector3f& q) {
+  return std::isfinite(q.z()) && q.x() >= 0.3 && q.x() <= range_m && std::abs(q.y()) <= p.lane_m;
 }
 
-void Histogram(const StairParams& p, const FrameState& s, StairSearch& st) {
+void Histogram(const StairParams& p, double range_m, const FrameState& s, StairSearch& st) {
   st.hist.assign(2 * kHalf + 1, 0.0);
   for (size_t i = 0; i < s.pts_G.size(); ++i) {
     const Eigen::Vector3f& q = s.pts_G[i];
-    if (!InLane(p, q) || !OnLevelSurface(s, i)) continue;
+    if (!InLane(p, range_m, q) || !OnLevelSurface(s, i)) continue;
     const int b = static_cast<int>(std::lround((q.z() - s.floor_z) / kBin)) + kHalf;
     if (b >= 0 && b < static_cast<int>(st.hist.size())) st.hist[b] += 1;
   }
@@ -161,12 +161,12 @@ void Support(const StairParams& p, const FrameState& s, StairSearch& st) {
 
 // The extent and mean height of each level from the lane's points; the riser by least
 // squares through the floor; the classes of the step planes.
-void MeasureLevels(const StairParams& p, FrameState& s, StairSearch& st) {
+void MeasureLevels(const StairParams& p, double range_m, FrameState& s, StairSearch& st) {
   SceneReport& r = s.report;
   st.ls.assign(st.supported, {});
   for (size_t i = 0; i < s.pts_G.size(); ++i) {
     const Eigen::Vector3f& q = s.pts_G[i];
-    if (!InLane(p, q) || !OnLevelSurface(s, i)) continue;
+    if (!InLane(p, range_m, q) || !OnLevelSurface(s, i)) continue;
     const double h = q.z() - s.floor_z;
     for (size_t k = 0; k < st.supported; ++k) {
       if (std::abs(h - st.lv[k]) > 0.025) continue;
@@ -205,7 +205,7 @@ void MeasureLevels(const StairParams& p, FrameState& s, StairSearch& st) {
 // Edges: up - where each level begins (its nearest x); down - where each ends (its farthest
 // x), the first being where the floor ends. The distance to the first, the tread from their
 // spacing, the bearing.
-void MeasureEdges(const StairParams& p, FrameState& s, const StairSearch& st) {
+void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
   StairReport& sr = s.report.stairs;
   std::vector<double> edges;
   if (st.up) {
@@ -214,7 +214,7 @@ void MeasureEdges(const StairParams& p, FrameState& s, const StairSearch& st) {
   } else {
     double fmax = -1e9;
     for (const Eigen::Vector3f& q : s.pts_G) {
-      if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > p.range_m) continue;
+      if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > range_m) continue;
       if (std::abs(q.z() - s.floor_z) < 0.025) fmax = std::max<double>(fmax, q.x());
     }
     edges.push_back(fmax);
@@ -277,13 +277,14 @@ void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
 
 }  // namespace
 
-void DetectStairs(const StairParams& p, FrameState& s, StackMemory& memory) {
+void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
+                  StackMemory& memory) {
   SceneReport& r = s.report;
   s.stair_pixel.assign(s.pts_G.size(), 0);
   s.stair_class.assign(r.planes.size(), Label::kUnknown);
   if (r.floor_found) {
     StairSearch st;
-    Histogram(p, s, st);
+    Histogram(p, cam.range_m, s, st);
     int skipped_up = 0, skipped_down = 0;
     std::vector<double> up = Chain(p, r.floor_assumed, st.peaks, +1, skipped_up);
     std::vector<double> down = Chain(p, r.floor_assumed, st.peaks, -1, skipped_down);
@@ -295,8 +296,8 @@ void DetectStairs(const StairParams& p, FrameState& s, StackMemory& memory) {
       r.stairs.found = true;
       r.stairs.up = st.up;
       r.stairs.steps = static_cast<int>(st.supported) + st.skipped;
-      MeasureLevels(p, s, st);
-      MeasureEdges(p, s, st);
+      MeasureLevels(p, cam.range_m, s, st);
+      MeasureEdges(cam.range_m, s, st);
       StairPixels(p, s, st);
     }
   }

@@ -27,7 +27,8 @@ float Gradient(const DrivabilityGrid& g, const std::vector<float>& h, size_t c, 
 
 }  // namespace
 
-void TerrainStage::Run(const TerrainParams& p, FrameState& s) {
+void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
+                       const ClassifyParams& classify, FrameState& s) {
   SceneReport& r = s.report;
   ramp_cell_.clear();
   if (r.floor_found) {
@@ -87,15 +88,15 @@ void TerrainStage::Run(const TerrainParams& p, FrameState& s) {
       }
     }
     g.height_m.swap(filled_);
-    Classes(p, s);
-    Smooth(p, s);
+    Classes(p, bumps, s);
+    Smooth(p, classify.ramp_min_deg, s);
   }
-  if (r.floor_found && !r.grid.cells.empty()) GridBumps(p, s);
+  if (r.floor_found && !r.grid.cells.empty()) GridBumps(bumps, s);
 }
 
 // The first gradient map with the bump and obstacle thresholds; lower ground that is not
 // ground to drive on is an obstacle.
-void TerrainStage::Classes(const TerrainParams& p, FrameState& s) {
+void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, FrameState& s) {
   DrivabilityGrid& g = s.report.grid;
   g.cells.assign(static_cast<size_t>(g.nx) * g.ny, Drivability::kUnknown);
   for (int j = 0; j < g.ny; ++j) {
@@ -105,7 +106,7 @@ void TerrainStage::Classes(const TerrainParams& p, FrameState& s) {
       const float gr = Gradient(g, g.height_m, c, i, j);
       Drivability dv = Drivability::kFloor;
       if (gr >= p.obstacle_gradient_m || hard_[c] == 2 ||
-          (g.height_m[c] < -p.bump_max_m && !ground_[c])) {
+          (g.height_m[c] < -bumps.max_m && !ground_[c])) {
         dv = Drivability::kObstacle;
       } else if (gr >= p.bump_gradient_m || hard_[c] == 1) {
         dv = Drivability::kBump;
@@ -120,7 +121,7 @@ void TerrainStage::Classes(const TerrainParams& p, FrameState& s) {
 // an obstacle's or a bump's edge into floor beyond it. (Connection is taken over the whole
 // grid, not only inside the window: floor on both sides of a post, joined around it, is the
 // same floor.) Then the second gradient map on the smoothed heights: floor against ramp.
-void TerrainStage::Smooth(const TerrainParams& p, FrameState& s) {
+void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s) {
   DrivabilityGrid& g = s.report.grid;
   const size_t nc = g.cells.size();
   smooth_h_.assign(nc, std::numeric_limits<float>::quiet_NaN());
@@ -163,7 +164,7 @@ void TerrainStage::Smooth(const TerrainParams& p, FrameState& s) {
       smooth_h_[c] = static_cast<float>(sum / n);
     }
   }
-  const float ramp_grad = static_cast<float>(2 * g.cell_m * std::tan(p.ramp_min_deg * M_PI / 180));
+  const float ramp_grad = static_cast<float>(2 * g.cell_m * std::tan(ramp_min_deg * M_PI / 180));
   for (int j = 0; j < g.ny; ++j) {
     for (int i = 0; i < g.nx; ++i) {
       const size_t c = static_cast<size_t>(j) * g.nx + i;
@@ -175,7 +176,7 @@ void TerrainStage::Smooth(const TerrainParams& p, FrameState& s) {
 
 // Connected bump cells away from obstacles and off ramps (a ramp's own slope makes
 // bump-sized gradients) are bumps, unless the voxel stage reported them already.
-void TerrainStage::GridBumps(const TerrainParams& p, FrameState& s) {
+void TerrainStage::GridBumps(const BumpParams& bumps, FrameState& s) {
   SceneReport& r = s.report;
   const DrivabilityGrid& g = r.grid;
   seen_.assign(g.cells.size(), 0);
@@ -226,9 +227,9 @@ void TerrainStage::GridBumps(const TerrainParams& p, FrameState& s) {
         top = std::max<double>(top, g.height_m[e]);
       }
       // Averaged heights at a few centimetres' quantisation steps make low gradients of
-      // their own: a bump stands at least bump_min_m above the floor.
-      if (top < p.bump_min_m) continue;
-      b.height_m = std::min(top, p.bump_max_m);
+      // their own: a bump stands at least bumps.min_m above the floor.
+      if (top < bumps.min_m) continue;
+      b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
       b.center_G = (b.min_G + b.max_G) / 2;
       b.width_m = b.max_G.y() - b.min_G.y() + g.cell_m;

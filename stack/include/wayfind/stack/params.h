@@ -18,10 +18,20 @@ enum class PlaneMethod {
 PlaneMethod PlaneMethodFromName(const std::string& name);  // throws std::invalid_argument
 const char* PlaneMethodName(PlaneMethod m);
 
-/// The camera as worn or mounted, and its depth quantisation.
+/// The camera as worn or mounted, its depth quantisation and how far ahead its readings are
+/// used.
 struct CameraParams {
   double height_m = 0.0;           // expected height above the floor; 0 = unknown
   double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
+  double range_m = 4.0;  // stairs, obstacles (the pass-through) and drop-offs look this far ahead
+  std::string Validate() const;
+};
+
+/// What stands above the floor but lower than max_m is a bump (a cable, a threshold), not an
+/// obstacle; nearer the floor than min_m is floor. Obstacles and the terrain grid share these.
+struct BumpParams {
+  double min_m = 0.012;
+  double max_m = 0.05;
   std::string Validate() const;
 };
 
@@ -56,8 +66,7 @@ struct ClassifyParams {
 /// Stairs from the height histogram (stairs.cc). Building codes: risers 102-185 mm.
 struct StairParams {
   double riser_min_m = 0.08, riser_max_m = 0.22;
-  double lane_m = 1.0;   // half-width of the lane searched ahead
-  double range_m = 4.0;  // how far ahead the lane reaches
+  double lane_m = 1.0;  // half-width of the lane searched ahead (as far as camera.range_m)
   std::string Validate() const;
 };
 
@@ -78,9 +87,6 @@ struct LevelParams {
 /// Obstacles and bumps by voxel clustering (obstacles.cc; the obstacle paper's chain).
 struct ObstacleParams {
   double voxel_m = 0.04;
-  double range_m = 4.0;       // pass-through ahead
-  double bump_max_m = 0.05;   // lower clusters are bumps, higher obstacles
-  double bump_min_m = 0.012;  // nearer the floor is floor
   int min_cluster_voxels = 3;
   std::string Validate() const;
 };
@@ -90,20 +96,17 @@ struct DropoffParams {
   double lane_m = 0.4;       // half-width of the lane ahead
   double min_drop_m = 0.08;  // ground this far below the floor is lower
   int min_points = 30;       // of lower ground beyond the edge
-  double range_m = 4.0;      // lower ground searched this far when the floor is out of view
   std::string Validate() const;
 };
 
-/// The wheelchair paper's drivability grid and the bumps it shows (terrain.cc).
+/// The wheelchair paper's drivability grid and the bumps it shows (terrain.cc); bumps by
+/// BumpParams, ramps steeper than classify.ramp_min_deg.
 struct TerrainParams {
   double cell_m = 0.05;
-  double range_m = 4.0;
+  double range_m = 4.0;  // the grid's reach ahead
   double bump_gradient_m = 0.015;
   double obstacle_gradient_m = 0.10;
-  int mask_cells = 15;        // the connected averaging mask's side, in cells
-  double ramp_min_deg = 2.5;  // smoothed gradients steeper than this are ramp
-  double bump_min_m = 0.012;  // a grid bump stands this high at least
-  double bump_max_m = 0.05;   // lower ground not ground to drive on is an obstacle below this
+  int mask_cells = 15;  // the connected averaging mask's side, in cells
   std::string Validate() const;
 };
 
@@ -144,6 +147,7 @@ struct ColorFloorParams {
 struct StackParams {
   PreprocessParams preprocess{0.4, 8.0, 2};
   CameraParams camera;
+  BumpParams bumps;
   PlaneParams planes;
   ClassifyParams classify;
   StairParams stairs;
