@@ -19,7 +19,7 @@ struct RenderArgs {
   std::string scene = "tour";
   std::string pose;
   std::string camera = "kinect1";
-  std::string noise = "kinect1";
+  std::string noise;  // empty: the camera's own model
   uint64_t seed = 1;
   std::string out;
 };
@@ -47,7 +47,7 @@ bool ParsePose(const std::string& s, double v[6], std::string& err) {
   return true;
 }
 
-int Run(const RenderArgs& a) {
+int Run(RenderArgs a) {
   namespace fs = std::filesystem;
   double pose[6] = {0, 0, 0, 0, 0, 0};
   std::string err;
@@ -77,7 +77,14 @@ int Run(const RenderArgs& a) {
   sim::CameraConfig cfg;
   try {
     cfg.intrinsics = sim::IntrinsicsFor(a.camera);
-    cfg.noise = sim::NoiseKindFromName(a.noise);
+    if (a.noise.empty()) {
+      cfg.noise = sim::DefaultNoiseFor(a.camera);
+      a.noise = cfg.noise == sim::NoiseKind::kKinectV2    ? "kinect2"
+                : cfg.noise == sim::NoiseKind::kRealSense ? "realsense"
+                                                          : "kinect1";
+    } else {
+      cfg.noise = sim::NoiseKindFromName(a.noise);
+    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -150,9 +157,10 @@ void RegisterRender(CLI::App& app) {
   cmd->add_option("--pose", args.pose,
                   "Camera body pose in the scene's world frame: x,y,z (m),roll,pitch,yaw (deg; "
                   "positive pitch looks down). Default: the start pose, 1.3 m up, 20 deg down");
-  cmd->add_option("--camera", args.camera, "kinect1, kinect2 or an intrinsics YAML file")
+  cmd->add_option("--camera", args.camera, "kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file")
       ->capture_default_str();
-  cmd->add_option("--noise", args.noise, "ideal, kinect1 or kinect2")->capture_default_str();
+  cmd->add_option("--noise", args.noise,
+                  "ideal, kinect1, kinect2 or realsense (default: the camera's own)");
   cmd->add_option("--seed", args.seed, "Seed of the noise generator")->capture_default_str();
   cmd->add_option("--out", args.out, "Output folder")->required();
   cmd->callback([] { SetExitCode(Run(args)); });

@@ -18,6 +18,7 @@ void RegisterDetect(CLI::App& app);
 void RegisterRun(CLI::App& app);
 void RegisterReplay(CLI::App& app);
 void RegisterLive(CLI::App& app);
+void RegisterNoiseStats(CLI::App& app);
 
 /// --belt DEVICE on `cmd`, into `path` (docs/belt.md).
 void AddBeltOption(CLI::App* cmd, std::string& path);

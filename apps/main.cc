@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterRun(app);
   wayfind::apps::RegisterReplay(app);
   wayfind::apps::RegisterLive(app);
+  wayfind::apps::RegisterNoiseStats(app);
 
   try {
     app.parse(argc, argv);

@@ -2,6 +2,7 @@
 # Links nothing of ours: every other module may depend on it.
 add_library(wayfind_sensors
   src/frames.cc
+  src/depth_stats.cc
   src/image_io.cc
   src/jy901.cc
   src/visualize.cc

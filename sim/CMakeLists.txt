@@ -3,6 +3,7 @@
 add_library(wayfind_sim
   src/renderer.cc
   src/noise.cc
+  src/smooth_field.cc
   src/imu.cc
   src/camera.cc
   src/world.cc
@@ -16,4 +17,4 @@ target_link_libraries(wayfind_sim
 wayfind_warnings(wayfind_sim)
 # The per-row noise arithmetic and the renderer's read-back conversions are written to be
 # vectorised.
-set_source_files_properties(src/noise.cc src/renderer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+set_source_files_properties(src/noise.cc src/smooth_field.cc src/renderer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

@@ -135,9 +135,9 @@ struct Pipeline {
     s.imu = imu ? &*imu : nullptr;
     DepthToCloud(f.depth, f.intrinsics, P.preprocess, s.cloud);
     r.labels.assign(s.cloud.points_C.size(), 0);
-    GravityHint(s);
+    GravityHint(P.camera, s, memory);
     SegmentPlanes(*planes, s);
-    if (!Level(s)) return r;
+    if (!Level(P.camera, s, memory)) return r;
     Classify(P.classify, P.camera, s);
     if (last == Upto::kClassify) return r;
     DetectStairs(P.stairs, P.camera, s, memory);

@@ -16,7 +16,7 @@ Intrinsics Intrinsics::FromFov(int width, int height, double hfov_deg, double vf
   return k;
 }
 
-Intrinsics Intrinsics::KinectV1() { return FromFov(640, 480, 57.0, 43.0); }
+Intrinsics Intrinsics::KinectV1() { return Intrinsics{640, 480, 576.0, 576.0, 319.5, 239.5}; }
 Intrinsics Intrinsics::KinectV2() { return FromFov(512, 424, 70.6, 60.0); }
 
 std::string Intrinsics::Validate() const {

@@ -11,9 +11,11 @@ namespace wayfind::sim {
 sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
   if (camera == "kinect1") return sensors::Intrinsics::KinectV1();
   if (camera == "kinect2") return sensors::Intrinsics::KinectV2();
+  if (camera == "realsense") return sensors::Intrinsics{640, 480, 385.0, 385.0, 319.5, 239.5};
+  if (camera == "realsense424") return sensors::Intrinsics{424, 240, 213.0, 213.0, 211.5, 119.5};
   if (!std::filesystem::is_regular_file(camera)) {
     throw std::invalid_argument("unknown camera '" + camera +
-                                "': use kinect1, kinect2 or an intrinsics YAML file");
+                                "': use kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file");
   }
   sensors::Intrinsics k;
   try {
@@ -34,6 +36,12 @@ sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
     throw std::invalid_argument(camera + ": " + err);
   }
   return k;
+}
+
+NoiseKind DefaultNoiseFor(const std::string& camera) {
+  if (camera == "kinect2") return NoiseKind::kKinectV2;
+  if (camera.rfind("realsense", 0) == 0) return NoiseKind::kRealSense;
+  return NoiseKind::kKinectV1;
 }
 
 SimCamera::SimCamera(Renderer& renderer, const CameraConfig& config, uint64_t seed)
@@ -92,6 +100,16 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
       break;
     case NoiseKind::kKinectV2:
       ApplyKinectV2(in, config_.kinect2, rng_, frame.depth);
+      break;
+    case NoiseKind::kRealSense:
+      if (config_.realsense.shadow) {
+        // The right imager, +baseline along x of C.
+        Eigen::Isometry3d X_WR = X_WC * Eigen::Translation3d(config_.realsense.baseline_m, 0, 0);
+        renderer_.RenderDepth(X_WR, k, projector_depth_);
+        in.projector_depth_m = &projector_depth_;
+        in.projector_scale = 1;
+      }
+      ApplyRealSense(in, config_.realsense, rng_, frame.depth);
       break;
   }
   frame.stamp_ns = stamp_ns;

@@ -122,8 +122,16 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   }
   sensors::WriteFileAtomic((dir / "events.json").string(), ev.dump(2) + "\n");
   sensors::WriteFileAtomic((dir / "camera.yaml").string(), CameraYaml(sc));
-  sensors::WriteFileAtomic((dir / "truth.json").string(),
-                           scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+  // The scene's truth, and the attitude sensor's as drawn for this sequence.
+  nlohmann::json truth = nlohmann::json::parse(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+  const ImuModel& imu = run.imu_model();
+  truth["attitude_sensor"] = {
+      {"frame", "sensor S (x forward, y left, z up) against its nominal mounting"},
+      {"mount_offset_deg", Vec(imu.mount_offset_deg())},
+      {"accel_offset_mps2", Vec(imu.accel_initial_bias())},
+      {"gyro_offset_radps", Vec(imu.gyro_initial_bias())},
+      {"rate_hz", sc.imu.rate_hz}};
+  sensors::WriteFileAtomic((dir / "truth.json").string(), truth.dump(2) + "\n");
   sensors::WriteFileAtomic((dir / "scenario.yaml").string(), sc.text);
   sensors::WriteFileAtomic((dir / ".complete").string(),
                            std::to_string(result.frames) + " frames\n");

@@ -1,6 +1,9 @@
 #include "wayfind/sim/imu.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <stdexcept>
 
 #include "wayfind/sensors/jy901.h"
 
@@ -17,8 +20,30 @@ int16_t Sat(double v) {
 }
 }  // namespace
 
+ImuNoiseParams ImuNoiseParams::Analytic(double rate_hz) {
+  ImuNoiseParams p;
+  p.rate_hz = rate_hz;
+  p.mount_offset_range_deg = 0;
+  p.accel_initial_bias_mg = 0;
+  p.gyro_initial_bias_dps = 0;
+  p.gyro_residual_share = 0;
+  p.quantise = false;
+  return p;
+}
+
 std::string ImuNoiseParams::Validate() const {
   if (!(rate_hz > 0 && rate_hz <= 10000)) return "rate_hz must be in (0, 10000]";
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(mount_offset_deg[i]) <= 45)) return "mount_offset_deg must be within +-45";
+  }
+  if (!(mount_offset_range_deg >= 0 && mount_offset_range_deg <= 45)) {
+    return "mount_offset_range_deg must be in [0, 45]";
+  }
+  if (!(accel_initial_bias_mg >= 0 && accel_initial_bias_mg <= 1000 &&
+        gyro_initial_bias_dps >= 0 && gyro_initial_bias_dps <= 500 &&
+        gyro_residual_share >= 0 && gyro_residual_share <= 1)) {
+    return "initial offsets out of range (accel 0-1000 mg, gyro 0-500 deg/s, share 0-1)";
+  }
   for (double v : {accel_noise_density, gyro_noise_density, accel_bias_random_walk,
                    gyro_bias_random_walk, angle_noise_deg, angle_bias_random_walk_deg}) {
     if (!(v >= 0) || !std::isfinite(v)) return "noise parameters must be finite and >= 0";
@@ -28,6 +53,13 @@ std::string ImuNoiseParams::Validate() const {
 
 ImuModel::ImuModel(const ImuNoiseParams& params, uint64_t seed) : p_(params), rng_(seed) {
   if (const std::string err = p_.Validate(); !err.empty()) throw std::invalid_argument(err);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Drawn in a fixed order, so a seed gives one sensor.
+  for (int i = 0; i < 3; ++i) mount_deg_[i] = p_.mount_offset_deg[i] + p_.mount_offset_range_deg * u(rng_);
+  for (int i = 0; i < 3; ++i) accel_bias0_[i] = p_.accel_initial_bias_mg * 1e-3 * kGravity * u(rng_);
+  for (int i = 0; i < 3; ++i) gyro_bias0_[i] = p_.gyro_initial_bias_dps * M_PI / 180.0 * u(rng_);
+  const Eigen::Vector3d r = mount_deg_ * M_PI / 180.0;
+  R_SnomS_ = sensors::RotationFromRpy(r[0], r[1], r[2]);
 }
 
 sensors::ImuSample ImuModel::Ideal(const ImuTruth& t) {
@@ -48,11 +80,30 @@ sensors::ImuSample ImuModel::Measure(const ImuTruth& t) {
   accel_bias_ += noise3(p_.accel_bias_random_walk * sdt);
   gyro_bias_ += noise3(p_.gyro_bias_random_walk * sdt);
   angle_bias_ += noise3(p_.angle_bias_random_walk_deg * M_PI / 180.0 * sdt);
-  sensors::ImuSample s = Ideal(t);
-  s.accel_mps2 += accel_bias_ + noise3(p_.accel_noise_density / sdt);
-  s.gyro_radps += gyro_bias_ + noise3(p_.gyro_noise_density / sdt);
-  Eigen::Vector3d rpy = *s.rpy_rad + angle_bias_ + noise3(p_.angle_noise_deg * M_PI / 180.0);
+  // The sensor as mounted: its frame is the nominal one turned by the mounting offset.
+  ImuTruth mounted = t;
+  mounted.R_WS = t.R_WS * R_SnomS_;
+  mounted.omega_S = R_SnomS_.transpose() * t.omega_S;
+  sensors::ImuSample s = Ideal(mounted);
+  s.accel_mps2 += accel_initial_bias() + accel_bias_ + noise3(p_.accel_noise_density / sdt);
+  s.gyro_radps += gyro_bias0_ + gyro_bias_ + noise3(p_.gyro_noise_density / sdt);
+  // Fused attitude: the accelerometer's offset tilts roll and pitch (roll = atan2(ay, az),
+  // pitch = atan2(-ax, ...)); yaw drifts with the gyro's residual offset.
+  yaw_drift_ += p_.gyro_residual_share * gyro_bias0_.z() * dt;
+  const Eigen::Vector3d tilt(accel_bias0_.y() / kGravity, -accel_bias0_.x() / kGravity,
+                             yaw_drift_);
+  Eigen::Vector3d rpy =
+      *s.rpy_rad + tilt + angle_bias_ + noise3(p_.angle_noise_deg * M_PI / 180.0);
   for (int i = 0; i < 3; ++i) rpy[i] = Wrap(rpy[i]);
+  if (p_.quantise) {
+    const double a_lsb = 16.0 * kGravity / 32768.0, g_lsb = 2000.0 / 32768.0 * M_PI / 180.0,
+                 r_lsb = M_PI / 32768.0;
+    for (int i = 0; i < 3; ++i) {
+      s.accel_mps2[i] = std::clamp(std::round(s.accel_mps2[i] / a_lsb), -32768.0, 32767.0) * a_lsb;
+      s.gyro_radps[i] = std::clamp(std::round(s.gyro_radps[i] / g_lsb), -32768.0, 32767.0) * g_lsb;
+      rpy[i] = std::clamp(std::round(rpy[i] / r_lsb), -32768.0, 32767.0) * r_lsb;
+    }
+  }
   s.rpy_rad = rpy;
   return s;
 }

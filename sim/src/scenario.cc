@@ -111,7 +111,11 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   if (top.Has("sensors")) {
     Fields sf(top.Take("sensors"), origin, "sensors");
     s.camera_name = sf.String("camera", "kinect1");
-    s.noise_name = sf.Choice("noise", {"ideal", "kinect1", "kinect2"}, "kinect1");
+    const NoiseKind def = DefaultNoiseFor(s.camera_name);
+    s.noise_name = sf.Choice("noise", {"ideal", "kinect1", "kinect2", "realsense"},
+                             def == NoiseKind::kKinectV2    ? "kinect2"
+                             : def == NoiseKind::kRealSense ? "realsense"
+                                                            : "kinect1");
     try {
       const std::string cam =
           std::filesystem::is_regular_file(std::filesystem::path(base_dir) / s.camera_name)
@@ -123,9 +127,31 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
     }
     s.camera.noise = NoiseKindFromName(s.noise_name);
     s.camera_rate_hz = sf.Positive("camera_rate_hz", 30.0);
-    s.imu.rate_hz = sf.Positive("imu_rate_hz", 100.0);
+    s.imu.rate_hz = sf.Positive("imu_rate_hz", s.imu.rate_hz);
     s.camera.kinect1.max_range_m = sf.Positive("max_range", s.camera.kinect1.max_range_m);
     s.camera.color = sf.Bool("color", true);
+    if (sf.Has("imu_mount_offset_deg")) {
+      const YAML::Node list = sf.Take("imu_mount_offset_deg");
+      if (!list.IsSequence() || list.size() != 3) {
+        sf.Fail("imu_mount_offset_deg", "expected [roll, pitch, yaw] in degrees");
+      }
+      for (int k = 0; k < 3; ++k) {
+        try {
+          s.imu.mount_offset_deg[k] = list[k].as<double>();
+        } catch (const YAML::Exception&) {
+          sf.Fail("imu_mount_offset_deg", "expected numbers");
+        }
+        if (!(std::abs(s.imu.mount_offset_deg[k]) <= 45)) {
+          sf.Fail("imu_mount_offset_deg", "each angle must be within +-45 degrees");
+        }
+      }
+    }
+    s.imu.mount_offset_range_deg =
+        sf.NonNegative("imu_mount_offset_range_deg", s.imu.mount_offset_range_deg);
+    s.imu.accel_initial_bias_mg = sf.NonNegative("imu_accel_bias_mg", s.imu.accel_initial_bias_mg);
+    s.imu.gyro_initial_bias_dps = sf.NonNegative("imu_gyro_bias_dps", s.imu.gyro_initial_bias_dps);
+    s.imu.quantise = sf.Bool("imu_quantise", s.imu.quantise);
+    if (const std::string e = s.imu.Validate(); !e.empty()) sf.Fail("imu_rate_hz", e);
     sf.Finish();
   } else {
     s.camera.noise = NoiseKindFromName(s.noise_name);

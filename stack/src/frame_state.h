@@ -26,9 +26,11 @@ struct FrameState {
 
   // preprocess -> every later stage. The organized cloud in C (NaN where invalid).
   OrganizedCloud cloud;
-  // GravityHint (before planes) -> planes, level. Up in C from the attitude sensor.
+  // GravityHint (before planes) -> planes, level. Up in C from the attitude sensor, as read
+  // (imu_up_C) and corrected by the offset learnt so far (up_C).
   bool has_up_C = false;
   Eigen::Vector3d up_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d imu_up_C = Eigen::Vector3d::Zero();
   // planes -> level, classify, stairs, labels. A region per pixel and each region's sums (C).
   Segmentation seg;
   // planes -> level, classify. The plane fit of each region (C).
@@ -61,9 +63,19 @@ struct FrameState {
 
 /// Kept across frames. Written by stairs (stairs going up: their riser and when they were
 /// seen), read by levels (from on the stairs, a landing a whole number of risers up is floor).
+///
+/// Written by level, read by GravityHint: the attitude sensor's offset against the camera (a
+/// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
+/// up onto the floor's normal, one per frame with a floor (the newest last, at most
+/// CameraParams::attitude_offset_frames), and their coordinate-wise median. A ramp or a
+/// tilted floor seen for a while is a minority and leaves the median alone.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
+  std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
+  size_t up_offsets_next = 0;
+  Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
+  bool has_up_offset = false;
 };
 
 }  // namespace wayfind::stack::internal

@@ -1,6 +1,9 @@
 // Stage: levelling. Gravity from the attitude sensor, else from the largest plane facing
 // up-ish; then the cloud rotated into G.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include "stages.h"
 
@@ -33,17 +36,86 @@ Eigen::Matrix3d LevelFromUp(const Eigen::Vector3d& up_C) {
   return R;
 }
 
-void GravityHint(FrameState& s) {
-  s.has_up_C = s.imu != nullptr;
-  s.up_C = Eigen::Vector3d::Zero();
-  if (s.imu) s.up_C = LevelFromImu(*s.imu).transpose() * Eigen::Vector3d::UnitZ();
+namespace {
+
+// The rotation by rotation vector w.
+Eigen::Matrix3d Rot(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
 }
 
-bool Level(FrameState& s) {
+// The rotation vector that turns unit a onto unit b.
+Eigen::Vector3d Between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d c = a.cross(b);
+  const double sn = c.norm();
+  if (sn < 1e-12) return Eigen::Vector3d::Zero();
+  return c / sn * std::atan2(sn, a.dot(b));
+}
+
+double Median(std::vector<double>& v) {
+  const size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(h), v.end());
+  return v[h];
+}
+
+// This frame's measure of the sensor's offset: the largest plane facing up within the
+// allowed angle of the sensor's up (and within 0.35 m of the expected camera height when
+// known) is taken as the floor. Then the median over the kept frames.
+void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
+  const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
+  const double min_n = std::max(500.0, 0.05 * s.cloud.valid);
+  double best = 0;
+  int fi = -1;
+  for (size_t i = 0; i < s.fits.size(); ++i) {
+    const PlaneFit& f = s.fits[i];
+    if (s.seg.regions[i].n < min_n || f.normal.dot(s.imu_up_C) < cos_max || f.d < 0.3) continue;
+    if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > 0.35) continue;
+    if (s.seg.regions[i].n > best) {
+      best = s.seg.regions[i].n;
+      fi = static_cast<int>(i);
+    }
+  }
+  if (fi < 0) return;
+  const Eigen::Vector3d w = Between(s.imu_up_C, s.fits[fi].normal);
+  const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
+  if (m.up_offsets.size() > cap) m.up_offsets.resize(cap);
+  if (m.up_offsets.size() < cap) {
+    m.up_offsets.push_back(w);
+  } else {
+    m.up_offsets[m.up_offsets_next % cap] = w;
+  }
+  m.up_offsets_next = (m.up_offsets_next + 1) % cap;
+  std::vector<double> c(m.up_offsets.size());
+  for (int k = 0; k < 3; ++k) {
+    for (size_t i = 0; i < c.size(); ++i) c[i] = m.up_offsets[i][k];
+    m.up_offset[k] = Median(c);
+  }
+  m.has_up_offset = true;
+}
+
+}  // namespace
+
+void GravityHint(const CameraParams& cam, FrameState& s, const StackMemory& m) {
+  s.has_up_C = s.imu != nullptr;
+  s.up_C = s.imu_up_C = Eigen::Vector3d::Zero();
+  if (!s.imu) return;
+  s.imu_up_C = LevelFromImu(*s.imu).transpose() * Eigen::Vector3d::UnitZ();
+  s.up_C = s.imu_up_C;
+  if (cam.attitude_offset_max_deg > 0 && m.has_up_offset) {
+    s.up_C = (Rot(m.up_offset) * s.imu_up_C).normalized();
+  }
+}
+
+bool Level(const CameraParams& cam, FrameState& s, StackMemory& m) {
   SceneReport& r = s.report;
   if (s.imu) {
     r.R_GC = LevelFromImu(*s.imu);
     r.tilt_from_imu = true;
+    if (cam.attitude_offset_max_deg > 0) {
+      LearnUpOffset(cam, s, m);
+      if (m.has_up_offset) r.R_GC = LevelFromUp(Rot(m.up_offset) * s.imu_up_C);
+    }
   } else {
     // The largest plane facing up-ish (within 60 deg of the image's up, -y of C).
     double best = 0;

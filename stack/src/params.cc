@@ -47,6 +47,9 @@ std::string CameraParams::Validate() const {
   WAYFIND_CHECK_RANGE(height_m, 0, 5);
   WAYFIND_CHECK_RANGE(quant_m_per_m2, 0, 0.05);
   if (!(range_m > 0.5 && range_m <= 10)) return "range_m must be in (0.5, 10]";
+  WAYFIND_CHECK_RANGE(attitude_offset_max_deg, 0, 20);
+  if (attitude_offset_frames < 1 || attitude_offset_frames > 100000)
+    return "attitude_offset_frames must be in [1, 100000]";
   return {};
 }
 
@@ -206,7 +209,8 @@ std::vector<Section> Sections(StackParams& p) {
         F("downsample", pp.downsample)}},
       {"camera",
        {F("height_m", cam.height_m), F("quant_m_per_m2", cam.quant_m_per_m2),
-        F("range_m", cam.range_m)}},
+        F("range_m", cam.range_m), F("attitude_offset_max_deg", cam.attitude_offset_max_deg),
+        F("attitude_offset_frames", cam.attitude_offset_frames)}},
       {"bumps", {F("min_m", p.bumps.min_m), F("max_m", p.bumps.max_m)}},
       {"planes",
        {{"method",

@@ -118,11 +118,11 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     return r;
   }
   Timed(T.planes_ms, [&] {
-    internal::GravityHint(s);
+    internal::GravityHint(P.camera, s, m.memory);
     internal::SegmentPlanes(*m.planes, s);
   });
   bool levelled = false;
-  Timed(T.level_ms, [&] { levelled = internal::Level(s); });
+  Timed(T.level_ms, [&] { levelled = internal::Level(P.camera, s, m.memory); });
   if (!levelled) {
     T.total_ms = Ms(t_all);
     return r;

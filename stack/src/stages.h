@@ -17,11 +17,11 @@ Eigen::Matrix3d LevelFromImu(const sensors::ImuSample& s);
 /// level.cc. Rotation G <- C that makes `up_C` (in C) the z axis of G.
 Eigen::Matrix3d LevelFromUp(const Eigen::Vector3d& up_C);
 /// level.cc. Reads imu; writes has_up_C, up_C (the hint the plane methods may use).
-void GravityHint(FrameState& s);
+void GravityHint(const CameraParams& cam, FrameState& s, const StackMemory& memory);
 /// level.cc. Reads imu, up_C, fits, seg.regions, cloud. Writes report.R_GC,
 /// report.tilt_from_imu and pts_G. Returns false when gravity is unknown (no attitude sample
 /// and no plane facing up-ish); report.status then says so.
-bool Level(FrameState& s);
+bool Level(const CameraParams& cam, FrameState& s, StackMemory& memory);
 
 /// A plane segmentation method (planes.cc, planes_ransac.cc, planes_normals.cc), owning its
 /// scratch. Reads cloud and, when has_up_C, up_C; writes seg (regions' sums and a region

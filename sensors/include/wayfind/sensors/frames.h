@@ -30,7 +30,8 @@ struct Intrinsics {
   double cx = 319.5;
   double cy = 239.5;
 
-  /// Kinect v1: 640x480 with the 57 x 43 deg field of view of reference.md.
+  /// Kinect v1 IR (depth) camera: 640x480, fx = fy = 576 (square pixels, as the real IR
+  /// camera calibrates: 575.9 / 576.4 in ../shared/data/real/cape_tunnel; 58 x 45 deg).
   static Intrinsics KinectV1();
   /// Kinect v2 depth: 512x424, 70.6 x 60 deg.
   static Intrinsics KinectV2();

@@ -17,12 +17,18 @@ struct CameraConfig {
   NoiseKind noise = NoiseKind::kKinectV1;
   KinectV1Params kinect1;
   KinectV2Params kinect2;
+  RealSenseParams realsense;
   bool color = true;
 };
 
-/// "kinect1" (640x480, 57 x 43 deg), "kinect2" (512x424, 70.6 x 60 deg), or a YAML file with
-/// width, height, fx, fy, cx, cy. Throws std::invalid_argument with the reason.
+/// "kinect1" (640x480, fx = fy = 576, as the real IR camera is calibrated), "kinect2"
+/// (512x424, 70.6 x 60 deg), "realsense" (D435-class depth, 640x480, fx = fy = 385),
+/// "realsense424" (424x240, fx = fy = 213), or a YAML file with width, height, fx, fy, cx,
+/// cy (and optionally k1, k2, p1, p2). Throws std::invalid_argument with the reason.
 sensors::Intrinsics IntrinsicsFor(const std::string& camera);
+/// The noise model that goes with a camera name: kinect2 for "kinect2", realsense for
+/// "realsense*", else kinect1.
+NoiseKind DefaultNoiseFor(const std::string& camera);
 
 /// The same camera with an image `factor` times smaller in each direction (pixel centres
 /// kept: cx' = (cx + 0.5) / factor - 0.5).

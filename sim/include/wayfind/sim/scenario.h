@@ -68,6 +68,8 @@ class ScenarioRun {
   const RenderedView& view() const;  // labels of the last rendered frame
   const Eigen::Isometry3d& X_WC() const { return X_WC_; }
   const sensors::ImuSample& imu() const { return imu_; }
+  /// The attitude sensor of this run (its drawn mounting offset and initial offsets).
+  const ImuModel& imu_model() const { return imu_model_; }
   sensors::TimestampNs stamp_ns() const { return stamp_ns_; }
   double time_s() const { return static_cast<double>(step_) / scenario_.physics_rate_hz; }
   uint64_t camera_frames() const { return camera_count_; }

@@ -24,6 +24,11 @@ struct CameraParams {
   double height_m = 0.0;           // expected height above the floor; 0 = unknown
   double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
   double range_m = 4.0;  // stairs, obstacles (the pass-through) and drop-offs look this far ahead
+  // The attitude sensor's up is corrected by the floor: a floor plane within this angle of
+  // the sensor's up (and at the expected height when known) measures the sensor's offset;
+  // the median over the last attitude_offset_frames such frames corrects it. 0: no correction.
+  double attitude_offset_max_deg = 8.0;
+  int attitude_offset_frames = 300;
   std::string Validate() const;
 };
 

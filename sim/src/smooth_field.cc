@@ -1,0 +1,58 @@
+#include "smooth_field.h"
+
+#include <algorithm>
+
+#include "fast_normal.h"
+
+namespace wayfind::sim::internal {
+
+const std::vector<float>& Normal16Table() {
+  static const std::vector<float> t = [] {
+    std::vector<float> v(1 << 16);
+    for (size_t i = 0; i < v.size(); ++i) {
+      v[i] = static_cast<float>(FastNormal::InvPhi((i + 0.5) / 65536.0));
+    }
+    return v;
+  }();
+  return t;
+}
+
+void SmoothField::Reset(int W, int H, int sx, int sy, uint32_t k0, uint32_t k1) {
+  W_ = W;
+  H_ = H;
+  sx_ = std::max(1, sx);
+  sy_ = std::max(1, sy);
+  // The grid starts at a random offset within one cell, so frames do not share node lines.
+  const uint32_t h = KeyedHash(0xffffffffU, k0, k1);
+  const int ox = static_cast<int>(h % static_cast<uint32_t>(sx_));
+  const int oy = static_cast<int>((h >> 16) % static_cast<uint32_t>(sy_));
+  nx_ = (W + ox) / sx_ + 2;
+  ny_ = (H + oy) / sy_ + 2;
+  const float* t = Normal16Table().data();
+  nodes_.resize(static_cast<size_t>(nx_) * ny_);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    nodes_[i] = t[KeyedHash(static_cast<uint32_t>(i), k0, k1) >> 16];
+  }
+  col_.resize(W);
+  w0_.resize(W);
+  w1_.resize(W);
+  for (int u = 0; u < W; ++u) {
+    const int x = u + ox;
+    col_[u] = x / sx_;
+    SmoothWeights(static_cast<float>(x % sx_) / static_cast<float>(sx_), w0_[u], w1_[u]);
+  }
+  row_.resize(nx_);
+  oy_ = oy;
+}
+
+void SmoothField::Row(int v) {
+  const int y = v + oy_;
+  const int j = std::min(y / sy_, ny_ - 2);
+  float a, b;
+  SmoothWeights(static_cast<float>(y % sy_) / static_cast<float>(sy_), a, b);
+  const float* n0 = nodes_.data() + static_cast<size_t>(j) * nx_;
+  const float* n1 = n0 + nx_;
+  for (int i = 0; i < nx_; ++i) row_[i] = n0[i] * a + n1[i] * b;
+}
+
+}  // namespace wayfind::sim::internal
