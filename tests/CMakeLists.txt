@@ -35,7 +35,8 @@ target_include_directories(stack_stages_test PRIVATE ${PROJECT_SOURCE_DIR}/stack
 wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc feedback_belt_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 
-wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc)
+wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc
+                  sim_realism_test.cc)
 target_link_libraries(sim_test PRIVATE wayfind::sim wayfind::scenes)
 add_dependencies(sim_test wayfind_scene_data)
 

@@ -14,8 +14,10 @@ namespace {
 TEST(Intrinsics, KinectModelsMatchTheirFieldOfView) {
   const auto k1 = Intrinsics::KinectV1();
   EXPECT_EQ(k1.width, 640);
-  EXPECT_NEAR(2 * std::atan(0.5 * k1.width / k1.fx) * 180 / M_PI, 57.0, 1e-9);
-  EXPECT_NEAR(2 * std::atan(0.5 * k1.height / k1.fy) * 180 / M_PI, 43.0, 1e-9);
+  // Square pixels, as the real IR camera calibrates (fx 575.9, fy 576.4): 58 x 45 deg.
+  EXPECT_EQ(k1.fx, k1.fy);
+  EXPECT_NEAR(k1.fx, 576.0, 1.0);
+  EXPECT_NEAR(2 * std::atan(0.5 * k1.width / k1.fx) * 180 / M_PI, 58.1, 0.1);
   const auto k2 = Intrinsics::KinectV2();
   EXPECT_EQ(k2.width, 512);
   EXPECT_EQ(k2.height, 424);

@@ -12,7 +12,7 @@ TEST(ImuModel, AtRestOnATiltedMountReportsTrueTiltWithinNoise) {
   const double roll = 5 * M_PI / 180, pitch = -12 * M_PI / 180;
   ImuTruth truth;
   truth.R_WS = sensors::RotationFromRpy(roll, pitch, 0.4);
-  ImuNoiseParams p;
+  const ImuNoiseParams p = ImuNoiseParams::Analytic();
   ImuModel imu(p, 99);
   Eigen::Vector2d tilt_sum = Eigen::Vector2d::Zero();
   Eigen::Vector3d rpy_sum = Eigen::Vector3d::Zero();

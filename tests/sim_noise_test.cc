@@ -27,7 +27,7 @@ TEST(NoiseModel, NguyenValuesMatchReference) {
 
 TEST_F(NoiseTest, FrontoParallelWallStdMatchesSigmaAndShowsDisparitySteps) {
   const auto k = sensors::Intrinsics::KinectV1();
-  KinectV1Params p;
+  KinectV1Params p = KinectV1Params::Analytic();
   p.max_range_m = 8.0;
   for (double dist : {1.0, 2.0, 3.0, 4.0}) {
     renderer_.Upload(testing::WallAt(dist));
@@ -91,6 +91,7 @@ TEST_F(NoiseTest, ProjectorShadowFallsOnTheLeftOfABoxBeforeAWall) {
       "elements:\n  - type: wall\n    position: [3.05, -10, -2]\n    yaw_deg: 90\n    length: 20\n"
       "    height: 10\n  - type: box\n    position: [1.6, 0, -0.3]\n    size: [0.2, 0.4, 0.6]\n"));
   CameraConfig cfg;  // Kinect v1 with shadow
+  cfg.kinect1 = KinectV1Params::Analytic();
   cfg.kinect1.axial_noise = false;
   cfg.kinect1.lateral_sigma_px = 0.0;
   SimCamera cam(renderer_, cfg, 3);
@@ -114,6 +115,7 @@ TEST_F(NoiseTest, ProjectorShadowFallsOnTheLeftOfABoxBeforeAWall) {
 TEST_F(NoiseTest, NoReadingsBeyondTheMaximumRange) {
   renderer_.Upload(testing::WallAt(5.0));
   CameraConfig cfg;
+  cfg.kinect1 = KinectV1Params::Analytic();  // 0.5-4.5 m, every reading kept
   SimCamera cam(renderer_, cfg, 1);
   sensors::RgbdFrame frame;
   cam.Capture(CameraPoseFromBody({0, 0, 0}, 0, 0, 0), 0, frame);
@@ -124,11 +126,19 @@ TEST_F(NoiseTest, NoReadingsBeyondTheMaximumRange) {
   size_t valid = 0;
   for (auto mm : frame.depth.mm) valid += mm > 0;
   EXPECT_GT(valid, frame.depth.mm.size() * 9 / 10);
-  // And in a long corridor, nothing reads beyond 4.5 m with the default range.
+  // And in a long corridor, nothing reads beyond 4.5 m with that range; the measured default
+  // reads on, thinning, to 9 m.
   renderer_.Upload(scenes::LoadScene(scenes::ResolveScene("corridor")));
-  SimCamera def(renderer_, CameraConfig{}, 2);
+  cfg.kinect1.max_range_m = 4.5;
+  SimCamera def(renderer_, cfg, 2);
   def.Capture(CameraPoseFromBody({0.5, 0, 1.3}, 0, 0.1, 0), 0, frame);
   for (auto mm : frame.depth.mm) ASSERT_LE(mm, 4500);
+  SimCamera real(renderer_, CameraConfig{}, 2);
+  real.Capture(CameraPoseFromBody({0.5, 0, 1.3}, 0, 0.1, 0), 0, frame);
+  uint16_t farthest = 0;
+  for (auto mm : frame.depth.mm) farthest = std::max(farthest, mm);
+  EXPECT_GT(farthest, 5000);
+  EXPECT_LE(farthest, 9000);
 }
 
 TEST_F(NoiseTest, GrazingAnglesGiveNoReading) {

@@ -43,14 +43,28 @@ class StackOnScenes : public ::testing::Test {
   std::unique_ptr<stack::Stack> stack_;
 };
 
+// Walls counted once however many pieces the stack finds of each (holes in far readings
+// cut a wall into pieces): planes labelled wall whose normals in G agree within 10 deg and
+// whose offsets agree within 0.15 m are one wall.
+int DistinctWalls(const stack::SceneReport& r) {
+  std::vector<std::pair<Eigen::Vector3d, double>> walls;
+  for (const auto& p : r.planes) {
+    if (p.cls != stack::Label::kWall) continue;
+    const Eigen::Vector3d n = p.normal_G.normalized();
+    const double d = p.d;
+    bool seen = false;
+    for (const auto& [m, e] : walls) seen |= n.dot(m) > std::cos(10 * kDeg) && std::abs(d - e) < 0.15;
+    if (!seen) walls.emplace_back(n, d);
+  }
+  return static_cast<int>(walls.size());
+}
+
 TEST_F(StackOnScenes, CorridorFloorAndWallsAndAFreePathAhead) {
   const auto& r = See("corridor", 1.0, 0);
   ASSERT_TRUE(r.valid) << r.status;
   EXPECT_TRUE(r.tilt_from_imu);
   EXPECT_NEAR(r.camera_height_m, 1.3, 0.02);
-  int walls = 0;
-  for (const auto& p : r.planes) walls += p.cls == stack::Label::kWall;
-  EXPECT_EQ(walls, 2);
+  EXPECT_EQ(DistinctWalls(r), 2) << "the two side walls";
   EXPECT_TRUE(r.free.ahead);
   EXPECT_FALSE(r.stairs.found);
   EXPECT_TRUE(r.obstacles.empty());
@@ -80,7 +94,7 @@ TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {
   const auto& r = See("corridor", 1.0, 0, 0, 20, true);
   ASSERT_TRUE(r.valid) << r.status;
   ASSERT_TRUE(r.color_floor);
-  EXPECT_LT(r.range_floor_far_m, 4.6) << "Kinect v1 reads to 4.5 m";
+  EXPECT_GT(r.floor_far_m, r.range_floor_far_m + 1.0) << "colour reaches beyond the readings";
   EXPECT_GT(r.floor_far_m, 7.0) << "the corridor runs 10 m ahead";
   size_t range_px = 0, colour_px = 0, over_walls = 0;
   for (size_t i = 0; i < r.labels.size(); ++i) {

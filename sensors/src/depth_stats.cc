@@ -52,6 +52,10 @@ void Residuals(const DepthImage& d, int P, DepthStats& s) {
         }
       }
       if (!ok || ss <= 0) continue;
+      // No outlier either (a mixed pixel at an edge): every residual within 6 times the rms.
+      const double rms = std::sqrt(ss / (P * P));
+      for (int i = 0; i < P * P && ok; ++i) ok = std::abs(r[i]) <= 6 * rms;
+      if (!ok) continue;
       ++s.patches;
       for (int v = 0; v < P; ++v) {
         for (int u = 0; u < P; ++u) {

@@ -1,6 +1,7 @@
 // Stage: drop-offs. Where the floor one can reach ends in a lane ahead (the 98th percentile
-// of its distance), and whether ground lies lower beyond it; with the floor underfoot out of
-// view and lower ground in view, a drop-off right here.
+// of its distance), and whether ground lies lower beyond it (not a ramp, and not beyond a
+// ramp going down from that edge); with the floor underfoot out of view and lower ground in
+// view, a drop-off right here.
 #include <algorithm>
 #include <cmath>
 
@@ -27,9 +28,13 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
     const size_t k = floor_x_.size() * 98 / 100;
     std::nth_element(floor_x_.begin(), floor_x_.begin() + k, floor_x_.end());
     edge = floor_x_[k];
+    // A ramp going down from where the floor ends leads to the lower ground: no drop.
+    if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < edge + 0.5) return;
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
-      if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m) continue;
+      if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m ||
+          r.labels[i] == static_cast<uint8_t>(Label::kRamp))
+        continue;
       if (q.x() > edge - 0.05 && q.x() < edge + 2.0 && q.z() < floor_z - p.min_drop_m)
         below_z_.push_back(q.z());
     }

@@ -59,20 +59,37 @@ double Median(std::vector<double>& v) {
   return v[h];
 }
 
-// This frame's measure of the sensor's offset: the largest plane facing up within the
-// allowed angle of the sensor's up (and within 0.35 m of the expected camera height when
-// known) is taken as the floor. Then the median over the kept frames.
+// This frame's measure of the sensor's offset: the floor one stands on, taken as the plane
+// facing up within the allowed angle of the sensor's up with the most pixels in the bottom
+// third of the image (the ground nearest the feet). Its distance from the camera does not
+// depend on the sensor, so with the camera height known the plane must lie that far below
+// (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
+// taken for the floor. The median of the kept frames is applied from the first such frame;
+// with the height unknown, from the kMinOffsetFrames-th.
+constexpr size_t kMinOffsetFrames = 15;
+constexpr double kHeightTol = 0.06;
+
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
-  const double min_n = std::max(500.0, 0.05 * s.cloud.valid);
-  double best = 0;
+  const size_t nreg = s.fits.size();
+  thread_local std::vector<int> low;
+  low.assign(nreg, 0);
+  const int W = s.cloud.width, H = s.cloud.height;
+  for (int v = H - H / 3; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const int r = s.seg.pixel_region[static_cast<size_t>(v) * W + u];
+      if (r >= 0 && static_cast<size_t>(r) < nreg) ++low[r];
+    }
+  }
+  const int min_low = std::max(200, W * (H / 3) / 20);
+  int best = 0;
   int fi = -1;
-  for (size_t i = 0; i < s.fits.size(); ++i) {
+  for (size_t i = 0; i < nreg; ++i) {
     const PlaneFit& f = s.fits[i];
-    if (s.seg.regions[i].n < min_n || f.normal.dot(s.imu_up_C) < cos_max || f.d < 0.3) continue;
-    if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > 0.35) continue;
-    if (s.seg.regions[i].n > best) {
-      best = s.seg.regions[i].n;
+    if (low[i] < min_low || f.normal.dot(s.imu_up_C) < cos_max || f.d < 0.3) continue;
+    if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > kHeightTol) continue;
+    if (low[i] > best) {
+      best = low[i];
       fi = static_cast<int>(i);
     }
   }
@@ -91,7 +108,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     for (size_t i = 0; i < c.size(); ++i) c[i] = m.up_offsets[i][k];
     m.up_offset[k] = Median(c);
   }
-  m.has_up_offset = true;
+  m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;
 }
 
 }  // namespace

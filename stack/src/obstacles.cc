@@ -183,6 +183,16 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     ob.distance_m = std::max(0.0, lo[c].x());
     ob.bearing_rad = std::atan2(ob.center_G.y(), ob.center_G.x());
     kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
+    // A bump must stand clear of the floor's noise at its range: depth noise is correlated
+    // over tens of pixels, so a patch of floor can rise a few sigma as a whole.
+    if (kind[c] == 1) {
+      const double range = std::max(0.3, ob.center_G.norm());
+      const double sigma_h = SensorSigma(range) * std::abs(ob.center_G.z()) / range;
+      if (ob.height_m < 4.0 * sigma_h) {
+        kind[c] = 0;
+        continue;
+      }
+    }
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (size_t i = 0; i < N; ++i) {

@@ -4,7 +4,7 @@
 //
 // - Residual noise: the image is cut into patches of `patch_px`; a patch nearly all valid is
 //   fitted with a plane in inverse depth (1/z is linear in u, v for a plane) and kept when no
-//   residual exceeds 5% of z (no edge inside). Reported: the correlation of neighbouring
+//   residual exceeds 5% of z or 6 times the patch's rms (no edge or mixed pixel inside). Reported: the correlation of neighbouring
 //   residuals along x and y, and the standard deviation of 8x8 block means as a share of the
 //   residuals' (white noise: 1/8 = 0.125).
 // - Floor reach: the largest plane facing up (normal within 45 deg of -y of C, below the

@@ -96,7 +96,7 @@ struct KinectV2Params {
   double edge_rel = 0.05;  // depth jump (relative) that makes an edge
   // Measured on the Kinect v2 stair frame: neighbour correlation 0.72 along rows, 0.19
   // across; 8x8 means keep 0.44 of a pixel's sigma.
-  CorrelatedNoise correlated{0.18, 24, 0.55, 6, 1, 0.0, 64, 2};
+  CorrelatedNoise correlated{0.1, 24, 0.4, 4, 1, 0.0, 64, 2};
   /// White noise, flying pixels only next to an edge (radius 1, probability 0.5).
   static KinectV2Params Analytic();
   std::string Validate() const;
