@@ -157,7 +157,8 @@ void RegisterRender(CLI::App& app) {
   cmd->add_option("--pose", args.pose,
                   "Camera body pose in the scene's world frame: x,y,z (m),roll,pitch,yaw (deg; "
                   "positive pitch looks down). Default: the start pose, 1.3 m up, 20 deg down");
-  cmd->add_option("--camera", args.camera, "kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file")
+  cmd->add_option("--camera", args.camera,
+                  "kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file")
       ->capture_default_str();
   cmd->add_option("--noise", args.noise,
                   "ideal, kinect1, kinect2 or realsense (default: the camera's own)");

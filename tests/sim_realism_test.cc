@@ -48,8 +48,8 @@ class Realism : public ::testing::Test {
       sensors::RgbdFrame frame;
       cam.Capture(CameraPoseFromBody({0, 0, z}, 0, pitch * kDeg, 0), 0, frame);
       sensors::DepthStatsOptions o;
-      o.baseline_m = cfg.noise == NoiseKind::kRealSense ? cfg.realsense.baseline_m
-                                                        : cfg.kinect1.baseline_m;
+      o.baseline_m =
+          cfg.noise == NoiseKind::kRealSense ? cfg.realsense.baseline_m : cfg.kinect1.baseline_m;
       const sensors::DepthStats s = sensors::MeasureDepthStats(frame.depth, cfg.intrinsics, o);
       mean.corr_x += s.corr_x / frames;
       mean.corr_y += s.corr_y / frames;

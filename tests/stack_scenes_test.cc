@@ -53,7 +53,8 @@ int DistinctWalls(const stack::SceneReport& r) {
     const Eigen::Vector3d n = p.normal_G.normalized();
     const double d = p.d;
     bool seen = false;
-    for (const auto& [m, e] : walls) seen |= n.dot(m) > std::cos(10 * kDeg) && std::abs(d - e) < 0.15;
+    for (const auto& [m, e] : walls)
+      seen |= n.dot(m) > std::cos(10 * kDeg) && std::abs(d - e) < 0.15;
     if (!seen) walls.emplace_back(n, d);
   }
   return static_cast<int>(walls.size());

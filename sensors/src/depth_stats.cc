@@ -106,7 +106,7 @@ void FloorReach(const DepthImage& d, const Intrinsics& k, uint64_t seed, DepthSt
     Eigen::Vector3d n = (b - a).cross(c - a);
     if (n.norm() < 1e-9) continue;
     n.normalize();
-    if (n.y() > 0) n = -n;          // facing the camera's up (-y)
+    if (n.y() > 0) n = -n;  // facing the camera's up (-y)
     if (-n.y() < std::cos(M_PI / 4)) continue;
     const double off = -n.dot(a);  // n.p + off = 0; camera above: off > 0
     if (off <= 0.2) continue;
@@ -325,8 +325,8 @@ std::string DepthStatsText(const DepthStats& s) {
   std::ostringstream t;
   t.setf(std::ios::fixed);
   t.precision(3);
-  t << "residual noise   " << s.patches << " patches: neighbour correlation x " << s.corr_x
-    << " y " << s.corr_y << ", 8x8 means keep " << s.share_8x8 << " of the sigma\n";
+  t << "residual noise   " << s.patches << " patches: neighbour correlation x " << s.corr_x << " y "
+    << s.corr_y << ", 8x8 means keep " << s.share_8x8 << " of the sigma\n";
   t << "readings         " << s.valid_share << " of pixels, " << s.beyond_4_5m
     << " of them beyond 4.5 m, farthest " << s.max_depth_m << " m\n";
   t << "floor reach      ";

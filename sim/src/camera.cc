@@ -14,8 +14,9 @@ sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
   if (camera == "realsense") return sensors::Intrinsics{640, 480, 385.0, 385.0, 319.5, 239.5};
   if (camera == "realsense424") return sensors::Intrinsics{424, 240, 213.0, 213.0, 211.5, 119.5};
   if (!std::filesystem::is_regular_file(camera)) {
-    throw std::invalid_argument("unknown camera '" + camera +
-                                "': use kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file");
+    throw std::invalid_argument(
+        "unknown camera '" + camera +
+        "': use kinect1, kinect2, realsense, realsense424 or an intrinsics YAML file");
   }
   sensors::Intrinsics k;
   try {

@@ -123,7 +123,8 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   sensors::WriteFileAtomic((dir / "events.json").string(), ev.dump(2) + "\n");
   sensors::WriteFileAtomic((dir / "camera.yaml").string(), CameraYaml(sc));
   // The scene's truth, and the attitude sensor's as drawn for this sequence.
-  nlohmann::json truth = nlohmann::json::parse(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+  nlohmann::json truth =
+      nlohmann::json::parse(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
   const ImuModel& imu = run.imu_model();
   truth["attitude_sensor"] = {
       {"frame", "sensor S (x forward, y left, z up) against its nominal mounting"},

@@ -39,9 +39,8 @@ std::string ImuNoiseParams::Validate() const {
   if (!(mount_offset_range_deg >= 0 && mount_offset_range_deg <= 45)) {
     return "mount_offset_range_deg must be in [0, 45]";
   }
-  if (!(accel_initial_bias_mg >= 0 && accel_initial_bias_mg <= 1000 &&
-        gyro_initial_bias_dps >= 0 && gyro_initial_bias_dps <= 500 &&
-        gyro_residual_share >= 0 && gyro_residual_share <= 1)) {
+  if (!(accel_initial_bias_mg >= 0 && accel_initial_bias_mg <= 1000 && gyro_initial_bias_dps >= 0 &&
+        gyro_initial_bias_dps <= 500 && gyro_residual_share >= 0 && gyro_residual_share <= 1)) {
     return "initial offsets out of range (accel 0-1000 mg, gyro 0-500 deg/s, share 0-1)";
   }
   for (double v : {accel_noise_density, gyro_noise_density, accel_bias_random_walk,
@@ -55,8 +54,10 @@ ImuModel::ImuModel(const ImuNoiseParams& params, uint64_t seed) : p_(params), rn
   if (const std::string err = p_.Validate(); !err.empty()) throw std::invalid_argument(err);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // Drawn in a fixed order, so a seed gives one sensor.
-  for (int i = 0; i < 3; ++i) mount_deg_[i] = p_.mount_offset_deg[i] + p_.mount_offset_range_deg * u(rng_);
-  for (int i = 0; i < 3; ++i) accel_bias0_[i] = p_.accel_initial_bias_mg * 1e-3 * kGravity * u(rng_);
+  for (int i = 0; i < 3; ++i)
+    mount_deg_[i] = p_.mount_offset_deg[i] + p_.mount_offset_range_deg * u(rng_);
+  for (int i = 0; i < 3; ++i)
+    accel_bias0_[i] = p_.accel_initial_bias_mg * 1e-3 * kGravity * u(rng_);
   for (int i = 0; i < 3; ++i) gyro_bias0_[i] = p_.gyro_initial_bias_dps * M_PI / 180.0 * u(rng_);
   const Eigen::Vector3d r = mount_deg_ * M_PI / 180.0;
   R_SnomS_ = sensors::RotationFromRpy(r[0], r[1], r[2]);
@@ -90,10 +91,8 @@ sensors::ImuSample ImuModel::Measure(const ImuTruth& t) {
   // Fused attitude: the accelerometer's offset tilts roll and pitch (roll = atan2(ay, az),
   // pitch = atan2(-ax, ...)); yaw drifts with the gyro's residual offset.
   yaw_drift_ += p_.gyro_residual_share * gyro_bias0_.z() * dt;
-  const Eigen::Vector3d tilt(accel_bias0_.y() / kGravity, -accel_bias0_.x() / kGravity,
-                             yaw_drift_);
-  Eigen::Vector3d rpy =
-      *s.rpy_rad + tilt + angle_bias_ + noise3(p_.angle_noise_deg * M_PI / 180.0);
+  const Eigen::Vector3d tilt(accel_bias0_.y() / kGravity, -accel_bias0_.x() / kGravity, yaw_drift_);
+  Eigen::Vector3d rpy = *s.rpy_rad + tilt + angle_bias_ + noise3(p_.angle_noise_deg * M_PI / 180.0);
   for (int i = 0; i < 3; ++i) rpy[i] = Wrap(rpy[i]);
   if (p_.quantise) {
     const double a_lsb = 16.0 * kGravity / 32768.0, g_lsb = 2000.0 / 32768.0 * M_PI / 180.0,

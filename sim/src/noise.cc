@@ -180,8 +180,8 @@ struct V1Scratch {
   NoiseFields noise;
   SmoothField wander_x, wander_y, holes, edges, gaps;
   void Resize(int W) {
-    for (auto* x : {&n0, &cn, &gx, &gy, &fx, &fy, &a, &b, &c, &d, &zw, &zr, &cr, &zq, &zp, &wx,
-                    &wy, &hole}) {
+    for (auto* x :
+         {&n0, &cn, &gx, &gy, &fx, &fy, &a, &b, &c, &d, &zw, &zr, &cr, &zq, &zp, &wx, &wy, &hole}) {
       x->resize(W);
     }
     for (auto* x : {&nbin, &bx, &by, &k, &kw, &inside, &pu, &edge, &shade}) x->resize(W);
@@ -369,8 +369,8 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   int any = 0;
   for (int u = 0; u < W; ++u) {
     const float z = zr[u], zq = zqa[u], zp = zpa[u];
-    const bool ok = (z > 0) & (cr[u] >= cos_graze) & (zq >= zmin) & (zq <= zmax) & (zp >= 0) &
-                    (u < live);
+    const bool ok =
+        (z > 0) & (cr[u] >= cos_graze) & (zq >= zmin) & (zq <= zmax) & (zp >= 0) & (u < live);
     const bool shadowed = (zp > 0) & (z > zp + std::max(0.01f, 0.02f * z));
     const int mm = static_cast<int>(std::min(65535.0f, zq * 1000.0f + 0.5f));
     mmr[u] = static_cast<uint16_t>(ok ? mm : 0);
@@ -444,8 +444,8 @@ std::string KinectV1Params::Validate() const {
   if (!(min_range_m > 0 && max_range_m > min_range_m && max_range_m <= 60)) {
     return "kinect1: need 0 < min_range_m < max_range_m <= 60";
   }
-  if (!(baseline_m > 0 && disparity_subpixel > 0 && lateral_sigma_px >= 0 &&
-        grazing_max_deg > 0 && grazing_max_deg <= 90 && discontinuity_rel > 0)) {
+  if (!(baseline_m > 0 && disparity_subpixel > 0 && lateral_sigma_px >= 0 && grazing_max_deg > 0 &&
+        grazing_max_deg <= 90 && discontinuity_rel > 0)) {
     return "kinect1: baseline, disparity step, lateral sigma, grazing angle or discontinuity "
            "out of range";
   }
@@ -577,8 +577,8 @@ std::string RealSenseParams::Validate() const {
   if (!(baseline_m > 0 && subpixel >= 0 && grazing_max_deg > 0 && grazing_max_deg <= 90)) {
     return "realsense: baseline, subpixel or grazing angle out of range";
   }
-  if (!(spatial_alpha > 0 && spatial_alpha <= 1 && spatial_delta >= 0) ||
-      spatial_iterations < 0 || spatial_iterations > 5 || hole_fill_max_px < 0) {
+  if (!(spatial_alpha > 0 && spatial_alpha <= 1 && spatial_delta >= 0) || spatial_iterations < 0 ||
+      spatial_iterations > 5 || hole_fill_max_px < 0) {
     return "realsense: spatial filter or hole filling parameters out of range";
   }
   if (std::string e = correlated.Validate(); !e.empty()) return "realsense: " + e;
@@ -703,7 +703,7 @@ void ApplyRealSense(const CleanDepth& in, const RealSenseParams& p, std::mt19937
   disp.assign(static_cast<size_t>(W) * H, 0.0f);
   const std::vector<float>* proj =
       p.shadow && in.projector_depth_m && !in.projector_depth_m->empty() ? in.projector_depth_m
-                                                                          : nullptr;
+                                                                         : nullptr;
   const int ps = in.projector_scale, PW = W / ps;
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {

@@ -4,9 +4,9 @@
 //
 // - Residual noise: the image is cut into patches of `patch_px`; a patch nearly all valid is
 //   fitted with a plane in inverse depth (1/z is linear in u, v for a plane) and kept when no
-//   residual exceeds 5% of z or 6 times the patch's rms (no edge or mixed pixel inside). Reported: the correlation of neighbouring
-//   residuals along x and y, and the standard deviation of 8x8 block means as a share of the
-//   residuals' (white noise: 1/8 = 0.125).
+//   residual exceeds 5% of z or 6 times the patch's rms (no edge or mixed pixel inside). Reported:
+//   the correlation of neighbouring residuals along x and y, and the standard deviation of 8x8
+//   block means as a share of the residuals' (white noise: 1/8 = 0.125).
 // - Floor reach: the largest plane facing up (normal within 45 deg of -y of C, below the
 //   camera) from a RANSAC over the lower half; for pixels whose ray meets it at depth z, the
 //   share with a reading on it, per depth bin (pixels reading nearer are occluded, not counted).
@@ -38,8 +38,8 @@ struct DepthStats {
   int patches = 0;  // patches used for the residuals
   double corr_x = 0, corr_y = 0;
   double share_8x8 = 0;
-  double valid_share = 0;     // of all pixels
-  double beyond_4_5m = 0;     // share of valid readings beyond 4.5 m
+  double valid_share = 0;  // of all pixels
+  double beyond_4_5m = 0;  // share of valid readings beyond 4.5 m
   double max_depth_m = 0;
   bool floor_found = false;
   static constexpr std::array<double, 6> kFloorBins = {3.0, 4.0, 4.5, 5.0, 6.0, 7.0};

@@ -42,7 +42,7 @@ struct KinectV1Params {
   // Readings thin out from 3 m (far_valid) and continue to about 9 m, as measured (8% of TUM
   // office's valid pixels lie beyond 4.5 m, up to 9.3 m).
   double max_range_m = 9.0;
-  double baseline_m = 0.075;  // projector-camera baseline (reference.md)
+  double baseline_m = 0.075;              // projector-camera baseline (reference.md)
   double disparity_subpixel = 1.0 / 8.0;  // disparity resolved to 1/8 px (reference.md)
   double lateral_sigma_px = 0.5;          // simkinect: 0.5 px Gaussian shift (Handa 2014)
   double grazing_max_deg = 80.0;          // no reading beyond this incidence angle
@@ -58,10 +58,9 @@ struct KinectV1Params {
   // Share of readings kept at depth z (piecewise linear in z, blob-shaped holes of
   // hole_cell_px): floor pixels with a reading at 3-4 / 4-4.5 / 4.5-5 / 5-6 / 6-7 m were
   // 0.92 / 0.83 / 0.44 / 0.20 / 0.11 on the real frames. Empty: every reading kept.
-  std::vector<std::array<double, 2>> far_valid = {{3.0, 1.0},  {4.0, 0.86}, {4.4, 0.80},
-                                                  {4.7, 0.45}, {5.0, 0.30}, {5.5, 0.21},
-                                                  {6.0, 0.15}, {6.5, 0.11}, {7.0, 0.08},
-                                                  {8.0, 0.04}, {9.0, 0.0}};
+  std::vector<std::array<double, 2>> far_valid = {
+      {3.0, 1.0},  {4.0, 0.86}, {4.4, 0.80}, {4.7, 0.45}, {5.0, 0.30}, {5.5, 0.21},
+      {6.0, 0.15}, {6.5, 0.11}, {7.0, 0.08}, {8.0, 0.04}, {9.0, 0.0}};
   int hole_cell_px = 12;
   int dead_band_right_px = 8;  // no readings in the last 8 columns (measured on Kinect v1)
   // Edges wander smoothly along their length (real: 1.4-1.9 px, correlation 0.91-0.94 from
