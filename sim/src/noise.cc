@@ -169,6 +169,7 @@ struct V1Frame {
   int ps, PW;  // projector scale and width
   float fb, step, inv_step, inv_fb, cos_graze, rel, zmin, zmax, sl, axial, fx_inv, cx, wander;
   float drop_share, gap_share, gap_min, gap_max;
+  float far_start;  // readings nearer than this are all kept
   uint32_t k0, k1, k2, k3;
 };
 
@@ -190,6 +191,15 @@ struct V1Scratch {
 };
 
 inline float FieldAt(const SmoothField& f, int u) { return f.At(u); }
+
+// A row of a field (after its Row(v)), times `scale`. Vectorised.
+inline void FieldRow(const SmoothField& f, int W, float scale, float* __restrict out) {
+  const float* __restrict r = f.row();
+  const int32_t* __restrict c = f.col();
+  const float* __restrict w0 = f.w0();
+  const float* __restrict w1 = f.w1();
+  for (int u = 0; u < W; ++u) out[u] = scale * (r[c[u]] * w0[u] + r[c[u] + 1] * w1[u]);
+}
 
 // One row of the Kinect v1 model. The arithmetic passes are branch-free and vectorise; the
 // table and image lookups (gathers) are short scalar passes of their own; edges and shadows
@@ -257,12 +267,8 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   MixRow(s.noise, f.mix, W, n0, cn);
   s.wander_x.Row(v);
   s.wander_y.Row(v);
-  s.holes.Row(v);
-  for (int u = 0; u < W; ++u) {
-    wxa[u] = wander * FieldAt(s.wander_x, u);
-    wya[u] = wander * FieldAt(s.wander_y, u);
-    hole[u] = FieldAt(s.holes, u);
-  }
+  FieldRow(s.wander_x, W, wander, wxa);
+  FieldRow(s.wander_y, W, wander, wya);
   for (int u = 0; u < W; ++u) {
     const float x = static_cast<float>(u) + sl * gx[u];
     const float y = vf + sl * gy[u];
@@ -273,9 +279,13 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     ka[u] = yc * W + xc;
     fxa[u] = x - static_cast<float>(x0);
     fya[u] = y - static_cast<float>(y0);
-    // The wandered position, read at its nearest pixel.
-    const int xw = std::min(std::max(FloorInt(x + wxa[u] + 0.5f), 0), W - 1);
-    const int yw = std::min(std::max(FloorInt(y + wya[u] + 0.5f), 0), H - 1);
+  }
+  // The wandered position, read at its nearest pixel.
+  for (int u = 0; u < W; ++u) {
+    const float x = static_cast<float>(u) + sl * gx[u] + wxa[u];
+    const float y = vf + sl * gy[u] + wya[u];
+    const int xw = std::min(std::max(FloorInt(x + 0.5f), 0), W - 1);
+    const int yw = std::min(std::max(FloorInt(y + 0.5f), 0), H - 1);
     kwa[u] = yw * W + xw;
   }
   for (int u = 0; u < W; ++u) {
@@ -361,6 +371,15 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   }
   const float* __restrict thr = f.hole_thr;
   const int n_hole = f.n_hole, live = W - f.dead;
+  // Far-range holes: the field is only needed in rows that read beyond where they start.
+  float zfar = 0;
+  for (int u = 0; u < W; ++u) zfar = std::max(zfar, zr[u]);
+  if (zfar * 1.1f >= f.far_start) {
+    s.holes.Row(v);
+    FieldRow(s.holes, W, 1.0f, hole);
+  } else {
+    for (int u = 0; u < W; ++u) hole[u] = -1e30f;
+  }
   for (int u = 0; u < W; ++u) {
     const int hi = std::min(static_cast<int>(zqa[u] * kHoleStepsPerM + 0.5f), n_hole - 1);
     zpa[u] = hole[u] < thr[std::max(hi, 0)] ? zpa[u] : -1.0f;  // -1: a far-range hole
@@ -493,6 +512,13 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
   }
   f.hole_thr = hole_thr.data();
   f.n_hole = static_cast<int>(hole_thr.size());
+  f.far_start = 1e30f;
+  for (int i = 0; i < f.n_hole; ++i) {
+    if (hole_thr[i] < 1e29f) {
+      f.far_start = static_cast<float>(i) / kHoleStepsPerM;
+      break;
+    }
+  }
   f.dead = std::min(p.dead_band_right_px, f.W);
   f.ps = in.projector_scale;
   f.PW = f.W / f.ps;
