@@ -65,9 +65,13 @@ double Median(std::vector<double>& v) {
 // depend on the sensor, so with the camera height known the plane must lie that far below
 // (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
 // taken for the floor. The median of the kept frames is applied from the first such frame;
-// with the height unknown, from the kMinOffsetFrames-th.
+// with the height unknown, from the kMinOffsetFrames-th. After kSettledFrames, only frames
+// within kAgreeRad of the estimate are kept (the sensor's offset does not change; the ground
+// under the camera may be a ramp).
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
+constexpr size_t kSettledFrames = 30;
+constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
@@ -95,6 +99,9 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   }
   if (fi < 0) return;
   const Eigen::Vector3d w = Between(s.imu_up_C, s.fits[fi].normal);
+  // Once settled, the offset is refined only by frames that agree with it: standing on a
+  // ramp for a while must not turn the estimate into the ramp's slope.
+  if (m.up_offsets.size() >= kSettledFrames && (w - m.up_offset).norm() > kAgreeRad) return;
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   if (m.up_offsets.size() > cap) m.up_offsets.resize(cap);
   if (m.up_offsets.size() < cap) {
