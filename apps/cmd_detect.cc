@@ -16,11 +16,8 @@ namespace wayfind::apps {
 namespace {
 
 struct DetectArgs {
-  std::string depth;
-  std::string intrinsics = "kinect1";
-  double fx = 0, fy = 0, cx = 0, cy = 0;
+  DepthFileArgs file;
   bool planes = false;
-  double depth_per_metre = 0;  // 0: the camera.yaml's depth_scale, else 1000
   std::string rpy;
   double camera_height = 0;
   std::string method = "cells";
@@ -80,26 +77,8 @@ std::string DescribeReport(const stack::SceneReport& r) {
 namespace {
 
 int Run(const DetectArgs& a) {
-  sensors::Intrinsics k;
-  double yaml_scale = 1000;
   try {
-    if (a.fx > 0) {
-      sensors::DepthImage d = sensors::ReadDepthPng(a.depth);
-      k.width = d.width;
-      k.height = d.height;
-      k.fx = a.fx;
-      k.fy = a.fy > 0 ? a.fy : a.fx;
-      k.cx = a.cx > 0 ? a.cx : 0.5 * (d.width - 1);
-      k.cy = a.cy > 0 ? a.cy : 0.5 * (d.height - 1);
-    } else if (a.intrinsics == "kinect1") {
-      k = sensors::Intrinsics::KinectV1();
-    } else if (a.intrinsics == "kinect2") {
-      k = sensors::Intrinsics::KinectV2();
-    } else {
-      k = sensors::ReadCameraYaml(a.intrinsics, &yaml_scale);
-    }
-    const double per_metre = a.depth_per_metre > 0 ? a.depth_per_metre : yaml_scale;
-    const sensors::RgbdFrame frame = sensors::ReadRealFrame(a.depth, per_metre, k, a.color);
+    const sensors::RgbdFrame frame = ReadDepthFile(a.file, a.color);
     if (!a.color.empty() && frame.color.empty()) {
       std::cerr << "error: " << a.color << " is not the size of the depth image\n";
       return 1;
@@ -158,17 +137,7 @@ void RegisterDetect(CLI::App& app) {
   static DetectArgs args;
   auto* cmd = app.add_subcommand(
       "detect", "Run the perception stack on one depth image and print what it sees");
-  cmd->add_option("DEPTH", args.depth, "16-bit depth PNG")->required();
-  cmd->add_option("--intrinsics", args.intrinsics, "kinect1, kinect2 or a camera.yaml")
-      ->capture_default_str();
-  cmd->add_option("--fx", args.fx, "Focal length (px), instead of --intrinsics");
-  cmd->add_option("--fy", args.fy, "Focal length y (px); default fx");
-  cmd->add_option("--cx", args.cx, "Principal point x (px); default the centre");
-  cmd->add_option("--cy", args.cy, "Principal point y (px); default the centre");
-  cmd->add_option("--depth-per-metre", args.depth_per_metre,
-                  "PNG units per metre: 1000 (mm) or 5000 (TUM); default the camera.yaml's "
-                  "depth_scale, else 1000")
-      ->check(CLI::PositiveNumber);
+  AddDepthFileOptions(cmd, args.file);
   cmd->add_option("--rpy", args.rpy,
                   "Attitude of the camera body (REP-103), roll,pitch,yaw in degrees");
   cmd->add_option("--camera-height", args.camera_height,

@@ -79,9 +79,7 @@ int Run(RenderArgs a) {
     cfg.intrinsics = sim::IntrinsicsFor(a.camera);
     if (a.noise.empty()) {
       cfg.noise = sim::DefaultNoiseFor(a.camera);
-      a.noise = cfg.noise == sim::NoiseKind::kKinectV2    ? "kinect2"
-                : cfg.noise == sim::NoiseKind::kRealSense ? "realsense"
-                                                          : "kinect1";
+      a.noise = sim::NoiseKindName(cfg.noise);
     } else {
       cfg.noise = sim::NoiseKindFromName(a.noise);
     }

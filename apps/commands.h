@@ -7,6 +7,7 @@
 #include <string>
 
 #include "wayfind/feedback/sinks.h"
+#include "wayfind/sensors/frames.h"
 
 namespace wayfind::apps {
 
@@ -25,6 +26,19 @@ void AddBeltOption(CLI::App* cmd, std::string& path);
 /// Opens the belt at `path` into `belt` (nothing when `path` is empty). On failure prints
 /// "error: <why>" and returns false; the caller exits 3.
 bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltLink>& belt);
+
+/// A depth image in a file and its intrinsics, as `detect` and `noise-stats` take them.
+struct DepthFileArgs {
+  std::string depth;
+  std::string intrinsics = "kinect1";     // kinect1, kinect2 or a camera.yaml
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // fx > 0: these instead of `intrinsics`
+  double depth_per_metre = 0;             // 0: the camera.yaml's depth_scale, else 1000
+};
+/// DEPTH, --intrinsics, --fx, --fy, --cx, --cy and --depth-per-metre on `cmd`.
+void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a);
+/// The frame those options name, with `color` (a registered colour PNG) when not empty.
+/// Throws std::exception with the reason.
+sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& color = "");
 
 void SetExitCode(int code);
 int ExitCode();

@@ -2,8 +2,47 @@
 #include <iostream>
 
 #include "commands.h"
+#include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/recording.h"
 
 namespace wayfind::apps {
+
+void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a) {
+  cmd->add_option("DEPTH", a.depth, "16-bit depth PNG")->required();
+  cmd->add_option("--intrinsics", a.intrinsics, "kinect1, kinect2 or a camera.yaml")
+      ->capture_default_str();
+  cmd->add_option("--fx", a.fx, "Focal length (px), instead of --intrinsics")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--fy", a.fy, "Focal length y (px); default fx")->check(CLI::PositiveNumber);
+  cmd->add_option("--cx", a.cx, "Principal point x (px); default the centre");
+  cmd->add_option("--cy", a.cy, "Principal point y (px); default the centre");
+  cmd->add_option("--depth-per-metre", a.depth_per_metre,
+                  "PNG units per metre: 1000 (mm) or 5000 (TUM); default the camera.yaml's "
+                  "depth_scale, else 1000")
+      ->check(CLI::PositiveNumber);
+}
+
+sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& color) {
+  sensors::Intrinsics k;
+  double yaml_scale = 1000;
+  if (a.fx > 0) {
+    const sensors::DepthImage d = sensors::ReadDepthPng(a.depth);
+    k.width = d.width;
+    k.height = d.height;
+    k.fx = a.fx;
+    k.fy = a.fy > 0 ? a.fy : a.fx;
+    k.cx = a.cx > 0 ? a.cx : 0.5 * (d.width - 1);
+    k.cy = a.cy > 0 ? a.cy : 0.5 * (d.height - 1);
+  } else if (a.intrinsics == "kinect1") {
+    k = sensors::Intrinsics::KinectV1();
+  } else if (a.intrinsics == "kinect2") {
+    k = sensors::Intrinsics::KinectV2();
+  } else {
+    k = sensors::ReadCameraYaml(a.intrinsics, &yaml_scale);
+  }
+  const double per_metre = a.depth_per_metre > 0 ? a.depth_per_metre : yaml_scale;
+  return sensors::ReadRealFrame(a.depth, per_metre, k, color);
+}
 
 void AddBeltOption(CLI::App* cmd, std::string& path) {
   cmd->add_option("--belt", path,

@@ -14,7 +14,7 @@ namespace {
 double Z(const DepthImage& d, int u, int v) { return d.at(u, v) * 1e-3; }
 
 void Residuals(const DepthImage& d, int P, DepthStats& s) {
-  double sxx = 0, sx = 0, sy = 0, blocks = 0, nres = 0;
+  double sxx = 0, sx = 0, sy = 0, nres = 0;
   double bm2 = 0;
   int nb = 0;
   std::vector<double> r(static_cast<size_t>(P) * P);
@@ -77,14 +77,13 @@ void Residuals(const DepthImage& d, int P, DepthStats& s) {
           ++nb;
         }
       }
-      blocks = nb;
     }
   }
   if (s.patches == 0 || sxx <= 0) return;
   const double per_row = static_cast<double>(P - 1) / P;
   s.corr_x = sx / (sxx * per_row);
   s.corr_y = sy / (sxx * per_row);
-  s.share_8x8 = std::sqrt((bm2 / blocks) / (sxx / nres));
+  s.share_8x8 = std::sqrt((bm2 / nb) / (sxx / nres));
 }
 
 void FloorReach(const DepthImage& d, const Intrinsics& k, uint64_t seed, DepthStats& s) {
@@ -154,7 +153,7 @@ void DeadBands(const DepthImage& d, DepthStats& s) {
 }
 
 struct Crossing {
-  int v, col;   // row, and the column of the near side's boundary pixel
+  int col;      // the column of the near side's boundary pixel
   bool shadow;  // far on the left, near on the right (the shadow side)
 };
 
@@ -203,7 +202,7 @@ void Edges(const DepthImage& d, const Intrinsics& k, double baseline, DepthStats
             ++s.right_edges;
             drops += zeros > 0;
           }
-          rows[v].push_back({v, shadow ? u : prev, shadow});
+          rows[v].push_back({shadow ? u : prev, shadow});
         }
       }
       prev = u;

@@ -86,7 +86,7 @@ sensors::ImuSample ImuModel::Measure(const ImuTruth& t) {
   mounted.R_WS = t.R_WS * R_SnomS_;
   mounted.omega_S = R_SnomS_.transpose() * t.omega_S;
   sensors::ImuSample s = Ideal(mounted);
-  s.accel_mps2 += accel_initial_bias() + accel_bias_ + noise3(p_.accel_noise_density / sdt);
+  s.accel_mps2 += accel_bias0_ + accel_bias_ + noise3(p_.accel_noise_density / sdt);
   s.gyro_radps += gyro_bias0_ + gyro_bias_ + noise3(p_.gyro_noise_density / sdt);
   // Fused attitude: the accelerometer's offset tilts roll and pitch (roll = atan2(ay, az),
   // pitch = atan2(-ax, ...)); yaw drifts with the gyro's residual offset.

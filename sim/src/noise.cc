@@ -56,6 +56,20 @@ NoiseKind NoiseKindFromName(const std::string& name) {
                               "' (ideal, kinect1, kinect2, realsense)");
 }
 
+const char* NoiseKindName(NoiseKind kind) {
+  switch (kind) {
+    case NoiseKind::kIdeal:
+      return "ideal";
+    case NoiseKind::kKinectV1:
+      return "kinect1";
+    case NoiseKind::kKinectV2:
+      return "kinect2";
+    case NoiseKind::kRealSense:
+      return "realsense";
+  }
+  return "kinect1";
+}
+
 double NguyenAxialSigma(double z, double theta) {
   const double base = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
   const double t = std::min(theta, M_PI / 2 - 1e-3);
@@ -189,8 +203,6 @@ struct V1Scratch {
     mm.resize(W);
   }
 };
-
-inline float FieldAt(const SmoothField& f, int u) { return f.At(u); }
 
 // A row of a field (after its Row(v)), times `scale`. Vectorised.
 inline void FieldRow(const SmoothField& f, int W, float scale, float* __restrict out) {
@@ -406,7 +418,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   s.edges.Row(v);
   s.gaps.Row(v);
   for (int u = 0; u < W; ++u) {
-    if (edge[u] && !shade[u] && internal::Phi(FieldAt(s.edges, u)) < f.drop_share) o[u] = 0;
+    if (edge[u] && !shade[u] && internal::Phi(s.edges.At(u)) < f.drop_share) o[u] = 0;
   }
   for (int u = 0; u < W;) {
     if (!shade[u]) {
@@ -416,7 +428,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     int e = u;
     while (e < W && shade[e]) ++e;  // run [u, e)
     const int len = e - u;
-    const float g = internal::Phi(FieldAt(s.gaps, std::min(e, W - 1)));
+    const float g = internal::Phi(s.gaps.At(std::min(e, W - 1)));
     int gap = 0;
     if (g < f.gap_share) {
       const float share = f.gap_min + (f.gap_max - f.gap_min) * (g / f.gap_share);

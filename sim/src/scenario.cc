@@ -111,11 +111,8 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   if (top.Has("sensors")) {
     Fields sf(top.Take("sensors"), origin, "sensors");
     s.camera_name = sf.String("camera", "kinect1");
-    const NoiseKind def = DefaultNoiseFor(s.camera_name);
     s.noise_name = sf.Choice("noise", {"ideal", "kinect1", "kinect2", "realsense"},
-                             def == NoiseKind::kKinectV2    ? "kinect2"
-                             : def == NoiseKind::kRealSense ? "realsense"
-                                                            : "kinect1");
+                             NoiseKindName(DefaultNoiseFor(s.camera_name)));
     try {
       const std::string cam =
           std::filesystem::is_regular_file(std::filesystem::path(base_dir) / s.camera_name)

@@ -18,8 +18,6 @@ const std::vector<float>& Normal16Table() {
 }
 
 void SmoothField::Reset(int W, int H, int sx, int sy, uint32_t k0, uint32_t k1) {
-  W_ = W;
-  H_ = H;
   sx_ = std::max(1, sx);
   sy_ = std::max(1, sy);
   // The grid starts at a random offset within one cell, so frames do not share node lines.

@@ -40,7 +40,7 @@ class SmoothField {
   const float* w1() const { return w1_.data(); }
 
  private:
-  int W_ = 0, H_ = 0, sx_ = 1, sy_ = 1, nx_ = 0, ny_ = 0, oy_ = 0;
+  int sx_ = 1, sy_ = 1, nx_ = 0, ny_ = 0, oy_ = 0;
   std::vector<float> nodes_;  // ny x nx
   std::vector<int32_t> col_;  // per column: its left node
   std::vector<float> w0_, w1_, row_;

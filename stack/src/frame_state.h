@@ -35,6 +35,9 @@ struct FrameState {
   Segmentation seg;
   // planes -> level, classify. The plane fit of each region (C).
   std::vector<PlaneFit> fits;
+  // level's own scratch: per region, its pixels in the image's bottom third; the median's.
+  std::vector<int> level_low_px;
+  std::vector<double> level_median;
   // level -> classify and every later stage. The cloud in G (NaN stays NaN).
   std::vector<Eigen::Vector3f> pts_G;
   // classify -> stairs, levels, labels, obstacles, dropoffs, terrain: the floor one stands

@@ -76,7 +76,7 @@ constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
   const size_t nreg = s.fits.size();
-  thread_local std::vector<int> low;
+  std::vector<int>& low = s.level_low_px;
   low.assign(nreg, 0);
   const int W = s.cloud.width, H = s.cloud.height;
   for (int v = H - H / 3; v < H; ++v) {
@@ -103,14 +103,14 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   // ramp for a while must not turn the estimate into the ramp's slope.
   if (m.up_offsets.size() >= kSettledFrames && (w - m.up_offset).norm() > kAgreeRad) return;
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
-  if (m.up_offsets.size() > cap) m.up_offsets.resize(cap);
   if (m.up_offsets.size() < cap) {
     m.up_offsets.push_back(w);
   } else {
     m.up_offsets[m.up_offsets_next % cap] = w;
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
-  std::vector<double> c(m.up_offsets.size());
+  std::vector<double>& c = s.level_median;
+  c.resize(m.up_offsets.size());
   for (int k = 0; k < 3; ++k) {
     for (size_t i = 0; i < c.size(); ++i) c[i] = m.up_offsets[i][k];
     m.up_offset[k] = Median(c);

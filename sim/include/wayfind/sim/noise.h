@@ -16,6 +16,8 @@ namespace wayfind::sim {
 enum class NoiseKind { kIdeal, kKinectV1, kKinectV2, kRealSense };
 /// "ideal", "kinect1", "kinect2", "realsense"; throws std::invalid_argument otherwise.
 NoiseKind NoiseKindFromName(const std::string& name);
+/// The name NoiseKindFromName takes.
+const char* NoiseKindName(NoiseKind kind);
 
 /// Spatially correlated axial noise: the standard normal deviate that scales a pixel's axial
 /// sigma is a blend of smooth fields (sim/src/smooth_field.h) and white noise, with these
