@@ -101,9 +101,7 @@ void BM_KinectV1NoiseOnly(benchmark::State& state) {
   auto& f = F();
   sim::RenderedView view;
   f.renderer->Render(Pose(0), f.k, {false, false, true}, view);
-  std::vector<float> proj;
-  f.renderer->RenderDepth(Pose(0) * Eigen::Translation3d(0.075, 0, 0), f.k, proj);
-  sim::CleanDepth in{&f.k, &view.depth_m, &view.normal_C, &proj};
+  sim::CleanDepth in{&f.k, &view.depth_m, &view.normal_C};
   std::mt19937_64 rng(1);
   sensors::DepthImage out;
   for (auto _ : state) {

@@ -35,9 +35,7 @@ TEST_F(NoiseTest, FrontoParallelWallStdMatchesSigmaAndShowsDisparitySteps) {
     RenderRequest req;
     req.normals = true;
     renderer_.Render(CameraPoseFromBody({0, 0, 0}, 0, 0, 0), k, req, view);
-    std::vector<float> proj;
-    renderer_.RenderDepth(CameraPoseFromBody({0, -p.baseline_m, 0}, 0, 0, 0), k, proj);
-    CleanDepth in{&k, &view.depth_m, &view.normal_C, &proj};
+    CleanDepth in{&k, &view.depth_m, &view.normal_C};
     std::mt19937_64 rng(7);
     constexpr int kFrames = 120, kPatch = 40;
     std::vector<double> sum(kPatch * kPatch, 0), sum2(kPatch * kPatch, 0);

@@ -90,26 +90,12 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
       ApplyIdeal(in, frame.depth);
       break;
     case NoiseKind::kKinectV1:
-      if (config_.kinect1.shadow) {
-        Eigen::Isometry3d X_WP = X_WC * Eigen::Translation3d(config_.kinect1.baseline_m, 0, 0);
-        const int s = std::max(1, config_.kinect1.projector_scale);
-        renderer_.RenderDepth(X_WP, ScaledIntrinsics(k, s), projector_depth_);
-        in.projector_depth_m = &projector_depth_;
-        in.projector_scale = s;
-      }
       ApplyKinectV1(in, config_.kinect1, rng_, frame.depth);
       break;
     case NoiseKind::kKinectV2:
       ApplyKinectV2(in, config_.kinect2, rng_, frame.depth);
       break;
     case NoiseKind::kRealSense:
-      if (config_.realsense.shadow) {
-        // The right imager, +baseline along x of C.
-        Eigen::Isometry3d X_WR = X_WC * Eigen::Translation3d(config_.realsense.baseline_m, 0, 0);
-        renderer_.RenderDepth(X_WR, k, projector_depth_);
-        in.projector_depth_m = &projector_depth_;
-        in.projector_scale = 1;
-      }
       ApplyRealSense(in, config_.realsense, rng_, frame.depth);
       break;
   }

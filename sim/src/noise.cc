@@ -25,13 +25,6 @@ void CheckInput(const CleanDepth& in) {
   if (in.cos_incidence && !in.cos_incidence->empty() && in.cos_incidence->size() != n) {
     throw std::invalid_argument("noise: incidence size mismatch");
   }
-  const int s = in.projector_scale;
-  if (s < 1) throw std::invalid_argument("noise: projector scale must be >= 1");
-  const size_t np = static_cast<size_t>(in.k->width / s) * (in.k->height / s);
-  if (in.projector_depth_m && !in.projector_depth_m->empty() &&
-      in.projector_depth_m->size() != np) {
-    throw std::invalid_argument("noise: projector depth size mismatch");
-  }
 }
 
 // Cosine of the incidence angle at pixel i (1 when no normals are given). Kinect v2 path.
@@ -130,26 +123,39 @@ struct NoiseFields {
   }
 };
 
-// Mixes a row of white deviates n into correlated ones (same variance). Vectorised.
+// Mixes a row of white deviates n into correlated ones (same variance); t is W floats of
+// scratch. Vectorised.
 void MixRow(const NoiseFields& f, const NoiseMix& m, int W, const float* __restrict n,
-            float* __restrict out) {
-  const float* rb = f.blob.row();
-  const float* rf = f.fine.row();
-  const float* rn = f.band.row();
-  const int32_t *cb = f.blob.col(), *cf = f.fine.col(), *cn = f.band.col();
-  const float *b0 = f.blob.w0(), *b1 = f.blob.w1(), *f0 = f.fine.w0(), *f1 = f.fine.w1();
-  const float *n0 = f.band.w0(), *n1 = f.band.w1();
-  for (int u = 0; u < W; ++u) {
-    const float vb = rb[cb[u]] * b0[u] + rb[cb[u] + 1] * b1[u];
-    const float vf = rf[cf[u]] * f0[u] + rf[cf[u] + 1] * f1[u];
-    const float vn = rn[cn[u]] * n0[u] + rn[cn[u] + 1] * n1[u];
-    out[u] = m.white * n[u] + m.blob * vb + m.fine * vf + m.band * vn;
+            float* __restrict t, float* __restrict out) {
+  for (int u = 0; u < W; ++u) out[u] = m.white * n[u];
+  for (const auto& [field, share] :
+       {std::pair{&f.blob, m.blob}, std::pair{&f.fine, m.fine}, std::pair{&f.band, m.band}}) {
+    field->Expand(share, t);
+    for (int u = 0; u < W; ++u) out[u] += t[u];
   }
 }
 
 // Thresholds on a standard normal field that keep the share far_valid(z) of readings, in
 // steps of 1/kHoleStepsPerM m from 0 to the table's end.
 constexpr float kHoleStepsPerM = 20.0f;
+// The shadow of a projector (or a second imager) at +baseline b along x of C with the same
+// orientation and intrinsics, for one row of depth z (0: no reading) and disparity
+// d = f b / z: rows are epipolar lines and a point lands on column u - d there. A point is
+// lit when no point to its right lands more than kShadowTolPx further left, so a scan from
+// the right with the running minimum finds the shadow (as wide as the disparity step at the
+// occluder's edge). Occluders outside the image are not seen.
+constexpr float kShadowTolPx = 0.25f;
+inline void ShadowRow(const float* __restrict z, const float* __restrict d, int W,
+                      int32_t* __restrict shadowed) {
+  float run = 1e30f;
+  for (int u = W - 1; u >= 0; --u) {
+    const float xp = static_cast<float>(u) - d[u];
+    const bool read = z[u] > 0;
+    shadowed[u] = static_cast<int32_t>(read & (xp > run + kShadowTolPx));
+    run = read ? std::min(run, xp) : run;
+  }
+}
+
 std::vector<float> HoleThresholds(const std::vector<std::array<double, 2>>& t) {
   if (t.empty()) return {1e30f};
   const int n = static_cast<int>(t.back()[0] * kHoleStepsPerM) + 2;
@@ -173,16 +179,16 @@ std::vector<float> HoleThresholds(const std::vector<std::array<double, 2>>& t) {
 
 struct V1Frame {
   NoiseMix mix;
-  const float* depth;      // clean depth, W x H
-  const float* cosi;       // W x H or null
-  const float* normal;     // 3 W x H or null (used when cosi is null)
-  const float* projector;  // projector depth, W x H or null
-  const float* table;      // Normal16Table()
-  const float* hole_thr;   // HoleThresholds()
+  const float* depth;     // clean depth, W x H
+  const float* cosi;      // W x H or null
+  const float* normal;    // 3 W x H or null (used when cosi is null)
+  const float* table;     // Normal16Table()
+  const float* hole_thr;  // HoleThresholds()
   int W, H, n_hole, dead;
-  int ps, PW;  // projector scale and width
+  bool shadow;  // projector shadow
   float fb, step, inv_step, inv_fb, cos_graze, rel, zmin, zmax, sl, axial, fx_inv, cx, wander;
-  float drop_share, gap_share, gap_min, gap_max;
+  float drop_below;  // dropout where the edge field is below InvPhi(edge_dropout_share)
+  float gap_share, gap_min, gap_max;
   float far_start;  // readings nearer than this are all kept
   uint32_t k0, k1, k2, k3;
 };
@@ -190,7 +196,7 @@ struct V1Frame {
 // Per-row work arrays, allocated once per thread and reused frame after frame.
 struct V1Scratch {
   std::vector<float> n0, cn, gx, gy, fx, fy, a, b, c, d, zw, zr, cr, zq, zp, wx, wy, hole;
-  std::vector<int32_t> nbin, bx, by, k, kw, inside, pu, edge, shade;
+  std::vector<int32_t> nbin, k, kw, inside, pu, edge, shade;
   std::vector<uint16_t> mm;  // readings with the shadow ignored
   NoiseFields noise;
   SmoothField wander_x, wander_y, holes, edges, gaps;
@@ -199,19 +205,10 @@ struct V1Scratch {
          {&n0, &cn, &gx, &gy, &fx, &fy, &a, &b, &c, &d, &zw, &zr, &cr, &zq, &zp, &wx, &wy, &hole}) {
       x->resize(W);
     }
-    for (auto* x : {&nbin, &bx, &by, &k, &kw, &inside, &pu, &edge, &shade}) x->resize(W);
+    for (auto* x : {&nbin, &k, &kw, &inside, &pu, &edge, &shade}) x->resize(W);
     mm.resize(W);
   }
 };
-
-// A row of a field (after its Row(v)), times `scale`. Vectorised.
-inline void FieldRow(const SmoothField& f, int W, float scale, float* __restrict out) {
-  const float* __restrict r = f.row();
-  const int32_t* __restrict c = f.col();
-  const float* __restrict w0 = f.w0();
-  const float* __restrict w1 = f.w1();
-  for (int u = 0; u < W; ++u) out[u] = scale * (r[c[u]] * w0[u] + r[c[u] + 1] * w1[u]);
-}
 
 // One row of the Kinect v1 model. The arithmetic passes are branch-free and vectorise; the
 // table and image lookups (gathers) are short scalar passes of their own; edges and shadows
@@ -243,8 +240,6 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   float* __restrict wya = s.wy.data();
   float* __restrict hole = s.hole.data();
   int32_t* __restrict nbin = s.nbin.data();
-  int32_t* __restrict bx = s.bx.data();
-  int32_t* __restrict by = s.by.data();
   float* __restrict gx = s.gx.data();
   float* __restrict gy = s.gy.data();
   int32_t* __restrict ka = s.k.data();
@@ -260,27 +255,30 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   const float axial = f.axial, zmin = f.zmin, zmax = f.zmax, wander = f.wander;
   const float vf = static_cast<float>(v);
   const uint32_t row = static_cast<uint32_t>(v) * static_cast<uint32_t>(W);
-  // 0. Draws: 16 bits each pick a Gaussian deviate from the table (the lateral shift in x and
-  //    y, the axial noise); the smooth fields' values; then where each pixel samples, and the
+  // 0. Draws: the axial deviate from the table (16 bits of a hash); the lateral shifts in x
+  //    and y as Irwin-Hall sums of a hash's four bytes (variance 1, |x| <= 3.45; arithmetic,
+  //    so it vectorises); the smooth fields' values; then where each pixel samples, and the
   //    samples.
+  constexpr float kByteSumMean = 510.0f, kByteSumInvSd = 1.0f / 147.80167f;
+  auto byte_sum_deviate = [](uint32_t h) {
+    const uint32_t pairs = (h & 0x00ff00ffU) + ((h >> 8) & 0x00ff00ffU);
+    const uint32_t sum = (pairs & 0xffffU) + (pairs >> 16);
+    return (static_cast<float>(static_cast<int32_t>(sum)) - kByteSumMean) * kByteSumInvSd;
+  };
   for (int u = 0; u < W; ++u) {
     const uint32_t i = row + static_cast<uint32_t>(u);
     const uint32_t h = KeyedHash(i, k0, k1);
-    bx[u] = static_cast<int32_t>(h >> 16);
-    by[u] = static_cast<int32_t>(h & 0xffffU);
+    gx[u] = byte_sum_deviate(h);
+    gy[u] = byte_sum_deviate(KeyedHash(h, k1, k0));
     nbin[u] = static_cast<int32_t>(KeyedHash(i, k2, k3) >> 16);
   }
-  for (int u = 0; u < W; ++u) {
-    gx[u] = t[bx[u]];
-    gy[u] = t[by[u]];
-    n0[u] = t[nbin[u]];
-  }
+  for (int u = 0; u < W; ++u) n0[u] = t[nbin[u]];
   s.noise.Row(v);
-  MixRow(s.noise, f.mix, W, n0, cn);
+  MixRow(s.noise, f.mix, W, n0, hole, cn);
   s.wander_x.Row(v);
   s.wander_y.Row(v);
-  FieldRow(s.wander_x, W, wander, wxa);
-  FieldRow(s.wander_y, W, wander, wya);
+  s.wander_x.Expand(wander, wxa);
+  s.wander_y.Expand(wander, wya);
   for (int u = 0; u < W; ++u) {
     const float x = static_cast<float>(u) + sl * gx[u];
     const float y = vf + sl * gy[u];
@@ -354,47 +352,34 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     const float add = axial * std::sqrt(std::max(0.0f, sz * sz - dz * dz * (1.0f / 12.0f)));
     const float nrm = cn[u];
     const float disp0 = fb / z;
+    zpa[u] = disp0;                                                 // for the shadow
     const float disp = disp0 + add * disp0 * disp0 * inv_fb * nrm;  // d(disp) = disp^2/(fb) dz
     const float dq =
         std::max(static_cast<float>(static_cast<int>(disp * inv_step + 0.5f)) * step, step);
     zqa[u] = fb / dq;
   }
   // 4. Validity: resampling, grazing angle, range and far-range holes, the dead band, the
-  //    projector shadow. The projector sits at +baseline along x of C with the same
-  //    orientation and intrinsics, so a point lands on its row v at u - f b / z. At
-  //    projector scale s, full-resolution column x is (x + 0.5) / s - 0.5 and row v is row
-  //    v / s (the nearest).
-  const int PW = f.PW;
-  const float pscale = 1.0f / static_cast<float>(f.ps), poff = 0.5f * pscale - 0.5f;
-  const float* __restrict prow =
-      f.projector ? f.projector + static_cast<size_t>(v / f.ps) * PW : nullptr;
-  if (prow) {
-    for (int u = 0; u < W; ++u) {
-      const float xp = static_cast<float>(u) - fb / std::max(zr[u], 0.05f);
-      const int u0 = FloorInt(xp * pscale + poff + 0.5f);  // nearest projector pixel
-      pu[u] = u0 >= 0 && u0 < PW ? u0 : -1;
-    }
-    for (int u = 0; u < W; ++u) {
-      const float zp = prow[std::max(pu[u], 0)];
-      zpa[u] = pu[u] < 0 ? 0.0f : zp;
-    }
+  //    projector shadow (ShadowRow, from the depth this camera reads).
+  if (f.shadow) {
+    ShadowRow(zr, zpa, W, pu);
   } else {
-    for (int u = 0; u < W; ++u) zpa[u] = 0.0f;
+    for (int u = 0; u < W; ++u) pu[u] = 0;
   }
+  for (int u = 0; u < W; ++u) zpa[u] = 0.0f;
   const float* __restrict thr = f.hole_thr;
   const int n_hole = f.n_hole, live = W - f.dead;
   // Far-range holes: the field is only needed in rows that read beyond where they start.
-  float zfar = 0;
-  for (int u = 0; u < W; ++u) zfar = std::max(zfar, zr[u]);
-  if (zfar * 1.1f >= f.far_start) {
+  const float far_from = f.far_start / 1.1f;
+  int far = 0;
+  for (int u = 0; u < W; ++u) far |= static_cast<int>(zr[u] >= far_from);
+  if (far) {
     s.holes.Row(v);
-    FieldRow(s.holes, W, 1.0f, hole);
-  } else {
-    for (int u = 0; u < W; ++u) hole[u] = -1e30f;
-  }
-  for (int u = 0; u < W; ++u) {
-    const int hi = std::min(static_cast<int>(zqa[u] * kHoleStepsPerM + 0.5f), n_hole - 1);
-    zpa[u] = hole[u] < thr[std::max(hi, 0)] ? zpa[u] : -1.0f;  // -1: a far-range hole
+    s.holes.Expand(1.0f, hole);
+    for (int u = 0; u < W; ++u) {
+      const int hi = std::min(static_cast<int>(zqa[u] * kHoleStepsPerM + 0.5f), n_hole - 1);
+      const float keep = static_cast<float>(hole[u] < thr[std::max(hi, 0)]);
+      zpa[u] = keep * zpa[u] + (keep - 1.0f);  // -1: a far-range hole
+    }
   }
   // Bitwise & and | so the loop has no branches.
   int any = 0;
@@ -402,7 +387,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     const float z = zr[u], zq = zqa[u], zp = zpa[u];
     const bool ok =
         (z > 0) & (cr[u] >= cos_graze) & (zq >= zmin) & (zq <= zmax) & (zp >= 0) & (u < live);
-    const bool shadowed = (zp > 0) & (z > zp + std::max(0.01f, 0.02f * z));
+    const bool shadowed = pu[u] != 0;
     const int mm = static_cast<int>(std::min(65535.0f, zq * 1000.0f + 0.5f));
     mmr[u] = static_cast<uint16_t>(ok ? mm : 0);
     shade[u] = static_cast<int32_t>(ok & shadowed);
@@ -418,7 +403,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   s.edges.Row(v);
   s.gaps.Row(v);
   for (int u = 0; u < W; ++u) {
-    if (edge[u] && !shade[u] && internal::Phi(s.edges.At(u)) < f.drop_share) o[u] = 0;
+    if (edge[u] && !shade[u] && s.edges.At(u) < f.drop_below) o[u] = 0;
   }
   for (int u = 0; u < W;) {
     if (!shade[u]) {
@@ -480,7 +465,6 @@ std::string KinectV1Params::Validate() const {
     return "kinect1: baseline, disparity step, lateral sigma, grazing angle or discontinuity "
            "out of range";
   }
-  if (projector_scale < 1 || projector_scale > 16) return "kinect1: projector_scale 1-16";
   if (std::string e = correlated.Validate(); !e.empty()) return "kinect1: " + e;
   for (size_t i = 0; i < far_valid.size(); ++i) {
     const auto& k = far_valid[i];
@@ -512,9 +496,7 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
   f.depth = in.depth_m->data();
   f.cosi = in.cos_incidence && !in.cos_incidence->empty() ? in.cos_incidence->data() : nullptr;
   f.normal = in.normal_C && !in.normal_C->empty() ? in.normal_C->data() : nullptr;
-  f.projector = p.shadow && in.projector_depth_m && !in.projector_depth_m->empty()
-                    ? in.projector_depth_m->data()
-                    : nullptr;
+  f.shadow = p.shadow;
   f.table = internal::Normal16Table().data();
   thread_local std::vector<std::array<double, 2>> hole_key;
   thread_local std::vector<float> hole_thr;
@@ -532,8 +514,6 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
     }
   }
   f.dead = std::min(p.dead_band_right_px, f.W);
-  f.ps = in.projector_scale;
-  f.PW = f.W / f.ps;
   f.fb = static_cast<float>(in.k->fx * p.baseline_m);  // disparity = fb / z (px)
   f.step = static_cast<float>(p.disparity_subpixel);
   f.inv_step = 1.0f / f.step;
@@ -547,7 +527,10 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
   f.fx_inv = static_cast<float>(1.0 / in.k->fx);
   f.cx = static_cast<float>(in.k->cx);
   f.wander = static_cast<float>(p.edge_wander_px);
-  f.drop_share = static_cast<float>(p.edge_dropout_share);
+  f.drop_below = p.edge_dropout_share <= 0 ? -1e30f
+                 : p.edge_dropout_share >= 1
+                     ? 1e30f
+                     : static_cast<float>(internal::FastNormal::InvPhi(p.edge_dropout_share));
   f.gap_share = static_cast<float>(p.shadow_gap_share);
   f.gap_min = static_cast<float>(p.shadow_gap_min);
   f.gap_max = static_cast<float>(p.shadow_gap_max);
@@ -632,16 +615,17 @@ namespace {
 void CorrelatedDeviates(const CorrelatedNoise& c, int W, int H, std::mt19937_64& rng,
                         std::vector<float>& cn) {
   thread_local NoiseFields fields;
-  thread_local std::vector<float> white;
+  thread_local std::vector<float> white, scratch;
   fields.Reset(c, W, H, rng);
   internal::FastNormal g(rng());
   const NoiseMix mix(c);
   cn.resize(static_cast<size_t>(W) * H);
   white.resize(W);
+  scratch.resize(W);
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) white[u] = g.Normal();
     fields.Row(v);
-    MixRow(fields, mix, W, white.data(), cn.data() + static_cast<size_t>(v) * W);
+    MixRow(fields, mix, W, white.data(), scratch.data(), cn.data() + static_cast<size_t>(v) * W);
   }
 }
 }  // namespace
@@ -739,23 +723,23 @@ void ApplyRealSense(const CleanDepth& in, const RealSenseParams& p, std::mt19937
   thread_local std::vector<float> cn, disp;
   CorrelatedDeviates(p.correlated, W, H, rng, cn);
   disp.assign(static_cast<size_t>(W) * H, 0.0f);
-  const std::vector<float>* proj =
-      p.shadow && in.projector_depth_m && !in.projector_depth_m->empty() ? in.projector_depth_m
-                                                                         : nullptr;
-  const int ps = in.projector_scale, PW = W / ps;
+  thread_local std::vector<float> d_row;
+  thread_local std::vector<int32_t> occluded;
+  d_row.resize(W);
+  occluded.assign(W, 0);
   for (int v = 0; v < H; ++v) {
+    if (p.shadow) {
+      const float* z = D.data() + static_cast<size_t>(v) * W;
+      for (int u = 0; u < W; ++u) d_row[u] = fb / std::max(z[u], 0.05f);
+      ShadowRow(z, d_row.data(), W, occluded.data());
+    }
     for (int u = 0; u < W; ++u) {
       const size_t i = static_cast<size_t>(v) * W + u;
       const float z = D[i];
       if (!(z > 0) || CosIncidence(in, u, v, i) < cos_graze) continue;
       const float d0 = fb / z;
       if (static_cast<float>(u) < d0) continue;  // left band: the right imager does not see it
-      if (proj) {
-        const float xp = static_cast<float>(u) - d0;
-        const int up = static_cast<int>((xp + 0.5f) / static_cast<float>(ps));
-        const float zp = up >= 0 && up < PW ? (*proj)[static_cast<size_t>(v / ps) * PW + up] : 0;
-        if (zp > 0 && z > zp + std::max(0.01f, 0.02f * z)) continue;  // occluded
-      }
+      if (occluded[u]) continue;                 // the right imager does not see it
       // Disparity noise, resolved to 1/32 px.
       const float d = d0 + static_cast<float>(p.subpixel) * cn[i];
       disp[i] = std::max(std::round(d * 32.0f) / 32.0f, 1.0f / 32.0f);

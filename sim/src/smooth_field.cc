@@ -40,7 +40,9 @@ void SmoothField::Reset(int W, int H, int sx, int sy, uint32_t k0, uint32_t k1) 
     SmoothWeights(static_cast<float>(x % sx_) / static_cast<float>(sx_), w0_[u], w1_[u]);
   }
   row_.resize(nx_);
+  ox_ = ox;
   oy_ = oy;
+  w_ = W;
 }
 
 void SmoothField::Row(int v) {
@@ -51,6 +53,18 @@ void SmoothField::Row(int v) {
   const float* n0 = nodes_.data() + static_cast<size_t>(j) * nx_;
   const float* n1 = n0 + nx_;
   for (int i = 0; i < nx_; ++i) row_[i] = n0[i] * a + n1[i] * b;
+}
+
+__attribute__((target_clones("avx2", "default"))) void SmoothField::Expand(
+    float scale, float* __restrict out) const {
+  const float* __restrict w0 = w0_.data();
+  const float* __restrict w1 = w1_.data();
+  const int W = w_;
+  for (int c = 0, u = 0; u < W; ++c) {
+    const float a = row_[c], b = row_[c + 1];
+    const int end = std::min(W, (c + 1) * sx_ - ox_);
+    for (; u < end; ++u) out[u] = scale * (a * w0[u] + b * w1[u]);
+  }
 }
 
 }  // namespace wayfind::sim::internal

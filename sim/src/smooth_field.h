@@ -34,13 +34,15 @@ class SmoothField {
   /// Prepares row v; then At(u) for u in [0, W).
   void Row(int v);
   float At(int u) const { return row_[col_[u]] * w0_[u] + row_[col_[u] + 1] * w1_[u]; }
+  /// out[u] = scale * At(u) for the whole row, cell by cell (the same operations as At).
+  void Expand(float scale, float* __restrict out) const;
   const float* row() const { return row_.data(); }
   const int32_t* col() const { return col_.data(); }
   const float* w0() const { return w0_.data(); }
   const float* w1() const { return w1_.data(); }
 
  private:
-  int sx_ = 1, sy_ = 1, nx_ = 0, ny_ = 0, oy_ = 0;
+  int sx_ = 1, sy_ = 1, nx_ = 0, ny_ = 0, ox_ = 0, oy_ = 0, w_ = 0;
   std::vector<float> nodes_;  // ny x nx
   std::vector<int32_t> col_;  // per column: its left node
   std::vector<float> w0_, w1_, row_;

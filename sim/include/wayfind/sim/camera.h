@@ -58,7 +58,6 @@ class SimCamera {
   uint64_t seed_;
   std::mt19937_64 rng_;
   RenderedView view_;
-  std::vector<float> projector_depth_;
   uint64_t sequence_ = 0;
 };
 

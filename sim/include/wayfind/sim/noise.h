@@ -50,10 +50,9 @@ struct KinectV1Params {
   double grazing_max_deg = 80.0;          // no reading beyond this incidence angle
   double discontinuity_rel = 0.04;        // neighbours differing by > 4% of z: an edge
   bool axial_noise = true;
-  bool shadow = true;  // projector shadow (needs the projector depth)
-  // The projector's depth is rendered this many times smaller in each direction (shadow edges
-  // land within a projector pixel, 2 camera pixels at 2; a quarter of the render cost).
-  int projector_scale = 2;
+  // Projector shadow, found from the camera's own depth along each row (the epipolar line):
+  // no second render.
+  bool shadow = true;
   // Neighbour correlation of residuals 0.56-0.82, 8x8 means keeping 0.44-0.67 of one pixel's
   // sigma (white noise: 0.125).
   CorrelatedNoise correlated{0.22, 24, 0.6, 5, 4, 0.10, 64, 2};
@@ -140,16 +139,13 @@ double KinectV2AxialSigma(double z_m, double theta_rad);
 
 /// The clean inputs a noise model reads. The incidence angle comes from `cos_incidence` (one
 /// float a pixel) when given, else from `normal_C` (3 floats a pixel); with neither it is 0.
-/// An empty `projector_depth_m` disables the shadow.
+/// Shadows (the Kinect v1 projector's, the RealSense right imager's) are found from
+/// `depth_m` along each row.
 struct CleanDepth {
   const sensors::Intrinsics* k = nullptr;
   const std::vector<float>* depth_m = nullptr;
   const std::vector<float>* normal_C = nullptr;
   const std::vector<float>* cos_incidence = nullptr;
-  // Depth seen from the projector (same orientation, +baseline along x of C), rendered with
-  // ScaledIntrinsics(*k, projector_scale): (width / s) x (height / s).
-  const std::vector<float>* projector_depth_m = nullptr;
-  int projector_scale = 1;
 };
 
 /// Ideal: metres to millimetres, rounded; 0 stays 0; beyond 65.535 m gives 0.
@@ -166,8 +162,8 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
 void ApplyKinectV2(const CleanDepth& in, const KinectV2Params& p, std::mt19937_64& rng,
                    sensors::DepthImage& out);
 
-/// RealSense D4xx active stereo as described at RealSenseParams. `in.projector_depth_m` is
-/// the depth seen from the right imager (+baseline along x of C), for the occlusion shadow.
+/// RealSense D4xx active stereo as described at RealSenseParams; what the right imager
+/// (+baseline along x of C) does not see has no reading.
 void ApplyRealSense(const CleanDepth& in, const RealSenseParams& p, std::mt19937_64& rng,
                     sensors::DepthImage& out);
 /// Axial sigma of the RealSense model at z for focal length fx, metres.
