@@ -145,14 +145,21 @@ constexpr float kHoleStepsPerM = 20.0f;
 // the right with the running minimum finds the shadow (as wide as the disparity step at the
 // occluder's edge). Occluders outside the image are not seen.
 constexpr float kShadowTolPx = 0.25f;
+// xp is W floats of scratch.
 inline void ShadowRow(const float* __restrict z, const float* __restrict d, int W,
-                      int32_t* __restrict shadowed) {
+                      float* __restrict xp, int32_t* __restrict shadowed) {
+  for (int u = 0; u < W; ++u) xp[u] = z[u] > 0 ? static_cast<float>(u) - d[u] : 1e30f;
+  // Where columns never fall from one pixel to the next, nothing is shadowed (most rows).
+  int falls = 0;
+  for (int u = 0; u + 1 < W; ++u) falls |= static_cast<int>(xp[u] > xp[u + 1] + kShadowTolPx);
+  if (!falls) {
+    for (int u = 0; u < W; ++u) shadowed[u] = 0;
+    return;
+  }
   float run = 1e30f;
   for (int u = W - 1; u >= 0; --u) {
-    const float xp = static_cast<float>(u) - d[u];
-    const bool read = z[u] > 0;
-    shadowed[u] = static_cast<int32_t>(read & (xp > run + kShadowTolPx));
-    run = read ? std::min(run, xp) : run;
+    shadowed[u] = static_cast<int32_t>(xp[u] > run + kShadowTolPx);  // never where no reading
+    run = std::min(run, xp[u]);
   }
 }
 
@@ -182,7 +189,7 @@ struct V1Frame {
   const float* depth;     // clean depth, W x H
   const float* cosi;      // W x H or null
   const float* normal;    // 3 W x H or null (used when cosi is null)
-  const float* table;     // Normal16Table()
+  const float* table;     // NormalTable()
   const float* hole_thr;  // HoleThresholds()
   int W, H, n_hole, dead;
   bool shadow;  // projector shadow
@@ -255,7 +262,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   const float axial = f.axial, zmin = f.zmin, zmax = f.zmax, wander = f.wander;
   const float vf = static_cast<float>(v);
   const uint32_t row = static_cast<uint32_t>(v) * static_cast<uint32_t>(W);
-  // 0. Draws: the axial deviate from the table (16 bits of a hash); the lateral shifts in x
+  // 0. Draws: the axial deviate from the table (the top bits of a hash); the lateral shifts in x
   //    and y as Irwin-Hall sums of a hash's four bytes (variance 1, |x| <= 3.45; arithmetic,
   //    so it vectorises); the smooth fields' values; then where each pixel samples, and the
   //    samples.
@@ -270,7 +277,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     const uint32_t h = KeyedHash(i, k0, k1);
     gx[u] = byte_sum_deviate(h);
     gy[u] = byte_sum_deviate(KeyedHash(h, k1, k0));
-    nbin[u] = static_cast<int32_t>(KeyedHash(i, k2, k3) >> 16);
+    nbin[u] = static_cast<int32_t>(internal::NormalIndex(KeyedHash(i, k2, k3)));
   }
   for (int u = 0; u < W; ++u) n0[u] = t[nbin[u]];
   s.noise.Row(v);
@@ -361,7 +368,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
   // 4. Validity: resampling, grazing angle, range and far-range holes, the dead band, the
   //    projector shadow (ShadowRow, from the depth this camera reads).
   if (f.shadow) {
-    ShadowRow(zr, zpa, W, pu);
+    ShadowRow(zr, zpa, W, hole, pu);
   } else {
     for (int u = 0; u < W; ++u) pu[u] = 0;
   }
@@ -497,7 +504,7 @@ void ApplyKinectV1(const CleanDepth& in, const KinectV1Params& p, std::mt19937_6
   f.cosi = in.cos_incidence && !in.cos_incidence->empty() ? in.cos_incidence->data() : nullptr;
   f.normal = in.normal_C && !in.normal_C->empty() ? in.normal_C->data() : nullptr;
   f.shadow = p.shadow;
-  f.table = internal::Normal16Table().data();
+  f.table = internal::NormalTable().data();
   thread_local std::vector<std::array<double, 2>> hole_key;
   thread_local std::vector<float> hole_thr;
   if (hole_thr.empty() || hole_key != p.far_valid) {
@@ -723,15 +730,16 @@ void ApplyRealSense(const CleanDepth& in, const RealSenseParams& p, std::mt19937
   thread_local std::vector<float> cn, disp;
   CorrelatedDeviates(p.correlated, W, H, rng, cn);
   disp.assign(static_cast<size_t>(W) * H, 0.0f);
-  thread_local std::vector<float> d_row;
+  thread_local std::vector<float> d_row, xp_row;
   thread_local std::vector<int32_t> occluded;
   d_row.resize(W);
+  xp_row.resize(W);
   occluded.assign(W, 0);
   for (int v = 0; v < H; ++v) {
     if (p.shadow) {
       const float* z = D.data() + static_cast<size_t>(v) * W;
       for (int u = 0; u < W; ++u) d_row[u] = fb / std::max(z[u], 0.05f);
-      ShadowRow(z, d_row.data(), W, occluded.data());
+      ShadowRow(z, d_row.data(), W, xp_row.data(), occluded.data());
     }
     for (int u = 0; u < W; ++u) {
       const size_t i = static_cast<size_t>(v) * W + u;

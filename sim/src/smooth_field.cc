@@ -6,11 +6,11 @@
 
 namespace wayfind::sim::internal {
 
-const std::vector<float>& Normal16Table() {
+const std::vector<float>& NormalTable() {
   static const std::vector<float> t = [] {
-    std::vector<float> v(1 << 16);
+    std::vector<float> v(size_t{1} << kNormalTableBits);
     for (size_t i = 0; i < v.size(); ++i) {
-      v[i] = static_cast<float>(FastNormal::InvPhi((i + 0.5) / 65536.0));
+      v[i] = static_cast<float>(FastNormal::InvPhi((i + 0.5) / static_cast<double>(v.size())));
     }
     return v;
   }();
@@ -26,10 +26,10 @@ void SmoothField::Reset(int W, int H, int sx, int sy, uint32_t k0, uint32_t k1) 
   const int oy = static_cast<int>((h >> 16) % static_cast<uint32_t>(sy_));
   nx_ = (W + ox) / sx_ + 2;
   ny_ = (H + oy) / sy_ + 2;
-  const float* t = Normal16Table().data();
+  const float* t = NormalTable().data();
   nodes_.resize(static_cast<size_t>(nx_) * ny_);
   for (size_t i = 0; i < nodes_.size(); ++i) {
-    nodes_[i] = t[KeyedHash(static_cast<uint32_t>(i), k0, k1) >> 16];
+    nodes_[i] = t[NormalIndex(KeyedHash(static_cast<uint32_t>(i), k0, k1))];
   }
   col_.resize(W);
   w0_.resize(W);
@@ -60,6 +60,12 @@ __attribute__((target_clones("avx2", "default"))) void SmoothField::Expand(
   const float* __restrict w0 = w0_.data();
   const float* __restrict w1 = w1_.data();
   const int W = w_;
+  if (sx_ < 16) {  // cells too short for the per-cell loop to vectorise
+    const int32_t* __restrict col = col_.data();
+    const float* __restrict r = row_.data();
+    for (int u = 0; u < W; ++u) out[u] = scale * (r[col[u]] * w0[u] + r[col[u] + 1] * w1[u]);
+    return;
+  }
   for (int c = 0, u = 0; u < W; ++c) {
     const float a = row_[c], b = row_[c + 1];
     const int end = std::min(W, (c + 1) * sx_ - ox_);

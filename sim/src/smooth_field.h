@@ -24,8 +24,12 @@ inline uint32_t KeyedHash(uint32_t x, uint32_t k0, uint32_t k1) {
   return x;
 }
 
-// Standard normal quantiles at the centres of 2^16 equal-probability bins (|x| <= 4.3).
-const std::vector<float>& Normal16Table();
+// Standard normal quantiles at the centres of 2^kNormalTableBits equal-probability bins
+// (|x| <= 3.5, variance 0.996; 16 KB, so lookups stay in the first-level cache).
+constexpr int kNormalTableBits = 12;
+const std::vector<float>& NormalTable();
+/// The table entry that the top kNormalTableBits of h pick.
+inline uint32_t NormalIndex(uint32_t h) { return h >> (32 - kNormalTableBits); }
 
 class SmoothField {
  public:
