@@ -17,6 +17,7 @@ struct DatasetArgs {
   std::string out;
   int64_t frames = -1;
   std::string shard;
+  std::string camera, noise;  // empty: the scenario's
 };
 
 void Progress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
@@ -57,6 +58,12 @@ int Run(const DatasetArgs& a) {
     } catch (const scenes::SceneError& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
+    }
+    try {
+      sim::OverrideCamera(scenarios.back(), a.camera, a.noise);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
     }
   }
   std::error_code ec;
@@ -110,6 +117,7 @@ void RegisterDataset(CLI::App& app) {
                   "Scenario files or bundled names; 'all' for every bundled one")
       ->required();
   cmd->add_option("--out", args.out, "Output folder (one sub-folder per sequence)")->required();
+  AddCameraOverrideOptions(cmd, args.camera, args.noise);
   cmd->add_option("--frames", args.frames,
                   "Camera frames per sequence (default: the whole duration)");
   cmd->add_option("--shard", args.shard,

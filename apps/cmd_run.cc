@@ -24,6 +24,7 @@ struct RunArgs {
   std::string user;
   std::string out = "out/run";
   std::string belt;
+  std::string camera, noise;  // empty: the scenario's
 };
 
 sensors::ColorImage GridImage(const stack::DrivabilityGrid& g) {
@@ -55,6 +56,12 @@ int Run(const RunArgs& a) {
   } catch (const scenes::SceneError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
+  }
+  try {
+    sim::OverrideCamera(sc, a.camera, a.noise);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
   }
   LoopOptions opt;
   if (a.user.empty()) {
@@ -200,6 +207,7 @@ void RegisterRun(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--user", args.user, "guide or wheelchair (default: from the scenario's walker)");
   cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
+  AddCameraOverrideOptions(cmd, args.camera, args.noise);
   AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }

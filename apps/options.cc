@@ -7,6 +7,16 @@
 
 namespace wayfind::apps {
 
+void AddCameraOverrideOptions(CLI::App* cmd, std::string& camera, std::string& noise) {
+  cmd->add_option("--camera", camera,
+                  "Replace the scenario's camera: kinect1, kinect2, realsense, realsense424 or "
+                  "an intrinsics YAML file (width, height, fx, fy, cx, cy; optional lens "
+                  "distortion k1, k2, p1, p2)");
+  cmd->add_option("--noise", noise,
+                  "Replace the noise model: ideal, kinect1, kinect2 or realsense (default: the "
+                  "camera's own)");
+}
+
 void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a) {
   cmd->add_option("DEPTH", a.depth, "16-bit depth PNG")->required();
   cmd->add_option("--intrinsics", a.intrinsics, "kinect1, kinect2 or a camera.yaml")

@@ -106,6 +106,10 @@ set_tests_properties(cli_replay_dataset PROPERTIES PASS_REGULAR_EXPRESSION "repl
 add_test(NAME cli_eval_dataset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/eval)
 set_tests_properties(cli_eval_dataset PROPERTIES PASS_REGULAR_EXPRESSION "eval ok")
+add_test(NAME cli_dataset_camera
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/camera_override_test.sh ${WF}
+                 ${CMAKE_CURRENT_BINARY_DIR}/camera_override)
+set_tests_properties(cli_dataset_camera PROPERTIES PASS_REGULAR_EXPRESSION "OK")
 add_test(NAME cli_run_tour COMMAND ${WF} run walk_tour --out ${CMAKE_CURRENT_BINARY_DIR}/run_tour)
 set_tests_properties(cli_run_tour PROPERTIES PASS_REGULAR_EXPRESSION "0 collisions, 0 falls, goal reached")
 

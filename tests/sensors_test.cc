@@ -7,6 +7,7 @@
 #include "wayfind/sensors/frames.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/jy901.h"
+#include "wayfind/sensors/recording.h"
 
 namespace wayfind::sensors {
 namespace {
@@ -25,6 +26,72 @@ TEST(Intrinsics, KinectModelsMatchTheirFieldOfView) {
   Intrinsics bad;
   bad.fx = -1;
   EXPECT_FALSE(bad.Validate().empty());
+}
+
+// A wide-angle lens with barrel distortion, about what OpenCV calibrates on a webcam.
+Intrinsics BarrelLens() {
+  Intrinsics k = Intrinsics::KinectV1();
+  k.k1 = -0.28;
+  k.k2 = 0.09;
+  k.p1 = 0.0012;
+  k.p2 = -0.0008;
+  return k;
+}
+
+TEST(Intrinsics, UndistortInvertsDistortAcrossTheImage) {
+  const Intrinsics k = BarrelLens();
+  ASSERT_TRUE(k.Validate().empty()) << k.Validate();
+  double worst = 0, moved = 0;
+  for (int v = 0; v < k.height; v += 16) {
+    for (int u = 0; u < k.width; u += 16) {
+      const Eigen::Vector2d d((u - k.cx) / k.fx, (v - k.cy) / k.fy);
+      const Eigen::Vector2d x = k.Undistort(d);
+      worst = std::max(worst, (k.Distort(x) - d).norm() * k.fx);  // pixels
+      moved = std::max(moved, (x - d).norm() * k.fx);
+    }
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(moved, 20.0) << "the corners move by tens of pixels under this lens";
+  // A pinhole's ray is the plain one.
+  const Intrinsics p = Intrinsics::KinectV1();
+  EXPECT_FALSE(p.distorted());
+  EXPECT_EQ(p.PixelRay(0, 0), Eigen::Vector2d(-p.cx / p.fx, -p.cy / p.fy));
+}
+
+TEST(Intrinsics, ALensThatFoldsTheImageIsRejected) {
+  Intrinsics k = Intrinsics::KinectV1();
+  k.k1 = -1.2;  // r (1 + k1 r^2) stops rising at r = 0.53, inside the 0.69 corner radius
+  EXPECT_NE(k.Validate().find("folds"), std::string::npos) << k.Validate();
+  k.k1 = std::nan("");
+  EXPECT_NE(k.Validate().find("finite"), std::string::npos);
+  k.k1 = 0;
+  k.p1 = 0.5;
+  EXPECT_NE(k.Validate().find("out of range"), std::string::npos);
+}
+
+TEST(Intrinsics, CameraYamlCarriesTheDistortion) {
+  const Intrinsics k = BarrelLens();
+  const auto path = std::filesystem::temp_directory_path() / "wayfind_distorted_camera.yaml";
+  WriteFileAtomic(path.string(), CameraYamlText("test lens", k, 1000, {}, ""));
+  const Intrinsics r = ReadCameraYaml(path.string());
+  EXPECT_EQ(r.k1, k.k1);
+  EXPECT_EQ(r.k2, k.k2);
+  EXPECT_EQ(r.p1, k.p1);
+  EXPECT_EQ(r.p2, k.p2);
+  // A pinhole's file has no distortion lines, and reads back as a pinhole.
+  const std::string pin = CameraYamlText("pinhole", Intrinsics::KinectV1(), 1000, {}, "");
+  EXPECT_EQ(pin.find("k1"), std::string::npos);
+  // A folding lens is refused with the file's name.
+  WriteFileAtomic(path.string(),
+                  "width: 640\nheight: 480\nfx: 576\nfy: 576\ncx: 319.5\n"
+                  "cy: 239.5\nk1: -1.2\n");
+  try {
+    ReadCameraYaml(path.string());
+    ADD_FAILURE() << "accepted a folding lens";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(Tilt, FromStaticAccelerometer) {

@@ -64,6 +64,45 @@ TEST_F(RendererTest, DepthOfATiltedViewIsTheZCoordinateNotTheRange) {
   EXPECT_LT(worst, 1e-3);
 }
 
+TEST_F(RendererTest, ADistortedLensPutsEachRayWhereTheLensDoes) {
+  // The tilted wall again, through a barrel lens: pixel (u, v) holds the depth along its
+  // undistorted ray (within the nearest-sample step), not along the pinhole ray.
+  renderer_.Upload(testing::WallAt(2.5));
+  sensors::Intrinsics k = sensors::Intrinsics::KinectV1();
+  k.k1 = -0.28;
+  k.k2 = 0.09;
+  k.p1 = 0.0012;
+  k.p2 = -0.0008;
+  const Eigen::Isometry3d X_WC = CameraPoseFromBody({0, 0.3, 1.0}, 0.1, 0.5, 0.3);
+  RenderedView view;
+  renderer_.Render(X_WC, k, {}, view);
+  ASSERT_EQ(view.depth_m.size(), 640u * 480u);
+  ASSERT_EQ(view.cls.size(), 640u * 480u);
+  auto depth_along = [&](const Eigen::Vector2d& r) {
+    const Eigen::Vector3d d_W = X_WC.rotation() * Eigen::Vector3d(r.x(), r.y(), 1.0);
+    const double t = (2.5 - X_WC.translation().x()) / d_W.x();
+    const double hit_z = X_WC.translation().z() + t * d_W.z();
+    return t > 0 && hit_z > -9 && hit_z < 29 ? t : -1.0;
+  };
+  int checked = 0;
+  double worst_rel = 0, pinhole_worst_rel = 0;
+  for (int v = 0; v < k.height; v += 3) {
+    for (int u = 0; u < k.width; u += 3) {
+      const double t = depth_along(k.PixelRay(u, v));
+      if (t <= 0) continue;
+      const double z = view.depth_m[v * k.width + u];
+      worst_rel = std::max(worst_rel, std::abs(z - t) / t);
+      const double tp = depth_along({(u - k.cx) / k.fx, (v - k.cy) / k.fy});
+      if (tp > 0) pinhole_worst_rel = std::max(pinhole_worst_rel, std::abs(z - tp) / tp);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 640 * 480 / 9 / 2);
+  EXPECT_LT(worst_rel, 0.01) << "one canvas pixel on the tilted wall";
+  EXPECT_GT(pinhole_worst_rel, 0.05) << "the lens must move the corners";
+  EXPECT_EQ(view.cls[240 * 640 + 320], static_cast<uint8_t>(SurfaceClass::kWall));
+}
+
 TEST_F(RendererTest, BoxSilhouetteLandsOnItsProjectedPixels) {
   renderer_.Upload(testing::SceneFromYaml(
       "elements:\n  - type: box\n    position: [3, 0, 0]\n    size: [0.5, 0.6, 0.8]\n"));

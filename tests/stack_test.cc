@@ -46,6 +46,45 @@ TEST(Preprocess, DownsampleKeepsGeometry) {
   EXPECT_NEAR(u, 7.0, 0.5);
 }
 
+TEST(Preprocess, ADistortedLensIsUndistortedIntoAFlatFloor) {
+  // The depth a barrel lens delivers of a floor 1.2 m below a camera pitched 30 deg down:
+  // pixel (u, v) sees along its undistorted ray. Back-projected with the lens, every point lies
+  // on the floor; taken for a pinhole, the floor bends by centimetres at the edges.
+  sensors::Intrinsics k = sensors::Intrinsics::KinectV1();
+  k.k1 = -0.28;
+  k.k2 = 0.09;
+  k.p1 = 0.0012;
+  k.p2 = -0.0008;
+  const double h = 1.2, pitch = 30 * M_PI / 180;
+  // Floor normal in C (y down, z forward), pointing up: n . p = -h on the floor.
+  const Eigen::Vector3d n(0, -std::cos(pitch), -std::sin(pitch));
+  sensors::DepthImage d;
+  d.Resize(k.width, k.height);
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector2d r = k.PixelRay(u, v);
+      const double dn = n.dot(Eigen::Vector3d(r.x(), r.y(), 1));
+      const double z = dn < -0.05 ? -h / dn : 0;  // z = depth, as the camera reports it
+      d.at(u, v) = z > 0 && z < 8 ? static_cast<uint16_t>(std::lround(z * 1000)) : 0;
+    }
+  }
+  auto worst_off_floor = [&](const sensors::Intrinsics& kk) {
+    OrganizedCloud c;
+    DepthToCloud(d, kk, {}, c);
+    double worst = 0;
+    for (const auto& p : c.points_C) {
+      if (std::isfinite(p.z()) && p.z() < 4) {
+        worst = std::max(worst, std::abs(n.dot(p.cast<double>()) + h));
+      }
+    }
+    return worst;
+  };
+  EXPECT_LT(worst_off_floor(k), 0.004) << "within the millimetre quantisation";
+  sensors::Intrinsics pinhole = k;
+  pinhole.k1 = pinhole.k2 = pinhole.p1 = pinhole.p2 = 0;
+  EXPECT_GT(worst_off_floor(pinhole), 0.05);
+}
+
 TEST(Preprocess, MismatchedImageIsRejected) {
   sensors::DepthImage d;
   d.Resize(10, 10);

@@ -1,5 +1,6 @@
 #include "wayfind/sensors/frames.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -27,8 +28,53 @@ std::string Intrinsics::Validate() const {
     err << "focal lengths must be positive (fx " << fx << ", fy " << fy << ")";
   } else if (!std::isfinite(cx) || !std::isfinite(cy)) {
     err << "principal point must be finite";
+  } else if (!std::isfinite(k1) || !std::isfinite(k2) || !std::isfinite(p1) || !std::isfinite(p2)) {
+    err << "distortion coefficients must be finite";
+  } else if (std::abs(k1) > 2 || std::abs(k2) > 2 || std::abs(p1) > 0.1 || std::abs(p2) > 0.1) {
+    err << "distortion out of range (|k1|, |k2| <= 2, |p1|, |p2| <= 0.1): k1 " << k1 << " k2 " << k2
+        << " p1 " << p1 << " p2 " << p2;
+  } else if (distorted()) {
+    // The radial map r -> r (1 + k1 r^2 + k2 r^4) must rise out to beyond the image corners,
+    // or two rays would land on one pixel and Undistort could not be unique.
+    const double ru = std::max(std::abs(-0.5 - cx), std::abs(width - 0.5 - cx)) / fx;
+    const double rv = std::max(std::abs(-0.5 - cy), std::abs(height - 0.5 - cy)) / fy;
+    const double r_max = 1.5 * std::hypot(ru, rv);
+    for (int i = 0; i <= 200; ++i) {
+      const double r = r_max * i / 200, r2 = r * r;
+      if (1 + 3 * k1 * r2 + 5 * k2 * r2 * r2 < 0.2) {
+        err << "distortion folds the image: the radial map stops rising at r = " << r
+            << " (normalised), inside 1.5x the corner radius";
+        break;
+      }
+    }
   }
   return err.str();
+}
+
+Eigen::Vector2d Intrinsics::Distort(const Eigen::Vector2d& p) const {
+  const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+  const double radial = 1 + r2 * (k1 + r2 * k2);
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+}
+
+Eigen::Vector2d Intrinsics::Undistort(const Eigen::Vector2d& d) const {
+  if (!distorted()) return d;
+  Eigen::Vector2d p = d;
+  for (int it = 0; it < 100; ++it) {
+    const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * k2);
+    const Eigen::Vector2d next((d.x() - 2 * p1 * x * y - p2 * (r2 + 2 * x * x)) / radial,
+                               (d.y() - p1 * (r2 + 2 * y * y) - 2 * p2 * x * y) / radial);
+    const double step = (next - p).squaredNorm();
+    p = next;
+    if (step < 1e-24) break;
+  }
+  return p;
+}
+
+Eigen::Vector2d Intrinsics::PixelRay(double u, double v) const {
+  return Undistort({(u - cx) / fx, (v - cy) / fy});
 }
 
 Eigen::Vector2d TiltFromAccel(const Eigen::Vector3d& a) {

@@ -81,6 +81,9 @@ std::string CameraYamlText(const std::string& comment, const Intrinsics& k, doub
   for (const auto& [key, value] : extra) o << key << ": " << value << "\n";
   o << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
     << "\ncx: " << k.cx << "\ncy: " << k.cy << "\n";
+  if (k.distorted()) {
+    o << "k1: " << k.k1 << "\nk2: " << k.k2 << "\np1: " << k.p1 << "\np2: " << k.p2 << "\n";
+  }
   if (depth_scale > 0) o << "depth_scale: " << depth_scale << "\n";
   o << tail;
   return o.str();
@@ -117,6 +120,11 @@ Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
   k.fy = get("fy");
   k.cx = get("cx");
   k.cy = get("cy");
+  // Lens distortion (OpenCV's k1, k2, p1, p2): each optional, zero when absent.
+  for (auto [key, dst] : {std::pair{"k1", &k.k1}, std::pair{"k2", &k.k2}, std::pair{"p1", &k.p1},
+                          std::pair{"p2", &k.p2}}) {
+    if (kv.count(key)) *dst = get(key);
+  }
   if (const std::string err = k.Validate(); !err.empty())
     throw std::runtime_error(path + ": " + err);
   if (depth_scale && kv.count("depth_scale")) {

@@ -30,6 +30,10 @@ sensors::Intrinsics IntrinsicsFor(const std::string& camera) {
     k.fy = n["fy"].as<double>();
     k.cx = n["cx"].as<double>();
     k.cy = n["cy"].as<double>();
+    for (auto [key, dst] : {std::pair{"k1", &k.k1}, std::pair{"k2", &k.k2}, std::pair{"p1", &k.p1},
+                            std::pair{"p2", &k.p2}}) {
+      if (n[key]) *dst = n[key].as<double>();
+    }
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(camera + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }

@@ -192,7 +192,74 @@ constexpr double kLightHalfFovDeg = 70.0;
 
 }  // namespace
 
+namespace {
+// Where each pixel of a distorted image takes its sample in a pinhole canvas with the same
+// focal lengths that holds every pixel's ray.
+struct DistortionMap {
+  sensors::Intrinsics k;       // the distorted camera the map is for
+  sensors::Intrinsics canvas;  // the pinhole drawn
+  std::vector<int32_t> src;    // per pixel of k: index into the canvas (-1: none)
+
+  bool For(const sensors::Intrinsics& a) const {
+    return src.size() == static_cast<size_t>(a.width) * a.height && a.width == k.width &&
+           a.height == k.height && a.fx == k.fx && a.fy == k.fy && a.cx == k.cx && a.cy == k.cy &&
+           a.k1 == k.k1 && a.k2 == k.k2 && a.p1 == k.p1 && a.p2 == k.p2;
+  }
+  void Build(const sensors::Intrinsics& d) {
+    const int W = d.width, H = d.height;
+    std::vector<Eigen::Vector2d> at(static_cast<size_t>(W) * H);
+    double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const Eigen::Vector2d r = d.PixelRay(u, v);
+        const Eigen::Vector2d p(d.fx * r.x() + d.cx, d.fy * r.y() + d.cy);
+        at[static_cast<size_t>(v) * W + u] = p;
+        u0 = std::min(u0, p.x());
+        u1 = std::max(u1, p.x());
+        v0 = std::min(v0, p.y());
+        v1 = std::max(v1, p.y());
+      }
+    }
+    const double ou = std::floor(u0) - 1, ov = std::floor(v0) - 1;
+    const double cw = std::ceil(u1) - ou + 2, ch = std::ceil(v1) - ov + 2;
+    if (cw > 4.0 * W || ch > 4.0 * H) {
+      throw std::invalid_argument(
+          "lens distortion too strong to render: its rays need a pinhole image of " +
+          std::to_string(static_cast<long>(cw)) + "x" + std::to_string(static_cast<long>(ch)));
+    }
+    canvas = sensors::Intrinsics{
+        static_cast<int>(cw), static_cast<int>(ch), d.fx, d.fy, d.cx - ou, d.cy - ov};
+    src.resize(at.size());
+    for (size_t i = 0; i < at.size(); ++i) {
+      const long cu = std::lround(at[i].x() - ou), cv = std::lround(at[i].y() - ov);
+      src[i] = cu >= 0 && cu < canvas.width && cv >= 0 && cv < canvas.height
+                   ? static_cast<int32_t>(cv * canvas.width + cu)
+                   : -1;
+    }
+    k = d;
+  }
+};
+
+// out[i] = in[src[i] * n .. + n) for each pixel (zero where src is -1); empty stays empty.
+template <typename T>
+void Remap(const std::vector<T>& in, const std::vector<int32_t>& src, size_t n,
+           std::vector<T>& out) {
+  if (in.empty()) {
+    out.clear();
+    return;
+  }
+  out.resize(src.size() * n);
+  for (size_t i = 0; i < src.size(); ++i) {
+    for (size_t c = 0; c < n; ++c) {
+      out[i * n + c] = src[i] < 0 ? T{} : in[static_cast<size_t>(src[i]) * n + c];
+    }
+  }
+}
+}  // namespace
+
 struct Renderer::Impl {
+  DistortionMap distortion;
+  RenderedView canvas_view;  // the pinhole view a distorted one is taken from
   OSMesaContext ctx = nullptr;
   std::vector<uint8_t> dummy;  // default framebuffer (unused; rendering goes to the FBO)
   GLuint program[2][2] = {{0, 0}, {0, 0}};  // [color][normals]
@@ -497,6 +564,21 @@ void Renderer::Upload(const scenes::Scene& scene) {
 
 void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
                       const RenderRequest& req, RenderedView& out) {
+  if (k.distorted()) {
+    DistortionMap& m = impl_->distortion;
+    if (!m.For(k)) m.Build(k);
+    RenderedView& c = impl_->canvas_view;
+    Render(X_WC, m.canvas, req, c);
+    out.width = k.width;
+    out.height = k.height;
+    Remap(c.depth_m, m.src, 1, out.depth_m);
+    Remap(c.rgb, m.src, 3, out.rgb);
+    Remap(c.cls, m.src, 1, out.cls);
+    Remap(c.instance, m.src, 1, out.instance);
+    Remap(c.normal_C, m.src, 3, out.normal_C);
+    Remap(c.cos_incidence, m.src, 1, out.cos_incidence);
+    return;
+  }
   impl_->Draw(X_WC, k, false, req);
   const size_t n = static_cast<size_t>(k.width) * k.height;
   out.width = k.width;

@@ -182,6 +182,21 @@ Scenario LoadScenario(const std::string& path_or_name) {
   return s;
 }
 
+void OverrideCamera(Scenario& s, const std::string& camera, const std::string& noise) {
+  if (!camera.empty()) {
+    s.camera.intrinsics = IntrinsicsFor(camera);
+    s.camera_name = camera;
+    if (noise.empty()) {
+      s.camera.noise = DefaultNoiseFor(camera);
+      s.noise_name = NoiseKindName(s.camera.noise);
+    }
+  }
+  if (!noise.empty()) {
+    s.camera.noise = NoiseKindFromName(noise);
+    s.noise_name = NoiseKindName(s.camera.noise);
+  }
+}
+
 std::vector<std::string> ListBundledScenarios() {
   std::vector<std::string> names;
   const std::string dir = scenes::BundledSceneDir();

@@ -181,8 +181,8 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
               ? 255
               : 0;
       seeds += l == static_cast<uint8_t>(Label::kFloor);
-      const Eigen::Vector3d d_G =
-          R_GC * Eigen::Vector3d((u * s - k.cx) / k.fx, (v * s - k.cy) / k.fy, 1.0);
+      const Eigen::Vector2d ray = k.PixelRay(u * s, v * s);
+      const Eigen::Vector3d d_G = R_GC * Eigen::Vector3d(ray.x(), ray.y(), 1.0);
       below.at<uint8_t>(v, u) =
           d_G.z() < -std::sin(p.horizon_margin_deg * M_PI / 180) * d_G.norm() ? 255 : 0;
       // Near the horizon the distance is ill-conditioned: capped.

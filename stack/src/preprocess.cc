@@ -4,6 +4,13 @@
 #include <stdexcept>
 
 namespace wayfind::stack {
+namespace {
+bool SameIntrinsics(const sensors::Intrinsics& a, const sensors::Intrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 &&
+         a.p2 == b.p2;
+}
+}  // namespace
 
 std::string PreprocessParams::Validate() const {
   if (!(min_depth_m >= 0) || !(max_depth_m > min_depth_m)) return "need 0 <= min_depth < max_depth";
@@ -35,6 +42,21 @@ void DepthToCloud(const sensors::DepthImage& depth, const sensors::Intrinsics& k
   const double hi_d = params.max_depth_m * 1000.0;
   const auto hi = static_cast<uint16_t>(hi_d > 65535 ? 65535 : hi_d);
   const float ifx = static_cast<float>(1.0 / k.fx), ify = static_cast<float>(1.0 / k.fy);
+  // With a lens distortion each pixel has its own ray, computed once for these intrinsics.
+  thread_local std::vector<Eigen::Vector2f> rays;
+  thread_local sensors::Intrinsics rays_k;
+  thread_local int rays_s = 0;
+  const bool distorted = k.distorted();
+  if (distorted && (rays.empty() || rays_s != s || !SameIntrinsics(rays_k, k))) {
+    rays.resize(static_cast<size_t>(cloud.width) * cloud.height);
+    for (int v = 0; v < cloud.height; ++v) {
+      for (int u = 0; u < cloud.width; ++u) {
+        rays[static_cast<size_t>(v) * cloud.width + u] = k.PixelRay(u * s, v * s).cast<float>();
+      }
+    }
+    rays_k = k;
+    rays_s = s;
+  }
   int valid = 0;
   for (int v = 0; v < cloud.height; ++v) {
     const int vs = v * s;
@@ -47,8 +69,13 @@ void DepthToCloud(const sensors::DepthImage& depth, const sensors::Intrinsics& k
         continue;
       }
       const float z = d * 0.001f;
-      p = {(static_cast<float>(us) - static_cast<float>(k.cx)) * z * ifx,
-           (static_cast<float>(vs) - static_cast<float>(k.cy)) * z * ify, z};
+      if (distorted) {
+        const Eigen::Vector2f& r = rays[static_cast<size_t>(v) * cloud.width + u];
+        p = {r.x() * z, r.y() * z, z};
+      } else {
+        p = {(static_cast<float>(us) - static_cast<float>(k.cx)) * z * ifx,
+             (static_cast<float>(vs) - static_cast<float>(k.cy)) * z * ify, z};
+      }
       ++valid;
     }
   }

@@ -21,7 +21,8 @@ namespace wayfind::sensors {
 /// Time in nanoseconds since the start of a session (simulated or real clock).
 using TimestampNs = int64_t;
 
-/// Pinhole intrinsics of a camera, in pixels. Pixel (u, v) has its centre at integer coordinates.
+/// Intrinsics of a camera, in pixels. Pixel (u, v) has its centre at integer coordinates.
+/// A pinhole unless a lens distortion is given.
 struct Intrinsics {
   int width = 640;
   int height = 480;
@@ -29,6 +30,21 @@ struct Intrinsics {
   double fy = 525.0;
   double cx = 319.5;
   double cy = 239.5;
+  // Brown-Conrady lens distortion in OpenCV's convention, on normalised coordinates
+  // x = X / Z, y = Y / Z in the optical frame: r^2 = x^2 + y^2,
+  //   xd = x (1 + k1 r^2 + k2 r^4) + 2 p1 x y + p2 (r^2 + 2 x^2),
+  //   yd = y (1 + k1 r^2 + k2 r^4) + p1 (r^2 + 2 y^2) + 2 p2 x y,
+  // and pixel u = fx xd + cx, v = fy yd + cy. All zero: a pinhole.
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0;
+
+  bool distorted() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0; }
+  /// Normalised pinhole coordinates to distorted ones.
+  Eigen::Vector2d Distort(const Eigen::Vector2d& xy) const;
+  /// The inverse of Distort, by fixed-point iteration (as OpenCV's undistortPoints); within
+  /// 1e-9 inside the image for any distortion Validate accepts.
+  Eigen::Vector2d Undistort(const Eigen::Vector2d& xy_d) const;
+  /// The ray of pixel (u, v) in the optical frame, z = 1 (undistorted).
+  Eigen::Vector2d PixelRay(double u, double v) const;
 
   /// Kinect v1 IR (depth) camera: 640x480, fx = fy = 576 (square pixels, as the real IR
   /// camera calibrates: 575.9 / 576.4 in ../shared/data/real/cape_tunnel; 58 x 45 deg).

@@ -121,7 +121,8 @@ class TumWriter {
 std::string CameraYamlText(const std::string& comment, const Intrinsics& k, double depth_scale,
                            const std::vector<std::pair<std::string, std::string>>& extra = {},
                            const std::string& tail = "");
-/// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy).
+/// Parses the "key: value" lines of a camera.yaml (width, height, fx, fy, cx, cy, and the
+/// lens distortion k1, k2, p1, p2 when present).
 /// `depth_scale`, when given, receives the file's `depth_scale` (PNG units per metre) or is
 /// left as it is when the file has none.
 Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale = nullptr);

@@ -51,11 +51,14 @@ class Renderer {
   /// Uploads the scene's triangles once; later frames only move the camera.
   void Upload(const scenes::Scene& scene);
 
-  /// Renders from camera pose X_WC with intrinsics k. Reuses `out`'s buffers.
+  /// Renders from camera pose X_WC with intrinsics k. Reuses `out`'s buffers. With a lens
+  /// distortion (k.distorted()) the scene is drawn through a pinhole large enough to hold
+  /// every ray of the image and each pixel takes its ray's nearest sample, so depth, labels,
+  /// incidence and colour land where the distorted lens puts them.
   void Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
               const RenderRequest& request, RenderedView& out);
 
-  /// Depth only (the projector pass of the structured-light model).
+  /// Depth only, through a pinhole (k's distortion is ignored).
   void RenderDepth(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,
                    std::vector<float>& depth_m);
 

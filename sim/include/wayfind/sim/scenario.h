@@ -45,6 +45,11 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path_or_name);
 Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin,
                                 const std::string& base_dir);
+/// Replaces the scenario's camera (kinect1, kinect2, realsense, realsense424 or an intrinsics
+/// YAML file, which may carry a lens distortion) and its noise model (ideal, kinect1, kinect2,
+/// realsense); an empty name keeps what the scenario says, and a new camera without a noise
+/// name takes its own model. Throws std::invalid_argument with the reason.
+void OverrideCamera(Scenario& s, const std::string& camera, const std::string& noise);
 /// Bundled scenarios (scenes/data/scenarios/*.yaml), sorted by name.
 std::vector<std::string> ListBundledScenarios();
 
