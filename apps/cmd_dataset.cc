@@ -119,7 +119,8 @@ void RegisterDataset(CLI::App& app) {
   cmd->add_option("--out", args.out, "Output folder (one sub-folder per sequence)")->required();
   AddCameraOverrideOptions(cmd, args.camera, args.noise);
   cmd->add_option("--frames", args.frames,
-                  "Camera frames per sequence (default: the whole duration)");
+                  "Camera frames per sequence, 1 or more (default: the whole duration)")
+      ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
   cmd->add_option("--shard", args.shard,
                   "Only shard i of N (0-based) of the scenario list, as i/N");
   cmd->callback([] { SetExitCode(Run(args)); });

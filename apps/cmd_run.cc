@@ -7,11 +7,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.h"
 #include "loop.h"
 #include "wayfind/sensors/image_io.h"
+#include "wayfind/sensors/safe_io.h"
 #include "wayfind/sensors/visualize.h"
 
 namespace wayfind::apps {
@@ -90,7 +92,14 @@ int Run(const RunArgs& a) {
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
   opt.belt = belt.get();
-  std::ofstream events((fs::path(a.out) / "feedback.jsonl.tmp").string());
+  std::optional<sensors::AtomicFile> events_file;
+  try {
+    events_file.emplace((fs::path(a.out) / "feedback.jsonl").string());
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+  std::ostream& events = events_file->stream();
   opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
     std::cout << feedback::CommandLine(t, c) << "\n";
   };
@@ -137,9 +146,13 @@ int Run(const RunArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return 3;
   }
-  events.close();
-  fs::rename(fs::path(a.out) / "feedback.jsonl.tmp", fs::path(a.out) / "feedback.jsonl", ec);
-  if (opt.audio) res.audio.Write((fs::path(a.out) / "audio.wav").string());
+  try {
+    events_file->Commit();
+    if (opt.audio) res.audio.Write((fs::path(a.out) / "audio.wav").string());
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
   int warnings = 0;
   for (const auto& m : res.messages) warnings += m.priority != feedback::Priority::kInfo;
   const double fps = res.wall_s > 0 ? res.frames / res.wall_s : 0;

@@ -3,8 +3,10 @@
 
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "commands.h"
+#include "wayfind/sensors/safe_io.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -27,6 +29,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help, version or the parse error
     return code == 0 ? 0 : 2;      // usage errors exit 2
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    // Whatever a command did not catch itself (a file system error, a bad input deep in a
+    // reader) is still an error with its reason, never an abort.
+    std::cerr << "error: " << wayfind::sensors::Printable(e.what(), 2000) << "\n";
+    return 1;
   }
   return wayfind::apps::ExitCode();
 }

@@ -4,6 +4,7 @@ add_library(wayfind_sensors
   src/frames.cc
   src/depth_stats.cc
   src/image_io.cc
+  src/safe_io.cc
   src/jy901.cc
   src/visualize.cc
   src/recording.cc

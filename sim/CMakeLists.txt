@@ -18,3 +18,5 @@ wayfind_warnings(wayfind_sim)
 # The per-row noise arithmetic and the renderer's read-back conversions are written to be
 # vectorised.
 set_source_files_properties(src/noise.cc src/smooth_field.cc src/renderer.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+# A dataset's fingerprint names the program version that wrote it.
+set_source_files_properties(src/dataset.cc PROPERTIES COMPILE_DEFINITIONS WAYFIND_VERSION="${PROJECT_VERSION}")

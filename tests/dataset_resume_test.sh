@@ -28,7 +28,7 @@ if ! diff -r "$work/clean" "$work/killed"; then
   echo "resumed dataset differs from the uninterrupted one" >&2
   exit 1
 fi
-leftover=$(find "$work/killed" -name '*.tmp' | wc -l)
+leftover=$(find "$work/killed" -name '*.tmp*' | wc -l)
 [ "$leftover" -eq 0 ] || { echo "temporary files left: $leftover" >&2; exit 1; }
 echo "resumed dataset identical to the uninterrupted one"
 rm -rf "$work"

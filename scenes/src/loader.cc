@@ -9,6 +9,7 @@
 #include "wayfind/scenes/geometry.h"
 #include "wayfind/scenes/scene.h"
 #include "wayfind/scenes/yaml_fields.h"
+#include "wayfind/sensors/safe_io.h"
 
 namespace wayfind::scenes {
 namespace {
@@ -58,6 +59,8 @@ Material DefaultMaterial(SurfaceClass c) {
   return m;
 }
 
+constexpr size_t kMaxTriangles = 60000;
+
 class Builder {
  public:
   Builder(std::string origin, std::string base_dir)
@@ -73,16 +76,24 @@ class Builder {
     if (!elements.IsSequence() || elements.size() == 0) {
       top.Fail("elements", "expected a non-empty list of elements");
     }
+    // Instance ids are 16-bit (0 is the background) and the renderer's budget is 60000
+    // triangles: checked as the scene grows, so a huge scene fails before it is built.
+    if (elements.size() > kMaxTriangles) {
+      top.Fail("elements", std::to_string(elements.size()) + " elements: at most " +
+                               std::to_string(kMaxTriangles));
+    }
     for (size_t i = 0; i < elements.size(); ++i) {
-      Element(elements[i], "elements[" + std::to_string(i) + "]");
+      const std::string where = "elements[" + std::to_string(i) + "]";
+      Element(elements[i], where);
+      if (scene_.triangles.size() > kMaxTriangles) {
+        top.Fail("elements",
+                 "more than " + std::to_string(kMaxTriangles) + " triangles by " + where);
+      }
     }
     if (top.Has("poses")) Poses(top.Take("poses"));
     if (top.Has("lights")) Lights(top, top.Take("lights"));
     top.Finish();
     if (scene_.triangles.empty()) top.Fail("elements", "the scene has no triangles");
-    if (scene_.triangles.size() > 60000) {
-      top.Fail("elements", "too many triangles for one instance id space");
-    }
     return std::move(scene_);
   }
 
@@ -436,7 +447,13 @@ class Builder {
       }
     } else if (type == "mesh") {
       const std::string file = f.String("file");
-      const std::filesystem::path fp = std::filesystem::path(base_dir_) / file;
+      // A mesh lies in the scene file's folder or below it: assimp is handed nothing else.
+      std::filesystem::path fp;
+      try {
+        fp = sensors::ContainedPath(base_dir_.empty() ? "." : base_dir_, file, "mesh file");
+      } catch (const std::exception& e) {
+        f.Fail("file", e.what());
+      }
       internal::MeshImportOptions opt;
       opt.scale = f.Positive("scale", 1.0);
       const std::string def = f.String("class", "obstacle");
@@ -456,7 +473,13 @@ class Builder {
         }
       }
       std::string err;
-      if (!std::filesystem::exists(fp)) f.Fail("file", "mesh file not found: " + fp.string());
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(fp, ec)) {
+        f.Fail("file", "mesh file not found or not a regular file: " + fp.string());
+      }
+      if (std::filesystem::file_size(fp, ec) > (256u << 20)) {
+        f.Fail("file", "mesh file over 256 MB: " + fp.string());
+      }
       if (!internal::ImportMesh(fp.string(), opt, mb, err)) f.Fail("file", err);
       if (scene_.triangles.size() == first) f.Fail("file", "mesh has no triangles: " + fp.string());
       // Obstacle truth for meshes of obstacle class: their bounding box.

@@ -1,5 +1,7 @@
 #include "wayfind/sensors/image_io.h"
 
+#include "wayfind/sensors/safe_io.h"
+
 #include <png.h>
 
 #include <cstdio>
@@ -20,44 +22,37 @@ struct FileCloser {
 using FilePtr = std::unique_ptr<FILE, FileCloser>;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw std::runtime_error(path + ": " + what);
+  throw std::runtime_error(Printable(path) + ": " + what);
 }
 
 // Writes rows of `bit_depth` bits, `channels` channels. Big-endian for 16-bit as PNG requires.
 void WritePng(const std::string& path, int w, int h, int channels, int bit_depth,
               const uint8_t* data) {
-  const std::string tmp = path + ".tmp";
-  {
-    FilePtr f(std::fopen(tmp.c_str(), "wb"));
-    if (!f) Fail(path, "cannot open for writing");
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png ? png_create_info_struct(png) : nullptr;
-    if (!png || !info) {
-      png_destroy_write_struct(&png, &info);
-      Fail(path, "libpng init failed");
-    }
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_write_struct(&png, &info);
-      Fail(path, "libpng write error");
-    }
-    png_init_io(png, f.get());
-    const int color_type = channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB;
-    png_set_IHDR(png, info, w, h, bit_depth, color_type, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, 1);
-    png_write_info(png, info);
-    if (bit_depth == 16) png_set_swap(png);  // our buffers are little-endian uint16
-    const size_t stride = static_cast<size_t>(w) * channels * (bit_depth / 8);
-    for (int y = 0; y < h; ++y) {
-      png_write_row(png, const_cast<png_bytep>(data + y * stride));
-    }
-    png_write_end(png, nullptr);
+  AtomicFile f(path);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    if (std::fflush(f.get()) != 0) Fail(path, "write failed");
+    Fail(path, "libpng init failed");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) Fail(path, "rename failed: " + ec.message());
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    Fail(path, "libpng write error");
+  }
+  png_init_io(png, f.file());
+  const int color_type = channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB;
+  png_set_IHDR(png, info, w, h, bit_depth, color_type, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 1);
+  png_write_info(png, info);
+  if (bit_depth == 16) png_set_swap(png);  // our buffers are little-endian uint16
+  const size_t stride = static_cast<size_t>(w) * channels * (bit_depth / 8);
+  for (int y = 0; y < h; ++y) {
+    png_write_row(png, const_cast<png_bytep>(data + y * stride));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  f.Commit();
 }
 
 struct Decoded {
@@ -65,7 +60,13 @@ struct Decoded {
   std::vector<uint8_t> data;
 };
 
+// Largest image read: 8192 x 8192 pixels (Intrinsics::Validate's bound), checked on the
+// header before anything is decoded.
+constexpr uint32_t kMaxSide = 8192;
+
 Decoded ReadPng(const std::string& path, bool want16) {
+  // A FIFO or a device would block or never end: regular files only.
+  RequireRegularFile(path, uintmax_t{256} << 20);
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) Fail(path, "cannot open");
   uint8_t sig[8];
@@ -85,9 +86,16 @@ Decoded ReadPng(const std::string& path, bool want16) {
   }
   png_init_io(png, f.get());
   png_set_sig_bytes(png, 8);
+  png_set_user_limits(png, kMaxSide, kMaxSide);
   png_read_info(png, info);
-  d.w = static_cast<int>(png_get_image_width(png, info));
-  d.h = static_cast<int>(png_get_image_height(png, info));
+  const uint32_t pw = png_get_image_width(png, info), ph = png_get_image_height(png, info);
+  if (pw == 0 || ph == 0 || pw > kMaxSide || ph > kMaxSide) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    Fail(path,
+         "image size " + std::to_string(pw) + "x" + std::to_string(ph) + " out of range (1..8192)");
+  }
+  d.w = static_cast<int>(pw);
+  d.h = static_cast<int>(ph);
   const int ct = png_get_color_type(png, info);
   const int bd = png_get_bit_depth(png, info);
   if (want16) {
@@ -103,12 +111,16 @@ Decoded ReadPng(const std::string& path, bool want16) {
     if (ct & PNG_COLOR_MASK_ALPHA) png_set_strip_alpha(png);
     if (ct == PNG_COLOR_TYPE_GRAY && bd < 8) png_set_expand_gray_1_2_4_to_8(png);
   }
+  // Interlaced (Adam7) files are read whole: each row is filled in over the seven passes.
+  const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   d.channels = png_get_channels(png, info);
   d.bit_depth = png_get_bit_depth(png, info);
   const size_t stride = png_get_rowbytes(png, info);
   d.data.resize(stride * d.h);
-  for (int y = 0; y < d.h; ++y) png_read_row(png, d.data.data() + y * stride, nullptr);
+  for (int pass = 0; pass < passes; ++pass) {
+    for (int y = 0; y < d.h; ++y) png_read_row(png, d.data.data() + y * stride, nullptr);
+  }
   png_destroy_read_struct(&png, &info, nullptr);
   return d;
 }
@@ -155,17 +167,9 @@ ColorImage ReadColorPng(const std::string& path) {
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) Fail(path, "cannot open for writing");
-    f.write(data.data(), static_cast<std::streamsize>(data.size()));
-    f.flush();
-    if (!f) Fail(path, "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) Fail(path, "rename failed: " + ec.message());
+  AtomicFile f(path);
+  f.Write(data.data(), data.size());
+  f.Commit();
 }
 
 }  // namespace wayfind::sensors

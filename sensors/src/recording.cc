@@ -1,6 +1,7 @@
 #include "wayfind/sensors/recording.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,31 +16,58 @@ namespace fs = std::filesystem;
 namespace {
 
 [[noreturn]] void Fail(const std::string& path, int line, const std::string& what) {
-  throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
+  throw std::runtime_error(Printable(path) + ":" + std::to_string(line) + ": " + Printable(what));
 }
+
+// Time stamps are int64 nanoseconds: up to about 292 years either side of the epoch.
+constexpr long long kMaxSeconds = 9'000'000'000LL;
 
 TimestampNs SecondsToNs(const std::string& s, const std::string& path, int line) {
   // Exact for "sec.frac" strings: no floating point on the integer part.
   const auto dot = s.find('.');
-  try {
-    const long long sec = std::stoll(s.substr(0, dot));
-    long long frac = 0;
-    if (dot != std::string::npos) {
-      std::string f = s.substr(dot + 1, 9);
-      if (!f.empty() && !std::all_of(f.begin(), f.end(), ::isdigit)) throw std::invalid_argument(s);
-      f.resize(9, '0');
-      frac = std::stoll(f);
+  const std::string whole = s.substr(0, dot);
+  long long sec = 0;
+  const auto [end, ec] = std::from_chars(whole.data(), whole.data() + whole.size(), sec);
+  if (ec != std::errc() || end != whole.data() + whole.size() || whole.empty()) {
+    Fail(path, line, "bad time stamp '" + s + "' (seconds expected)");
+  }
+  if (sec > kMaxSeconds || sec < -kMaxSeconds) Fail(path, line, "time stamp out of range: " + s);
+  long long frac = 0;
+  if (dot != std::string::npos) {
+    std::string f = s.substr(dot + 1, 9);
+    if (f.empty() || !std::all_of(f.begin(), f.end(), ::isdigit)) {
+      Fail(path, line, "bad time stamp '" + s + "'");
     }
-    return sec * 1000000000LL + frac;
-  } catch (const std::exception&) {
-    Fail(path, line, "bad time stamp '" + s + "'");
+    f.resize(9, '0');
+    frac = std::stoll(f);
+  }
+  return sec * 1000000000LL + (sec < 0 ? -frac : frac);
+}
+
+// An integer nanosecond stamp (EuRoC CSV).
+TimestampNs ParseNs(const std::string& s, const std::string& path, int line) {
+  long long v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size() || s.empty()) {
+    Fail(path, line, "bad time stamp '" + s + "' (integer nanoseconds expected)");
+  }
+  return v;
+}
+
+// Stamps of one file must rise: otherwise frames and truth would pair up by position.
+void CheckRising(TimestampNs prev, TimestampNs now, bool first, const std::string& path, int line) {
+  if (!first && now <= prev) {
+    Fail(path, line,
+         "time stamp " + std::to_string(now) + " ns is not after the previous line's " +
+             std::to_string(prev) + " ns");
   }
 }
 
 // Lines of a "timestamp ..." text file, without comments.
 std::vector<std::pair<int, std::vector<std::string>>> ReadTable(const std::string& path, char sep) {
+  RequireRegularFile(path);
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  if (!in) throw std::runtime_error(Printable(path) + ": cannot open");
   std::vector<std::pair<int, std::vector<std::string>>> rows;
   std::string line;
   int n = 0;
@@ -60,13 +88,25 @@ std::vector<std::pair<int, std::vector<std::string>>> ReadTable(const std::strin
 }
 
 double Num(const std::string& s, const std::string& path, int line) {
+  double v = 0;
   try {
     size_t used = 0;
-    const double v = std::stod(s, &used);
+    v = std::stod(s, &used);
     if (used != s.size()) throw std::invalid_argument(s);
-    return v;
   } catch (const std::exception&) {
     Fail(path, line, "bad number '" + s + "'");
+  }
+  if (!std::isfinite(v)) Fail(path, line, "number must be finite, got '" + s + "'");
+  return v;
+}
+
+// A file named in a listing, inside the sequence's folder.
+std::string Member(const fs::path& dir, const std::string& name, const std::string& path,
+                   int line) {
+  try {
+    return ContainedPath(dir, name, "listed file").string();
+  } catch (const std::exception& e) {
+    Fail(path, line, e.what());
   }
 }
 
@@ -90,6 +130,7 @@ std::string CameraYamlText(const std::string& comment, const Intrinsics& k, doub
 }
 
 Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
+  RequireRegularFile(path);
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::map<std::string, std::pair<int, std::string>> kv;
@@ -126,7 +167,7 @@ Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
     if (kv.count(key)) *dst = get(key);
   }
   if (const std::string err = k.Validate(); !err.empty())
-    throw std::runtime_error(path + ": " + err);
+    throw std::runtime_error(Printable(path) + ": " + err);
   if (depth_scale && kv.count("depth_scale")) {
     const double v = get("depth_scale");
     if (!(v > 0)) Fail(path, kv["depth_scale"].first, "depth_scale must be positive");
@@ -149,26 +190,40 @@ TumSequence::TumSequence(const std::string& dir, std::optional<Intrinsics> intri
     const std::string p = (d / "associations.txt").string();
     for (const auto& [line, c] : ReadTable(p, ' ')) {
       if (c.size() != 2 && c.size() < 4) Fail(p, line, "expected: timestamp depth [timestamp rgb]");
-      frames_.push_back({SecondsToNs(c[0], p, line), (d / c[1]).string(),
-                         c.size() >= 4 ? (d / c[3]).string() : ""});
+      // TUM's associate.py writes the file given first first: rgb first is as common.
+      const bool rgb_first =
+          c.size() >= 4 && c[1].rfind("rgb", 0) == 0 && c[3].rfind("depth", 0) == 0;
+      const size_t di = rgb_first ? 3 : 1, ri = rgb_first ? 1 : 3;
+      const TimestampNs t = SecondsToNs(c[di - 1], p, line);
+      CheckRising(frames_.empty() ? 0 : frames_.back().stamp_ns, t, frames_.empty(), p, line);
+      frames_.push_back(
+          {t, Member(d, c[di], p, line), c.size() >= 4 ? Member(d, c[ri], p, line) : ""});
     }
   } else {
     const std::string p = (d / "depth.txt").string();
     for (const auto& [line, c] : ReadTable(p, ' ')) {
       if (c.size() < 2) Fail(p, line, "expected: timestamp filename");
-      frames_.push_back({SecondsToNs(c[0], p, line), (d / c[1]).string(), ""});
+      const TimestampNs t = SecondsToNs(c[0], p, line);
+      CheckRising(frames_.empty() ? 0 : frames_.back().stamp_ns, t, frames_.empty(), p, line);
+      frames_.push_back({t, Member(d, c[1], p, line), ""});
     }
     if (fs::exists(d / "rgb.txt")) {
       const std::string rp = (d / "rgb.txt").string();
       std::vector<std::pair<TimestampNs, std::string>> rgb;
       for (const auto& [line, c] : ReadTable(rp, ' ')) {
         if (c.size() < 2) Fail(rp, line, "expected: timestamp filename");
-        rgb.emplace_back(SecondsToNs(c[0], rp, line), (d / c[1]).string());
+        const TimestampNs t = SecondsToNs(c[0], rp, line);
+        CheckRising(rgb.empty() ? 0 : rgb.back().first, t, rgb.empty(), rp, line);
+        rgb.emplace_back(t, Member(d, c[1], rp, line));
       }
+      // The nearest colour frame within 20 ms of each depth frame (both lists rise).
       for (auto& f : frames_) {
-        const auto it = std::min_element(rgb.begin(), rgb.end(), [&](const auto& a, const auto& b) {
-          return std::llabs(a.first - f.stamp_ns) < std::llabs(b.first - f.stamp_ns);
-        });
+        auto it = std::lower_bound(rgb.begin(), rgb.end(), f.stamp_ns,
+                                   [](const auto& a, TimestampNs t) { return a.first < t; });
+        if (it != rgb.begin() &&
+            (it == rgb.end() || f.stamp_ns - std::prev(it)->first < it->first - f.stamp_ns)) {
+          --it;
+        }
         if (it != rgb.end() && std::llabs(it->first - f.stamp_ns) < 20'000'000)
           f.rgb_path = it->second;
       }
@@ -181,17 +236,15 @@ TumSequence::TumSequence(const std::string& dir, std::optional<Intrinsics> intri
       const std::string ap = (d / "imu0" / "attitude.csv").string();
       for (const auto& [line, c] : ReadTable(ap, ',')) {
         if (c.size() < 4) Fail(ap, line, "expected 4 columns");
-        att[std::stoll(c[0])] = {Num(c[1], ap, line), Num(c[2], ap, line), Num(c[3], ap, line)};
+        att[ParseNs(c[0], ap, line)] = {Num(c[1], ap, line), Num(c[2], ap, line),
+                                        Num(c[3], ap, line)};
       }
     }
     for (const auto& [line, c] : ReadTable(p, ',')) {
       if (c.size() < 7) Fail(p, line, "expected 7 columns (EuRoC imu0/data.csv)");
       ImuSample s;
-      try {
-        s.stamp_ns = std::stoll(c[0]);
-      } catch (const std::exception&) {
-        Fail(p, line, "bad time stamp");
-      }
+      s.stamp_ns = ParseNs(c[0], p, line);
+      CheckRising(imu_.empty() ? 0 : imu_.back().stamp_ns, s.stamp_ns, imu_.empty(), p, line);
       s.gyro_radps = {Num(c[1], p, line), Num(c[2], p, line), Num(c[3], p, line)};
       s.accel_mps2 = {Num(c[4], p, line), Num(c[5], p, line), Num(c[6], p, line)};
       if (auto it = att.find(s.stamp_ns); it != att.end()) s.rpy_rad = it->second;
@@ -203,6 +256,7 @@ TumSequence::TumSequence(const std::string& dir, std::optional<Intrinsics> intri
       if (c.size() < 4) Fail(p, line, "expected: timestamp ax ay az");
       ImuSample s;
       s.stamp_ns = SecondsToNs(c[0], p, line);
+      CheckRising(imu_.empty() ? 0 : imu_.back().stamp_ns, s.stamp_ns, imu_.empty(), p, line);
       s.accel_mps2 = {Num(c[1], p, line), Num(c[2], p, line), Num(c[3], p, line)};
       imu_.push_back(s);
     }

@@ -23,17 +23,16 @@ void ToTumDepth(const DepthImage& mm, DepthImage& tum) {
 }
 
 TextFileWriter::TextFileWriter(std::string path)
-    : path_(std::move(path)), out_(path_ + ".tmp", std::ios::trunc) {
-  if (!out_) throw std::runtime_error(path_ + ": cannot open for writing");
-  out_.setf(std::ios::fixed);
-  out_.precision(9);
+    : file_(std::make_unique<AtomicFile>(std::move(path))) {
+  file_->stream().setf(std::ios::fixed);
+  file_->stream().precision(9);
 }
 
-void TextFileWriter::Close() {
-  out_.close();
-  if (!out_) throw std::runtime_error(path_ + ": write failed");
-  fs::rename(path_ + ".tmp", path_);
-}
+TextFileWriter::~TextFileWriter() = default;
+
+std::ostream& TextFileWriter::out() { return file_->stream(); }
+
+void TextFileWriter::Close() { file_->Commit(); }
 
 struct TumWriter::Impl {
   explicit Impl(const fs::path& d)

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "wayfind/scenes/truth_io.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/recording.h"
+#include "wayfind/sensors/safe_io.h"
 
 namespace wayfind::sim {
 namespace fs = std::filesystem;
@@ -39,20 +41,93 @@ std::vector<std::string> ShardOf(const std::vector<std::string>& items, int i, i
   return out;
 }
 
+namespace {
+std::string ReadSmallFile(const fs::path& p) {
+  sensors::RequireRegularFile(p.string(), 1 << 16);
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// FNV-1a over everything a sequence's bytes depend on, as hex.
+std::string Fingerprint(const Scenario& sc) {
+  uint64_t h = 1469598103934665603ULL;
+  auto add = [&](const void* data, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  auto add_s = [&](const std::string& s) {
+    add(s.data(), s.size());
+    add("\0", 1);
+  };
+  add_s("wayfind dataset " WAYFIND_VERSION);
+  add_s(sc.text);
+  add_s(sc.camera_name);
+  add_s(sc.noise_name);
+  add_s(CameraYaml(sc));
+  add(&sc.seed, sizeof sc.seed);
+  for (const auto& t : sc.scene.triangles) {
+    add(t.v[0].data(), 3 * sizeof(float));
+    add(t.v[1].data(), 3 * sizeof(float));
+    add(t.v[2].data(), 3 * sizeof(float));
+    add(&t.cls, sizeof t.cls);
+    add(&t.instance, sizeof t.instance);
+  }
+  add_s(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return std::string(buf) + "\n";
+}
+}  // namespace
+
 SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
                              const DatasetOptions& opt) {
   SequenceResult result;
   const fs::path dir(dir_str);
-  if (fs::exists(dir / ".complete")) {
-    result.skipped = true;
-    return result;
-  }
-  for (const char* sub : {"rgb", "depth", "labels", "imu0"}) fs::create_directories(dir / sub);
   const uint64_t expected_from_duration =
       static_cast<uint64_t>(std::floor(sc.duration_s * sc.camera_rate_hz + 1e-9));
   const uint64_t expected = opt.max_frames >= 0
                                 ? std::min<uint64_t>(expected_from_duration, opt.max_frames)
                                 : expected_from_duration;
+  if (expected == 0) throw std::runtime_error(dir_str + ": the sequence would have no frames");
+  // A folder is resumed only for the input that started it: same scenario text, scene,
+  // camera, noise, seed and program version (the frame count may grow).
+  const std::string fingerprint = Fingerprint(sc);
+  const fs::path fp_file = dir / ".fingerprint";
+  std::error_code ec;
+  if (fs::exists(fp_file)) {
+    const std::string had = ReadSmallFile(fp_file);
+    if (had != fingerprint) {
+      throw std::runtime_error(
+          dir_str +
+          ": holds a sequence made from another scenario, scene, camera or program "
+          "version (fingerprint " +
+          had.substr(0, 16) + ", now " + fingerprint.substr(0, 16) +
+          "): remove the folder or choose another --out");
+    }
+  } else if (fs::exists(dir) && !fs::is_empty(dir, ec)) {
+    throw std::runtime_error(dir_str +
+                             ": exists and is not a sequence of this program (no .fingerprint): "
+                             "remove it or choose another --out");
+  }
+  if (fs::exists(dir / ".complete")) {
+    const uint64_t had = std::strtoull(ReadSmallFile(dir / ".complete").c_str(), nullptr, 10);
+    if (had == expected) {
+      result.skipped = true;
+      result.frames = had;
+      return result;
+    }
+    if (had > expected) {
+      throw std::runtime_error(dir_str + ": holds " + std::to_string(had) + " frames already; " +
+                               std::to_string(expected) +
+                               " would shrink it: remove the folder or choose another --out");
+    }
+    fs::remove(dir / ".complete");  // extended: the frames there are kept, the rest follow
+  }
+  for (const char* sub : {"rgb", "depth", "labels", "imu0"}) fs::create_directories(dir / sub);
+  sensors::RemoveStaleTemporaries(dir);
+  if (!fs::exists(fp_file)) sensors::WriteFileAtomic(fp_file.string(), fingerprint);
   sensors::TextFileWriter rgb_txt((dir / "rgb.txt").string()),
       depth_txt((dir / "depth.txt").string()), assoc((dir / "associations.txt").string()),
       gt((dir / "groundtruth.txt").string()), acc((dir / "accelerometer.txt").string()),
@@ -134,6 +209,11 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
       {"rate_hz", sc.imu.rate_hz}};
   sensors::WriteFileAtomic((dir / "truth.json").string(), truth.dump(2) + "\n");
   sensors::WriteFileAtomic((dir / "scenario.yaml").string(), sc.text);
+  if (result.frames != expected) {
+    throw std::runtime_error(dir_str + ": the scenario ended after " +
+                             std::to_string(result.frames) + " of " + std::to_string(expected) +
+                             " frames");
+  }
   sensors::WriteFileAtomic((dir / ".complete").string(),
                            std::to_string(result.frames) + " frames\n");
   return result;

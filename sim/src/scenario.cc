@@ -43,6 +43,15 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   s.text = yaml;
   Fields top(root, origin, "scenario");
   s.name = top.String("name", std::filesystem::path(origin).stem().string());
+  // The name is a folder of every dataset written from the scenario: a plain file name.
+  if (s.name.empty() || s.name.size() > 100 || s.name == "." || s.name == ".." ||
+      s.name.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") !=
+          std::string::npos) {
+    top.Fail("name", "'" + s.name +
+                         "' is not a plain name (1-100 of A-Z a-z 0-9 . _ -; no '/' or '..'): "
+                         "it names the sequence's folder");
+  }
   s.scene_ref = top.String("scene");
   {
     const std::filesystem::path rel = std::filesystem::path(base_dir) / s.scene_ref;
@@ -59,6 +68,8 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   s.seed = static_cast<uint64_t>(top.Integer("seed", 1, 0, 1 << 30));
   s.physics_rate_hz = top.Positive("physics_rate_hz", 600.0);
   if (s.duration_s > 3600) top.Fail("duration", "at most 3600 s");
+  // Bullet steps at this rate: 20 kHz is 72 million steps an hour, bounded work.
+  if (s.physics_rate_hz > 20000) top.Fail("physics_rate_hz", "at most 20000 Hz");
 
   const YAML::Node wn = top.Take("walker");
   if (!wn) top.Fail("walker", "missing required field");

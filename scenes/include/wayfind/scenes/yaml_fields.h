@@ -21,6 +21,13 @@ YAML::Node ParseYamlMap(const std::string& text, const std::string& origin, cons
 /// The whole file as text; throws SceneError naming the path.
 std::string ReadTextFile(const std::string& path, const char* what);
 
+/// Largest magnitude a number may have (metres, degrees, seconds, hertz).
+constexpr double kMaxMagnitude = 1e6;
+/// Valid UTF-8 without control characters.
+bool IsCleanUtf8(const std::string& s);
+
+/// A YAML map's fields, each asked for by name; keys given twice are refused, numbers must be
+/// finite and below kMaxMagnitude, strings clean UTF-8.
 class Fields {
  public:
   /// `where` is a path such as "elements[2]" used in messages.
@@ -56,6 +63,7 @@ class Fields {
  private:
   YAML::Node Get(const std::string& key, bool required);
   double ToNumber(const std::string& key, const YAML::Node& n) const;
+  std::string ToText(const std::string& key, const YAML::Node& n) const;
 
   YAML::Node node_;
   std::string origin_;

@@ -1,5 +1,5 @@
 // PNG reading and writing (libpng), deterministic bytes for identical inputs.
-// Writers write to "<path>.tmp" and rename, so a crash never leaves half a file.
+// Writers go through AtomicFile (safe_io.h): a fresh temporary name, fsync, rename.
 // All functions throw std::runtime_error with the path on failure.
 #pragma once
 

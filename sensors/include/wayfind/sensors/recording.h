@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "wayfind/sensors/safe_io.h"
 #include "wayfind/sensors/sources.h"
 
 namespace wayfind::sensors {
@@ -77,17 +78,17 @@ void ToTumDepth(const DepthImage& mm, DepthImage& tum);
 void WriteImuRows(std::ostream& accelerometer_txt, std::ostream& imu_csv,
                   std::ostream& attitude_csv, const ImuSample& s);
 
-/// A text file written as it goes under "<path>.tmp" and given its name by Close(); numbers
-/// with 9 fixed decimals. Throws std::runtime_error naming the path.
+/// A text file written as it goes under a temporary name (AtomicFile) and given its name by
+/// Close(); numbers with 9 fixed decimals. Throws std::runtime_error naming the path.
 class TextFileWriter {
  public:
   explicit TextFileWriter(std::string path);
-  std::ofstream& out() { return out_; }
+  ~TextFileWriter();
+  std::ostream& out();
   void Close();
 
  private:
-  std::string path_;
-  std::ofstream out_;
+  std::unique_ptr<AtomicFile> file_;
 };
 
 /// Writes a session as it happens in the layout TumSequence reads (that of `wayfind dataset`,
