@@ -101,8 +101,15 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
   std::ostream* verbose = a.verbose ? &std::cout : nullptr;
   eval::Counter seq_stairs;
   while (seq->Next(frame)) {
-    if (fi >= gt.size()) break;
-    f.SetPose(gt[fi++].X_WC);
+    // Truth by time stamp, never by position: a missing pose is an error, not a shift.
+    const eval::Pose* pose = eval::PoseAt(gt, frame.stamp_ns);
+    if (!pose) {
+      throw std::runtime_error((fs::path(dir) / "groundtruth.txt").string() +
+                               ": no pose within 1 ms of frame " +
+                               sensors::TumStamp(frame.stamp_ns));
+    }
+    ++fi;
+    f.SetPose(pose->X_WC);
     FeedAttitude(imu, frame.stamp_ns, imu_i, session);
     const stack::SceneReport& r = *session.Frame(frame.stamp_ns * 1e-9, frame).report;
     ++T.frames;
@@ -110,8 +117,14 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
     if (r.valid) T.frames_valid.hit++;
     eval::AddStageTimes(r, T);
     f.stamp = sensors::TumStamp(frame.stamp_ns);
-    const sensors::ColorImage lab_rgb =
-        sensors::ReadColorPng((fs::path(dir) / "labels" / (f.stamp + ".png")).string());
+    const std::string lab_path = (fs::path(dir) / "labels" / (f.stamp + ".png")).string();
+    const sensors::ColorImage lab_rgb = sensors::ReadColorPng(lab_path);
+    if (lab_rgb.width != frame.depth.width || lab_rgb.height != frame.depth.height) {
+      throw std::runtime_error(lab_path + ": labels of " + std::to_string(lab_rgb.width) + "x" +
+                               std::to_string(lab_rgb.height) + " for a depth frame of " +
+                               std::to_string(frame.depth.width) + "x" +
+                               std::to_string(frame.depth.height));
+    }
     f.labels = &lab_rgb;
     eval::AddPixels(f, r, a.within_m, T, verbose);
     if (r.color_floor) eval::AddColorFloor(f, r, T);

@@ -145,8 +145,10 @@ void AddSourceOptions(CLI::App* cmd, LiveArgs& args) {
       ->capture_default_str();
   cmd->add_option("--baud", args.baud, "Serial baud rate of the attitude sensor")
       ->capture_default_str();
-  cmd->add_option("--frames", args.frames, "Stop after this many frames");
-  cmd->add_option("--duration", args.duration, "Stop after this many seconds");
+  cmd->add_option("--frames", args.frames, "Stop after this many frames (1 or more)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+  cmd->add_option("--duration", args.duration, "Stop after this many seconds (above 0)")
+      ->check(FiniteRange(1e-3, 1e9));
   cmd->add_option("--record-oni", args.record_oni, "Also write an OpenNI2 .oni recording");
   cmd->add_flag("--no-color", args.no_color, "Depth only");
 }

@@ -29,7 +29,10 @@ bool ParsePose(const std::string& s, double v[6], std::string& err) {
   std::string item;
   int n = 0;
   while (std::getline(ss, item, ',')) {
-    if (n >= 6) break;
+    if (n >= 6) {
+      err = "--pose: more than 6 values (x,y,z,roll,pitch,yaw)";
+      return false;
+    }
     try {
       size_t used = 0;
       v[n] = std::stod(item, &used);
@@ -40,7 +43,7 @@ bool ParsePose(const std::string& s, double v[6], std::string& err) {
     }
     ++n;
   }
-  if (n != 6 || std::getline(ss, item, ',')) {
+  if (n != 6) {
     err = "--pose: expected 6 comma-separated numbers x,y,z,roll,pitch,yaw";
     return false;
   }

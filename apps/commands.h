@@ -36,6 +36,8 @@ struct DepthFileArgs {
 };
 /// DEPTH, --intrinsics, --fx, --fy, --cx, --cy and --depth-per-metre on `cmd`.
 void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a);
+/// A number in [lo, hi]; NaN and infinities are refused (CLI::Range lets NaN through).
+CLI::Validator FiniteRange(double lo, double hi);
 /// --camera and --noise, replacing the scenario's (sim::OverrideCamera).
 void AddCameraOverrideOptions(CLI::App* cmd, std::string& camera, std::string& noise);
 /// The frame those options name, with `color` (a registered colour PNG) when not empty.

@@ -1,8 +1,11 @@
 #include "eval.h"
 
+#include "wayfind/sensors/safe_io.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -485,28 +488,63 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
 }
 
 std::vector<Pose> ReadGroundTruth(const std::string& path) {
+  sensors::RequireRegularFile(path);
   std::vector<Pose> out;
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  if (!in) throw std::runtime_error(sensors::Printable(path) + ": cannot open");
   std::string line;
+  int n = 0;
+  auto fail = [&](const std::string& what) {
+    throw std::runtime_error(sensors::Printable(path) + ":" + std::to_string(n) + ": " + what);
+  };
   while (std::getline(in, line)) {
+    ++n;
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ss(line);
     std::string ts;
-    double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ss >> ts >> tx >> ty >> tz >> qx >> qy >> qz >> qw))
-      throw std::runtime_error(path + ": bad line: " + line);
+    double v[7];
+    if (!(ss >> ts >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6])) {
+      fail("expected: timestamp tx ty tz qx qy qz qw");
+    }
+    for (double x : v) {
+      if (!std::isfinite(x)) fail("numbers must be finite");
+    }
+    const double qn = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+    if (!(qn > 0.5 && qn < 1.5))
+      fail("the quaternion is not a rotation (norm " + std::to_string(qn) + ")");
     const auto dot = ts.find('.');
+    const std::string whole = ts.substr(0, dot);
     std::string frac = dot == std::string::npos ? "" : ts.substr(dot + 1);
+    long long sec = 0;
+    const auto [end, ec] = std::from_chars(whole.data(), whole.data() + whole.size(), sec);
+    if (ec != std::errc() || end != whole.data() + whole.size() || whole.empty() ||
+        std::abs(sec) > 9'000'000'000LL || frac.size() > 9 ||
+        !std::all_of(frac.begin(), frac.end(), ::isdigit)) {
+      fail("bad time stamp '" + sensors::Printable(ts) + "'");
+    }
     frac.resize(9, '0');
     Pose p;
-    p.t = std::stoll(ts.substr(0, dot)) * 1000000000LL + std::stoll(frac);
+    p.t = sec * 1000000000LL + std::stoll(frac);
+    if (!out.empty() && p.t <= out.back().t) fail("time stamp not after the previous line's");
     p.X_WC = Eigen::Isometry3d::Identity();
-    p.X_WC.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-    p.X_WC.translation() = Eigen::Vector3d(tx, ty, tz);
+    p.X_WC.linear() = Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+    p.X_WC.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
     out.push_back(p);
   }
   return out;
+}
+
+const Pose* PoseAt(const std::vector<Pose>& gt, int64_t t_ns) {
+  auto it = std::lower_bound(gt.begin(), gt.end(), t_ns,
+                             [](const Pose& p, int64_t t) { return p.t < t; });
+  const Pose* best = nullptr;
+  for (auto c : {it, it == gt.begin() ? gt.end() : std::prev(it)}) {
+    if (c == gt.end()) continue;
+    if (std::llabs(c->t - t_ns) <= 1'000'000 &&
+        (!best || std::llabs(c->t - t_ns) < std::llabs(best->t - t_ns)))
+      best = &*c;
+  }
+  return best;
 }
 
 double ScenarioCameraHeight(const std::string& scenario_yaml) {

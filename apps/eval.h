@@ -96,6 +96,8 @@ struct Pose {
   Eigen::Isometry3d X_WC;
 };
 std::vector<Pose> ReadGroundTruth(const std::string& path);
+/// The pose within 1 ms of t_ns (poses rising in time), or null.
+const Pose* PoseAt(const std::vector<Pose>& gt, int64_t t_ns);
 /// The walker's expected camera height from a dataset's scenario.yaml (walker.camera_height,
 /// else 1.0 for a wheelchair and 1.3 for a pedestrian; 1.3 when the file cannot be read).
 double ScenarioCameraHeight(const std::string& scenario_yaml);

@@ -56,8 +56,10 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
       res.ended = "frame limit reached";
       break;
     }
-    // Attitude: everything that has arrived; the newest one counts.
-    while (imu != nullptr) {
+    // Attitude: what has arrived, for at most 20 ms (a flood must not starve the camera or
+    // the stop request); the newest one counts.
+    const double drain_until = now_s() + 0.02;
+    while (imu != nullptr && now_s() < drain_until && !(o.stop && o.stop->load())) {
       auto s = imu->NextFor(0.0);
       if (!s) break;
       ++res.imu_samples;

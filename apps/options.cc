@@ -1,11 +1,29 @@
 // Options and openings shared by several subcommands.
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/recording.h"
 
 namespace wayfind::apps {
+
+CLI::Validator FiniteRange(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+          std::ostringstream m;
+          m << "'" << s << "' is not a number in [" << lo << ", " << hi << "]";
+          return m.str();
+        }
+        return {};
+      },
+      "FINITE in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
 
 void AddCameraOverrideOptions(CLI::App* cmd, std::string& camera, std::string& noise) {
   cmd->add_option("--camera", camera,

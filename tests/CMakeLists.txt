@@ -7,7 +7,8 @@ set(WAYFIND_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
 function(wayfind_unit_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE WAYFIND_SHARED_DIR="${WAYFIND_SHARED_DIR}")
+  target_compile_definitions(${name} PRIVATE WAYFIND_SHARED_DIR="${WAYFIND_SHARED_DIR}"
+                                             WAYFIND_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   wayfind_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS unit
                        ENVIRONMENT "WAYFIND_SCENE_DIR=${WAYFIND_SCENE_DIR_BUILD}"
@@ -106,6 +107,11 @@ set_tests_properties(cli_replay_dataset PROPERTIES PASS_REGULAR_EXPRESSION "repl
 add_test(NAME cli_eval_dataset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/eval)
 set_tests_properties(cli_eval_dataset PROPERTIES PASS_REGULAR_EXPRESSION "eval ok")
+add_test(NAME cli_hostile_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.sh ${WF}
+                 ${CMAKE_CURRENT_BINARY_DIR}/hostile ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/hostile)
+set_tests_properties(cli_hostile_input PROPERTIES PASS_REGULAR_EXPRESSION "hostile input ok"
+                     TIMEOUT 300)
 add_test(NAME cli_dataset_camera
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/camera_override_test.sh ${WF}
                  ${CMAKE_CURRENT_BINARY_DIR}/camera_override)

@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "wayfind/sensors/frames.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/jy901.h"
 #include "wayfind/sensors/recording.h"
+#include "wayfind/sensors/safe_io.h"
 
 namespace wayfind::sensors {
 namespace {
@@ -92,6 +95,67 @@ TEST(Intrinsics, CameraYamlCarriesTheDistortion) {
     EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+TEST(ImageIo, InterlacedPngReadsAsThePlainOne) {
+  const std::string dir = std::string(WAYFIND_FIXTURES) + "/hostile/";
+  const DepthImage plain = ReadDepthPng(dir + "plain16.png");
+  const DepthImage inter = ReadDepthPng(dir + "interlaced16.png");
+  ASSERT_EQ(plain.width, 40);
+  EXPECT_EQ(plain.mm, inter.mm);
+  EXPECT_EQ(inter.at(39, 29), 1000 + 7 * 39 + 50 * 29);
+}
+
+TEST(ImageIo, AHugeDeclaredSizeIsRefusedBeforeDecoding) {
+  // 74 bytes declaring 30000 x 30000: refused from the header, nothing allocated.
+  try {
+    ReadDepthPng(std::string(WAYFIND_FIXTURES) + "/hostile/huge_header.png");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("30000x30000"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SafeIo, APlantedSymlinkIsNeverFollowedAndFailuresLeaveNoTemporary) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "wayfind_safe_io";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path victim = dir / "victim.txt";
+  WriteFileAtomic(victim.string(), "precious\n");
+  // The names a careless writer would use, each a symlink to the victim.
+  for (const char* n : {"out.txt.tmp", "out.png.tmp"}) fs::create_symlink(victim, dir / n);
+  WriteFileAtomic((dir / "out.txt").string(), "new\n");
+  DepthImage d;
+  d.Resize(4, 3);
+  WriteDepthPng((dir / "out.png").string(), d);
+  std::ifstream in(victim);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "precious\n");
+  EXPECT_TRUE(fs::is_symlink(dir / "out.txt.tmp"));
+  // A write that fails half-way (the target is a folder) leaves no temporary behind.
+  fs::create_directories(dir / "taken");
+  EXPECT_THROW(WriteFileAtomic((dir / "taken").string(), "x"), std::runtime_error);
+  int temporaries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    temporaries += e.path().filename().string().find(".tmp.") != std::string::npos;
+  }
+  EXPECT_EQ(temporaries, 0);
+  fs::remove_all(dir);
+}
+
+TEST(SafeIo, ContainedPathRefusesEveryWayOut) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "wayfind_contained";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "sub");
+  fs::create_symlink("/etc", dir / "sub" / "link");
+  EXPECT_EQ(ContainedPath(dir, "sub/a.obj", "mesh"), fs::weakly_canonical(dir / "sub/a.obj"));
+  for (const char* bad : {"/etc/passwd", "../x.obj", "sub/../../x", "sub/link/passwd", ""}) {
+    EXPECT_THROW(ContainedPath(dir, bad, "mesh"), std::runtime_error) << bad;
+  }
+  EXPECT_EQ(Printable("a\x1b[31mb"), "a\\x1b[31mb");
+  fs::remove_all(dir);
 }
 
 TEST(Tilt, FromStaticAccelerometer) {

@@ -73,7 +73,15 @@ Decoded ReadPng(const std::string& path, bool want16) {
   if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
     Fail(path, "not a PNG file");
   }
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  // libpng's messages are kept for ours instead of going to stderr.
+  std::string png_error;
+  png_structp png = png_create_read_struct(
+      PNG_LIBPNG_VER_STRING, &png_error,
+      [](png_structp p, png_const_charp msg) {
+        *static_cast<std::string*>(png_get_error_ptr(p)) = msg ? msg : "";
+        png_longjmp(p, 1);
+      },
+      [](png_structp, png_const_charp) {});
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_read_struct(&png, &info, nullptr);
@@ -82,11 +90,10 @@ Decoded ReadPng(const std::string& path, bool want16) {
   Decoded d;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    Fail(path, "corrupt PNG");
+    Fail(path, "corrupt PNG" + (png_error.empty() ? std::string() : ": " + png_error));
   }
   png_init_io(png, f.get());
   png_set_sig_bytes(png, 8);
-  png_set_user_limits(png, kMaxSide, kMaxSide);
   png_read_info(png, info);
   const uint32_t pw = png_get_image_width(png, info), ph = png_get_image_height(png, info);
   if (pw == 0 || ph == 0 || pw > kMaxSide || ph > kMaxSide) {

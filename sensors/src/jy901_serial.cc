@@ -70,6 +70,9 @@ std::optional<ImuSample> Jy901Serial::NextFor(double timeout_s) {
     decoded_.clear();
     parser_.Feed(std::span<const uint8_t>(buf, static_cast<size_t>(n)), NowNs() - t0_ns_, decoded_);
     for (const auto& s : decoded_) pending_.push_back(s);
+    // A stream that is always readable but never a packet (/dev/zero, noise) still ends the
+    // wait at its deadline.
+    if (pending_.empty() && NowNs() >= deadline) break;
   }
   if (pending_.empty()) return std::nullopt;
   ImuSample s = pending_.front();
