@@ -12,11 +12,23 @@ endif()
 option(WAYFIND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WAYFIND_BUILD_TESTS "Build the tests" ON)
 option(WAYFIND_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# libFuzzer harnesses of the input readers (fuzz/), with clang: only the modules they need are
+# built, instrumented, under AddressSanitizer and UndefinedBehaviorSanitizer.
+option(WAYFIND_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(WAYFIND_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WAYFIND_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(WAYFIND_SANITIZE)
@@ -42,11 +54,15 @@ find_package(nlohmann_json 3 REQUIRED)
 
 set(WAYFIND_SCENE_DIR_BUILD ${PROJECT_BINARY_DIR}/share/wayfind/scenes)
 
-# Dependency direction: scenes -> (nothing of ours); sensors -> (nothing of ours);
+# Dependency direction: sensors -> (nothing of ours); scenes -> sensors;
 # sim -> sensors, scenes; stack -> sensors; feedback -> stack, sensors; apps -> all.
 add_subdirectory(sensors)
 add_subdirectory(scenes)
 add_subdirectory(sim)
+if(WAYFIND_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(stack)
 add_subdirectory(feedback)
 add_subdirectory(apps)

@@ -428,9 +428,10 @@ class Builder {
       const double rough = f.Positive("roughness");
       const double cell = f.Positive("cell", 0.05);
       if (rough > 0.2) f.Fail("roughness", "must be at most 0.2 m");
-      const int nx = static_cast<int>(std::ceil(size.x() / cell));
-      const int ny = static_cast<int>(std::ceil(size.y() / cell));
-      if (static_cast<long>(nx) * ny > 20000) f.Fail("cell", "too fine for the patch size");
+      // In double first: a cell of 1e-300 would make the count inf, and inf cast to int is UB.
+      const double cx = std::ceil(size.x() / cell), cy = std::ceil(size.y() / cell);
+      if (!(cx * cy <= 20000)) f.Fail("cell", "too fine for the patch size");
+      const int nx = static_cast<int>(cx), ny = static_cast<int>(cy);
       std::mt19937_64 rng(seed_ * 1000003ULL + inst);
       std::normal_distribution<double> n01(0.0, 1.0);
       std::vector<float> z(static_cast<size_t>(nx + 1) * (ny + 1));

@@ -64,13 +64,26 @@ struct Decoded {
 // header before anything is decoded.
 constexpr uint32_t kMaxSide = 8192;
 
+Decoded ReadPngFile(FILE* file, const std::string& path, bool want16);
+
 Decoded ReadPng(const std::string& path, bool want16) {
   // A FIFO or a device would block or never end: regular files only.
   RequireRegularFile(path, uintmax_t{256} << 20);
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) Fail(path, "cannot open");
+  return ReadPngFile(f.get(), path, want16);
+}
+
+Decoded ReadPngMemory(const std::string& bytes, const std::string& name, bool want16) {
+  if (bytes.empty()) Fail(name, "not a PNG file");
+  FilePtr f(fmemopen(const_cast<char*>(bytes.data()), bytes.size(), "rb"));
+  if (!f) Fail(name, "cannot open");
+  return ReadPngFile(f.get(), name, want16);
+}
+
+Decoded ReadPngFile(FILE* file, const std::string& path, bool want16) {
   uint8_t sig[8];
-  if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
+  if (std::fread(sig, 1, 8, file) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
     Fail(path, "not a PNG file");
   }
   // libpng's messages are kept for ours instead of going to stderr.
@@ -92,7 +105,7 @@ Decoded ReadPng(const std::string& path, bool want16) {
     png_destroy_read_struct(&png, &info, nullptr);
     Fail(path, "corrupt PNG" + (png_error.empty() ? std::string() : ": " + png_error));
   }
-  png_init_io(png, f.get());
+  png_init_io(png, file);
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
   const uint32_t pw = png_get_image_width(png, info), ph = png_get_image_height(png, info);
@@ -157,6 +170,14 @@ void WriteGray16Png(const std::string& path, int width, int height,
 
 DepthImage ReadDepthPng(const std::string& path) {
   Decoded d = ReadPng(path, true);
+  DepthImage out;
+  out.Resize(d.w, d.h);
+  std::memcpy(out.mm.data(), d.data.data(), out.mm.size() * 2);
+  return out;
+}
+
+DepthImage DepthPngFromMemory(const std::string& bytes, const std::string& name) {
+  Decoded d = ReadPngMemory(bytes, name, true);
   DepthImage out;
   out.Resize(d.w, d.h);
   std::memcpy(out.mm.data(), d.data.data(), out.mm.size() * 2);

@@ -399,7 +399,7 @@ __attribute__((target_clones("avx2", "default"))) void KinectV1Row(const V1Frame
     mmr[u] = static_cast<uint16_t>(ok ? mm : 0);
     shade[u] = static_cast<int32_t>(ok & shadowed);
     edge[u] &= static_cast<int32_t>(ok);
-    o[u] = static_cast<uint16_t>(ok & !shadowed ? mm : 0);
+    o[u] = static_cast<uint16_t>((ok & !shadowed) ? mm : 0);
     any |= shade[u] | edge[u];
   }
   if (!any) return;

@@ -55,8 +55,14 @@ void SmoothField::Row(int v) {
   for (int i = 0; i < nx_; ++i) row_[i] = n0[i] * a + n1[i] * b;
 }
 
-__attribute__((target_clones("avx2", "default"))) void SmoothField::Expand(
-    float scale, float* __restrict out) const {
+// An AVX2 clone where the CPU has it (GCC; clang's multiversioning of members across units
+// does not link, so the fuzzing build takes the default).
+#if defined(__clang__)
+#define WAYFIND_CLONES
+#else
+#define WAYFIND_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+WAYFIND_CLONES void SmoothField::Expand(float scale, float* __restrict out) const {
   const float* __restrict w0 = w0_.data();
   const float* __restrict w1 = w1_.data();
   const int W = w_;

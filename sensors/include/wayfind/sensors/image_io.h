@@ -22,6 +22,8 @@ void WriteGray8Png(const std::string& path, int width, int height,
 
 /// Reads a 16-bit single-channel PNG as is (no unit conversion).
 DepthImage ReadDepthPng(const std::string& path);
+/// The same from the bytes of a PNG file; `name` is used in messages.
+DepthImage DepthPngFromMemory(const std::string& bytes, const std::string& name);
 /// Reads an 8-bit RGB or RGBA or gray PNG into RGB.
 ColorImage ReadColorPng(const std::string& path);
 

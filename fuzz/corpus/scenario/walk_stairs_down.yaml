@@ -1,0 +1,16 @@
+name: walk_stairs_down
+scene: stairs_down
+walker:
+  type: pedestrian
+  start: start
+  goal: goal
+  speed: 1.2
+  camera_height: 1.3
+  camera_pitch_deg: 20
+sensors:
+  camera: kinect1
+  noise: kinect1
+  camera_rate_hz: 30
+  imu_rate_hz: 100
+duration: 10
+seed: 1

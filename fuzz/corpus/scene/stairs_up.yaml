@@ -1,0 +1,29 @@
+name: stairs_up
+description: corridor leading to 5 steps up (17 cm risers, 29 cm treads)
+elements:
+  - type: corridor
+    position: [0, 0, 0]
+    length: 4
+    width: 1.6
+    height: 3.2
+    ceiling: false
+  - type: stairs
+    position: [4, 0, 0]
+    count: 5
+    riser: 0.17
+    tread: 0.29
+    width: 1.6
+    direction: up
+    landing: 2.0
+    end_wall: true
+  - type: corridor
+    position: [4, 0, 0]
+    length: 3.16
+    width: 1.6
+    height: 3.2
+    floor: false
+    ceiling: false
+    closed_end: true
+poses:
+  start: {position: [0.5, 0, 0], yaw_deg: 0}
+  goal: {position: [6.5, 0, 0.85], yaw_deg: 0}
