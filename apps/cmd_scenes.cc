@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "wayfind/scenes/scene.h"
+#include "wayfind/sim/scenario.h"
 
 namespace wayfind::apps {
 namespace {
@@ -15,7 +16,7 @@ void RegisterScenes(CLI::App& app) {
   auto* scenes = app.add_subcommand("scenes", "List, check and export scene files");
   scenes->require_subcommand(1);
 
-  auto* list = scenes->add_subcommand("list", "List the bundled scenes");
+  auto* list = scenes->add_subcommand("list", "List the bundled scenes and scenarios");
   list->callback([] {
     const std::string dir = scenes::BundledSceneDir();
     if (dir.empty()) {
@@ -33,6 +34,8 @@ void RegisterScenes(CLI::App& app) {
         SetExitCode(1);
       }
     }
+    std::cout << "bundled scenarios (for run and dataset) in " << dir << "/scenarios:\n";
+    for (const auto& name : sim::ListBundledScenarios()) std::cout << "  " << name << "\n";
   });
 
   static std::vector<std::string> check_files;

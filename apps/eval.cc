@@ -438,23 +438,50 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
   const double fr = out["floor"]["recall"].get<double>();
   o << "frames " << T.frames << " (method " << method << ", within " << within_m << " m)\n"
     << "floor      precision " << fp << "  recall " << fr << "  IoU "
-    << out["floor"]["iou"].get<double>() << "\n"
-    << "stairs     detected " << T.stairs_detect.Rate() << " of " << T.stairs_detect.total
-    << " frames, count exact " << T.stairs_count_visible.Rate() << ", direction "
-    << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean() << " m (p95 "
-    << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean() << " m, distance err "
-    << T.stair_dist_err.Mean() << " m\n"
-    << "ramps      detected " << T.ramps_detect.Rate() << " of " << T.ramps_detect.total
-    << ", slope err " << T.slope_err.Mean() << " deg (p95 " << T.slope_err.Quantile(0.95) << ")\n"
-    << "obstacles  recall " << T.obstacles_recall.Rate() << " of " << T.obstacles_recall.total
-    << ", precision " << T.obstacles_precision.Rate() << ", position err "
-    << T.obstacle_pos_err.Mean() << " m\n"
-    << "bumps      as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
-    << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
-    << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n"
-    << "drop-offs  detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
-    << ", distance err " << T.dropoff_dist_err.Mean() << " m\n"
-    << "time       total median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
+    << out["floor"]["iou"].get<double>() << "\n";
+  // A category with no truth in view says so instead of printing nan.
+  const char* none = " none in view (no truth to score)\n";
+  o << "stairs    ";
+  if (T.stairs_detect.total == 0) {
+    o << none;
+  } else {
+    o << " detected " << T.stairs_detect.Rate() << " of " << T.stairs_detect.total
+      << " frames, count exact " << T.stairs_count_visible.Rate() << ", direction "
+      << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean() << " m (p95 "
+      << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean() << " m, distance err "
+      << T.stair_dist_err.Mean() << " m\n";
+  }
+  o << "ramps     ";
+  if (T.ramps_detect.total == 0) {
+    o << none;
+  } else {
+    o << " detected " << T.ramps_detect.Rate() << " of " << T.ramps_detect.total << ", slope err "
+      << T.slope_err.Mean() << " deg (p95 " << T.slope_err.Quantile(0.95) << ")\n";
+  }
+  o << "obstacles ";
+  if (T.obstacles_recall.total == 0) {
+    o << none;
+  } else {
+    o << " recall " << T.obstacles_recall.Rate() << " of " << T.obstacles_recall.total
+      << ", precision " << T.obstacles_precision.Rate() << ", position err "
+      << T.obstacle_pos_err.Mean() << " m\n";
+  }
+  o << "bumps     ";
+  if (T.bumps_as_bumps.total == 0) {
+    o << " none in view; " << T.bumps_precision.total << " bump reports, none of them true\n";
+  } else {
+    o << " as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
+      << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
+      << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n";
+  }
+  o << "drop-offs ";
+  if (T.dropoffs_detect.total == 0) {
+    o << none;
+  } else {
+    o << " detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
+      << ", distance err " << T.dropoff_dist_err.Mean() << " m\n";
+  }
+  o << "time       total median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
     << Stage(T, "total").Quantile(0.95) << " ms\n";
   if (out.contains("floor_whole_image")) {
     const json& cf = out["floor_whole_image"];

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <new>
+#include <string>
 
 #include "commands.h"
 #include "wayfind/sensors/safe_io.h"
@@ -11,7 +12,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "wayfind - navigation aid for blind pedestrians and smart wheelchairs from RGB-D and tilt,\n"
-      "with a simulation harness (scenes, rendering, sensor noise)."};
+      "with a simulation harness (scenes, rendering, sensor noise).",
+      "wayfind"};
   app.set_version_flag("--version", std::string("wayfind ") + WAYFIND_VERSION);
   app.require_subcommand(1);
   wayfind::apps::RegisterScenes(app);
@@ -24,6 +26,11 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterLive(app);
   wayfind::apps::RegisterNoiseStats(app);
 
+  // Bare `wayfind` and `wayfind help` show the help rather than an error about it.
+  if (argc == 1 || (argc == 2 && std::string(argv[1]) == "help")) {
+    std::cout << app.help();
+    return argc == 1 ? 2 : 0;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

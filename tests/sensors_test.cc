@@ -81,6 +81,12 @@ TEST(Intrinsics, CameraYamlCarriesTheDistortion) {
   EXPECT_EQ(r.k2, k.k2);
   EXPECT_EQ(r.p1, k.p1);
   EXPECT_EQ(r.p2, k.p2);
+  // Values with YAML syntax are quoted (a device description with ": " once broke parsers).
+  const std::string quoted = CameraYamlText(
+      "c", k, 1000, {{"source", "Dummy, field of view not reported: Kinect v1 assumed"}}, "");
+  EXPECT_NE(quoted.find("source: \"Dummy, field of view not reported: Kinect v1 assumed\"\n"),
+            std::string::npos)
+      << quoted;
   // A pinhole's file has no distortion lines, and reads back as a pinhole.
   const std::string pin = CameraYamlText("pinhole", Intrinsics::KinectV1(), 1000, {}, "");
   EXPECT_EQ(pin.find("k1"), std::string::npos);

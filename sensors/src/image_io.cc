@@ -64,24 +64,25 @@ struct Decoded {
 // header before anything is decoded.
 constexpr uint32_t kMaxSide = 8192;
 
-Decoded ReadPngFile(FILE* file, const std::string& path, bool want16);
+Decoded ReadPngFile(FILE* file, uintmax_t file_size, const std::string& path, bool want16);
 
 Decoded ReadPng(const std::string& path, bool want16) {
   // A FIFO or a device would block or never end: regular files only.
   RequireRegularFile(path, uintmax_t{256} << 20);
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) Fail(path, "cannot open");
-  return ReadPngFile(f.get(), path, want16);
+  std::error_code ec;
+  return ReadPngFile(f.get(), std::filesystem::file_size(path, ec), path, want16);
 }
 
 Decoded ReadPngMemory(const std::string& bytes, const std::string& name, bool want16) {
   if (bytes.empty()) Fail(name, "not a PNG file");
   FilePtr f(fmemopen(const_cast<char*>(bytes.data()), bytes.size(), "rb"));
   if (!f) Fail(name, "cannot open");
-  return ReadPngFile(f.get(), name, want16);
+  return ReadPngFile(f.get(), bytes.size(), name, want16);
 }
 
-Decoded ReadPngFile(FILE* file, const std::string& path, bool want16) {
+Decoded ReadPngFile(FILE* file, uintmax_t file_size, const std::string& path, bool want16) {
   uint8_t sig[8];
   if (std::fread(sig, 1, 8, file) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
     Fail(path, "not a PNG file");
@@ -113,6 +114,15 @@ Decoded ReadPngFile(FILE* file, const std::string& path, bool want16) {
     png_destroy_read_struct(&png, &info, nullptr);
     Fail(path,
          "image size " + std::to_string(pw) + "x" + std::to_string(ph) + " out of range (1..8192)");
+  }
+  // Deflate expands at most 1032:1, so a header declaring more pixels than the file's bytes
+  // can hold is refused before anything is allocated.
+  const uint64_t raw =
+      (uint64_t{pw} * png_get_channels(png, info) * png_get_bit_depth(png, info) / 8 + 1) * ph;
+  if (raw > 1032 * uint64_t{file_size} + 4096) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    Fail(path, "declares " + std::to_string(pw) + "x" + std::to_string(ph) + " pixels but holds " +
+                   std::to_string(file_size) + " bytes, more than deflate can expand");
   }
   d.w = static_cast<int>(pw);
   d.h = static_cast<int>(ph);

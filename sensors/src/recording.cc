@@ -118,7 +118,21 @@ std::string CameraYamlText(const std::string& comment, const Intrinsics& k, doub
   std::ostringstream o;
   o.precision(10);
   o << "# " << comment << "\n";
-  for (const auto& [key, value] : extra) o << key << ": " << value << "\n";
+  // Values with YAML syntax in them (a device description "..., Kinect v1 assumed: ...")
+  // are double-quoted, so any YAML parser reads the file.
+  auto scalar = [](const std::string& v) {
+    if (v.find_first_of(":#\"'{}[],&*!|>%@`\\") == std::string::npos && !v.empty() &&
+        v.front() != ' ' && v.back() != ' ') {
+      return v;
+    }
+    std::string q = "\"";
+    for (char c : v) {
+      if (c == '"' || c == '\\') q += '\\';
+      q += c;
+    }
+    return q + "\"";
+  };
+  for (const auto& [key, value] : extra) o << key << ": " << scalar(Printable(value)) << "\n";
   o << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
     << "\ncx: " << k.cx << "\ncy: " << k.cy << "\n";
   if (k.distorted()) {

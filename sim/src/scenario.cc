@@ -42,6 +42,12 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   Scenario s;
   s.text = yaml;
   Fields top(root, origin, "scenario");
+  if (!top.Has("scene") && top.Has("elements")) {
+    top.Fail("scene",
+             "missing: this is a scene file (it has 'elements'), and a scenario is wanted: a "
+             "file naming a scene, a walker and its goal (see scenes/data/scenarios/ and "
+             "'Writing a scenario' in README.md)");
+  }
   s.name = top.String("name", std::filesystem::path(origin).stem().string());
   // The name is a folder of every dataset written from the scenario: a plain file name.
   if (s.name.empty() || s.name.size() > 100 || s.name == "." || s.name == ".." ||
