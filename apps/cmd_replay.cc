@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "eval.h"
 #include "session.h"
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
@@ -41,7 +42,13 @@ int Run(const ReplayArgs& a) {
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
   SessionOptions so;
-  so.stack.camera.height_m = a.camera_height;
+  // A recorded scenario knows the camera's height (as eval uses it); otherwise the stack
+  // measures it.
+  const auto scenario = std::filesystem::path(a.dir) / "scenario.yaml";
+  so.stack.camera.height_m = a.camera_height > 0 ? a.camera_height
+                             : std::filesystem::exists(scenario)
+                                 ? eval::ScenarioCameraHeight(scenario.string())
+                                 : 0;
   so.wheelchair = a.user == "wheelchair";
   so.use_attitude = !a.no_imu;
   Session session(so);

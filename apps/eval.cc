@@ -577,8 +577,9 @@ const Pose* PoseAt(const std::vector<Pose>& gt, int64_t t_ns) {
 double ScenarioCameraHeight(const std::string& scenario_yaml) {
   YAML::Node root;
   try {
+    sensors::RequireRegularFile(scenario_yaml, 1 << 20);
     root = YAML::LoadFile(scenario_yaml);
-  } catch (const YAML::Exception&) {
+  } catch (const std::exception&) {
     return 1.3;
   }
   const YAML::Node w = root.IsMap() ? root["walker"] : YAML::Node();
@@ -586,7 +587,8 @@ double ScenarioCameraHeight(const std::string& scenario_yaml) {
       w.IsMap() && w["type"] && w["type"].IsScalar() && w["type"].Scalar() == "wheelchair";
   if (w.IsMap() && w["camera_height"]) {
     try {
-      return w["camera_height"].as<double>();
+      const double h = w["camera_height"].as<double>();
+      if (std::isfinite(h) && h > 0.1 && h < 5) return h;
     } catch (const YAML::Exception&) {
     }
   }
