@@ -1,4 +1,4 @@
-// A camera.yaml from arbitrary bytes (sensors::ReadCameraYaml).
+// A camera.yaml from arbitrary bytes (sensors::ParseCameraYaml, what ReadCameraYaml reads).
 #include <cstdint>
 #include <string>
 
@@ -6,11 +6,10 @@
 #include "wayfind/sensors/recording.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto path = wayfind::fuzz::Scratch() / "camera.yaml";
-  wayfind::fuzz::WriteFile(path, std::string(reinterpret_cast<const char*>(data), size));
+  const std::string text(reinterpret_cast<const char*>(data), size);
   wayfind::fuzz::ExpectOnlyInputErrors([&] {
     double scale = 0;
-    wayfind::sensors::ReadCameraYaml(path.string(), &scale);
+    wayfind::sensors::ParseCameraYaml(text, "fuzz/camera.yaml", &scale);
   });
   return 0;
 }

@@ -144,9 +144,16 @@ std::string CameraYamlText(const std::string& comment, const Intrinsics& k, doub
 }
 
 Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale) {
-  RequireRegularFile(path);
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  RequireRegularFile(path, 1 << 20);
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw std::runtime_error(Printable(path) + ": cannot open");
+  std::stringstream text;
+  text << file.rdbuf();
+  return ParseCameraYaml(text.str(), path, depth_scale);
+}
+
+Intrinsics ParseCameraYaml(const std::string& text, const std::string& path, double* depth_scale) {
+  std::istringstream in(text);
   std::map<std::string, std::pair<int, std::string>> kv;
   std::string line;
   int n = 0;

@@ -127,5 +127,8 @@ std::string CameraYamlText(const std::string& comment, const Intrinsics& k, doub
 /// `depth_scale`, when given, receives the file's `depth_scale` (PNG units per metre) or is
 /// left as it is when the file has none.
 Intrinsics ReadCameraYaml(const std::string& path, double* depth_scale = nullptr);
+/// The same from the file's text; `path` names it in messages.
+Intrinsics ParseCameraYaml(const std::string& text, const std::string& path,
+                           double* depth_scale = nullptr);
 
 }  // namespace wayfind::sensors
