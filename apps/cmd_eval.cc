@@ -80,6 +80,13 @@ void WriteLabelPicture(const EvalArgs& a, const eval::FrameTruth& f, const stack
 json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std::string& dir,
                   eval::Totals& T) {
   auto seq = std::make_unique<sensors::TumSequence>(dir);
+  if (!fs::exists(fs::path(dir) / "groundtruth.txt") || !fs::exists(fs::path(dir) / "truth.json")) {
+    throw std::runtime_error(
+        dir +
+        ": no groundtruth.txt or truth.json: a recording has no truth to score against; "
+        "`wayfind replay " +
+        dir + "` runs the stack and the feedback on it");
+  }
   const auto gt = eval::ReadGroundTruth((fs::path(dir) / "groundtruth.txt").string());
   const scenes::SceneTruth truth = scenes::ReadTruthJson((fs::path(dir) / "truth.json").string());
   SessionOptions so;
@@ -168,6 +175,16 @@ int Run(const EvalArgs& a) {
   }
   json out = eval::Metrics(T, !a.no_color_floor);
   out["method"] = a.method;
+  // Where the figures come from, so a JSON file can be traced and reproduced.
+  out["provenance"] = {
+      {"program", std::string("wayfind ") + WAYFIND_VERSION},
+      {"datasets", a.datasets},
+      {"within_m", a.within_m},
+      {"camera_height_m",
+       a.camera_height_m >= 0 ? json(a.camera_height_m) : json("from each scenario.yaml")},
+      {"attitude", a.no_imu ? "ignored" : "recorded"},
+      {"color_floor", !a.no_color_floor},
+      {"params", a.params.empty() ? json("defaults") : json(a.params)}};
   out["sequences"] = per_seq;
   eval::PrintMetrics(out, T, a.within_m, a.method, std::cout);
   if (!a.json_out.empty()) {

@@ -2,6 +2,7 @@
 // as it happens, then a summary, and writes a report folder.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -83,6 +84,12 @@ int Run(const RunArgs& a) {
     return 2;
   }
   std::error_code ec;
+  // What an earlier run left in a reused --out (its audio, pictures, report) is not this
+  // run's: removed first.
+  for (const char* f : {"audio.wav", "index.html", "summary.json", "feedback.jsonl"}) {
+    fs::remove(fs::path(a.out) / f, ec);
+  }
+  fs::remove_all(fs::path(a.out) / "images", ec);
   fs::create_directories(fs::path(a.out) / "images", ec);
   if (ec) {
     std::cerr << "error: cannot create " << a.out << ": " << ec.message() << "\n";
@@ -102,6 +109,14 @@ int Run(const RunArgs& a) {
   std::ostream& events = events_file->stream();
   opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
     std::cout << feedback::CommandLine(t, c) << "\n";
+    // The wheelchair's feedback is its commands: one JSON line each, as the guide's messages.
+    nlohmann::json j = {{"t", std::round(t * 1000) / 1000},
+                        {"kind", "wheelchair"},
+                        {"stop", c.stop},
+                        {"speed_limit_mps", std::round(c.speed_limit_mps * 100) / 100},
+                        {"yaw_rate_radps", std::round(c.yaw_rate_radps * 1000) / 1000},
+                        {"reason", c.reason}};
+    events << j.dump() << "\n";
   };
   opt.on_message = [&](const feedback::Message& m) {
     std::cout << feedback::ConsoleLine(m) << "\n";

@@ -347,7 +347,8 @@ json Metrics(const Totals& T, bool color_floor) {
   const double fr = row(1) ? static_cast<double>(tp(1)) / row(1) : std::nan("");
   json out;
   out["frames"] = T.frames;
-  out["frames_valid"] = T.frames_valid.Rate();
+  out["valid_frames"] = T.frames_valid.hit;  // frames the stack could see
+  out["valid_frame_share"] = T.frames_valid.Rate();
   out["floor"] = {{"precision", fp},
                   {"recall", fr},
                   {"f1", 2 * fp * fr / (fp + fr)},
@@ -364,6 +365,7 @@ json Metrics(const Totals& T, bool color_floor) {
     conf[stack::LabelName(static_cast<stack::Label>(kk.first))]
         [stack::LabelName(static_cast<stack::Label>(kk.second))] = n;
   out["confusion"] = conf;
+  out["confusion_layout"] = "confusion[truth class][predicted class] = pixels";
   out["stairs"] = {{"frames_with_2_steps_within_3m", T.stairs_detect.total},
                    {"detection_rate", T.stairs_detect.Rate()},
                    {"step_count_exact_rate", T.stairs_count_visible.Rate()},
