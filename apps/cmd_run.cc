@@ -85,11 +85,22 @@ int Run(const RunArgs& a) {
   }
   std::error_code ec;
   // What an earlier run left in a reused --out (its audio, pictures, report) is not this
-  // run's: removed first.
-  for (const char* f : {"audio.wav", "index.html", "summary.json", "feedback.jsonl"}) {
-    fs::remove(fs::path(a.out) / f, ec);
+  // run's: removed first, and only where its summary.json says a run wrote there (a folder
+  // of the user's own is never emptied).
+  if (fs::is_regular_file(fs::path(a.out) / "summary.json", ec)) {
+    for (const char* f : {"audio.wav", "index.html", "summary.json", "feedback.jsonl"}) {
+      fs::remove(fs::path(a.out) / f, ec);
+    }
+    std::vector<fs::path> old_images;
+    for (auto it = fs::directory_iterator(fs::path(a.out) / "images", ec);
+         !ec && it != fs::directory_iterator(); it.increment(ec)) {
+      if (it->is_regular_file() && it->path().extension() == ".png") {
+        old_images.push_back(it->path());
+      }
+    }
+    for (const auto& p : old_images) fs::remove(p, ec);
+    ec.clear();
   }
-  fs::remove_all(fs::path(a.out) / "images", ec);
   fs::create_directories(fs::path(a.out) / "images", ec);
   if (ec) {
     std::cerr << "error: cannot create " << a.out << ": " << ec.message() << "\n";
