@@ -34,6 +34,55 @@ TEST(TableOne, SentencesOfTheNaviPaper) {
             "Attention, available way is ahead.");
 }
 
+// A box 1.5 m ahead spanning y in [lo, hi] (G: y left), walls at y = wl and y = wr.
+stack::SceneReport BoxBetweenWalls(double lo, double hi, double wl, double wr) {
+  stack::SceneReport r = Clear();
+  stack::ObstacleReport box;
+  box.min_G = {1.5, lo, 0};
+  box.max_G = {1.8, hi, 0.4};
+  box.center_G = (box.min_G + box.max_G) / 2;
+  box.width_m = hi - lo;
+  box.distance_m = 1.5;
+  box.bearing_rad = std::atan2(box.center_G.y(), 1.5);
+  r.obstacles.push_back(box);
+  for (double y : {wl, wr}) {
+    stack::Plane w;
+    w.cls = stack::Label::kWall;
+    w.min_G = {0.0, y, 0};
+    w.max_G = {6.0, y, 2.5};
+    w.centroid_G = {3.0, y, 1.25};
+    r.planes.push_back(w);
+  }
+  return r;
+}
+
+// What the guide says over four reports of `r` (the way is told once it persists 3 reports).
+std::string PathSentence(const stack::SceneReport& r) {
+  Guide g;
+  std::string all;
+  for (int i = 0; i < 4; ++i) {
+    for (const auto& m : g.Update(0.033 * i, r).speech) all += m.text + "|";
+  }
+  return all;
+}
+
+TEST(Guide, AnObstacleIsPassedOnTheSideWithRoom) {
+  // walk_tour at 0.10 s: 0.15 m between the box and the left wall, 1.25 m on the right.
+  const std::string right = PathSentence(BoxBetweenWalls(-0.1, 0.6, 0.75, -1.35));
+  EXPECT_NE(right.find("Step to the right."), std::string::npos) << right;
+  EXPECT_EQ(right.find("Step to the left."), std::string::npos) << right;
+  // Mirrored.
+  const std::string left = PathSentence(BoxBetweenWalls(-0.6, 0.1, 1.35, -0.75));
+  EXPECT_NE(left.find("Step to the left."), std::string::npos) << left;
+  // Room on both sides: the side with more.
+  const std::string more = PathSentence(BoxBetweenWalls(-0.2, 0.2, 1.0, -1.6));
+  EXPECT_NE(more.find("Step to the right."), std::string::npos) << more;
+  // Room on neither (0.3 m each side): no step is offered.
+  const std::string none = PathSentence(BoxBetweenWalls(-0.3, 0.3, 0.6, -0.6));
+  EXPECT_EQ(none.find("Step to the"), std::string::npos) << none;
+  EXPECT_NE(none.find("Attention"), std::string::npos) << none;
+}
+
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
   Guide g;
   auto r = Clear();
@@ -46,11 +95,22 @@ TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
 TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
   Guide g;
   auto r = Clear();
-  EXPECT_EQ(g.Update(0.0, r).speech.size(), 1u);
-  EXPECT_TRUE(g.Update(1.0, r).speech.empty());
-  EXPECT_EQ(g.Update(5.0, r).speech.size(), 1u);  // after the 4 s hold
+  // Three reports a step (the way is told once it persists three reports running).
+  auto said = [&](double t) {
+    size_t n = 0;
+    for (int i = 0; i < 3; ++i) n += g.Update(t + 0.033 * i, r).speech.size();
+    return n;
+  };
+  EXPECT_EQ(said(0.0), 1u);
+  EXPECT_EQ(said(1.0), 0u);
+  EXPECT_EQ(said(5.0), 1u);  // after the 4 s hold
+  // One noisy report with another way says nothing.
   r.free.right = false;
-  EXPECT_EQ(g.Update(5.5, r).speech.size(), 1u);  // the way changed
+  EXPECT_TRUE(g.Update(5.2, r).speech.empty());
+  r.free.right = true;
+  EXPECT_EQ(said(5.3), 0u);
+  r.free.right = false;
+  EXPECT_EQ(said(5.5), 1u);  // the way changed, and stayed changed
 }
 
 TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {

@@ -82,6 +82,24 @@ Instruction TableOneInstruction(bool obstacle, bool left, bool ahead, bool right
   return {"Attention, there's no way.", Action::kNoWay};
 }
 
+SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r, double open_m) {
+  SideGaps g{open_m, open_m};
+  const double x0 = ob.min_G.x() - 0.5, x1 = ob.max_G.x() + 0.5;
+  auto limit = [&](double lo_y, double hi_y) {
+    if (lo_y >= ob.max_G.y()) g.left_m = std::min(g.left_m, lo_y - ob.max_G.y());
+    if (hi_y <= ob.min_G.y()) g.right_m = std::min(g.right_m, ob.min_G.y() - hi_y);
+  };
+  for (const auto& o : r.obstacles) {
+    if (&o == &ob || o.max_G.x() < x0 || o.min_G.x() > x1) continue;
+    limit(o.min_G.y(), o.max_G.y());
+  }
+  for (const auto& pl : r.planes) {
+    if (pl.cls != stack::Label::kWall || pl.max_G.x() < x0 || pl.min_G.x() > x1) continue;
+    limit(pl.min_G.y(), pl.max_G.y());
+  }
+  return {std::max(0.0, g.left_m), std::max(0.0, g.right_m)};
+}
+
 void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
                 const std::string& key_in, Action action) {
   // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
@@ -181,6 +199,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   // Table I from the free directions and the nearest obstacle in front.
   bool obstacle_front = false;
+  const stack::ObstacleReport* front = nullptr;
   for (const auto& ob : r.obstacles) {
     belt.emplace_back(ob.bearing_rad, ob.distance_m);
     const double side = ob.bearing_rad > 0.35 ? 0 : ob.bearing_rad < -0.35 ? 2 : 1;
@@ -189,8 +208,30 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
                                           : Side::kFront,
                               ob.distance_m);
     if (beep) out.beeps.push_back(*beep);
-    if (ob.distance_m < p_.obstacle_warn_m && std::abs(ob.center_G.y()) < 0.5 + ob.width_m / 2)
+    if (ob.distance_m < p_.obstacle_warn_m && std::abs(ob.center_G.y()) < 0.5 + ob.width_m / 2) {
       obstacle_front = true;
+      if (!front || ob.distance_m < front->distance_m) front = &ob;
+    }
+  }
+  // Past an obstacle on the side with room: a side is offered only when the walker fits
+  // there, and when both fit, the one with more room (never left just because it is first).
+  bool left_way = r.free.left, right_way = r.free.right;
+  if (front) {
+    const SideGaps gap = GapsBeside(*front, r);
+    // The side offered a moment ago stays while it nearly fits (10 cm of noise) and the other
+    // is not clearly roomier (30 cm).
+    const bool recent = t - pass_side_t_ < 2.0;
+    const double keep = recent ? 0.1 : 0.0;
+    left_way = gap.left_m >= p_.pass_gap_m - (pass_side_ == 1 ? keep : 0.0);
+    right_way = gap.right_m >= p_.pass_gap_m - (pass_side_ == 2 ? keep : 0.0);
+    if (left_way && right_way) {
+      const double bias = recent ? (pass_side_ == 1 ? 0.3 : pass_side_ == 2 ? -0.3 : 0.0) : 0.0;
+      (gap.left_m + bias >= gap.right_m ? right_way : left_way) = false;
+    }
+    if (left_way || right_way) {
+      pass_side_ = left_way ? 1 : 2;
+      pass_side_t_ = t;
+    }
   }
   bool wall_left = false, wall_right = false;
   for (const auto& pl : r.planes) {
@@ -199,10 +240,11 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     if (dist > 1.5) continue;
     (pl.centroid_G.y() > 0 ? wall_left : wall_right) = true;
   }
-  const Instruction path =
-      TableOneInstruction(obstacle_front, r.free.left, r.free.ahead && !obstacle_front,
-                          r.free.right, wall_left, wall_right);
-  if (!danger) {
+  const Instruction path = TableOneInstruction(
+      obstacle_front, left_way, r.free.ahead && !obstacle_front, right_way, wall_left, wall_right);
+  path_streak_ = path.text == path_pending_ ? path_streak_ + 1 : 1;
+  path_pending_ = path.text;
+  if (!danger && path_streak_ >= p_.path_confirm_frames) {
     Say(t, obstacle_front ? Priority::kWarning : Priority::kInfo,
         obstacle_front ? MessageKind::kObstacle : MessageKind::kPath, path.text, out, "",
         path.action);

@@ -75,9 +75,14 @@ struct GuideParams {
   double stairs_warn_m = 3.0;     // announce stairs within this distance
   double dropoff_warn_m = 2.5;
   double obstacle_warn_m = 2.0;  // NAVI safety distance
-  int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
-  double bump_warn_m = 2.5;      // a bump (a cable, a threshold) in the way is told within this
-  int bump_confirm_frames = 3;   // ... once seen this many reports running
+  // Room a walker needs beside an obstacle to step past it (shoulder width and a margin).
+  double pass_gap_m = 0.6;
+  // The way (Table I) is told once the same sentence comes this many reports running: the
+  // advice does not swap with one noisy frame.
+  int path_confirm_frames = 3;
+  int ramp_confirm_frames = 3;  // a ramp is told once seen this many reports running, one way
+  double bump_warn_m = 2.5;     // a bump (a cable, a threshold) in the way is told within this
+  int bump_confirm_frames = 3;  // ... once seen this many reports running
 };
 
 struct GuideOutput {
@@ -106,6 +111,12 @@ class Guide {
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
   int bump_streak_ = 0;  // consecutive reports with a bump in the way
+  // The side last offered past an obstacle in front (0 none, 1 left, 2 right) and when: it is
+  // kept while it still fits, so the advice does not swap sides with the noise.
+  int pass_side_ = 0;
+  double pass_side_t_ = -1e9;
+  std::string path_pending_;  // the Table I sentence of the last reports, and how many running
+  int path_streak_ = 0;
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[kMessageKinds];
@@ -118,6 +129,15 @@ struct Instruction {
   std::string text;
   Action action = Action::kNone;
 };
+/// Room on each side of the obstacle `ob` (ground frame G: x forward, y left), from its edge to
+/// the nearest wall plane or other obstacle beside it within its depth (+- 0.5 m), else to
+/// `open_m` (nothing seen there).
+struct SideGaps {
+  double left_m = 0.0, right_m = 0.0;
+};
+SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r,
+                    double open_m = 3.0);
+
 Instruction TableOneInstruction(bool obstacle_in_front, bool left_free, bool ahead_free,
                                 bool right_free, bool wall_left, bool wall_right);
 
