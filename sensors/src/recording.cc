@@ -176,8 +176,17 @@ Intrinsics ParseCameraYaml(const std::string& text, const std::string& path, dou
     if (it == kv.end()) Fail(path, n, std::string("missing field '") + key + "'");
     return Num(it->second.second, path, it->second.first);
   };
-  k.width = static_cast<int>(get("width"));
-  k.height = static_cast<int>(get("height"));
+  // Sizes are whole pixels within Validate's bound, checked before the cast (a double beyond
+  // int's range cast to int is undefined; the fuzzer found 2.9e14).
+  auto get_size = [&](const char* key) {
+    const double v = get(key);
+    if (!(v >= 1 && v <= 8192) || v != std::floor(v)) {
+      Fail(path, kv[key].first, std::string(key) + " must be a whole number of pixels in 1..8192");
+    }
+    return static_cast<int>(v);
+  };
+  k.width = get_size("width");
+  k.height = get_size("height");
   k.fx = get("fx");
   k.fy = get("fy");
   k.cx = get("cx");
