@@ -90,6 +90,16 @@ TEST(Intrinsics, CameraYamlCarriesTheDistortion) {
   // A pinhole's file has no distortion lines, and reads back as a pinhole.
   const std::string pin = CameraYamlText("pinhole", Intrinsics::KinectV1(), 1000, {}, "");
   EXPECT_EQ(pin.find("k1"), std::string::npos);
+  // A size beyond int's range is refused with its line (the fuzzer's first finding).
+  try {
+    ParseCameraYaml("width: 640\nheight: 290555555555555\nfx: 576\nfy: 576\ncx: 319.5\ncy: 239.5\n",
+                    "huge.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.yaml:2: height must be a whole number"),
+              std::string::npos)
+        << e.what();
+  }
   // A folding lens is refused with the file's name.
   WriteFileAtomic(path.string(),
                   "width: 640\nheight: 480\nfx: 576\nfy: 576\ncx: 319.5\n"
