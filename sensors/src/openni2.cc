@@ -147,6 +147,10 @@ class OpenNi2Source final : public RgbdSource {
                              vfov * 180 / M_PI);
     if (!o.record_oni.empty()) {
       record_tmp_ = o.record_oni + ".tmp.oni";
+      // OpenNI opens the name itself and would follow a symlink planted there: whatever is
+      // there is removed first (removing a symlink never touches its target).
+      std::error_code rm_ec;
+      std::filesystem::remove(record_tmp_, rm_ec);
       if (recorder_.create(record_tmp_.c_str()) != openni::STATUS_OK ||
           recorder_.attach(depth_) != openni::STATUS_OK ||
           (has_color_ && recorder_.attach(color_, true) != openni::STATUS_OK) ||
