@@ -68,11 +68,10 @@ Decoded ReadPngFile(FILE* file, uintmax_t file_size, const std::string& path, bo
 
 Decoded ReadPng(const std::string& path, bool want16) {
   // A FIFO or a device would block or never end: regular files only.
-  RequireRegularFile(path, uintmax_t{256} << 20);
+  const uintmax_t size = RequireRegularFile(path, uintmax_t{256} << 20);
   FilePtr f(std::fopen(path.c_str(), "rb"));
   if (!f) Fail(path, "cannot open");
-  std::error_code ec;
-  return ReadPngFile(f.get(), std::filesystem::file_size(path, ec), path, want16);
+  return ReadPngFile(f.get(), size, path, want16);
 }
 
 Decoded ReadPngMemory(const std::string& bytes, const std::string& name, bool want16) {

@@ -125,7 +125,7 @@ fs::path ContainedPath(const fs::path& base, const fs::path& relative, const std
   return p;
 }
 
-void RequireRegularFile(const std::string& path, uintmax_t max_bytes) {
+uintmax_t RequireRegularFile(const std::string& path, uintmax_t max_bytes) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) Fail(path, "cannot open: no such file");
@@ -135,6 +135,7 @@ void RequireRegularFile(const std::string& path, uintmax_t max_bytes) {
   if (size > max_bytes) {
     Fail(path, "larger than " + std::to_string(max_bytes >> 20) + " MB");
   }
+  return size;
 }
 
 std::string Printable(const std::string& text, size_t max) {

@@ -63,9 +63,7 @@ std::string Fingerprint(const Scenario& sc) {
   };
   add_s("wayfind dataset " WAYFIND_VERSION);
   add_s(sc.text);
-  add_s(sc.camera_name);
-  add_s(sc.noise_name);
-  add_s(CameraYaml(sc));
+  add_s(CameraYaml(sc));  // camera and noise names, intrinsics, rate
   add(&sc.seed, sizeof sc.seed);
   for (const auto& t : sc.scene.triangles) {
     add(t.v[0].data(), 3 * sizeof(float));

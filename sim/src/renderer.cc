@@ -200,11 +200,7 @@ struct DistortionMap {
   sensors::Intrinsics canvas;  // the pinhole drawn
   std::vector<int32_t> src;    // per pixel of k: index into the canvas (-1: none)
 
-  bool For(const sensors::Intrinsics& a) const {
-    return src.size() == static_cast<size_t>(a.width) * a.height && a.width == k.width &&
-           a.height == k.height && a.fx == k.fx && a.fy == k.fy && a.cx == k.cx && a.cy == k.cy &&
-           a.k1 == k.k1 && a.k2 == k.k2 && a.p1 == k.p1 && a.p2 == k.p2;
-  }
+  bool For(const sensors::Intrinsics& a) const { return !src.empty() && a == k; }
   void Build(const sensors::Intrinsics& d) {
     const int W = d.width, H = d.height;
     std::vector<Eigen::Vector2d> at(static_cast<size_t>(W) * H);

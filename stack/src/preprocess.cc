@@ -4,13 +4,6 @@
 #include <stdexcept>
 
 namespace wayfind::stack {
-namespace {
-bool SameIntrinsics(const sensors::Intrinsics& a, const sensors::Intrinsics& b) {
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
-         a.cx == b.cx && a.cy == b.cy && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 &&
-         a.p2 == b.p2;
-}
-}  // namespace
 
 std::string PreprocessParams::Validate() const {
   if (!(min_depth_m >= 0) || !(max_depth_m > min_depth_m)) return "need 0 <= min_depth < max_depth";
@@ -47,7 +40,7 @@ void DepthToCloud(const sensors::DepthImage& depth, const sensors::Intrinsics& k
   thread_local sensors::Intrinsics rays_k;
   thread_local int rays_s = 0;
   const bool distorted = k.distorted();
-  if (distorted && (rays.empty() || rays_s != s || !SameIntrinsics(rays_k, k))) {
+  if (distorted && (rays.empty() || rays_s != s || rays_k != k)) {
     rays.resize(static_cast<size_t>(cloud.width) * cloud.height);
     for (int v = 0; v < cloud.height; ++v) {
       for (int u = 0; u < cloud.width; ++u) {

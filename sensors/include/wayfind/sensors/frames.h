@@ -38,6 +38,7 @@ struct Intrinsics {
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0;
 
   bool distorted() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0; }
+  bool operator==(const Intrinsics&) const = default;
   /// Normalised pinhole coordinates to distorted ones.
   Eigen::Vector2d Distort(const Eigen::Vector2d& xy) const;
   /// The inverse of Distort, by fixed-point iteration (as OpenCV's undistortPoints); within

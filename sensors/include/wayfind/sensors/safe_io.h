@@ -51,8 +51,8 @@ std::filesystem::path ContainedPath(const std::filesystem::path& base,
                                     const std::filesystem::path& relative, const std::string& what);
 
 /// Throws std::runtime_error naming `path` unless it is a regular file (a FIFO or a device
-/// would block a reader or never end) of at most `max_bytes`.
-void RequireRegularFile(const std::string& path, uintmax_t max_bytes = uintmax_t{1} << 30);
+/// would block a reader or never end) of at most `max_bytes`; returns its size.
+uintmax_t RequireRegularFile(const std::string& path, uintmax_t max_bytes = uintmax_t{1} << 30);
 
 /// A copy of `text` fit for a message: control bytes (terminal escapes among them) shown as
 /// \xNN, and at most `max` bytes.
