@@ -70,7 +70,9 @@ std::string DescribeReport(const stack::SceneReport& r) {
     << ", right " << (r.free.right ? "yes" : "no") << "\n";
   o << "smoothness: UPD " << r.smoothness.upd << ", VAR " << r.smoothness.var * 1e6 << " mm^2, DNV "
     << r.smoothness.dnv << "\n";
-  o << "time " << r.times.total_ms << " ms\n";
+  o << "time " << r.times.total_ms << " ms CPU (range stack)";
+  if (r.color_floor) o << ", colour floor " << r.times.color_ms << " ms";
+  o << "\n";
   return o.str();
 }
 

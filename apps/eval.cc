@@ -483,8 +483,11 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     o << " detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
       << ", distance err " << T.dropoff_dist_err.Mean() << " m\n";
   }
-  o << "time       total median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
-    << Stage(T, "total").Quantile(0.95) << " ms\n";
+  o << "time       range stack median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
+    << Stage(T, "total").Quantile(0.95) << " ms (thread CPU time";
+  if (T.stage_ms.count("color_floor"))
+    o << "; colour floor apart: median " << Stage(T, "color_floor").Quantile(0.5) << " ms";
+  o << ")\n";
   if (out.contains("floor_whole_image")) {
     const json& cf = out["floor_whole_image"];
     auto pr = [&](const json& b, const char* what) {

@@ -1,7 +1,10 @@
 // wayfind-bench: the default stack per 640x480 frame on one core, and beside it, on the same
-// frames in the same run, a baseline built from PCL (IntegralImageNormalEstimation +
-// OrganizedMultiPlaneSegmentation for planes; VoxelGrid + SACSegmentation +
-// EuclideanClusterExtraction for obstacles). Frames come from the simulator (Kinect v1 noise).
+// frames in the same run, baselines built from PCL: planes by IntegralImageNormalEstimation +
+// OrganizedMultiPlaneSegmentation (as PCL's tutorial shows), obstacles by VoxelGrid +
+// SACSegmentation + EuclideanClusterExtraction. Each baseline runs twice: on the very cloud
+// the stack works on (the stack's own DepthToCloud, downsampled as the stack is: equal input)
+// and on the full-resolution cloud. All times are the thread's CPU time; building the PCL
+// clouds is not timed. Frames come from the simulator (Kinect v1 noise).
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/filters/voxel_grid.h>
@@ -15,10 +18,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sim/scenario.h"
@@ -26,53 +31,47 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// This thread's CPU time, in ms.
+double ThreadMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-double Median(std::vector<double> v) {
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
-double P95(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[std::min(v.size() - 1, v.size() * 95 / 100)];
+  return v[std::min(v.size() - 1, static_cast<size_t>(v.size() * q))];
 }
 
-struct PclResult {
-  size_t planes = 0, clusters = 0;
-};
-
-PclResult PclBaseline(const wayfind::sensors::RgbdFrame& f) {
-  using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-  Cloud::Ptr cloud(new Cloud(f.depth.width, f.depth.height));
-  const auto& k = f.intrinsics;
-  for (int v = 0; v < f.depth.height; ++v) {
-    for (int u = 0; u < f.depth.width; ++u) {
-      auto& p = cloud->at(u, v);
-      const uint16_t mm = f.depth.at(u, v);
-      if (!mm) {
-        p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
-        continue;
-      }
-      p.z = mm * 0.001f;
-      p.x = static_cast<float>((u - k.cx) / k.fx) * p.z;
-      p.y = static_cast<float>((v - k.cy) / k.fy) * p.z;
+// An organized PCL cloud of `c` (NaN where invalid, as the stack's cloud is).
+Cloud::Ptr ToPcl(const wayfind::stack::OrganizedCloud& c) {
+  Cloud::Ptr cloud(new Cloud(c.width, c.height));
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const Eigen::Vector3f& q = c.points_C[static_cast<size_t>(v) * c.width + u];
+      cloud->at(u, v) = pcl::PointXYZ(q.x(), q.y(), q.z());
     }
   }
   cloud->is_dense = false;
-  PclResult res;
-  // Planes.
+  return cloud;
+}
+
+// Planes: integral-image normals, then organized multi-plane segmentation. `scale` is the
+// grid's downsampling, so that the smoothing window and the smallest plane cover the same
+// part of the scene on either grid.
+size_t PclPlanes(const Cloud::Ptr& cloud, int scale) {
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
   pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
   ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
   ne.setMaxDepthChangeFactor(0.03f);
-  ne.setNormalSmoothingSize(20.0f);
+  ne.setNormalSmoothingSize(20.0f / scale);
   ne.setInputCloud(cloud);
   ne.compute(*normals);
   pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> mps;
-  mps.setMinInliers(1000);
+  mps.setMinInliers(1000 / (scale * scale));
   mps.setAngularThreshold(0.05);
   mps.setDistanceThreshold(0.03);
   mps.setInputNormals(normals);
@@ -81,8 +80,11 @@ PclResult PclBaseline(const wayfind::sensors::RgbdFrame& f) {
               Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
       regions;
   mps.segmentAndRefine(regions);
-  res.planes = regions.size();
-  // Obstacles: voxel grid, floor by RANSAC, Euclidean clusters of the rest.
+  return regions.size();
+}
+
+// Obstacles: voxel grid, the floor by RANSAC, Euclidean clusters of the rest.
+size_t PclObstacles(const Cloud::Ptr& cloud) {
   Cloud::Ptr voxels(new Cloud);
   pcl::VoxelGrid<pcl::PointXYZ> vg;
   vg.setInputCloud(cloud);
@@ -103,19 +105,26 @@ PclResult PclBaseline(const wayfind::sensors::RgbdFrame& f) {
   ex.setIndices(inliers);
   ex.setNegative(true);
   ex.filter(*rest);
-  if (!rest->empty()) {
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(rest);
-    std::vector<pcl::PointIndices> clusters;
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-    ec.setClusterTolerance(0.06);
-    ec.setMinClusterSize(20);
-    ec.setSearchMethod(tree);
-    ec.setInputCloud(rest);
-    ec.extract(clusters);
-    res.clusters = clusters.size();
-  }
-  return res;
+  if (rest->empty()) return 0;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(rest);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(0.06);
+  ec.setMinClusterSize(20);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(rest);
+  ec.extract(clusters);
+  return clusters.size();
+}
+
+// Runs `f`, adds its CPU time to `ms` and returns its result.
+template <typename F>
+auto Timed(std::vector<double>& ms, F&& f) {
+  const double t = ThreadMs();
+  auto r = f();
+  ms.push_back(ThreadMs() - t);
+  return r;
 }
 
 }  // namespace
@@ -161,36 +170,77 @@ int main(int argc, char** argv) {
   stack::StackParams pc = p;
   pc.color_floor.enabled = true;
   stack::Stack st_color(pc);  // the same stack with the colour floor expansion
-  std::vector<double> t_stack, t_color, t_pcl;
-  size_t planes = 0, clusters = 0;
+  stack::PreprocessParams full = p.preprocess;
+  full.downsample = 1;
+  const int ds = p.preprocess.downsample;
+  std::map<std::string, std::vector<double>> stage;  // the stack's own stage times
+  std::vector<double> color, pcl_planes_eq, pcl_obst_eq, pcl_eq, pcl_planes_full, pcl_obst_full,
+      pcl_full;
+  size_t planes_eq = 0, planes_full = 0, clusters_eq = 0, clusters_full = 0, stack_planes = 0;
+  stack::OrganizedCloud c;
   for (size_t i = 0; i < fs.size(); ++i) {
-    auto t = Clock::now();
     const auto& r = st.Process(fs[i], att[i]);
-    t_stack.push_back(Ms(t));
-    (void)r;
-    t = Clock::now();
-    (void)st_color.Process(fs[i], att[i]);
-    t_color.push_back(Ms(t));
-    t = Clock::now();
-    const PclResult pr = PclBaseline(fs[i]);
-    t_pcl.push_back(Ms(t));
-    planes += pr.planes;
-    clusters += pr.clusters;
+    for (const auto& e : r.times.Entries()) stage[e.name].push_back(e.ms);
+    stack_planes += r.planes.size();
+    const auto& rc = st_color.Process(fs[i], att[i]);
+    if (rc.color_floor) color.push_back(rc.times.color_ms);  // when the floor was seen
+    stack::DepthToCloud(fs[i].depth, fs[i].intrinsics, p.preprocess, c);
+    const Cloud::Ptr eq = ToPcl(c);
+    planes_eq += Timed(pcl_planes_eq, [&] { return PclPlanes(eq, ds); });
+    clusters_eq += Timed(pcl_obst_eq, [&] { return PclObstacles(eq); });
+    pcl_eq.push_back(pcl_planes_eq.back() + pcl_obst_eq.back());
+    stack::DepthToCloud(fs[i].depth, fs[i].intrinsics, full, c);
+    const Cloud::Ptr fc = ToPcl(c);
+    planes_full += Timed(pcl_planes_full, [&] { return PclPlanes(fc, 1); });
+    clusters_full += Timed(pcl_obst_full, [&] { return PclObstacles(fc); });
+    pcl_full.push_back(pcl_planes_full.back() + pcl_obst_full.back());
   }
-  const double ms = Median(t_stack), pms = Median(t_pcl);
+  const double total = Quantile(stage["total"], 0.5), planes = Quantile(stage["planes"], 0.5),
+               obst = Quantile(stage["obstacles"], 0.5);
+  const double med_planes_eq = Quantile(pcl_planes_eq, 0.5), med_eq = Quantile(pcl_eq, 0.5),
+               med_obst_eq = Quantile(pcl_obst_eq, 0.5), med_full = Quantile(pcl_full, 0.5),
+               med_planes_full = Quantile(pcl_planes_full, 0.5);
   std::cout << "frames " << fs.size() << " of " << sc.name << " (" << fs[0].depth.width << "x"
-            << fs[0].depth.height << ")\n"
-            << "wayfind stack   median " << ms << " ms, p95 " << P95(t_stack) << " ms\n"
-            << "stack + colour  median " << Median(t_color) << " ms, p95 " << P95(t_color)
-            << " ms (colour floor expansion, " << Median(t_color) / ms << "x the range stack)\n"
-            << "PCL baseline    median " << pms << " ms, p95 " << P95(t_pcl) << " ms (" << planes
-            << " planes, " << clusters << " clusters in all)\n"
-            << "speed-up        " << pms / ms << "x\n";
+            << fs[0].depth.height << "; the stack and the equal-input baseline work on "
+            << c.width / ds << "x" << c.height / ds << "); thread CPU time, median (p95) ms\n";
+  std::cout << "wayfind stack   " << total << " (" << Quantile(stage["total"], 0.95)
+            << ") range stack; colour floor apart " << Quantile(color, 0.5) << " (in "
+            << color.size() << " frames)\n  stages:";
+  for (const auto& e : st.Process(fs[0], att[0]).times.Entries()) {
+    const std::string n = e.name;
+    if (n == "total" || n == "color_floor") continue;
+    std::cout << " " << n << " " << Quantile(stage[n], 0.5);
+  }
+  std::cout << "\n"
+            << "PCL, equal input: planes " << med_planes_eq << ", obstacles " << med_obst_eq
+            << ", both " << med_eq << " (" << Quantile(pcl_eq, 0.95) << ")\n"
+            << "PCL, full 640x480: planes " << med_planes_full << ", obstacles "
+            << Quantile(pcl_obst_full, 0.5) << ", both " << med_full << " ("
+            << Quantile(pcl_full, 0.95) << ")\n"
+            << "planes found in all: stack " << stack_planes << ", PCL equal input " << planes_eq
+            << ", PCL full " << planes_full << "; PCL clusters " << clusters_eq << " / "
+            << clusters_full << "\n"
+            << "ratios (PCL / stack, medians): planes on equal input " << med_planes_eq / planes
+            << "x, obstacles on equal input " << med_obst_eq / obst
+            << "x, range stack vs PCL on equal input " << med_eq / total
+            << "x, vs PCL at full resolution " << med_full / total << "x\n";
   if (!json_out.empty()) {
-    nlohmann::json j = {{"frames", fs.size()},   {"scenario", sc.name},
-                        {"stack_median_ms", ms}, {"stack_p95_ms", P95(t_stack)},
-                        {"pcl_median_ms", pms},  {"pcl_p95_ms", P95(t_pcl)},
-                        {"speedup", pms / ms},   {"stack_color_median_ms", Median(t_color)}};
+    nlohmann::json j = {{"frames", fs.size()},
+                        {"scenario", sc.name},
+                        {"clock", "thread CPU time"},
+                        {"stack_total_median_ms", total},
+                        {"stack_total_p95_ms", Quantile(stage["total"], 0.95)},
+                        {"color_floor_median_ms", Quantile(color, 0.5)},
+                        {"pcl_equal_planes_median_ms", med_planes_eq},
+                        {"pcl_equal_obstacles_median_ms", med_obst_eq},
+                        {"pcl_equal_median_ms", med_eq},
+                        {"pcl_full_planes_median_ms", med_planes_full},
+                        {"pcl_full_median_ms", med_full},
+                        {"ratio_planes_equal", med_planes_eq / planes},
+                        {"ratio_obstacles_equal", med_obst_eq / obst},
+                        {"ratio_stack_equal", med_eq / total},
+                        {"ratio_stack_full", med_full / total}};
+    for (const auto& [n, v] : stage) j["stage_median_ms"][n] = Quantile(v, 0.5);
     sensors::WriteFileAtomic(json_out, j.dump(2) + "\n");
   }
   return 0;

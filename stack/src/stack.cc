@@ -1,7 +1,8 @@
-// Stack::Process: runs the stages of stages.h in order and times each one.
+// Stack::Process: runs the stages of stages.h in order and times each one (thread CPU time).
 #include "wayfind/stack/stack.h"
 
-#include <chrono>
+#include <time.h>
+
 #include <stdexcept>
 
 #include "color_floor.h"
@@ -62,16 +63,19 @@ const std::vector<Eigen::Vector3f>& Stack::cloud_G() const { return impl_->state
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Ms(Clock::time_point a) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
+// This thread's CPU time in ms: stage times do not grow when other work shares the core.
+double ThreadMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+
+double Ms(double since) { return ThreadMs() - since; }
 
 // Runs `stage` and adds its time to `ms`.
 template <typename F>
 void Timed(double& ms, F&& stage) {
-  const auto t = Clock::now();
+  const double t = ThreadMs();
   stage();
   ms += Ms(t);
 }
@@ -91,7 +95,7 @@ std::string CheckFrame(const sensors::RgbdFrame& frame) {
 
 const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
                                   const std::optional<sensors::ImuSample>& imu) {
-  const auto t_all = Clock::now();
+  const double t_all = ThreadMs();
   Impl& m = *impl_;
   internal::FrameState& s = m.state;
   const StackParams& P = params_;
@@ -137,6 +141,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   Timed(T.terrain_ms, [&] { m.terrain.Run(P.terrain, P.bumps, P.classify, s); });
   Timed(T.free_ms, [&] { internal::FindFreeDirections(P.free, s); });
   Timed(T.smoothness_ms, [&] { internal::MeasureSmoothness(P.smoothness, s); });
+  T.total_ms = Ms(t_all);  // the range stack; the colour floor is timed apart
   // Colour floor expansion (NAVI II-B).
   if (P.color_floor.enabled && r.floor_found && !r.floor_assumed && !frame.color.empty() &&
       frame.color.width == frame.depth.width && frame.color.height == frame.depth.height) {
@@ -153,7 +158,6 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   }
   r.valid = r.floor_found;
   if (r.floor_found) r.status = "ok";
-  T.total_ms = Ms(t_all);
   return r;
 }
 

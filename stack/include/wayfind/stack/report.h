@@ -92,8 +92,10 @@ struct Smoothness {
   int samples = 0;
 };
 
-/// Thread-agnostic wall time of each stage of one frame, in milliseconds (0 when the stage
-/// did not run). normals_ms is the part of smoothness_ms spent on normals.
+/// The CPU time of the calling thread spent in each stage of one frame, in milliseconds (0
+/// when the stage did not run), so that other work on the machine does not inflate it.
+/// normals_ms is the part of smoothness_ms spent on normals. total_ms is the range stack
+/// (every stage but the colour floor expansion, which color_ms times apart).
 struct StageTimes {
   double preprocess_ms = 0, planes_ms = 0, level_ms = 0, classify_ms = 0, stairs_ms = 0,
          ramps_ms = 0, levels_ms = 0, labels_ms = 0, obstacles_ms = 0, dropoffs_ms = 0,
