@@ -32,57 +32,68 @@ class Candidates {
   Candidates(const BumpParams& bumps, double range_m, const FrameState& s)
       : bumps_(bumps), range_m_(range_m), s_(s) {
     // Points near a classified plane (within its extent) are that surface, not an obstacle.
+    // The planes are tested in float: the tolerance is centimetres at metres.
     for (const auto& pl : s.report.planes) {
-      if (pl.cls != Label::kUnknown && pl.cls != Label::kOther && pl.cls != Label::kCeiling)
-        surfaces_.push_back(&pl);
+      if (pl.cls == Label::kUnknown || pl.cls == Label::kOther || pl.cls == Label::kCeiling)
+        continue;
+      Surface w;
+      w.lo = (pl.min_G.array() - 0.1).cast<float>();
+      w.hi = (pl.max_G.array() + 0.1).cast<float>();
+      w.plane << pl.normal_G.cast<float>(), static_cast<float>(pl.d);
+      // A floor point was weighed against the floor one stands on above, with the noise in
+      // height; other levels still take their own points.
+      w.skip_floor_points = pl.cls == Label::kFloor && std::abs(pl.height_m) < kFloorLevelTol;
+      surfaces_.push_back(w);
     }
   }
   bool operator()(size_t i) const {
     const Eigen::Vector3f& q = s_.pts_G[i];
-    if (!std::isfinite(q.z()) || q.x() < 0.2 || q.x() > range_m_) return false;  // pass-through
-    const double h = q.z() - s_.floor_z;
-    if (h < bumps_.min_m || h > 2.0) return false;
+    if (!std::isfinite(q.z()) || q.x() < 0.2f || q.x() > range_m_) return false;  // pass-through
+    const float h = q.z() - static_cast<float>(s_.floor_z);
+    if (h < bumps_.min_m || h > 2.0f) return false;
     const uint8_t l = s_.report.labels[i];
+    const bool floor_point = l == static_cast<uint8_t>(Label::kFloor);
     // Floor removal; floor points clearly above the floor plane (beyond its noise) stay, so
     // that a cable or a threshold shows up as a bump.
-    if (l == static_cast<uint8_t>(Label::kFloor)) {
+    if (floor_point) {
       // The depth noise runs along the ray: its share in height is |z| / range.
-      const double range = q.norm();
-      if (h < std::max(bumps_.min_m, 2.5 * SensorSigma(range) * std::abs(q.z()) / range))
+      const float range = q.norm();
+      if (h < std::max(static_cast<float>(bumps_.min_m),
+                       2.5f * SensorSigma(range) * std::abs(q.z()) / range))
         return false;
     } else if (l != 0 && l != static_cast<uint8_t>(Label::kOther)) {
       return false;
     }
-    const Eigen::Vector3d qd = q.cast<double>();
-    for (const Plane* w : surfaces_) {
-      // A floor point was weighed against the floor one stands on above, with the noise in
-      // height; other levels still take their own points.
-      if (w->cls == Label::kFloor && std::abs(w->height_m) < kFloorLevelTol &&
-          l == static_cast<uint8_t>(Label::kFloor))
-        continue;
-      if ((qd.array() < w->min_G.array() - 0.1).any() ||
-          (qd.array() > w->max_G.array() + 0.1).any())
-        continue;
-      const double tol = std::max(0.03, 3 * SensorSigma(qd.x()));
-      if (std::abs(w->normal_G.dot(qd) + w->d) < tol) return false;  // G shares C's origin
+    const float tol = std::max(0.03f, 3 * SensorSigma(q.x()));
+    for (const Surface& w : surfaces_) {
+      if (floor_point && w.skip_floor_points) continue;
+      if ((q.array() < w.lo).any() || (q.array() > w.hi).any()) continue;
+      if (std::abs(w.plane.head<3>().dot(q) + w.plane[3]) < tol)
+        return false;  // G shares C's origin
     }
     return true;
   }
 
  private:
+  struct Surface {
+    Eigen::Array3f lo, hi;  // the plane's extent in G, 0.1 m wider
+    Eigen::Vector4f plane;  // normal_G, d
+    bool skip_floor_points = false;
+  };
   const BumpParams& bumps_;
-  double range_m_;
+  float range_m_;
   const FrameState& s_;
-  std::vector<const Plane*> surfaces_;
+  std::vector<Surface> surfaces_;
 };
 
 // Connected voxels holding two points or more form clusters: their voxel bounds, points and
-// voxel count. Writes the cluster id of each such voxel into `label`.
-void Cluster(const VoxelGrid& g, const std::vector<uint16_t>& count, std::vector<int>& label,
+// voxel count. `occupied` lists the voxels holding points, in increasing order. Writes the
+// cluster id of each clustered voxel into `label`.
+void Cluster(const VoxelGrid& g, const std::vector<long>& occupied,
+             const std::vector<uint16_t>& count, std::vector<int>& label,
              std::vector<ObstacleReport>& clusters, std::vector<int>& cluster_voxels) {
   std::deque<long> q;
-  const size_t nv = g.size();
-  for (size_t v0 = 0; v0 < nv; ++v0) {
+  for (const long v0 : occupied) {
     if (count[v0] < 2 || label[v0] >= 0) continue;
     const int id = static_cast<int>(clusters.size());
     ObstacleReport ob;
@@ -131,24 +142,36 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   g.nx = static_cast<int>(std::ceil(cam.range_m / g.vs));
   g.ny = static_cast<int>(std::ceil(5.0 / g.vs));
   g.nz = static_cast<int>(std::ceil(2.0 / g.vs));
-  voxel_count_.assign(g.size(), 0);
-  voxel_label_.assign(g.size(), -1);
+  // The grid is cleared once and then only where the last frame wrote.
+  if (voxel_count_.size() != g.size()) {
+    voxel_count_.assign(g.size(), 0);
+    voxel_label_.assign(g.size(), -1);
+    occupied_.clear();
+  }
+  for (const long v : occupied_) {
+    voxel_count_[v] = 0;
+    voxel_label_[v] = -1;
+  }
+  occupied_.clear();
   const Candidates candidate(bumps, cam.range_m, s);
   const size_t N = s.pts_G.size();
+  point_voxel_.resize(N);
   for (size_t i = 0; i < N; ++i) {
-    if (!candidate(i)) continue;
-    const long v = g.Of(s.pts_G[i]);
-    if (v >= 0 && voxel_count_[v] < 65535) ++voxel_count_[v];
+    const long v = candidate(i) ? g.Of(s.pts_G[i]) : -1;
+    point_voxel_[i] = v;
+    if (v < 0) continue;
+    if (voxel_count_[v] == 0) occupied_.push_back(v);
+    if (voxel_count_[v] < 65535) ++voxel_count_[v];
   }
+  std::sort(occupied_.begin(), occupied_.end());
   std::vector<ObstacleReport> clusters;
   std::vector<int> cluster_voxels;
-  Cluster(g, voxel_count_, voxel_label_, clusters, cluster_voxels);
+  Cluster(g, occupied_, voxel_count_, voxel_label_, clusters, cluster_voxels);
   // Boxes from the cluster's points (tighter than voxel bounds), then labels.
   std::vector<Eigen::Vector3d> lo(clusters.size(), Eigen::Vector3d::Constant(1e9)),
       hi(clusters.size(), Eigen::Vector3d::Constant(-1e9));
   for (size_t i = 0; i < N; ++i) {
-    if (!candidate(i)) continue;
-    const long v = g.Of(s.pts_G[i]);
+    const long v = point_voxel_[i];
     if (v < 0 || voxel_label_[v] < 0) continue;
     const int c = voxel_label_[v];
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
@@ -196,8 +219,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (size_t i = 0; i < N; ++i) {
-    if (!candidate(i)) continue;
-    const long v = g.Of(s.pts_G[i]);
+    const long v = point_voxel_[i];
     if (v < 0 || voxel_label_[v] < 0) continue;
     const int k = kind[voxel_label_[v]];
     if (k == 1) r.labels[i] = static_cast<uint8_t>(Label::kBump);

@@ -29,6 +29,23 @@ PlaneFit Fit(const Sums& s) {
 
 namespace {
 
+// A cell's fit: the covariance in double (its sums are raw), its eigen problem in float,
+// which resolves a cell's few millimetres of noise against its centimetres of spread.
+PlaneFit FitCell(const Sums& s) {
+  PlaneFit f;
+  if (s.n < 3) return f;
+  f.mean = s.s / s.n;
+  const Eigen::Matrix3f cov = (s.ss / s.n - f.mean * f.mean.transpose()).cast<float>();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+  es.computeDirect(cov);
+  f.normal = es.eigenvectors().col(0).cast<double>().normalized();
+  f.mse = std::max(0.0f, es.eigenvalues()[0]);
+  f.second = std::max(0.0f, es.eigenvalues()[1]);
+  if (f.normal.dot(f.mean) > 0) f.normal = -f.normal;
+  f.d = -f.normal.dot(f.mean);
+  return f;
+}
+
 // Pixels farther than this from a plane may still be on it (model error, edges).
 constexpr double kMinPixelTol = 0.012;
 
@@ -53,53 +70,103 @@ void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, Pl
 // region's centroid): depth noise moves a point along its ray, nearly parallel to a floor
 // and a ramp, so it changes the point's distance to each far more than its side.
 void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
-                  const std::vector<int>& cell_region, const Eigen::Vector3d* up_C,
-                  double cos_level, Segmentation& seg) {
-  std::vector<PlaneFit> fits(seg.regions.size());
-  for (size_t r = 0; r < seg.regions.size(); ++r) {
+                  const std::vector<int>& cell_region, const std::vector<Sums>& cell_sums,
+                  const std::vector<char>& planar, const Eigen::Vector3d* up_C, double cos_level,
+                  Segmentation& seg) {
+  const size_t R = seg.regions.size();
+  std::vector<PlaneFit> fits(R);
+  // The planes in float for the pixel tests: n . p + d with |d| of metres keeps ~1e-6 m.
+  std::vector<Eigen::Vector4f> plane(R);
+  for (size_t r = 0; r < R; ++r) {
     fits[r] = Fit(seg.regions[r]);
     if (up_C) LevelIfLevel(seg.regions[r], *up_C, cos_level, fits[r]);
+    plane[r] << fits[r].normal.cast<float>(), static_cast<float>(fits[r].d);
   }
-  std::vector<Sums> refit(seg.regions.size());
+  std::vector<Sums> refit(R);
   seg.pixel_region.assign(cloud.points_C.size(), -1);
+  const float min_tol = static_cast<float>(kMinPixelTol);
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       int cand[9];
       int nc = 0;
+      bool unclaimed = false;  // a neighbour (or the cell) in no region
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx, y = cy + dy;
           if (x < 0 || y < 0 || x >= cw || y >= ch) continue;
           const int r = cell_region[y * cw + x];
+          unclaimed |= r < 0;
           if (r < 0 || std::find(cand, cand + nc, r) != cand + nc) continue;
           cand[nc++] = r;
         }
       }
       if (nc == 0) continue;
+      const int c = cy * cw + cx;
+      if (nc == 1 && !unclaimed && planar[c]) {
+        // Inside a region, a cell that is planar by itself: its pixels are tested against the
+        // region's plane, and when all fit the cell's sums go to the region whole (CAPE
+        // refines only at region borders).
+        const Eigen::Vector4f& pl = plane[cand[0]];
+        int fit = 0;
+        for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+          const size_t row = static_cast<size_t>(v) * cloud.width;
+          for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
+            const Eigen::Vector3f& q = cloud.points_C[row + u];
+            if (!std::isfinite(q.z())) continue;
+            if (std::abs(pl.head<3>().dot(q) + pl[3]) >
+                std::max(min_tol, 3.0f * SensorSigma(q.z())))
+              continue;
+            seg.pixel_region[row + u] = cand[0];
+            ++fit;
+          }
+        }
+        if (fit == static_cast<int>(cell_sums[c].n)) {
+          refit[cand[0]].Add(cell_sums[c]);
+        } else {
+          LocalSums local;
+          for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+            const size_t row = static_cast<size_t>(v) * cloud.width;
+            for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
+              if (seg.pixel_region[row + u] == cand[0]) local.Add(cloud.points_C[row + u]);
+            }
+          }
+          local.AddTo(refit[cand[0]]);
+        }
+        continue;
+      }
+      LocalSums local[9];
+      Eigen::Vector4f pl[9];
+      for (int k = 0; k < nc; ++k) pl[k] = plane[cand[k]];
       for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
         for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
           const size_t i = static_cast<size_t>(v) * cloud.width + u;
-          const Eigen::Vector3f& pf = cloud.points_C[i];
-          if (!std::isfinite(pf.z())) continue;
-          const Eigen::Vector3d q = pf.cast<double>();
-          const double thr = std::max(kMinPixelTol, 3.0 * SensorSigma(q.z()));
-          double best = 1e9, second = 1e9;
-          int br = -1, bk = -1, sk = -1;
+          const Eigen::Vector3f& q = cloud.points_C[i];
+          if (!std::isfinite(q.z())) continue;
+          const float thr = std::max(min_tol, 3.0f * SensorSigma(q.z()));
+          if (nc == 1) {  // inside a region: one plane to test
+            if (std::abs(pl[0].head<3>().dot(q) + pl[0][3]) <= thr) {
+              seg.pixel_region[i] = cand[0];
+              local[0].Add(q);
+            }
+            continue;
+          }
+          float best = 1e9f, second = 1e9f;
+          int bk = -1, sk = -1;
           for (int k = 0; k < nc; ++k) {
-            const PlaneFit& f = fits[cand[k]];
-            const double dist = std::abs(f.normal.dot(q) + f.d);
+            const float dist = std::abs(pl[k].head<3>().dot(q) + pl[k][3]);
             if (dist > thr) continue;
             if (dist < best) {
               second = best;
               sk = bk;
               best = dist;
               bk = k;
-              br = cand[k];
             } else if (dist < second) {
               second = dist;
               sk = k;
             }
           }
+          if (bk < 0) continue;
+          int k = bk;
           if (sk >= 0) {
             const PlaneFit& a = fits[cand[bk]];
             const PlaneFit& b = fits[cand[sk]];
@@ -110,15 +177,14 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
               db = -db;
             }
             auto side = [&](const Eigen::Vector3d& x) { return (a.normal - nb).dot(x) + a.d - db; };
-            const double sq = side(q), sa = side(a.mean), sb = side(b.mean);
-            if (sq * sb > 0 && sq * sa < 0) br = cand[sk];
+            const double sq = side(q.cast<double>()), sa = side(a.mean), sb = side(b.mean);
+            if (sq * sb > 0 && sq * sa < 0) k = sk;
           }
-          if (br >= 0) {
-            seg.pixel_region[i] = br;
-            refit[br].Add(q);
-          }
+          seg.pixel_region[i] = cand[k];
+          local[k].Add(q);
         }
       }
+      for (int k = 0; k < nc; ++k) local[k].AddTo(refit[cand[k]]);
     }
   }
   for (size_t r = 0; r < refit.size(); ++r) {
@@ -173,13 +239,17 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
   cell_region.assign(static_cast<size_t>(cw) * ch, -1);
   seg.regions.clear();
-  // 1. Per-cell running sums.
-  for (int v = 0; v < ch * cell; ++v) {
-    const int cy = v / cell;
-    for (int u = 0; u < cw * cell; ++u) {
-      const Eigen::Vector3f& pf = cloud.points_C[static_cast<size_t>(v) * cloud.width + u];
-      if (!std::isfinite(pf.z())) continue;
-      cell_sums[cy * cw + u / cell].Add(pf.cast<double>());
+  // 1. Per-cell sums, in float about each cell's first point.
+  for (int cy = 0; cy < ch; ++cy) {
+    for (int cx = 0; cx < cw; ++cx) {
+      LocalSums local;
+      for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+        const Eigen::Vector3f* row = &cloud.points_C[static_cast<size_t>(v) * cloud.width];
+        for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
+          if (std::isfinite(row[u].z())) local.Add(row[u]);
+        }
+      }
+      local.AddTo(cell_sums[cy * cw + cx]);
     }
   }
   // 2. Per-cell plane fits; a cell is planar when its fit error is within the sensor noise.
@@ -189,7 +259,7 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   const double min_points = 0.6 * cell * cell;
   for (size_t c = 0; c < cell_sums.size(); ++c) {
     if (cell_sums[c].n < min_points) continue;
-    fits[c] = Fit(cell_sums[c]);
+    fits[c] = FitCell(cell_sums[c]);
     const double sig = std::max(0.002, 1.5 * SensorSigma(fits[c].mean.z()));
     if (fits[c].mse < sig * sig) {
       planar[c] = 1;
@@ -268,10 +338,10 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   }
   // 5. Pixel-level refinement at the boundaries, repeated with the cells relabelled from
   // their pixels so that a boundary can move by more than one cell.
-  RefinePixels(cloud, cell, cw, ch, cell_region, up_C, cos_level, seg);
+  RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, seg);
   for (int pass = 1; pass < p.refine_passes; ++pass) {
     CellsFromPixels(cloud, cell, cw, ch, seg, cell_region);
-    RefinePixels(cloud, cell, cw, ch, cell_region, up_C, cos_level, seg);
+    RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, seg);
   }
 }
 

@@ -29,6 +29,39 @@ struct Sums {
   }
 };
 
+/// Sums of points taken relative to the first point added, in float: the points of one cell
+/// lie within centimetres of each other, so float keeps their spread to well under the
+/// sensor noise, at half the cost of double. Add to a Sums with AddTo.
+struct LocalSums {
+  Eigen::Vector3f o = Eigen::Vector3f::Zero();
+  int n = 0;
+  float x = 0, y = 0, z = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  void Add(const Eigen::Vector3f& p) {
+    if (n == 0) o = p;
+    const float a = p.x() - o.x(), b = p.y() - o.y(), c = p.z() - o.z();
+    ++n;
+    x += a;
+    y += b;
+    z += c;
+    xx += a * a;
+    xy += a * b;
+    xz += a * c;
+    yy += b * b;
+    yz += b * c;
+    zz += c * c;
+  }
+  /// out += these points: s = S + n o, ss = SS + S o^T + o S^T + n o o^T.
+  void AddTo(Sums& out) const {
+    if (n == 0) return;
+    const Eigen::Vector3d O = o.cast<double>(), S(x, y, z);
+    Eigen::Matrix3d SS;
+    SS << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    out.n += n;
+    out.s += S + n * O;
+    out.ss += SS + S * O.transpose() + O * S.transpose() + n * O * O.transpose();
+  }
+};
+
 struct PlaneFit {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // faces the origin (the camera)
   double d = 0;                                       // normal . p + d = 0
@@ -45,7 +78,10 @@ constexpr double kNearLevel = 0.5;
 constexpr double kFloorLevelTol = 0.04;
 
 /// Nguyen's axial noise at depth z (metres), the stack's model of the sensor.
-inline double SensorSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
+template <typename T>
+inline T SensorSigma(T z) {
+  return T(0.0012) + T(0.0019) * (z - T(0.4)) * (z - T(0.4));
+}
 /// The share of a depth error along the ray that moves a point off a plane: |n . ray| for
 /// the unit ray to `p` (C; the camera at the origin), at least 0.2 (edges, model error).
 inline double Incidence(const Eigen::Vector3d& normal, const Eigen::Vector3d& p) {

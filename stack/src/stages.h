@@ -71,8 +71,10 @@ class ObstacleStage {
            FrameState& s);
 
  private:
-  std::vector<uint16_t> voxel_count_;
+  std::vector<uint16_t> voxel_count_;  // dense grid, cleared where occupied_ says
   std::vector<int> voxel_label_;
+  std::vector<long> occupied_;     // voxels holding points this frame
+  std::vector<long> point_voxel_;  // each point's voxel, -1 when not a candidate
 };
 
 /// dropoffs.cc. Where the floor ends ahead and the ground beyond lies lower. Reads pts_G,
@@ -100,7 +102,8 @@ class TerrainStage {
   void Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s);
   void GridBumps(const BumpParams& bumps, FrameState& s);
   std::vector<float> sum_, filled_, smooth_h_;
-  std::vector<int> n_, comp_, seen_, stack_;
+  std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_;
+  std::vector<double> sat_h_;
   std::vector<uint8_t> hard_, ground_, ramp_cell_;
 };
 

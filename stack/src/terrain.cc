@@ -127,41 +127,75 @@ void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameStat
   smooth_h_.assign(nc, std::numeric_limits<float>::quiet_NaN());
   const int half = p.mask_cells / 2;
   comp_.assign(nc, -1);  // connected floor stretch of each cell, -1 none
-  int comps = 0;
+  members_.clear();      // the cells of each stretch, stretch after stretch
+  comp_start_.clear();
   for (size_t c0 = 0; c0 < nc; ++c0) {
     if (g.cells[c0] != Drivability::kFloor || comp_[c0] >= 0) continue;
-    comp_[c0] = comps;
+    const int k = static_cast<int>(comp_start_.size());
+    comp_start_.push_back(static_cast<int>(members_.size()));
+    comp_[c0] = k;
     stack_.assign(1, static_cast<int>(c0));
     while (!stack_.empty()) {
       const int e = stack_.back();
       stack_.pop_back();
+      members_.push_back(e);
       const int ei = e % g.nx, ej = e / g.nx;
       const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
       for (const auto& b : nb) {
         if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
         const int f = b[1] * g.nx + b[0];
         if (comp_[f] >= 0 || g.cells[f] != Drivability::kFloor) continue;
-        comp_[f] = comps;
+        comp_[f] = k;
         stack_.push_back(f);
       }
     }
-    ++comps;
   }
-  for (int j = 0; j < g.ny; ++j) {
-    for (int i = 0; i < g.nx; ++i) {
-      const size_t c = static_cast<size_t>(j) * g.nx + i;
-      if (comp_[c] < 0) continue;
-      double sum = 0;
-      int n = 0;
-      for (int y = std::max(0, j - half); y <= std::min(g.ny - 1, j + half); ++y) {
-        const size_t row = static_cast<size_t>(y) * g.nx;
-        for (int x = std::max(0, i - half); x <= std::min(g.nx - 1, i + half); ++x) {
-          if (comp_[row + x] != comp_[c]) continue;
-          sum += g.height_m[row + x];
+  comp_start_.push_back(static_cast<int>(members_.size()));
+  // A large stretch sums its window from a summed-area table of its own cells; a small one
+  // pairs up its cells directly (no more work than its window holds).
+  const int W = g.nx + 1;
+  for (size_t k = 0; k + 1 < comp_start_.size(); ++k) {
+    const int* m0 = members_.data() + comp_start_[k];
+    const int* m1 = members_.data() + comp_start_[k + 1];
+    if (m1 - m0 < 4 * p.mask_cells) {
+      for (const int* a = m0; a < m1; ++a) {
+        const int ai = *a % g.nx, aj = *a / g.nx;
+        double sum = 0;
+        int n = 0;
+        for (const int* b = m0; b < m1; ++b) {
+          if (std::abs(*b % g.nx - ai) > half || std::abs(*b / g.nx - aj) > half) continue;
+          sum += g.height_m[*b];
           ++n;
         }
+        smooth_h_[*a] = static_cast<float>(sum / n);
       }
-      smooth_h_[c] = static_cast<float>(sum / n);
+      continue;
+    }
+    sat_h_.assign(static_cast<size_t>(W) * (g.ny + 1), 0.0);
+    sat_n_.assign(sat_h_.size(), 0);
+    for (int j = 0; j < g.ny; ++j) {
+      double row_h = 0;
+      int row_n = 0;
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t c = static_cast<size_t>(j) * g.nx + i;
+        if (comp_[c] == static_cast<int>(k)) {
+          row_h += g.height_m[c];
+          ++row_n;
+        }
+        const size_t t = static_cast<size_t>(j + 1) * W + i + 1;
+        sat_h_[t] = sat_h_[t - W] + row_h;
+        sat_n_[t] = sat_n_[t - W] + row_n;
+      }
+    }
+    for (const int* a = m0; a < m1; ++a) {
+      const int i = *a % g.nx, j = *a / g.nx;
+      const size_t x0 = std::max(0, i - half), x1 = std::min(g.nx - 1, i + half) + 1,
+                   y0 = std::max(0, j - half), y1 = std::min(g.ny - 1, j + half) + 1;
+      const double sum =
+          sat_h_[y1 * W + x1] - sat_h_[y0 * W + x1] - sat_h_[y1 * W + x0] + sat_h_[y0 * W + x0];
+      const int n =
+          sat_n_[y1 * W + x1] - sat_n_[y0 * W + x1] - sat_n_[y1 * W + x0] + sat_n_[y0 * W + x0];
+      smooth_h_[*a] = static_cast<float>(sum / n);
     }
   }
   const float ramp_grad = static_cast<float>(2 * g.cell_m * std::tan(ramp_min_deg * M_PI / 180));
