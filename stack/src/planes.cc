@@ -72,7 +72,7 @@ void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, Pl
 void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
                   const std::vector<int>& cell_region, const std::vector<Sums>& cell_sums,
                   const std::vector<char>& planar, const Eigen::Vector3d* up_C, double cos_level,
-                  Segmentation& seg) {
+                  bool first, std::vector<int>& whole, Segmentation& seg) {
   const size_t R = seg.regions.size();
   std::vector<PlaneFit> fits(R);
   // The planes in float for the pixel tests: n . p + d with |d| of metres keeps ~1e-6 m.
@@ -83,7 +83,10 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
     plane[r] << fits[r].normal.cast<float>(), static_cast<float>(fits[r].d);
   }
   std::vector<Sums> refit(R);
-  seg.pixel_region.assign(cloud.points_C.size(), -1);
+  if (first) {
+    seg.pixel_region.assign(cloud.points_C.size(), -1);
+    whole.assign(static_cast<size_t>(cw) * ch, -1);
+  }
   const float min_tol = static_cast<float>(kMinPixelTol);
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
@@ -100,8 +103,21 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           cand[nc++] = r;
         }
       }
-      if (nc == 0) continue;
       const int c = cy * cw + cx;
+      if (!first) {
+        // Still inside the region whose plane all its pixels fitted last pass: as it was.
+        if (nc == 1 && !unclaimed && whole[c] == cand[0]) {
+          refit[cand[0]].Add(cell_sums[c]);
+          continue;
+        }
+        for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
+          const size_t row = static_cast<size_t>(v) * cloud.width;
+          std::fill(&seg.pixel_region[row + cx * cell], &seg.pixel_region[row + (cx + 1) * cell],
+                    -1);
+        }
+      }
+      whole[c] = -1;
+      if (nc == 0) continue;
       if (nc == 1 && !unclaimed && planar[c]) {
         // Inside a region, a cell that is planar by itself: its pixels are tested against the
         // region's plane, and when all fit the cell's sums go to the region whole (CAPE
@@ -122,6 +138,7 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
         }
         if (fit == static_cast<int>(cell_sums[c].n)) {
           refit[cand[0]].Add(cell_sums[c]);
+          whole[c] = cand[0];
         } else {
           LocalSums local;
           for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
@@ -195,9 +212,15 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
 // Each cell takes the region most of its pixels went to (none when none did), so that a
 // region whose cells were claimed by a neighbour across a shallow crease gets them back.
 void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, const Segmentation& seg,
+                     const std::vector<Sums>& cell_sums, const std::vector<int>& whole,
                      std::vector<int>& cell_region) {
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
+      const int c = cy * cw + cx;
+      if (whole[c] >= 0) {  // every valid pixel went to one region
+        cell_region[c] = cell_sums[c].n > cell * cell / 4 ? whole[c] : -1;
+        continue;
+      }
       int ids[10], counts[10];
       int nc = 0;
       for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
@@ -221,7 +244,7 @@ void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, cons
           best = ids[k];
         }
       }
-      cell_region[cy * cw + cx] = best;
+      cell_region[c] = best;
     }
   }
 }
@@ -229,8 +252,10 @@ void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, cons
 }  // namespace
 
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
-                  const Eigen::Vector3d* up_C, Segmentation& seg, std::vector<Sums>& cell_sums,
-                  std::vector<int>& cell_region) {
+                  const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells) {
+  std::vector<Sums>& cell_sums = cells.sums;
+  std::vector<int>& cell_region = cells.region;
+  std::vector<int>& whole = cells.whole;
   // Level candidates up to twice the horizontal tolerance: a floor fitted across a crease leans
   // more; the fit test, not the angle, tells a true slope.
   const double cos_level = std::cos(2 * p.level_fit_deg * M_PI / 180);
@@ -253,9 +278,12 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
     }
   }
   // 2. Per-cell plane fits; a cell is planar when its fit error is within the sensor noise.
-  std::vector<PlaneFit> fits(cell_sums.size());
-  std::vector<char> planar(cell_sums.size(), 0);
-  std::vector<int> order;
+  std::vector<PlaneFit>& fits = cells.fits;
+  std::vector<char>& planar = cells.planar;
+  std::vector<int>& order = cells.order;
+  fits.assign(cell_sums.size(), PlaneFit{});
+  planar.assign(cell_sums.size(), 0);
+  order.clear();
   const double min_points = 0.6 * cell * cell;
   for (size_t c = 0; c < cell_sums.size(); ++c) {
     if (cell_sums[c].n < min_points) continue;
@@ -338,10 +366,13 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   }
   // 5. Pixel-level refinement at the boundaries, repeated with the cells relabelled from
   // their pixels so that a boundary can move by more than one cell.
-  RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, seg);
+  // A cell inside one region whose pixels all fitted it is not tested again.
+  RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, true, whole,
+               seg);
   for (int pass = 1; pass < p.refine_passes; ++pass) {
-    CellsFromPixels(cloud, cell, cw, ch, seg, cell_region);
-    RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, seg);
+    CellsFromPixels(cloud, cell, cw, ch, seg, cell_sums, whole, cell_region);
+    RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, false, whole,
+                 seg);
   }
 }
 
@@ -354,14 +385,13 @@ class CellSegmenter final : public PlaneSegmenter {
       : p_(p), quant_(cam.quant_m_per_m2) {}
   void Segment(const OrganizedCloud& cloud, const Eigen::Vector3d* up_C,
                Segmentation& seg) override {
-    SegmentCells(cloud, p_, quant_, up_C, seg, cell_sums_, cell_region_);
+    SegmentCells(cloud, p_, quant_, up_C, seg, cells_);
   }
 
  private:
   PlaneParams p_;
   double quant_;
-  std::vector<Sums> cell_sums_;
-  std::vector<int> cell_region_;
+  CellScratch cells_;
 };
 
 }  // namespace

@@ -103,9 +103,17 @@ struct Segmentation {
 
 /// The default method (planes.cc). `up_C` (gravity up in C, from the attitude sensor) may be
 /// null; with it, nearly level regions that a level plane fits as well take the level plane.
+/// `cells` is its scratch, reused frame to frame.
+struct CellScratch {
+  std::vector<Sums> sums;      // each cell's points
+  std::vector<PlaneFit> fits;  // each cell's plane
+  std::vector<char> planar;    // fit within the sensor noise
+  std::vector<int> order;      // planar cells, best fit first
+  std::vector<int> region;     // each cell's region, -1 none
+  std::vector<int> whole;      // the region that took all the cell's pixels last pass, or -1
+};
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
-                  const Eigen::Vector3d* up_C, Segmentation& seg, std::vector<Sums>& cell_sums,
-                  std::vector<int>& cell_region);
+                  const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells);
 /// The NAVI paper's sequential RANSAC (planes_ransac.cc).
 void SegmentRansac(const OrganizedCloud& cloud, const PlaneParams& p, Segmentation& seg);
 
