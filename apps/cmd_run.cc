@@ -142,7 +142,7 @@ int Run(const RunArgs& a) {
   double last_image_t = -1e9;
   LoopResult res;
   opt.on_frame = [&](const sensors::RgbdFrame& f, const stack::SceneReport& r,
-                     const sim::ScenarioRun& run) {
+                     sim::ScenarioRun& run) {
     const double t = run.time_s();
     std::string why;
     if (moments.empty()) why = "start";
@@ -154,8 +154,9 @@ int Run(const RunArgs& a) {
     char name[32];
     std::snprintf(name, sizeof name, "t%06.2f", t);
     const std::string prefix = (fs::path(a.out) / "images" / name).string();
+    const sensors::ColorImage& color = run.FrameColor();
     sensors::WriteColorPng(prefix + "_color.png",
-                           f.color.empty() ? sensors::ColorizeDepth(f.depth) : f.color);
+                           color.empty() ? sensors::ColorizeDepth(f.depth) : color);
     sensors::WriteColorPng(prefix + "_depth.png", sensors::ColorizeDepth(f.depth));
     if (!r.labels.empty()) {
       sensors::WriteColorPng(prefix + "_labels.png",

@@ -9,6 +9,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   LoopResult res;
   sim::ScenarioRun run(sc, true);
+  run.set_render_color(opt.color);
   SessionOptions so;
   so.stack.camera.height_m = sc.walker.camera_height_m;
   so.wheelchair = opt.user == User::kWheelchair;

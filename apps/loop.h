@@ -31,8 +31,12 @@ struct LoopOptions {
   std::function<void(const feedback::Message&)> on_message;
   /// The wheelchair advisor's command, each time its stop, limit or reason changes.
   std::function<void(double t, const feedback::WheelchairCommand&)> on_command;
-  /// Called for every processed frame with the frame, the report and the clean view.
-  std::function<void(const sensors::RgbdFrame&, const stack::SceneReport&, const sim::ScenarioRun&)>
+  /// Render colour in every frame (the stack's colour floor reads it). Without it frames
+  /// carry none, and on_frame gets a frame's colour from run.FrameColor().
+  bool color = false;
+  /// Called for every processed frame with the frame, the report and the run (its clean
+  /// view, and FrameColor).
+  std::function<void(const sensors::RgbdFrame&, const stack::SceneReport&, sim::ScenarioRun&)>
       on_frame;
 };
 

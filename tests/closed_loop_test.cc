@@ -214,8 +214,7 @@ TEST(Faults, WithoutTheImuTheStackLevelsFromTheFloor) {
   LoopOptions opt;
   opt.faults.push_back({Fault::Kind::kImuGone, 0.0, 10.0});
   int from_floor = 0, frames = 0;
-  opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& rep,
-                     const sim::ScenarioRun&) {
+  opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& rep, sim::ScenarioRun&) {
     ++frames;
     from_floor += rep.valid && !rep.tilt_from_imu;
   };

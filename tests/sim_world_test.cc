@@ -142,6 +142,29 @@ TEST(Clock, CameraAndImuShareOneMonotonicClock) {
   EXPECT_EQ(last_frame, 1'000'000'000);
 }
 
+TEST(Clock, ColourRenderedOnDemandIsTheColourOfTheFrame) {
+  // A run that skips the colour pass (nothing reads it) gives a frame's colour on demand, the
+  // same bytes as a run that rendered it, and the same depth.
+  Scenario sc = LoadScenario("walk_tour");
+  sc.duration_s = 0.4;
+  ScenarioRun with(sc, true), without(sc, true);
+  without.set_render_color(false);
+  ScenarioRun::Output a, b;
+  int frames = 0;
+  while (with.Advance(a)) {
+    ASSERT_TRUE(without.Advance(b));
+    ASSERT_EQ(a, b);
+    if (a != ScenarioRun::Output::kCamera) continue;
+    ++frames;
+    EXPECT_TRUE(without.frame().color.empty());
+    EXPECT_EQ(without.frame().depth.mm, with.frame().depth.mm);
+    ASSERT_FALSE(with.frame().color.empty());
+    EXPECT_EQ(without.FrameColor().rgb, with.frame().color.rgb);
+    EXPECT_EQ(with.FrameColor().rgb, with.frame().color.rgb);
+  }
+  EXPECT_EQ(frames, 12);
+}
+
 TEST(Dataset, SequenceReadBackEqualsWhatWasWritten) {
   Scenario sc = LoadScenario("walk_stairs_down");
   const auto dir = std::filesystem::temp_directory_path() / "wayfind_ds_readback";

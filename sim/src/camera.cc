@@ -115,4 +115,14 @@ void SimCamera::Capture(const Eigen::Isometry3d& X_WC, sensors::TimestampNs stam
   }
 }
 
+void SimCamera::RenderColor(const Eigen::Isometry3d& X_WC, sensors::ColorImage& color) {
+  RenderRequest req;
+  req.color = true;
+  req.labels = false;
+  renderer_.Render(X_WC, config_.intrinsics, req, color_view_);
+  color.width = config_.intrinsics.width;
+  color.height = config_.intrinsics.height;
+  color.rgb = color_view_.rgb;
+}
+
 }  // namespace wayfind::sim

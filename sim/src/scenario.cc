@@ -253,6 +253,19 @@ const RenderedView& ScenarioRun::view() const {
   return camera_ ? camera_->view() : kEmpty;
 }
 
+void ScenarioRun::set_render_color(bool on) {
+  if (camera_) camera_->set_color(on && scenario_.camera.color);
+}
+
+const sensors::ColorImage& ScenarioRun::FrameColor() {
+  if (!frame_.color.empty() || !camera_ || !scenario_.camera.color) return frame_.color;
+  if (color_frame_ != frame_.sequence) {
+    camera_->RenderColor(X_WC_, color_);
+    color_frame_ = frame_.sequence;
+  }
+  return color_;
+}
+
 void ScenarioRun::Physics() {
   const double dt = 1.0 / scenario_.physics_rate_hz;
   ++step_;

@@ -50,6 +50,11 @@ class SimCamera {
 
   /// The clean rendering of the last capture (depth, colour, class and instance ids).
   const RenderedView& view() const { return view_; }
+  /// Whether captures render colour (off saves the colour pass when nothing reads it).
+  void set_color(bool on) { config_.color = on; }
+  /// The colour image alone at X_WC. Colour has no noise, so these are the bytes a capture
+  /// with colour at that pose holds.
+  void RenderColor(const Eigen::Isometry3d& X_WC, sensors::ColorImage& color);
   const CameraConfig& config() const { return config_; }
 
  private:
@@ -58,6 +63,7 @@ class SimCamera {
   uint64_t seed_;
   std::mt19937_64 rng_;
   RenderedView view_;
+  RenderedView color_view_;  // RenderColor's, apart from the capture's labels
   uint64_t sequence_ = 0;
 };
 

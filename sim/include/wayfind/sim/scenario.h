@@ -70,6 +70,12 @@ class ScenarioRun {
   void set_render_frames(bool on) { render_frames_ = on; }
 
   const sensors::RgbdFrame& frame() const { return frame_; }
+  /// Whether camera frames carry colour (the scenario's camera says; off saves the colour
+  /// pass when nothing reads it).
+  void set_render_color(bool on);
+  /// The colour image of the last camera frame: the frame's own, else rendered now at its
+  /// pose (the same bytes; colour has no noise). Empty without a renderer.
+  const sensors::ColorImage& FrameColor();
   const RenderedView& view() const;  // labels of the last rendered frame
   const Eigen::Isometry3d& X_WC() const { return X_WC_; }
   const sensors::ImuSample& imu() const { return imu_; }
@@ -97,6 +103,8 @@ class ScenarioRun {
   int64_t imu_every_ = 6;
   bool render_frames_ = true;
   sensors::RgbdFrame frame_;
+  sensors::ColorImage color_;  // FrameColor's when the frame has none
+  uint64_t color_frame_ = ~0ull;
   sensors::ImuSample imu_;
   Eigen::Isometry3d X_WC_ = Eigen::Isometry3d::Identity();
   sensors::TimestampNs stamp_ns_ = 0;
