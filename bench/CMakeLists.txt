@@ -16,3 +16,9 @@ if(PCL_FOUND)
 else()
   message(WARNING "PCL not found: wayfind-bench (the PCL baseline) is not built")
 endif()
+
+# png-bench: PNG encodings timed and sized on a dataset's own images.
+find_package(PNG REQUIRED)
+add_executable(png-bench png_bench.cc)
+target_link_libraries(png-bench PRIVATE PNG::PNG)
+wayfind_warnings(png-bench)

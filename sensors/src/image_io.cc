@@ -25,9 +25,22 @@ using FilePtr = std::unique_ptr<FILE, FileCloser>;
   throw std::runtime_error(Printable(path) + ": " + what);
 }
 
+// How a PNG is compressed, chosen by measurement on Kinect v1, Kinect v2 and RealSense
+// sequences (bench/png_bench.cc): depth and colour with the "up" filter at zlib level 2
+// (1.3-2.4x faster than libpng's per-row filter choice; files 10% smaller to 1% larger);
+// label images, runs of few values, unfiltered with run-length coding (4x faster, 40%
+// smaller).
+struct Encoding {
+  int filter = PNG_FILTER_UP;
+  int level = 2;
+  int strategy = 0;  // Z_DEFAULT_STRATEGY
+};
+constexpr Encoding kImageEncoding{};
+constexpr Encoding kLabelEncoding{PNG_FILTER_NONE, 1, 3 /* Z_RLE */};
+
 // Writes rows of `bit_depth` bits, `channels` channels. Big-endian for 16-bit as PNG requires.
 void WritePng(const std::string& path, int w, int h, int channels, int bit_depth,
-              const uint8_t* data) {
+              const uint8_t* data, const Encoding& enc, Sync sync) {
   AtomicFile f(path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -43,7 +56,9 @@ void WritePng(const std::string& path, int w, int h, int channels, int bit_depth
   const int color_type = channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB;
   png_set_IHDR(png, info, w, h, bit_depth, color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 1);
+  png_set_compression_level(png, enc.level);
+  png_set_compression_strategy(png, enc.strategy);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, enc.filter);
   png_write_info(png, info);
   if (bit_depth == 16) png_set_swap(png);  // our buffers are little-endian uint16
   const size_t stride = static_cast<size_t>(w) * channels * (bit_depth / 8);
@@ -52,7 +67,7 @@ void WritePng(const std::string& path, int w, int h, int channels, int bit_depth
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  f.Commit();
+  f.Commit(sync);
 }
 
 struct Decoded {
@@ -156,25 +171,26 @@ Decoded ReadPngFile(FILE* file, uintmax_t file_size, const std::string& path, bo
 
 }  // namespace
 
-void WriteDepthPng(const std::string& path, const DepthImage& depth) {
+void WriteDepthPng(const std::string& path, const DepthImage& depth, Sync sync) {
   WritePng(path, depth.width, depth.height, 1, 16,
-           reinterpret_cast<const uint8_t*>(depth.mm.data()));
+           reinterpret_cast<const uint8_t*>(depth.mm.data()), kImageEncoding, sync);
 }
 
-void WriteColorPng(const std::string& path, const ColorImage& color) {
-  WritePng(path, color.width, color.height, 3, 8, color.rgb.data());
+void WriteColorPng(const std::string& path, const ColorImage& color, Sync sync) {
+  WritePng(path, color.width, color.height, 3, 8, color.rgb.data(), kImageEncoding, sync);
 }
 
 void WriteGray8Png(const std::string& path, int width, int height,
-                   const std::vector<uint8_t>& pixels) {
+                   const std::vector<uint8_t>& pixels, Sync sync) {
   if (pixels.size() != static_cast<size_t>(width) * height) Fail(path, "size mismatch");
-  WritePng(path, width, height, 1, 8, pixels.data());
+  WritePng(path, width, height, 1, 8, pixels.data(), kLabelEncoding, sync);
 }
 
 void WriteGray16Png(const std::string& path, int width, int height,
                     const std::vector<uint16_t>& pixels) {
   if (pixels.size() != static_cast<size_t>(width) * height) Fail(path, "size mismatch");
-  WritePng(path, width, height, 1, 16, reinterpret_cast<const uint8_t*>(pixels.data()));
+  WritePng(path, width, height, 1, 16, reinterpret_cast<const uint8_t*>(pixels.data()),
+           kLabelEncoding, Sync::kNow);
 }
 
 DepthImage ReadDepthPng(const std::string& path) {

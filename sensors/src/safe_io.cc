@@ -64,19 +64,20 @@ void AtomicFile::Write(const void* data, size_t size) {
   if (size && std::fwrite(data, 1, size, file_) != size) Fail(path_, "write failed: " + Errno());
 }
 
-void AtomicFile::Commit() {
+void AtomicFile::Commit(Sync sync) {
   if (stream_) {
     stream_->os.flush();
     if (!stream_->os) Fail(path_, "write failed");
   }
   if (std::fflush(file_) != 0) Fail(path_, "write failed: " + Errno());
-  if (::fsync(::fileno(file_)) != 0) Fail(path_, "fsync failed: " + Errno());
+  if (sync == Sync::kNow && ::fsync(::fileno(file_)) != 0) Fail(path_, "fsync failed: " + Errno());
   stream_.reset();
   const int rc = std::fclose(file_);
   file_ = nullptr;
   if (rc != 0) Fail(path_, "close failed: " + Errno());
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) Fail(path_, "rename failed: " + Errno());
   committed_ = true;
+  if (sync == Sync::kLater) return;
   // The rename is durable once the folder is.
   const fs::path dir = fs::path(path_).parent_path();
   const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -84,6 +85,15 @@ void AtomicFile::Commit() {
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+void SyncFileSystem(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) Fail(path, "cannot open to sync: " + Errno());
+  const int rc = ::syncfs(fd);
+  const std::string err = Errno();
+  ::close(fd);
+  if (rc != 0) Fail(path, "syncfs failed: " + err);
 }
 
 int RemoveStaleTemporaries(const fs::path& dir) {

@@ -79,6 +79,9 @@ std::string Fingerprint(const Scenario& sc) {
 }
 }  // namespace
 
+// Frames between syncs of their files to disk (one second of a 30 Hz camera).
+constexpr int kSyncFrames = 30;
+
 SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
                              const DatasetOptions& opt) {
   SequenceResult result;
@@ -143,6 +146,17 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
                    "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
   att_csv.out() << "#timestamp [ns],roll [rad],pitch [rad],yaw [rad]\n";
 
+  // .synced holds how many frames are durable (all files of a frame before it on disk).
+  const fs::path synced_file = dir / ".synced";
+  uint64_t synced = 0;
+  if (fs::exists(synced_file))
+    synced = std::strtoull(ReadSmallFile(synced_file).c_str(), nullptr, 10);
+  int unsynced = 0;
+  auto sync = [&](uint64_t frames) {
+    sensors::SyncFileSystem(dir.string());
+    sensors::WriteFileAtomic(synced_file.string(), std::to_string(frames) + "\n");
+    unsynced = 0;
+  };
   ScenarioRun run(sc, true);
   ScenarioRun::Output what;
   sensors::DepthImage tum_depth;
@@ -156,7 +170,8 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
                                          std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
                      1e9 / sc.physics_rate_hz));
     const std::string next = sensors::TumStamp(next_stamp);
-    run.set_render_frames(!fs::exists(frame_path("depth", next)));
+    // Frames past the last sync may not have reached the disk whole: made again.
+    run.set_render_frames(result.frames >= synced || !fs::exists(frame_path("depth", next)));
     if (!run.Advance(what)) break;
     const std::string stamp = sensors::TumStamp(run.stamp_ns());
     if (what == ScenarioRun::Output::kImu) {
@@ -168,11 +183,15 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     if (run.frame().depth.width > 0 && !run.frame().depth.mm.empty() &&
         !fs::exists(frame_path("depth", stamp))) {
       const auto& f = run.frame();
-      sensors::WriteColorPng(frame_path("rgb", stamp), f.color);
+      // Synced every kSyncFrames frames, not file by file (two fsyncs a file cost more than
+      // the PNG encoding).
+      const auto later = sensors::Sync::kLater;
+      sensors::WriteColorPng(frame_path("rgb", stamp), f.color, later);
       sensors::WriteGray8Png(frame_path("labels", stamp), f.depth.width, f.depth.height,
-                             run.view().cls);
+                             run.view().cls, later);
       sensors::ToTumDepth(f.depth, tum_depth);
-      sensors::WriteDepthPng(frame_path("depth", stamp), tum_depth);  // last: marks the frame done
+      sensors::WriteDepthPng(frame_path("depth", stamp), tum_depth, later);  // last: frame done
+      if (++unsynced >= kSyncFrames) sync(result.frames + 1);
       ++result.frames_rendered;
     }
     rgb_txt.out() << stamp << " " << rgb_name << "\n";
@@ -186,6 +205,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     ++result.frames;
     if (opt.progress) opt.progress(result.frames, expected);
   }
+  if (unsynced > 0) sync(result.frames);
   for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) f->Close();
   result.events = run.events();
   nlohmann::json ev = nlohmann::json::array();

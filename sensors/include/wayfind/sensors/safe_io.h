@@ -16,6 +16,10 @@ namespace wayfind::sensors {
 /// and given its name by Commit(): flushed, fsync'd, renamed over `path`, and the folder
 /// fsync'd. Destroyed without Commit (an error, an exception), the temporary is removed.
 /// Throws std::runtime_error naming `path`.
+/// When a committed file's data reaches the disk: now (fsync, then the rename and an fsync of
+/// the folder), or later, when the caller calls SyncFileSystem before relying on it.
+enum class Sync { kNow, kLater };
+
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);
@@ -28,7 +32,7 @@ class AtomicFile {
   /// A stream over the file. Not with file() on one object.
   std::ostream& stream();
   void Write(const void* data, size_t size);
-  void Commit();
+  void Commit(Sync sync = Sync::kNow);
   const std::string& path() const { return path_; }
 
  private:
@@ -38,6 +42,10 @@ class AtomicFile {
   std::unique_ptr<Stream> stream_;
   bool committed_ = false;
 };
+
+/// Makes all that was written to the file system holding `path` durable (syncfs): one call
+/// for many files committed with Sync::kLater.
+void SyncFileSystem(const std::string& path);
 
 /// Removes what AtomicFile left behind in `dir` and its sub-folders when a process was killed
 /// mid-write ("*.tmp.XXXXXX"; symlinks by that name are removed, never followed). Returns how
