@@ -18,6 +18,7 @@ struct DatasetArgs {
   int64_t frames = -1;
   std::string shard;
   std::string camera, noise;  // empty: the scenario's
+  int jobs = 1;
 };
 
 void Progress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
@@ -78,6 +79,7 @@ int Run(const DatasetArgs& a) {
     const auto& sc = scenarios[k];
     sim::DatasetOptions opt;
     opt.max_frames = a.frames;
+    opt.jobs = a.jobs;
     const auto ts = std::chrono::steady_clock::now();
     opt.progress = [&](uint64_t done, uint64_t total) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
@@ -123,6 +125,11 @@ void RegisterDataset(CLI::App& app) {
       ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
   cmd->add_option("--shard", args.shard,
                   "Only shard i of N (0-based) of the scenario list, as i/N");
+  cmd->add_option("--jobs", args.jobs,
+                  "Threads rendering each sequence's frames (one per core); the files are "
+                  "byte for byte those of one job")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

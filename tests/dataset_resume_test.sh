@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # kill -9 in the middle of `wayfind dataset`, then a rerun, gives a dataset identical to an
-# uninterrupted one. Usage: dataset_resume_test.sh WAYFIND WORKDIR
+# uninterrupted one; so does the same with --jobs 2, killed and resumed with one job.
+# Usage: dataset_resume_test.sh WAYFIND WORKDIR
 set -euo pipefail
 wf=$1
 work=$2
@@ -8,7 +9,12 @@ rm -rf "$work"
 mkdir -p "$work"
 args=(dataset walk_stairs_down walk_corridor --frames 45)
 "$wf" "${args[@]}" --out "$work/clean" > /dev/null 2>&1
-"$wf" "${args[@]}" --out "$work/killed" > /dev/null 2>&1 &
+"$wf" "${args[@]}" --jobs 2 --out "$work/jobs" > /dev/null 2>&1
+if ! diff -r "$work/clean" "$work/jobs"; then
+  echo "the dataset made with --jobs 2 differs from the one made with one job" >&2
+  exit 1
+fi
+"$wf" "${args[@]}" --jobs 2 --out "$work/killed" > /dev/null 2>&1 &
 pid=$!
 # Wait until the first sequence is part-way, then kill without warning.
 for _ in $(seq 1 600); do

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "wayfind/scenes/truth_io.h"
 #include "wayfind/sensors/image_io.h"
@@ -81,6 +83,62 @@ std::string Fingerprint(const Scenario& sc) {
 
 // Frames between syncs of their files to disk (one second of a 30 Hz camera).
 constexpr int kSyncFrames = 30;
+
+std::string FramePath(const fs::path& dir, const char* sub, const std::string& stamp) {
+  return (dir / sub / (stamp + ".png")).string();
+}
+
+// The stamp of camera frame `index` (0-based).
+std::string FrameStamp(const Scenario& sc, uint64_t index) {
+  return sensors::TumStamp(static_cast<sensors::TimestampNs>(std::llround(
+      static_cast<double>((index + 1) * std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
+      1e9 / sc.physics_rate_hz)));
+}
+
+// Whether frame `index` is made (again): it is missing, or past the last sync, so it may not
+// have reached the disk whole.
+bool MakeFrame(const fs::path& dir, const std::string& stamp, uint64_t index, uint64_t synced) {
+  return index >= synced || !fs::exists(FramePath(dir, "depth", stamp));
+}
+
+// Writes the last frame of `run`: colour, labels, then depth (which marks the frame done).
+// Synced every kSyncFrames frames, not file by file (two fsyncs a file cost more than the
+// PNG encoding).
+void WriteFrame(const ScenarioRun& run, const fs::path& dir, const std::string& stamp,
+                sensors::DepthImage& tum_depth) {
+  const auto& f = run.frame();
+  const auto later = sensors::Sync::kLater;
+  sensors::WriteColorPng(FramePath(dir, "rgb", stamp), f.color, later);
+  sensors::WriteGray8Png(FramePath(dir, "labels", stamp), f.depth.width, f.depth.height,
+                         run.view().cls, later);
+  sensors::ToTumDepth(f.depth, tum_depth);
+  sensors::WriteDepthPng(FramePath(dir, "depth", stamp), tum_depth, later);
+}
+
+// A helper of `jobs`: renders and writes the frames i with i % jobs == job, no text files.
+// Returns how many it wrote.
+uint64_t HelpWrite(const Scenario& sc, const fs::path& dir, uint64_t expected, uint64_t synced,
+                   int job, int jobs) {
+  ScenarioRun run(sc, true);
+  ScenarioRun::Output what;
+  sensors::DepthImage tum_depth;
+  uint64_t index = 0, written = 0;
+  bool make = false;
+  while (index < expected) {
+    const std::string next = FrameStamp(sc, index);
+    make = static_cast<int>(index % jobs) == job && MakeFrame(dir, next, index, synced);
+    run.set_render_frames(make);
+    if (!run.Advance(what)) break;
+    if (what != ScenarioRun::Output::kCamera) continue;
+    if (make) {
+      WriteFrame(run, dir, next, tum_depth);
+      ++written;
+    }
+    ++index;
+  }
+  sensors::SyncFileSystem(dir.string());
+  return written;
+}
 
 SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
                              const DatasetOptions& opt) {
@@ -157,21 +215,37 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     sensors::WriteFileAtomic(synced_file.string(), std::to_string(frames) + "\n");
     unsynced = 0;
   };
+  // With jobs, helper threads render every jobs-th frame (each its own run and OSMesa
+  // context); this one renders the rest and writes every text file. Each frame's noise has
+  // its own seed, so the bytes are those of one job.
+  const int jobs = std::max(1, opt.jobs);
+  std::vector<std::thread> helpers;
+  std::vector<uint64_t> helped(jobs, 0);
+  std::vector<std::string> helper_error(jobs);
+  for (int k = 1; k < jobs; ++k) {
+    helpers.emplace_back([&, k] {
+      try {
+        helped[k] = HelpWrite(sc, dir, expected, synced, k, jobs);
+      } catch (const std::exception& e) {
+        helper_error[k] = e.what();
+      }
+    });
+  }
+  struct Joiner {
+    std::vector<std::thread>& t;
+    ~Joiner() {
+      for (auto& h : t)
+        if (h.joinable()) h.join();
+    }
+  } joiner{helpers};
   ScenarioRun run(sc, true);
   ScenarioRun::Output what;
   sensors::DepthImage tum_depth;
-  auto frame_path = [&](const char* sub, const std::string& stamp) {
-    return (dir / sub / (stamp + ".png")).string();
-  };
   while (result.frames < expected) {
-    // Whether the next camera frame exists already decides if it is rendered.
-    const sensors::TimestampNs next_stamp = static_cast<sensors::TimestampNs>(
-        std::llround(static_cast<double>((result.frames + 1) *
-                                         std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
-                     1e9 / sc.physics_rate_hz));
-    const std::string next = sensors::TumStamp(next_stamp);
-    // Frames past the last sync may not have reached the disk whole: made again.
-    run.set_render_frames(result.frames >= synced || !fs::exists(frame_path("depth", next)));
+    const std::string next = FrameStamp(sc, result.frames);
+    const bool make =
+        static_cast<int>(result.frames % jobs) == 0 && MakeFrame(dir, next, result.frames, synced);
+    run.set_render_frames(make);
     if (!run.Advance(what)) break;
     const std::string stamp = sensors::TumStamp(run.stamp_ns());
     if (what == ScenarioRun::Output::kImu) {
@@ -180,18 +254,10 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     }
     if (stamp != next) throw std::logic_error("dataset: camera clock out of step");
     const std::string rgb_name = "rgb/" + stamp + ".png", depth_name = "depth/" + stamp + ".png";
-    if (run.frame().depth.width > 0 && !run.frame().depth.mm.empty() &&
-        !fs::exists(frame_path("depth", stamp))) {
-      const auto& f = run.frame();
-      // Synced every kSyncFrames frames, not file by file (two fsyncs a file cost more than
-      // the PNG encoding).
-      const auto later = sensors::Sync::kLater;
-      sensors::WriteColorPng(frame_path("rgb", stamp), f.color, later);
-      sensors::WriteGray8Png(frame_path("labels", stamp), f.depth.width, f.depth.height,
-                             run.view().cls, later);
-      sensors::ToTumDepth(f.depth, tum_depth);
-      sensors::WriteDepthPng(frame_path("depth", stamp), tum_depth, later);  // last: frame done
-      if (++unsynced >= kSyncFrames) sync(result.frames + 1);
+    if (make) {
+      WriteFrame(run, dir, stamp, tum_depth);
+      // With helpers the sync waits for them (below).
+      if (jobs == 1 && ++unsynced >= kSyncFrames) sync(result.frames + 1);
       ++result.frames_rendered;
     }
     rgb_txt.out() << stamp << " " << rgb_name << "\n";
@@ -205,7 +271,12 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     ++result.frames;
     if (opt.progress) opt.progress(result.frames, expected);
   }
-  if (unsynced > 0) sync(result.frames);
+  for (auto& h : helpers) h.join();
+  for (int k = 1; k < jobs; ++k) {
+    if (!helper_error[k].empty()) throw std::runtime_error(helper_error[k]);
+    result.frames_rendered += helped[k];
+  }
+  if (unsynced > 0 || jobs > 1) sync(result.frames);
   for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) f->Close();
   result.events = run.events();
   nlohmann::json ev = nlohmann::json::array();

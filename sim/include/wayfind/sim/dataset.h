@@ -21,6 +21,8 @@ namespace wayfind::sim {
 
 struct DatasetOptions {
   int64_t max_frames = -1;  // camera frames per sequence; -1 = the scenario's duration
+  /// Threads rendering frames (each its own renderer); the files are those of one job.
+  int jobs = 1;
   /// Called after each frame with (frames done, frames expected).
   std::function<void(uint64_t, uint64_t)> progress;
 };
