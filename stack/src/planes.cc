@@ -122,18 +122,21 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
         // Inside a region, a cell that is planar by itself: its pixels are tested against the
         // region's plane, and when all fit the cell's sums go to the region whole (CAPE
         // refines only at region borders).
-        const Eigen::Vector4f& pl = plane[cand[0]];
+        // Branch-free: an invalid (NaN) pixel fails the comparison.
+        const float nx = plane[cand[0]][0], ny = plane[cand[0]][1], nz = plane[cand[0]][2],
+                    d = plane[cand[0]][3];
+        const int r = cand[0];
         int fit = 0;
         for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
-          const size_t row = static_cast<size_t>(v) * cloud.width;
-          for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
-            const Eigen::Vector3f& q = cloud.points_C[row + u];
-            if (!std::isfinite(q.z())) continue;
-            if (std::abs(pl.head<3>().dot(q) + pl[3]) >
-                std::max(min_tol, 3.0f * SensorSigma(q.z())))
-              continue;
-            seg.pixel_region[row + u] = cand[0];
-            ++fit;
+          const size_t row = static_cast<size_t>(v) * cloud.width + cx * cell;
+          const float* q = cloud.points_C[row].data();
+          int* out = &seg.pixel_region[row];
+          for (int u = 0; u < cell; ++u, q += 3) {
+            const float dist = std::abs(nx * q[0] + ny * q[1] + nz * q[2] + d);
+            const float thr = std::max(min_tol, 3.0f * SensorSigma(q[2]));
+            const bool ok = dist <= thr;
+            out[u] = ok ? r : -1;
+            fit += ok;
           }
         }
         if (fit == static_cast<int>(cell_sums[c].n)) {
