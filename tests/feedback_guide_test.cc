@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "wayfind/feedback/guide.h"
@@ -54,6 +55,21 @@ stack::SceneReport BoxBetweenWalls(double lo, double hi, double wl, double wr) {
     r.planes.push_back(w);
   }
   return r;
+}
+
+TEST(Belt, KeepsTheLastFramesPatternBetweenFramesAndStopsWhenTheSensorIsLost) {
+  // The attitude sensor ticks at 100 Hz between 30 Hz frames: the belt must not blink off.
+  Guide g;
+  const BeltPattern shown = g.Update(0.0, BoxBetweenWalls(-0.2, 0.2, 1.0, -1.0)).belt;
+  ASSERT_GT(*std::max_element(shown.intensity.begin(), shown.intensity.end()), 0.0);
+  for (double t : {0.01, 0.02, 0.03}) {
+    const BeltPattern between = g.Tick(t).belt;
+    EXPECT_EQ(between.intensity, shown.intensity) << t;
+    EXPECT_EQ(between.pulse_hz, shown.pulse_hz) << t;
+  }
+  const GuideOutput lost = g.Tick(5.0);  // no frame for seconds
+  ASSERT_FALSE(lost.speech.empty());
+  EXPECT_EQ(*std::max_element(lost.belt.intensity.begin(), lost.belt.intensity.end()), 0.0);
 }
 
 // What the guide says over four reports of `r` (the way is told once it persists 3 reports).

@@ -129,6 +129,8 @@ GuideOutput Guide::Tick(double t) {
     Say(t, Priority::kDanger, MessageKind::kSensor, "Sensor lost. Stop.", out, "lost",
         Action::kStop);
   }
+  // Between frames the belt keeps what the last frame showed; without frames it stops.
+  if (!sensor_lost_) out.belt = belt_;
   return out;
 }
 
@@ -250,6 +252,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         path.action);
   }
   out.belt = BeltFor(belt);
+  belt_ = out.belt;
   return out;
 }
 

@@ -96,7 +96,8 @@ class Guide {
   explicit Guide(const GuideParams& p = {}) : p_(p) {}
   /// One report at time t (seconds).
   GuideOutput Update(double t, const stack::SceneReport& report);
-  /// No frame at time t: says "Sensor lost" once the timeout has passed.
+  /// No frame at time t: the belt keeps the last frame's pattern; says "Sensor lost" (and the
+  /// belt stops) once the timeout has passed.
   GuideOutput Tick(double t);
 
  private:
@@ -107,6 +108,7 @@ class Guide {
   bool started_ = false;
   double last_valid_t_ = 0;
   bool sensor_lost_ = false;
+  BeltPattern belt_;  // the last frame's, kept by Tick
   bool stairs_near_ = false;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
