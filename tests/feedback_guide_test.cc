@@ -240,6 +240,25 @@ TEST(Wheelchair, AFasterChairIsHeldBackMoreBeforeTheSameHazard) {
   EXPECT_TRUE(adv.Update(0.3, r, 0.5).stop);
 }
 
+TEST(Wheelchair, AHazardMissedInAFrameDoesNotFlipTheStopToGo) {
+  // A box 0.75 m ahead (inside front + margin) that the stack loses every other frame: the
+  // chair stays stopped.
+  WheelchairAdvisor adv;
+  auto with = Clear();
+  stack::ObstacleReport box;
+  box.distance_m = 0.75;
+  box.width_m = 0.4;
+  box.center_G = {0.85, 0.0, 0.2};
+  with.obstacles.push_back(box);
+  const auto without = Clear();
+  int go = 0;
+  for (int i = 0; i < 30; ++i) go += !adv.Update(i / 30.0, i % 2 ? without : with, 0.0).stop;
+  EXPECT_EQ(go, 0);
+  // Gone for good, the way is free again after hazard_hold_s.
+  for (int i = 30; i < 60; ++i) go += !adv.Update(i / 30.0, without, 0.0).stop;
+  EXPECT_GT(go, 10);
+}
+
 TEST(Wheelchair, StopsWithinTheBrakingDistanceAndOnTheWatchdog) {
   WheelchairAdvisor adv;
   auto r = Clear();
@@ -248,15 +267,17 @@ TEST(Wheelchair, StopsWithinTheBrakingDistanceAndOnTheWatchdog) {
   const auto c = adv.Update(0.1, r, 0.5);
   EXPECT_TRUE(c.stop);
   EXPECT_NE(c.reason.find("drop-off"), std::string::npos);
-  r.dropoff = {true, 1.0, 0.9, 0.0};
-  const auto slow = adv.Update(0.2, r, 0.5);
+  // A hazard seen nearer holds for hazard_hold_s (0.5 s) against a farther reading.
+  r.dropoff = {true, 1.1, 0.9, 0.0};
+  EXPECT_TRUE(adv.Update(0.2, r, 0.0).stop);
+  const auto slow = adv.Update(0.7, r, 0.5);
   EXPECT_FALSE(slow.stop);
   EXPECT_LT(slow.speed_limit_mps, 1.0);
-  EXPECT_FALSE(adv.Tick(0.35).stop);     // 150 ms since the last frame
-  EXPECT_TRUE(adv.Tick(0.45).stop);      // 250 ms: the watchdog
+  EXPECT_FALSE(adv.Tick(0.85).stop);     // 150 ms since the last frame
+  EXPECT_TRUE(adv.Tick(0.95).stop);      // 250 ms: the watchdog
   r.ramp = {true, true, 7.1, 1.0, 0.0};  // 1:8, steeper than ADA's 1:12
   r.dropoff = {};
-  EXPECT_TRUE(adv.Update(0.5, r, 0.3).speed_limit_mps < 1.0);
+  EXPECT_TRUE(adv.Update(1.0, r, 0.3).speed_limit_mps < 1.0);
 }
 
 }  // namespace

@@ -71,6 +71,18 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
       break;
     }
   }
+  // A hazard of the last moments that this frame misses (or sees 0.3 m farther or more)
+  // still counts for hazard_hold_s, nearer by what was driven since.
+  if (held_m_ < 1e8) held_m_ -= std::max(0.0, speed) * std::max(0.0, t - held_t_);
+  held_t_ = t;
+  if (held_m_ < hazard - 0.3 && t - held_seen_t_ <= p_.hazard_hold_s) {
+    hazard = held_m_;
+    why = held_why_;
+  } else {
+    held_m_ = hazard;
+    held_why_ = why;
+    held_seen_t_ = t;
+  }
   // What is left to brake in, after the distance covered at the current speed before the
   // command takes effect.
   const double room = hazard - p_.front_m - p_.margin_m - std::max(0.0, speed) * p_.reaction_s;

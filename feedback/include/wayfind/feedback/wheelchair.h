@@ -21,6 +21,9 @@ struct WheelchairParams {
   double watchdog_s = 0.2;
   double reaction_s = 0.1;          // frame age plus the chair's response: travelled before braking
   double lane_half_width_m = 0.45;  // obstacles inside this lane block the way
+  /// Against flapping between STOP and go: a hazard missed in a frame or two (or seen 0.3 m
+  /// farther) is kept this long, brought nearer by the distance driven.
+  double hazard_hold_s = 0.5;
 };
 
 struct WheelchairCommand {
@@ -48,6 +51,9 @@ class WheelchairAdvisor {
   WheelchairParams p_;
   double last_valid_t_ = -1e9;
   WheelchairCommand last_;
+  // The nearest hazard of recent frames (from the camera, as of held_t_), seen at held_seen_t_.
+  double held_m_ = 1e9, held_t_ = -1e9, held_seen_t_ = -1e9;
+  std::string held_why_;
 };
 
 }  // namespace wayfind::feedback
