@@ -119,14 +119,42 @@ TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
   };
   EXPECT_EQ(said(0.0), 1u);
   EXPECT_EQ(said(1.0), 0u);
-  EXPECT_EQ(said(5.0), 1u);  // after the 4 s hold
+  EXPECT_EQ(said(5.0), 0u);   // routine news: not again after the 4 s hold,
+  EXPECT_EQ(said(21.0), 1u);  // but after path_repeat_s (20 s)
   // One noisy report with another way says nothing.
   r.free.right = false;
-  EXPECT_TRUE(g.Update(5.2, r).speech.empty());
+  EXPECT_TRUE(g.Update(21.2, r).speech.empty());
   r.free.right = true;
-  EXPECT_EQ(said(5.3), 0u);
+  EXPECT_EQ(said(21.3), 0u);
   r.free.right = false;
-  EXPECT_EQ(said(5.5), 1u);  // the way changed, and stayed changed
+  EXPECT_EQ(said(21.5), 1u);  // the way changed, and stayed changed
+}
+
+TEST(Guide, ASecondObstacleIsToldThoughItsSentenceIsTheFirstOnes) {
+  // A box told at 1.5 m; walking on, it comes nearer (not told again); then a person 1.9 m
+  // ahead, farther than the box was: another obstacle, told within the 4 s hold.
+  Guide g;
+  int told = 0;
+  auto obstacle_messages = [&](const GuideOutput& o) {
+    int n = 0;
+    for (const auto& m : o.speech) n += m.kind == MessageKind::kObstacle;
+    return n;
+  };
+  double t = 0;
+  for (double d : {1.5, 1.45, 1.4, 1.35, 1.3, 1.25, 1.2}) {
+    auto r = BoxBetweenWalls(-0.2, 0.2, 1.5, -1.5);
+    r.obstacles[0].distance_m = d;
+    told += obstacle_messages(g.Update(t, r));
+    t += 0.1;
+  }
+  EXPECT_EQ(told, 1);
+  for (int i = 0; i < 4; ++i) {
+    auto r = BoxBetweenWalls(-0.2, 0.2, 1.5, -1.5);
+    r.obstacles[0].distance_m = 1.9;
+    told += obstacle_messages(g.Update(t, r));
+    t += 0.1;
+  }
+  EXPECT_EQ(told, 2);
 }
 
 TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {

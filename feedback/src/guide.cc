@@ -246,10 +246,22 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
       obstacle_front, left_way, r.free.ahead && !obstacle_front, right_way, wall_left, wall_right);
   path_streak_ = path.text == path_pending_ ? path_streak_ + 1 : 1;
   path_pending_ = path.text;
+  if (front) {
+    if (front->distance_m > obstacle_d_ + 0.5 || t - obstacle_t_ > 1.0) ++obstacle_id_;
+    obstacle_d_ = front->distance_m;
+    obstacle_t_ = t;
+  }
   if (!danger && path_streak_ >= p_.path_confirm_frames) {
-    Say(t, obstacle_front ? Priority::kWarning : Priority::kInfo,
-        obstacle_front ? MessageKind::kObstacle : MessageKind::kPath, path.text, out, "",
-        path.action);
+    if (obstacle_front) {
+      Say(t, Priority::kWarning, MessageKind::kObstacle, path.text, out,
+          path.text + "#" + std::to_string(obstacle_id_), path.action);
+      way_text_ = path.text;
+    } else if (path.text != way_text_ || t - way_t_ >= p_.path_repeat_s) {
+      // Routine: the same way as last told (no obstacle between) only after path_repeat_s.
+      Say(t, Priority::kInfo, MessageKind::kPath, path.text, out, "", path.action);
+      way_text_ = path.text;
+      way_t_ = t;
+    }
   }
   out.belt = BeltFor(belt);
   belt_ = out.belt;

@@ -83,6 +83,9 @@ struct GuideParams {
   int ramp_confirm_frames = 3;  // a ramp is told once seen this many reports running, one way
   double bump_warn_m = 2.5;     // a bump (a cable, a threshold) in the way is told within this
   int bump_confirm_frames = 3;  // ... once seen this many reports running
+  // The way with nothing in front ("available way is ...") is routine: the same sentence is
+  // repeated only after this long (a change is told at once).
+  double path_repeat_s = 20.0;
 };
 
 struct GuideOutput {
@@ -119,6 +122,13 @@ class Guide {
   double pass_side_t_ = -1e9;
   std::string path_pending_;  // the Table I sentence of the last reports, and how many running
   int path_streak_ = 0;
+  // The obstacle in front being told about: its distance in the last report and when it was
+  // seen; one that appears farther than it (an obstacle does not recede from a walker coming
+  // closer) or after a gap is another obstacle, told even within hold_s.
+  int obstacle_id_ = 0;
+  std::string way_text_;  // the way (Table I) last told, obstacle or not, and when
+  double way_t_ = -1e9;
+  double obstacle_d_ = 1e9, obstacle_t_ = -1e9;
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[kMessageKinds];
