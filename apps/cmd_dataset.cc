@@ -21,18 +21,6 @@ struct DatasetArgs {
   int jobs = 1;
 };
 
-void Progress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
-              double fps) {
-  static const bool tty = isatty(2);
-  if (!tty && done != total && done % 30 != 0) return;
-  const int width = 30;
-  const int fill = total ? static_cast<int>(width * done / total) : width;
-  std::cerr << (tty ? "\r" : "") << "[" << seq << "/" << nseq << "] " << name << " ["
-            << std::string(fill, '=') << std::string(width - fill, ' ') << "] " << done << "/"
-            << total << " frames, " << static_cast<int>(fps) << " fps" << (tty ? "   " : "\n")
-            << std::flush;
-}
-
 int Run(const DatasetArgs& a) {
   std::vector<std::string> names;
   for (const auto& s : a.scenarios) {
@@ -83,7 +71,7 @@ int Run(const DatasetArgs& a) {
     const auto ts = std::chrono::steady_clock::now();
     opt.progress = [&](uint64_t done, uint64_t total) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
-      Progress(sc.name, k + 1, scenarios.size(), done, total, s > 0 ? done / s : 0);
+      PrintProgress(sc.name, k + 1, scenarios.size(), done, total, s > 0 ? done / s : 0);
     };
     try {
       const auto r = sim::WriteSequence(sc, (std::filesystem::path(a.out) / sc.name).string(), opt);

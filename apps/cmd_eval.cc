@@ -1,5 +1,6 @@
 // wayfind eval: runs the stack on dataset folders with labels and truth; prints a table and
 // writes JSON and pseudo-coloured segmentation images. The measures are in eval.h.
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -78,7 +79,7 @@ void WriteLabelPicture(const EvalArgs& a, const eval::FrameTruth& f, const stack
 
 // One sequence through a session and the measures; its summary for the JSON, or throws.
 json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std::string& dir,
-                  eval::Totals& T) {
+                  size_t seq_index, size_t seq_count, eval::Totals& T) {
   auto seq = std::make_unique<sensors::TumSequence>(dir);
   if (!fs::exists(fs::path(dir) / "groundtruth.txt") || !fs::exists(fs::path(dir) / "truth.json")) {
     throw std::runtime_error(
@@ -107,6 +108,7 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
   f.name = fs::path(dir).filename().string();
   std::ostream* verbose = a.verbose ? &std::cout : nullptr;
   eval::Counter seq_stairs;
+  const auto started = std::chrono::steady_clock::now();
   while (seq->Next(frame)) {
     // Truth by time stamp, never by position: a missing pose is an error, not a shift.
     const eval::Pose* pose = eval::PoseAt(gt, frame.stamp_ns);
@@ -142,6 +144,11 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
     eval::AddObjects(f, r, T, verbose);
     eval::AddDropoffs(f, r, T, verbose);
     if (!a.images.empty() && (fi - 1) % a.images_every == 0) WriteLabelPicture(a, f, r);
+    if (!verbose) {
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      PrintProgress(f.name, seq_index + 1, seq_count, fi, seq->size(), s > 0 ? fi / s : 0);
+    }
   }
   return {{"sequence", f.name},
           {"frames", fi},
@@ -165,9 +172,10 @@ int Run(const EvalArgs& a) {
   if (!FindSequences(a.datasets, seqs)) return 1;
   eval::Totals T;
   json per_seq = json::array();
-  for (const auto& dir : seqs) {
+  for (size_t k = 0; k < seqs.size(); ++k) {
+    const std::string& dir = seqs[k];
     try {
-      per_seq.push_back(EvalSequence(a, params, dir, T));
+      per_seq.push_back(EvalSequence(a, params, dir, k, seqs.size(), T));
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;

@@ -44,6 +44,11 @@ void AddCameraOverrideOptions(CLI::App* cmd, std::string& camera, std::string& n
 /// Throws std::exception with the reason.
 sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& color = "");
 
+/// "[seq/nseq] name [=====     ] done/total frames, fps" on stderr: redrawn in place on a
+/// terminal, else a line every 30 frames and at the end.
+void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
+                   double fps);
+
 void SetExitCode(int code);
 int ExitCode();
 

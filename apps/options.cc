@@ -1,4 +1,6 @@
 // Options and openings shared by several subcommands.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -86,6 +88,18 @@ bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltL
     return false;
   }
   return true;
+}
+
+void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
+                   double fps) {
+  static const bool tty = isatty(2);
+  if (!tty && done != total && done % 30 != 0) return;
+  const int width = 30;
+  const int fill = total ? static_cast<int>(width * done / total) : width;
+  std::cerr << (tty ? "\r" : "") << "[" << seq << "/" << nseq << "] " << name << " ["
+            << std::string(fill, '=') << std::string(width - fill, ' ') << "] " << done << "/"
+            << total << " frames, " << static_cast<int>(fps) << " fps" << (tty ? "   " : "\n")
+            << std::flush;
 }
 
 }  // namespace wayfind::apps
