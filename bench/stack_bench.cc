@@ -4,7 +4,8 @@
 // SACSegmentation + EuclideanClusterExtraction. Each baseline runs twice: on the very cloud
 // the stack works on (the stack's own DepthToCloud, downsampled as the stack is: equal input)
 // and on the full-resolution cloud. All times are the thread's CPU time; building the PCL
-// clouds is not timed. Frames come from the simulator (Kinect v1 noise).
+// clouds is not timed. Frames come from the simulator (Kinect v1 noise). PCL runs with one
+// OpenMP thread, as the stack runs on one core.
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/filters/voxel_grid.h>
@@ -19,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -130,6 +132,12 @@ auto Timed(std::vector<double>& ms, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // One core for everyone: PCL's OpenMP threads would spin-wait on this thread's clock, and
+  // libgomp reads OMP_NUM_THREADS when it loads, so the program restarts itself with it set.
+  if (!std::getenv("OMP_NUM_THREADS")) {
+    setenv("OMP_NUM_THREADS", "1", 1);
+    execv("/proc/self/exe", argv);  // on failure, go on as we are
+  }
   setenv("LP_NUM_THREADS", "1", 0);
   CLI::App app{"wayfind-bench: the stack per frame against a PCL baseline on the same frames"};
   std::string scenario = "walk_tour", json_out;
