@@ -12,39 +12,31 @@
 
 namespace wayfind::stack::internal {
 
-PlaneFit Fit(const Sums& s) {
+namespace {
+
+// The plane of `s`: the covariance in double (the sums are raw), its eigen problem solved in
+// Scalar. Float resolves a cell's few millimetres of noise against its centimetres of spread.
+template <typename Scalar>
+PlaneFit FitIn(const Sums& s) {
   PlaneFit f;
   if (s.n < 3) return f;
   f.mean = s.s / s.n;
   const Eigen::Matrix3d cov = s.ss / s.n - f.mean * f.mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(cov);
-  f.normal = es.eigenvectors().col(0).normalized();
-  f.mse = std::max(0.0, es.eigenvalues()[0]);
-  f.second = std::max(0.0, es.eigenvalues()[1]);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 3, 3>> es;
+  es.computeDirect(cov.cast<Scalar>());
+  f.normal = es.eigenvectors().col(0).template cast<double>().normalized();
+  f.mse = std::max(0.0, static_cast<double>(es.eigenvalues()[0]));
+  f.second = std::max(0.0, static_cast<double>(es.eigenvalues()[1]));
   if (f.normal.dot(f.mean) > 0) f.normal = -f.normal;
   f.d = -f.normal.dot(f.mean);
   return f;
 }
+
+}  // namespace
+
+PlaneFit Fit(const Sums& s) { return FitIn<double>(s); }
 
 namespace {
-
-// A cell's fit: the covariance in double (its sums are raw), its eigen problem in float,
-// which resolves a cell's few millimetres of noise against its centimetres of spread.
-PlaneFit FitCell(const Sums& s) {
-  PlaneFit f;
-  if (s.n < 3) return f;
-  f.mean = s.s / s.n;
-  const Eigen::Matrix3f cov = (s.ss / s.n - f.mean * f.mean.transpose()).cast<float>();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-  es.computeDirect(cov);
-  f.normal = es.eigenvectors().col(0).cast<double>().normalized();
-  f.mse = std::max(0.0f, es.eigenvalues()[0]);
-  f.second = std::max(0.0f, es.eigenvalues()[1]);
-  if (f.normal.dot(f.mean) > 0) f.normal = -f.normal;
-  f.d = -f.normal.dot(f.mean);
-  return f;
-}
 
 // Pixels farther than this from a plane may still be on it (model error, edges).
 constexpr double kMinPixelTol = 0.012;
@@ -290,7 +282,7 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   const double min_points = 0.6 * cell * cell;
   for (size_t c = 0; c < cell_sums.size(); ++c) {
     if (cell_sums[c].n < min_points) continue;
-    fits[c] = FitCell(cell_sums[c]);
+    fits[c] = FitIn<float>(cell_sums[c]);  // cells in float
     const double sig = std::max(0.002, 1.5 * SensorSigma(fits[c].mean.z()));
     if (fits[c].mse < sig * sig) {
       planar[c] = 1;
