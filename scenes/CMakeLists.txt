@@ -6,7 +6,8 @@ add_library(wayfind_scenes
   src/loader.cc
   src/yaml_fields.cc
   src/mesh_io.cc
-  src/truth_io.cc)
+  src/truth_io.cc
+  src/families.cc)
 add_library(wayfind::scenes ALIAS wayfind_scenes)
 target_include_directories(wayfind_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wayfind_scenes

@@ -140,3 +140,6 @@ else()
                    -DEXPECT_CODE=3 -DEXPECT_ERR=built\ without\ OpenNI2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
   set_tests_properties(cli_live_without_openni PROPERTIES LABELS unit)
 endif()
+
+wayfind_unit_test(scene_families_test scene_families_test.cc)
+target_link_libraries(scene_families_test PRIVATE wayfind::scenes wayfind::sim)

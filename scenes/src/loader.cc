@@ -203,10 +203,11 @@ class Builder {
 
   void Element(const YAML::Node& node, const std::string& where) {
     Fields f(node, origin_, where);
-    const std::string type = f.Choice("type",
-                                      {"corridor", "doorway", "ramp", "stairs", "box", "cylinder",
-                                       "bump", "dropoff", "rough", "mesh", "floor", "wall"},
-                                      "");
+    const std::string type =
+        f.Choice("type",
+                 {"corridor", "doorway", "ramp", "stairs", "box", "cylinder", "bump", "dropoff",
+                  "rough", "mesh", "floor", "wall", "table", "chair"},
+                 "");
     pos_ = f.Vec3("position", Vector3d::Zero());
     yaw_ = f.Number("yaw_deg", 0.0) * kDeg;
     const size_t first = scene_.triangles.size();
@@ -358,6 +359,41 @@ class Builder {
       t.yaw_rad = yaw_;
       t.height_m = size.z();
       t.traversable = bump;
+      scene_.truth.obstacles.push_back(t);
+    } else if (type == "table" || type == "chair") {
+      // Furniture on legs, one obstacle: the floor under it is seen between the legs.
+      const bool chair = type == "chair";
+      const Vector3d size = f.Vec3("size");  // x, y and the seat or top height
+      if (size.minCoeff() <= 0) f.Fail("size", "all components must be positive");
+      const double leg = f.Positive("leg", chair ? 0.03 : 0.05);
+      const double top = f.Positive("top", chair ? 0.04 : 0.03);
+      const double back = chair ? f.NonNegative("back_height", 0.45) : 0.0;
+      if (2 * leg >= std::min(size.x(), size.y()) || top >= size.z()) {
+        f.Fail("size", "too small for its legs and top");
+      }
+      if (back > 2) f.Fail("back_height", "at most 2 m");
+      const Vector3f h = (size / 2).cast<float>();
+      const float H = static_cast<float>(size.z()), T = static_cast<float>(top);
+      const float l = static_cast<float>(leg);
+      mb.Box({-h.x(), -h.y(), H - T}, {h.x(), h.y(), H}, C::kObstacle, true);
+      for (const float sx : {-1.0f, 1.0f}) {
+        for (const float sy : {-1.0f, 1.0f}) {
+          const float x0 = sx < 0 ? -h.x() : h.x() - l, y0 = sy < 0 ? -h.y() : h.y() - l;
+          mb.Box({x0, y0, 0}, {x0 + l, y0 + l, H - T}, C::kObstacle);
+        }
+      }
+      if (back > 0) {  // the back rest along the chair's -x side
+        mb.Box({-h.x(), -h.y(), H}, {-h.x() + l, h.y(), H + static_cast<float>(back)},
+               C::kObstacle);
+      }
+      ObstacleTruth t;
+      t.instance = inst;
+      t.kind = type;
+      const double zt = size.z() + back;
+      t.center_W = ToWorld(Vector3d(0, 0, zt / 2));
+      t.size_m = {size.x(), size.y(), zt};
+      t.yaw_rad = yaw_;
+      t.height_m = zt;
       scene_.truth.obstacles.push_back(t);
     } else if (type == "cylinder") {
       const double r = f.Positive("radius");

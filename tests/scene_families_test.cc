@@ -1,0 +1,142 @@
+// Scene families: reproducible, loadable, with the truth each family promises and a walker
+// path that clears every obstacle and hole.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "wayfind/scenes/families.h"
+#include "wayfind/scenes/scene.h"
+#include "wayfind/sim/scenario.h"
+
+namespace wayfind {
+namespace {
+
+using scenes::FamilyNames;
+using scenes::GenerateSequence;
+
+// Writes a sequence's two files under `dir` as `scenes generate` does, and loads the scenario.
+sim::Scenario Load(const scenes::GeneratedSequence& g, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "scenes");
+  std::ofstream(dir / "scenes" / (g.name + ".yaml")) << g.scene_yaml;
+  return sim::LoadScenarioFromString(g.scenario_yaml, (dir / (g.name + ".yaml")).string(),
+                                     dir.string());
+}
+
+// Distance from p to the segment a-b in the horizontal plane.
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double t =
+      d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+TEST(SceneFamilies, OneFamilySeedAndIndexGiveTheSameBytes) {
+  for (const auto& f : FamilyNames()) {
+    for (int i = 0; i < 5; ++i) {
+      const auto a = GenerateSequence(f, 7, i), b = GenerateSequence(f, 7, i);
+      EXPECT_EQ(a.scene_yaml, b.scene_yaml) << a.name;
+      EXPECT_EQ(a.scenario_yaml, b.scenario_yaml) << a.name;
+    }
+    EXPECT_NE(GenerateSequence(f, 7, 0).scene_yaml, GenerateSequence(f, 8, 0).scene_yaml) << f;
+    EXPECT_NE(GenerateSequence(f, 7, 0).scene_yaml, GenerateSequence(f, 7, 1).scene_yaml) << f;
+  }
+}
+
+TEST(SceneFamilies, UnknownFamilyIsRefusedWithTheList) {
+  try {
+    GenerateSequence("stair", 1, 0);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("stairs, ramps"), std::string::npos) << e.what();
+  }
+}
+
+// Every family over many seeds: both files load, the family's hazard is in the truth, the
+// drawn ranges hold, and the walker's path keeps clear of obstacles and holes.
+TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("wayfind_families_" + std::to_string(::getpid()));
+  int stairs_up = 0, stairs_down = 0, wheelchairs = 0;
+  for (const auto& f : FamilyNames()) {
+    for (int i = 0; i < 40; ++i) {
+      const auto g = GenerateSequence(f, 1000, i);
+      SCOPED_TRACE(g.summary);
+      sim::Scenario s;
+      ASSERT_NO_THROW(s = Load(g, dir)) << g.scenario_yaml;
+      const auto& t = s.scene.truth;
+      EXPECT_GE(s.walker.camera_height_m, 0.8);
+      EXPECT_LE(s.walker.camera_height_m, 1.8);
+      EXPECT_GE(s.walker.camera_pitch_deg, 0);
+      EXPECT_LE(s.walker.camera_pitch_deg, 60);
+      wheelchairs += s.walker.type == sim::WalkerParams::Type::kWheelchair;
+      if (f == "stairs") {
+        ASSERT_EQ(t.stairs.size(), 1u);
+        const auto& st = t.stairs[0];
+        EXPECT_GE(st.steps, 1);
+        EXPECT_LE(st.steps, 16);
+        EXPECT_GE(st.riser_m, 0.10);
+        EXPECT_LE(st.riser_m, 0.20);
+        EXPECT_GE(st.tread_m, 0.25);
+        EXPECT_LE(st.tread_m, 0.38);
+        (st.up ? stairs_up : stairs_down)++;
+      }
+      if (f == "ramps") {
+        ASSERT_FALSE(t.ramps.empty());
+        for (const auto& r : t.ramps) {
+          EXPECT_GE(r.rise_m / r.run_m, 1 / 20.0 - 1e-9);
+          EXPECT_LE(r.rise_m / r.run_m, 1 / 6.0 + 1e-9);
+          if (s.walker.type == sim::WalkerParams::Type::kWheelchair) {
+            EXPECT_LE(r.slope_deg, s.walker.max_climb_deg);  // a chair can climb it
+          }
+        }
+      }
+      if (f == "dropoffs") {
+        EXPECT_EQ(t.dropoffs.size(), 1u);
+      }
+      if (f == "clutter") {
+        EXPECT_FALSE(t.obstacles.empty());
+      }
+      // The path: start, waypoints, goal; horizontal clearance from every solid obstacle's
+      // bounding circle and from every hole.
+      std::vector<Eigen::Vector2d> path = {s.start_W.head<2>()};
+      for (const auto& w : s.waypoints_W) path.push_back(w.head<2>());
+      for (const auto& o : t.obstacles) {
+        if (o.traversable) continue;
+        // Distance to the footprint: a circle for cylinders, else the turned rectangle.
+        const Eigen::Rotation2Dd to_local(-o.yaw_rad);
+        double nearest = 1e9;
+        for (size_t k = 1; k < path.size(); ++k) {
+          for (double u = 0; u <= 1; u += 0.01) {
+            const Eigen::Vector2d q =
+                to_local * ((1 - u) * path[k - 1] + u * path[k] - o.center_W.head<2>());
+            const double d = o.kind == "cylinder"
+                                 ? q.norm() - o.size_m.x() / 2
+                                 : std::hypot(std::max(std::abs(q.x()) - o.size_m.x() / 2, 0.0),
+                                              std::max(std::abs(q.y()) - o.size_m.y() / 2, 0.0));
+            nearest = std::min(nearest, d);
+          }
+        }
+        // The pedestrian is a 0.25 m cylinder, the wheelchair 0.35 m long from its centre.
+        EXPECT_GT(nearest, 0.35) << o.kind << " at " << o.center_W.transpose();
+      }
+      for (const auto& d : t.dropoffs) {
+        if (d.kind != "hole") continue;
+        const Eigen::Vector2d a = d.edge_a_W.head<2>(), b = d.edge_b_W.head<2>();
+        for (const auto& p : path) {
+          EXPECT_GT(SegmentDistance(p, a, b), 0.3);
+        }
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
+  EXPECT_GT(stairs_up, 5);
+  EXPECT_GT(stairs_down, 5);
+  EXPECT_GT(wheelchairs, 5);
+}
+
+}  // namespace
+}  // namespace wayfind
