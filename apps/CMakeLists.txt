@@ -25,7 +25,7 @@ target_link_libraries(wayfind_eval PUBLIC wayfind::stack wayfind::scenes wayfind
                                           nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 wayfind_warnings(wayfind_eval)
 
-add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc cmd_noise_stats.cc options.cc)
+add_executable(wayfind main.cc cmd_scenes.cc cmd_render.cc cmd_dataset.cc cmd_eval.cc cmd_detect.cc cmd_run.cc cmd_replay.cc cmd_live.cc cmd_noise_stats.cc cmd_sweep.cc options.cc)
 target_link_libraries(wayfind PRIVATE wayfind_session wayfind_eval wayfind_loop wayfind_live wayfind::scenes wayfind::sim wayfind::stack
                                       wayfind::feedback wayfind::sensors CLI11::CLI11
                                       nlohmann_json::nlohmann_json)

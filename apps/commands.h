@@ -20,6 +20,7 @@ void RegisterRun(CLI::App& app);
 void RegisterReplay(CLI::App& app);
 void RegisterLive(CLI::App& app);
 void RegisterNoiseStats(CLI::App& app);
+void RegisterSweep(CLI::App& app);
 
 /// --belt DEVICE on `cmd`, into `path` (docs/belt.md).
 void AddBeltOption(CLI::App* cmd, std::string& path);

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   wayfind::apps::RegisterReplay(app);
   wayfind::apps::RegisterLive(app);
   wayfind::apps::RegisterNoiseStats(app);
+  wayfind::apps::RegisterSweep(app);
 
   // Bare `wayfind` and `wayfind help` show the help rather than an error about it.
   if (argc == 1 || (argc == 2 && std::string(argv[1]) == "help")) {
