@@ -25,8 +25,8 @@ struct SweepArgs {
 double SegmentDistance2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                         const Eigen::Vector3d& b) {
   const Eigen::Vector2d q = p.head<2>(), u = a.head<2>(), d = b.head<2>() - u;
-  const double t = d.squaredNorm() > 0 ? std::clamp((q - u).dot(d) / d.squaredNorm(), 0.0, 1.0)
-                                       : 0.0;
+  const double t =
+      d.squaredNorm() > 0 ? std::clamp((q - u).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
   return (u + t * d - q).norm();
 }
 
@@ -39,10 +39,10 @@ bool DangerIsTrue(const scenes::SceneTruth& t, const Eigen::Vector3d& p, double 
   for (const auto& s : t.stairs) {
     // A stair is "down" from the side its top is on: walking along direction_W for a stair
     // going down, against it for one going up.
-    const Eigen::Vector3d top_edge =
-        s.up ? s.first_edge_W + s.direction_W * (s.steps - 1) * s.tread_m +
-                   Eigen::Vector3d(0, 0, s.steps * s.riser_m)
-             : s.first_edge_W;
+    const Eigen::Vector3d top_edge = s.up ? s.first_edge_W +
+                                                s.direction_W * (s.steps - 1) * s.tread_m +
+                                                Eigen::Vector3d(0, 0, s.steps * s.riser_m)
+                                          : s.first_edge_W;
     const Eigen::Vector3d side = Eigen::Vector3d(-s.direction_W.y(), s.direction_W.x(), 0);
     const Eigen::Vector3d a = top_edge + side * s.width_m / 2, b = top_edge - side * s.width_m / 2;
     // Standing above it: at or higher than the top (0.3 m of tolerance for the body height).
@@ -66,7 +66,8 @@ int Sweep(const SweepArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   int reached = 0, collisions = 0, falls = 0, dangers = 0, false_dangers = 0, cannot_see = 0;
   double minutes = 0;
-  std::cout << std::left << std::setw(28) << "scenario" << " goal  coll fall  danger false  "
+  std::cout << std::left << std::setw(28) << "scenario"
+            << " goal  coll fall  danger false  "
             << "cannot-see  min\n";
   for (size_t k = 0; k < names.size(); ++k) {
     sim::Scenario sc;
@@ -78,8 +79,8 @@ int Sweep(const SweepArgs& a) {
       return 1;
     }
     LoopOptions opt;
-    opt.user = sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair
-                                                                       : User::kGuide;
+    opt.user =
+        sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
     LoopResult res;
     try {
       res = RunClosedLoop(sc, opt);
@@ -110,10 +111,11 @@ int Sweep(const SweepArgs& a) {
     false_dangers += fd;
     cannot_see += cs;
     minutes += min;
-    std::cout << std::left << std::setw(28) << sc.name << " " << (res.goal_reached ? "yes " : "NO  ")
-              << std::right << std::setw(5) << res.collisions << std::setw(5) << res.falls
-              << std::setw(8) << d << std::setw(6) << fd << std::setw(12) << cs << std::setw(6)
-              << std::fixed << std::setprecision(2) << min << std::defaultfloat << "\n";
+    std::cout << std::left << std::setw(28) << sc.name << " "
+              << (res.goal_reached ? "yes " : "NO  ") << std::right << std::setw(5)
+              << res.collisions << std::setw(5) << res.falls << std::setw(8) << d << std::setw(6)
+              << fd << std::setw(12) << cs << std::setw(6) << std::fixed << std::setprecision(2)
+              << min << std::defaultfloat << "\n";
     rows.push_back({{"scenario", sc.name},
                     {"walker", opt.user == User::kGuide ? "pedestrian" : "wheelchair"},
                     {"goal_reached", res.goal_reached},
@@ -129,26 +131,24 @@ int Sweep(const SweepArgs& a) {
   std::cout << "total: " << names.size() << " scenarios, goal reached in " << reached << ", "
             << collisions << " collisions, " << falls << " falls, " << dangers
             << " danger messages of which " << false_dangers << " false (" << fpm
-            << " a minute over " << minutes << " min), " << cannot_see
-            << " 'cannot see' dangers\n";
+            << " a minute over " << minutes << " min), " << cannot_see << " 'cannot see' dangers\n";
   if (!a.json.empty()) {
-    const nlohmann::json out = {
-        {"scenarios", rows},
-        {"total",
-         {{"scenarios", names.size()},
-          {"goal_reached", reached},
-          {"collisions", collisions},
-          {"falls", falls},
-          {"danger_messages", dangers},
-          {"false_danger_messages", false_dangers},
-          {"false_danger_messages_per_min", fpm},
-          {"cannot_see_messages", cannot_see},
-          {"minutes", minutes}}},
-        {"provenance",
-         {{"program", std::string("wayfind ") + WAYFIND_VERSION},
-          {"shard", a.shard.empty() ? "all" : a.shard},
-          {"danger_true_within_m", a.near_m},
-          {"camera", a.camera.empty() ? "each scenario's" : a.camera}}}};
+    const nlohmann::json out = {{"scenarios", rows},
+                                {"total",
+                                 {{"scenarios", names.size()},
+                                  {"goal_reached", reached},
+                                  {"collisions", collisions},
+                                  {"falls", falls},
+                                  {"danger_messages", dangers},
+                                  {"false_danger_messages", false_dangers},
+                                  {"false_danger_messages_per_min", fpm},
+                                  {"cannot_see_messages", cannot_see},
+                                  {"minutes", minutes}}},
+                                {"provenance",
+                                 {{"program", std::string("wayfind ") + WAYFIND_VERSION},
+                                  {"shard", a.shard.empty() ? "all" : a.shard},
+                                  {"danger_true_within_m", a.near_m},
+                                  {"camera", a.camera.empty() ? "each scenario's" : a.camera}}}};
     try {
       sensors::WriteFileAtomic(a.json, out.dump(2) + "\n");
     } catch (const std::exception& e) {
@@ -164,7 +164,8 @@ int Sweep(const SweepArgs& a) {
 void RegisterSweep(CLI::App& app) {
   static SweepArgs args;
   auto* cmd = app.add_subcommand(
-      "sweep", "Run many scenarios in the closed loop and score goals, collisions, falls and dangers");
+      "sweep",
+      "Run many scenarios in the closed loop and score goals, collisions, falls and dangers");
   cmd->add_option("SCENARIO", args.scenarios, "Scenario files or bundled names")->required();
   cmd->add_option("--shard", args.shard, "Only shard i of N (0-based) of the list, as i/N");
   cmd->add_option("--json", args.json, "Write per-scenario results and totals as JSON");

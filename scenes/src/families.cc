@@ -328,6 +328,8 @@ class Chain {
   std::vector<Point> waypoints_, lights_;
 };
 
+constexpr double kBeyond = 6.0;  // ground past the goal, beyond a depth camera's range
+
 struct Walker {
   bool wheelchair = false;
   double speed = 1.2, height = 1.3, pitch = 20;
@@ -371,10 +373,15 @@ void Approach(Chain& c, Rng& r, Built& b, double length) {
   }
 }
 
-// The last stretch, closed by a wall half the time.
-void FlatEnd(Chain& c, Rng& r, double lo, double hi) {
+// The last stretch, the goal 0.7 m before its end: closed by a wall half the time, else
+// the corridor goes on past the camera's range (no floor ending in a void, which no real
+// place has and which a depth camera sees as a drop).
+void FlatEnd(Chain& c, Rng& r, Built& b, double lo, double hi) {
   const double length = r.U(lo, hi);
-  c.Flat(length, r.Chance(0.5));
+  const bool closed = r.Chance(0.5);
+  c.Flat(length, closed);
+  GoalAtFront(c, b, 0.7);
+  if (!closed) c.Flat(kBeyond, true);
 }
 
 void StairsFamily(Chain& c, Rng& r, Built& b) {
@@ -385,10 +392,7 @@ void StairsFamily(Chain& c, Rng& r, Built& b) {
   const double nosing = r.Chance(0.4) ? r.U(0.01, 0.03) : 0.0;
   const bool open = r.Chance(0.3);
   c.Stairs(up, n, riser, tread, nosing, open);
-  const bool wall = r.Chance(0.5);
-  const double landing = r.U(1.2, 3.0);
-  c.Flat(landing, wall);
-  GoalAtFront(c, b, 0.7);
+  FlatEnd(c, r, b, 1.2, 3.0);  // a landing, or a wall after
   b.description = std::string("stairs ") + (up ? "up" : "down");
 }
 
@@ -417,8 +421,7 @@ void RampsFamily(Chain& c, Rng& r, Built& b) {
     const double riser = r.U(0.12, 0.18), tread = r.U(0.27, 0.35);
     c.Stairs(up, n, riser, tread, 0.0, false);
   }
-  FlatEnd(c, r, 1.5, 3.0);
-  GoalAtFront(c, b, 0.7);
+  FlatEnd(c, r, b, 1.5, 3.0);
   b.description = "ramps";
 }
 
@@ -433,12 +436,13 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
               .F("position", Vec(c.x, 0, c.z))
               .F("width", c.W)
               .F("drop", drop)
-              .F("lower_length", 2.5));
+              .F("lower_length", kBeyond));
     c.Note("platform edge " + Num(drop) + " m");
-    GoalAtFront(c, b, r.U(0.9, 1.4));
+    // The goal short of where the guide tells the walker to stop (2.5 m).
+    GoalAtFront(c, b, r.U(2.7, 3.2));
   } else if (kind == 1) {
     c.Flat(r.U(2.5, 5.0));
-    const double drop = r.U(0.08, 0.18), lower = r.U(2.0, 4.0);
+    const double drop = r.U(0.08, 0.18), lower = r.U(2.0, 4.0) + kBeyond;
     c.Add(El("dropoff")
               .F("kind", "edge")
               .F("position", Vec(c.x, 0, c.z))
@@ -449,7 +453,7 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
     c.Waypoint(c.x - 0.3, 0);
     c.x += lower;
     c.z -= drop;
-    GoalAtFront(c, b, 0.8);
+    GoalAtFront(c, b, kBeyond);
   } else {
     // A hole beside the lane: a floor patch holding it against one wall, a strip of floor
     // along the other, the lane through the strip.
@@ -475,8 +479,7 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
     c.y_walk = strip_c;
     c.x += patch_x;
     c.Note("hole " + Num(hole_x) + " x " + Num(hole_y) + " m, " + Num(drop) + " m deep");
-    FlatEnd(c, r, 1.5, 3.0);
-    GoalAtFront(c, b, 0.7);
+    FlatEnd(c, r, b, 1.5, 3.0);
   }
   b.description = "drop-off";
 }
@@ -485,8 +488,7 @@ void ClutterFamily(Chain& c, Rng& r, Built& b) {
   c.W = r.U(1.6, 4.0);
   c.Flat(r.U(0.5, 1.0));
   c.Clutter(r.U(6.0, 10.0), 0.9);
-  FlatEnd(c, r, 1.0, 2.0);
-  GoalAtFront(c, b, 0.7);
+  FlatEnd(c, r, b, 1.0, 2.0);
   b.description = "clutter";
 }
 
@@ -564,9 +566,8 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
     c.ceiling = true;
     c.Light(c.x + 2.5, r.U(-1, 1));
     c.Light(c.x + 5.5, r.U(-1, 1));
-    FlatEnd(c, r, 6.0, 10.0);
+    FlatEnd(c, r, b, 6.0, 10.0);
     c.Note("hall " + Num(c.W) + " m wide");
-    GoalAtFront(c, b, 0.8);
   }
   b.description = "junction";
 }
