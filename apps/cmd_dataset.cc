@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -17,6 +18,7 @@ struct DatasetArgs {
   std::string out;
   int64_t frames = -1;
   std::string shard;
+  double camera_rate_hz = 0;  // 0: the scenario's
   std::string camera, noise;  // empty: the scenario's
   int jobs = 1;
 };
@@ -53,6 +55,17 @@ int Run(const DatasetArgs& a) {
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
+    }
+    if (a.camera_rate_hz > 0) {
+      // Fewer frames over the whole walk: the physics and the attitude sensor keep their rates.
+      auto& sc = scenarios.back();
+      const double ratio = sc.physics_rate_hz / a.camera_rate_hz;
+      if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
+        std::cerr << "error: --camera-rate " << a.camera_rate_hz << " must divide " << sc.name
+                  << "'s physics rate of " << sc.physics_rate_hz << " Hz\n";
+        return 2;
+      }
+      sc.camera_rate_hz = a.camera_rate_hz;
     }
   }
   std::error_code ec;
@@ -113,6 +126,10 @@ void RegisterDataset(CLI::App& app) {
       ->check(CLI::Range(int64_t{1}, int64_t{100000000}));
   cmd->add_option("--shard", args.shard,
                   "Only shard i of N (0-based) of the scenario list, as i/N");
+  cmd->add_option("--camera-rate", args.camera_rate_hz,
+                  "Camera frames a second instead of the scenario's (a divisor of its physics "
+                  "rate, 600 Hz by default: 5, 10, 15, 30...), to sample whole walks sparsely")
+      ->check(FiniteRange(0.1, 1000));
   cmd->add_option("--jobs", args.jobs,
                   "Threads rendering each sequence's frames (one per core); the files are "
                   "byte for byte those of one job")

@@ -202,6 +202,16 @@ void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
       match = &rt;
     }
   }
+  // False ramps: frames with no ramp in view within 4 m ahead.
+  bool ramp_near = false;
+  for (const auto& rt : f.truth->ramps) {
+    const Eigen::Vector3d s0 = f.ToG(rt.start_W), s1 = f.ToG(rt.end_W);
+    if (std::min(s0.x(), s1.x()) < 4.0 && std::max(s0.x(), s1.x()) > -0.5) ramp_near = true;
+  }
+  if (!ramp_near && ramp_px < 50) {
+    T.ramps_false.total++;
+    T.ramps_false.hit += r.ramp.found;
+  }
   if (!ramp_ahead) return;
   T.ramps_detect.total++;
   const double truth_deg = match ? match->slope_deg : 0.0;
@@ -306,6 +316,27 @@ void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
 void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                  std::ostream* verbose) {
   const sensors::Intrinsics& k = f.frame->intrinsics;
+  // False drop-offs: frames with no drop-off edge, hole or top of a stair going down within
+  // 4 m (any direction: a stair's top seen from beside it may be reported).
+  bool drop_near = false;
+  for (const auto& dt : f.truth->dropoffs) {
+    const Eigen::Vector3d a = f.ToG(dt.edge_a_W), b = f.ToG(dt.edge_b_W);
+    drop_near = drop_near || std::min(a.head<2>().norm(), b.head<2>().norm()) < 4.0 ||
+                f.ToG((dt.edge_a_W + dt.edge_b_W) / 2).head<2>().norm() < 4.0;
+  }
+  for (const auto& st : f.truth->stairs) {
+    const Eigen::Vector3d top =
+        st.up ? st.first_edge_W + st.direction_W * (st.steps - 1) * st.tread_m : st.first_edge_W;
+    drop_near = drop_near || f.ToG(top).head<2>().norm() < 4.0 + st.width_m / 2;
+  }
+  for (const auto& rt : f.truth->ramps) {  // a ramp's side walls drop beside it
+    drop_near = drop_near || f.ToG(rt.start_W).head<2>().norm() < 4.0 ||
+                f.ToG(rt.end_W).head<2>().norm() < 4.0;
+  }
+  if (!drop_near) {
+    T.dropoffs_false.total++;
+    T.dropoffs_false.hit += r.dropoff.found;
+  }
   // Drop-offs (platform edges, and stairs going down) ahead within 3 m.
   for (const auto& dt : f.truth->dropoffs) {
     const Eigen::Vector3d e_W = (dt.edge_a_W + dt.edge_b_W) / 2;
@@ -377,7 +408,9 @@ json Metrics(const Totals& T, bool color_floor) {
   out["ramps"] = {{"frames_within_3m", T.ramps_detect.total},
                   {"detection_rate", T.ramps_detect.Rate()},
                   {"slope_error_deg_mean", T.slope_err.Mean()},
-                  {"slope_error_deg_p95", T.slope_err.Quantile(0.95)}};
+                  {"slope_error_deg_p95", T.slope_err.Quantile(0.95)},
+                  {"frames_without_ramp", T.ramps_false.total},
+                  {"false_ramp_rate", T.ramps_false.Rate()}};
   out["obstacles"] = {{"cases_within_3m", T.obstacles_recall.total},
                       {"recall", T.obstacles_recall.Rate()},
                       {"precision", T.obstacles_precision.Rate()},
@@ -389,7 +422,9 @@ json Metrics(const Totals& T, bool color_floor) {
                       {"bump_cases", T.bumps_as_bumps.total}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
                      {"detection_rate", T.dropoffs_detect.Rate()},
-                     {"distance_error_m_mean", T.dropoff_dist_err.Mean()}};
+                     {"distance_error_m_mean", T.dropoff_dist_err.Mean()},
+                     {"frames_without_dropoff", T.dropoffs_false.total},
+                     {"false_dropoff_rate", T.dropoffs_false.Rate()}};
   if (color_floor) {  // whole-image floor figures need the colour floor's pass
     Totals::FloorBin all;
     for (int b = 0; b < 3; ++b) {
@@ -460,6 +495,10 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     o << " detected " << T.ramps_detect.Rate() << " of " << T.ramps_detect.total << ", slope err "
       << T.slope_err.Mean() << " deg (p95 " << T.slope_err.Quantile(0.95) << ")\n";
   }
+  if (T.ramps_false.total > 0) {
+    o << "           false ramp in " << T.ramps_false.Rate() << " of " << T.ramps_false.total
+      << " frames with none within 4 m\n";
+  }
   o << "obstacles ";
   if (T.obstacles_recall.total == 0) {
     o << none;
@@ -482,6 +521,10 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
   } else {
     o << " detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
       << ", distance err " << T.dropoff_dist_err.Mean() << " m\n";
+  }
+  if (T.dropoffs_false.total > 0) {
+    o << "           false drop-off in " << T.dropoffs_false.Rate() << " of "
+      << T.dropoffs_false.total << " frames with none within 4 m\n";
   }
   o << "time       range stack median " << Stage(T, "total").Quantile(0.5) << " ms, p95 "
     << Stage(T, "total").Quantile(0.95) << " ms (thread CPU time";

@@ -36,6 +36,8 @@ struct Totals {
   Counter stairs_detect, stairs_count_visible, stairs_direction, ramps_detect, obstacles_recall,
       obstacles_precision, bumps_as_bumps, bumps_precision, cable_not_obstacle, dropoffs_detect,
       frames_valid;
+  // Frames with no ramp (no drop-off) within 4 m ahead: `hit` counts those reporting one.
+  Counter ramps_false, dropoffs_false;
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
