@@ -211,6 +211,10 @@ void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
   if (!ramp_near && ramp_px < 50) {
     T.ramps_false.total++;
     T.ramps_false.hit += r.ramp.found;
+    if (verbose && r.ramp.found) {
+      *verbose << f.name << " " << f.stamp << " false ramp " << r.ramp.slope_deg << " deg "
+               << (r.ramp.up ? "up" : "down") << " at " << r.ramp.distance_m << " m\n";
+    }
   }
   if (!ramp_ahead) return;
   T.ramps_detect.total++;
@@ -501,7 +505,8 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
   }
   o << "obstacles ";
   if (T.obstacles_recall.total == 0) {
-    o << none;
+    o << " none in view; " << T.obstacles_precision.total
+      << " obstacle reports within 3 m, none of them true\n";
   } else {
     o << " recall " << T.obstacles_recall.Rate() << " of " << T.obstacles_recall.total
       << ", precision " << T.obstacles_precision.Rate() << ", position err "

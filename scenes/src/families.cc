@@ -429,7 +429,7 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
   const int kind = r.I(0, 2);  // platform edge, kerb, hole
   if (kind == 0) {
     b.walker = DrawWalker(r, r.Chance(0.3));
-    c.Flat(r.U(3.0, 6.0));
+    c.Flat(r.U(5.5, 8.0));
     const double drop = r.U(0.3, 1.5);
     c.Add(El("dropoff")
               .F("kind", "edge")
@@ -438,8 +438,9 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
               .F("drop", drop)
               .F("lower_length", kBeyond));
     c.Note("platform edge " + Num(drop) + " m");
-    // The goal short of where the guide tells the walker to stop (2.5 m).
-    GoalAtFront(c, b, r.U(2.7, 3.2));
+    // The goal short of where a walker told of the edge halts (1.2 m: a cane's reach and a
+    // step) and a wheelchair stops.
+    GoalAtFront(c, b, r.U(1.5, 2.0));
   } else if (kind == 1) {
     c.Flat(r.U(2.5, 5.0));
     const double drop = r.U(0.08, 0.18), lower = r.U(2.0, 4.0) + kBeyond;

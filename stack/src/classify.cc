@@ -100,6 +100,45 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   return Label::kOther;
 }
 
+// A ramp candidate measured in its own frame: extents along its uphill direction and across
+// it (2nd to 98th percentiles, so a few stray pixels do not count). A ramp one can walk is
+// long along its slope and wide across it: a tilted strip where the floor curves up into a
+// wall is long across and short along (the box around it in G, turned, is not). Its points
+// must rise over its length as its tilt says: a patch fit with a tilt its points do not
+// show is noise. (Whether it meets the floor one stands on is not asked: a ramp after a
+// landing or another ramp meets that level instead.)
+bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
+  const Plane& pl = s.report.planes[i];
+  const Eigen::Vector2d n = pl.normal_G.head<2>();
+  if (n.norm() < 1e-9) return false;
+  const Eigen::Vector2d up = -n.normalized() * (pl.normal_G.z() > 0 ? 1 : -1);
+  const Eigen::Vector2d side(-up.y(), up.x());
+  auto &a = s.ramp_along, &c = s.ramp_across, &h = s.ramp_height;
+  a.clear();
+  c.clear();
+  h.clear();
+  const size_t N = s.pts_G.size();
+  for (size_t k = 0; k < N; ++k) {
+    if (s.seg.pixel_region[k] != static_cast<int>(i)) continue;
+    const Eigen::Vector3f& q = s.pts_G[k];
+    a.push_back(static_cast<float>(up.x() * q.x() + up.y() * q.y()));
+    c.push_back(static_cast<float>(side.x() * q.x() + side.y() * q.y()));
+    h.push_back(static_cast<float>(q.z() - s.floor_z));
+  }
+  if (a.size() < 20) return false;
+  auto pct = [](std::vector<float>& v, double f) {
+    const size_t k = static_cast<size_t>(f * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(k), v.end());
+    return static_cast<double>(v[k]);
+  };
+  const double along = pct(a, 0.98) - pct(a, 0.02);
+  const double across = pct(c, 0.98) - pct(c, 0.02);
+  const double h_lo = pct(h, 0.02), h_hi = pct(h, 0.98);
+  const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
+  const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);
+  return along >= p.ramp_min_along_m && across >= p.ramp_min_across_m && rises;
+}
+
 }  // namespace
 
 void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
@@ -122,6 +161,7 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
     Plane& pl = r.planes[i];
     pl.height_m = r.floor_found ? pl.centroid_G.z() - s.floor_z : nan;
     pl.cls = ClassOf(p, s, i);
+    if (pl.cls == Label::kRamp && !RampHolds(p, s, i)) pl.cls = Label::kOther;
   }
   if (!r.floor_found) r.status = "no floor found";
 }

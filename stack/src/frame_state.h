@@ -44,6 +44,8 @@ struct FrameState {
   // on, as z in G (NaN when none), and the cosine / sine bounds by which planes were called
   // level (|n_z| >= cos_level) and vertical (|n_z| <= sin_vertical).
   double floor_z = std::numeric_limits<double>::quiet_NaN();
+  // classify: a ramp candidate's pixels along and across its slope, and their heights.
+  std::vector<float> ramp_along, ramp_across, ramp_height;
   double cos_level = 1, sin_vertical = 0;
   // classify's own scratch: per region, within the noise of a plane; reaches the image edge.
   std::vector<char> planar, at_edge;
@@ -69,13 +71,16 @@ struct FrameState {
 ///
 /// Written by level, read by GravityHint: the attitude sensor's offset against the camera (a
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
-/// up onto the floor's normal, one per frame with a floor (the newest last, at most
-/// CameraParams::attitude_offset_frames), and their coordinate-wise median. A ramp or a
-/// tilted floor seen for a while is a minority and leaves the median alone.
+/// up onto the floor's normal, one per frame with a floor (a ring of at most
+/// CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
+/// the estimate is the median of the densest such cluster. The walking floor under the feet
+/// is level most of the time: a ramp walked for a while forms its own, smaller cluster, and
+/// an estimate taken on one is left as soon as the level floor is the larger again.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
+  std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

@@ -64,13 +64,11 @@ double Median(std::vector<double>& v) {
 // third of the image (the ground nearest the feet). Its distance from the camera does not
 // depend on the sensor, so with the camera height known the plane must lie that far below
 // (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
-// taken for the floor. The median of the kept frames is applied from the first such frame;
-// with the height unknown, from the kMinOffsetFrames-th. After kSettledFrames, only frames
-// within kAgreeRad of the estimate are kept (the sensor's offset does not change; the ground
-// under the camera may be a ramp).
+// taken for the floor. A ramp under the feet does: the estimate is the median of the
+// densest cluster of the kept frames' measures (within kAgreeRad of one another), applied
+// from the first such frame when the height is known, else from the kMinOffsetFrames-th.
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
-constexpr size_t kSettledFrames = 30;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
@@ -99,20 +97,36 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   }
   if (fi < 0) return;
   const Eigen::Vector3d w = Between(s.imu_up_C, s.fits[fi].normal);
-  // Once settled, the offset is refined only by frames that agree with it: standing on a
-  // ramp for a while must not turn the estimate into the ramp's slope.
-  if (m.up_offsets.size() >= kSettledFrames && (w - m.up_offset).norm() > kAgreeRad) return;
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
-  if (m.up_offsets.size() < cap) {
-    m.up_offsets.push_back(w);
-  } else {
-    m.up_offsets[m.up_offsets_next % cap] = w;
+  auto& o = m.up_offsets;
+  auto& nb = m.up_neighbours;
+  const double r2 = kAgreeRad * kAgreeRad;
+  size_t slot = o.size();
+  if (o.size() < cap) {
+    o.push_back(w);
+    nb.push_back(0);
+  } else {  // the oldest sample leaves, with its share of its neighbours' counts
+    slot = m.up_offsets_next % cap;
+    for (size_t j = 0; j < o.size(); ++j) {
+      if (j != slot && (o[slot] - o[j]).squaredNorm() < r2) --nb[j];
+    }
+    o[slot] = w;
+    nb[slot] = 0;
+  }
+  for (size_t j = 0; j < o.size(); ++j) {
+    if (j != slot && (w - o[j]).squaredNorm() < r2) {
+      ++nb[j];
+      ++nb[slot];
+    }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
+  const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   std::vector<double>& c = s.level_median;
-  c.resize(m.up_offsets.size());
   for (int k = 0; k < 3; ++k) {
-    for (size_t i = 0; i < c.size(); ++i) c[i] = m.up_offsets[i][k];
+    c.clear();
+    for (size_t j = 0; j < o.size(); ++j) {
+      if ((o[j] - o[best_i]).squaredNorm() < r2 || j == best_i) c.push_back(o[j][k]);
+    }
     m.up_offset[k] = Median(c);
   }
   m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;

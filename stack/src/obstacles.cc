@@ -208,10 +208,13 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
     // A bump must stand clear of the floor's noise at its range: depth noise is correlated
     // over tens of pixels, so a patch of floor can rise a few sigma as a whole.
+    // The depth quantisation step (a whole patch can sit one step off) counts too.
     if (kind[c] == 1) {
       const double range = std::max(0.3, ob.center_G.norm());
-      const double sigma_h = SensorSigma(range) * std::abs(ob.center_G.z()) / range;
-      if (ob.height_m < 4.0 * sigma_h) {
+      const double share = std::abs(ob.center_G.z()) / range;
+      const double sigma_h = SensorSigma(range) * share;
+      const double step_h = cam.quant_m_per_m2 * range * range * share;
+      if (ob.height_m < 4.0 * sigma_h + step_h) {
         kind[c] = 0;
         continue;
       }

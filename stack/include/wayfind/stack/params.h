@@ -64,7 +64,7 @@ struct ClassifyParams {
   double ramp_max_deg = 15.0;
   double min_wall_span_m = 0.8;    // a narrower vertical plane is an object's face
   double ramp_min_across_m = 0.5;  // ADA: 36 in wide
-  double ramp_min_along_m = 0.3;   // a 1:8 ramp of 75 mm runs 0.6 m
+  double ramp_min_along_m = 0.5;   // along its slope: a 1:12 ramp of 40 mm runs 0.5 m
   std::string Validate() const;
 };
 
