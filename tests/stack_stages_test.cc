@@ -150,7 +150,7 @@ struct Pipeline {
     if (last == Upto::kObstacles) return r;
     dropoffs.Run(P.dropoffs, P.camera, s);
     if (last == Upto::kDropoffs) return r;
-    terrain.Run(P.terrain, P.bumps, P.classify, s);
+    terrain.Run(P.terrain, P.bumps, P.classify, P.camera, s);
     if (last == Upto::kTerrain) return r;
     FindFreeDirections(P.free, s);
     return r;

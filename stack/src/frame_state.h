@@ -73,9 +73,10 @@ struct FrameState {
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
 /// up onto the floor's normal, one per frame with a floor (a ring of at most
 /// CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
-/// the estimate is the median of the densest such cluster. The walking floor under the feet
-/// is level most of the time: a ramp walked for a while forms its own, smaller cluster, and
-/// an estimate taken on one is left as soon as the level floor is the larger again.
+/// the estimate is the median of one such cluster, kept until another holds twice its
+/// frames. The floor under the feet is level most of the time: a ramp walked for a while
+/// forms its own cluster, and an estimate taken on one is left once the level floor has
+/// been seen for twice as long.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
@@ -84,6 +85,7 @@ struct StackMemory {
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;
+  bool has_up_cluster = false;  // up_offset is a cluster's median
 };
 
 }  // namespace wayfind::stack::internal

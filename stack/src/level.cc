@@ -64,9 +64,10 @@ double Median(std::vector<double>& v) {
 // third of the image (the ground nearest the feet). Its distance from the camera does not
 // depend on the sensor, so with the camera height known the plane must lie that far below
 // (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
-// taken for the floor. A ramp under the feet does: the estimate is the median of the
-// densest cluster of the kept frames' measures (within kAgreeRad of one another), applied
-// from the first such frame when the height is known, else from the kMinOffsetFrames-th.
+// taken for the floor. A ramp under the feet does: the estimate is the median of a cluster
+// of the kept frames' measures (within kAgreeRad of one another), the first one until
+// another holds twice as many, applied from the first such frame when the height is known,
+// else from the kMinOffsetFrames-th.
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
@@ -120,15 +121,25 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
+  // The cluster in use stays until another holds twice its frames: walking a ramp for
+  // longer than the level floor before it does not make the ramp the level.
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
+  Eigen::Vector3d center = o[best_i];
+  if (m.has_up_cluster) {
+    int current = 0;
+    for (const auto& x : o) current += (x - m.up_offset).squaredNorm() < r2;
+    if (current > 0 && nb[best_i] + 1 <= 2 * current) center = m.up_offset;
+  }
   std::vector<double>& c = s.level_median;
   for (int k = 0; k < 3; ++k) {
     c.clear();
-    for (size_t j = 0; j < o.size(); ++j) {
-      if ((o[j] - o[best_i]).squaredNorm() < r2 || j == best_i) c.push_back(o[j][k]);
+    for (const auto& x : o) {
+      if ((x - center).squaredNorm() < r2) c.push_back(x[k]);
     }
+    if (c.empty()) c.push_back(center[k]);
     m.up_offset[k] = Median(c);
   }
+  m.has_up_cluster = true;
   m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;
 }
 

@@ -95,12 +95,12 @@ class TerrainStage {
  public:
   /// Bumps by `bumps`; ramps where the smoothed slope is steeper than classify.ramp_min_deg.
   void Run(const TerrainParams& p, const BumpParams& bumps, const ClassifyParams& classify,
-           FrameState& s);
+           const CameraParams& cam, FrameState& s);
 
  private:
   void Classes(const TerrainParams& p, const BumpParams& bumps, FrameState& s);
   void Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s);
-  void GridBumps(const BumpParams& bumps, FrameState& s);
+  void GridBumps(const BumpParams& bumps, const CameraParams& cam, FrameState& s);
   std::vector<float> sum_, filled_, smooth_h_;
   std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_;
   std::vector<double> sat_h_;

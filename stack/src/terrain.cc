@@ -28,7 +28,7 @@ float Gradient(const DrivabilityGrid& g, const std::vector<float>& h, size_t c, 
 }  // namespace
 
 void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
-                       const ClassifyParams& classify, FrameState& s) {
+                       const ClassifyParams& classify, const CameraParams& cam, FrameState& s) {
   SceneReport& r = s.report;
   ramp_cell_.clear();
   if (r.floor_found) {
@@ -91,7 +91,7 @@ void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
     Classes(p, bumps, s);
     Smooth(p, classify.ramp_min_deg, s);
   }
-  if (r.floor_found && !r.grid.cells.empty()) GridBumps(bumps, s);
+  if (r.floor_found && !r.grid.cells.empty()) GridBumps(bumps, cam, s);
 }
 
 // The first gradient map with the bump and obstacle thresholds; lower ground that is not
@@ -210,7 +210,7 @@ void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameStat
 
 // Connected bump cells away from obstacles and off ramps (a ramp's own slope makes
 // bump-sized gradients) are bumps, unless the voxel stage reported them already.
-void TerrainStage::GridBumps(const BumpParams& bumps, FrameState& s) {
+void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, FrameState& s) {
   SceneReport& r = s.report;
   const DrivabilityGrid& g = r.grid;
   seen_.assign(g.cells.size(), 0);
@@ -261,8 +261,16 @@ void TerrainStage::GridBumps(const BumpParams& bumps, FrameState& s) {
         top = std::max<double>(top, g.height_m[e]);
       }
       // Averaged heights at a few centimetres' quantisation steps make low gradients of
-      // their own: a bump stands at least bumps.min_m above the floor.
-      if (top < bumps.min_m) continue;
+      // their own, and depth noise is correlated over tens of pixels, so a patch of floor
+      // rises as a whole: a bump stands clear of both at its range (cell averages halve the
+      // quantisation's share), and at least bumps.min_m above the floor.
+      const Eigen::Vector3d mid((b.min_G.x() + b.max_G.x()) / 2, (b.min_G.y() + b.max_G.y()) / 2,
+                                s.floor_z);
+      const double range = std::max(0.3, mid.norm());
+      const double share = std::abs(s.floor_z) / range;
+      const double noise_h =
+          1.5 * SensorSigma(range) * share + 0.5 * cam.quant_m_per_m2 * range * range * share;
+      if (top < std::max(bumps.min_m, noise_h)) continue;
       b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
       b.center_G = (b.min_G + b.max_G) / 2;
