@@ -109,6 +109,10 @@ set_tests_properties(cli_replay_dataset PROPERTIES PASS_REGULAR_EXPRESSION "repl
 add_test(NAME cli_eval_dataset
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/eval)
 set_tests_properties(cli_eval_dataset PROPERTIES PASS_REGULAR_EXPRESSION "eval ok")
+add_test(NAME cli_generalise
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/generalise_test.sh ${WF} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/generalise)
+set_tests_properties(cli_generalise PROPERTIES PASS_REGULAR_EXPRESSION "generalise ok")
 add_test(NAME cli_hostile_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.sh ${WF}
                  ${CMAKE_CURRENT_BINARY_DIR}/hostile ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/hostile)
