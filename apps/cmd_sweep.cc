@@ -63,6 +63,16 @@ int Sweep(const SweepArgs& a) {
     }
     names = sim::ShardOf(names, i, n);
   }
+  // Every file is checked before any is walked: a bad one is named at once, not an hour in.
+  for (const auto& n : names) {
+    try {
+      sim::Scenario sc = sim::LoadScenario(n);
+      sim::OverrideCamera(sc, a.camera, a.noise);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+  }
   nlohmann::json rows = nlohmann::json::array();
   int reached = 0, collisions = 0, falls = 0, dangers = 0, false_dangers = 0, cannot_see = 0;
   double minutes = 0;
