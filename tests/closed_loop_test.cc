@@ -34,6 +34,37 @@ TEST(ClosedLoop, PedestrianHearsStairsDownBeforeTheEdgeAndWalksDownSafely) {
   EXPECT_GE(4.0 - (r.message_positions_W[i].x() + 0.1), 1.5 - 0.05) << "said at " << m->t << " s";
 }
 
+// Walking up the 1:12 ramp (3 s) for longer than the level floor was underfoot before it
+// (2 s), with the attitude sensor mounted 3 deg off: the sensor's offset is learnt from the
+// level floor, not from the ramp, so the level landing at the top is the floor, not a ramp.
+TEST(ClosedLoop, ARampWalkedLongerThanTheFloorBeforeItDoesNotTiltTheLandingAfterIt) {
+  const std::string yaml =
+      "name: ramp_then_landing\n"
+      "scene: ramps\n"
+      "walker: {type: pedestrian, start: {position: [1.0, 0, 0]}, goal: {position: [8.2, 0, "
+      "0.25]}, speed: 1.0, camera_height: 1.3, camera_pitch_deg: 35}\n"
+      "sensors: {camera: kinect1, noise: kinect1, imu_mount_offset_deg: [0, 3, 0]}\n"
+      "duration: 11\n"
+      "seed: 3\n";
+  const sim::Scenario sc = sim::LoadScenarioFromString(yaml, "ramp_then_landing.yaml", "");
+  LoopOptions opt;
+  opt.user = User::kGuide;
+  int landing = 0, level = 0, ramp_underfoot = 0;
+  opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& r,
+                     sim::ScenarioRun& run) {
+    const double x = run.walker().BodyPose().translation().x();
+    if (x < 7.4 || x > 8.2) return;  // on the landing, the down ramp still 0.3 m or more ahead
+    ++landing;
+    level += r.floor_found && !r.floor_assumed && std::abs(r.camera_height_m - 1.3) < 0.1;
+    ramp_underfoot += r.ramp.found && r.ramp.distance_m < 0.3;
+  };
+  const LoopResult r = RunClosedLoop(sc, opt);
+  ASSERT_GT(landing, 10);
+  EXPECT_GE(level, landing * 9 / 10) << level << " of " << landing << " landing frames level";
+  EXPECT_EQ(ramp_underfoot, 0);
+  EXPECT_EQ(r.falls, 0);
+}
+
 TEST(ClosedLoop, PedestrianStopsAtThePlatformEdge) {
   const sim::Scenario sc = sim::LoadScenario("wheelchair_platform_edge");
   sim::Scenario walk = sc;

@@ -30,6 +30,15 @@ elements:
     yaw_deg: 90
     length: 4
     height: 2.6
+  # the branches end in walls 5 m either side (a floor ending in nothing reads as a drop)
+  - type: wall
+    position: [8, 5, 0]
+    length: 2
+    height: 2.6
+  - type: wall
+    position: [8, -5, 0]
+    length: 2
+    height: 2.6
 poses:
   start: {position: [0.5, 0, 0], yaw_deg: 0}
   goal: {position: [9, 4, 0], yaw_deg: 90}

@@ -74,14 +74,15 @@ struct FrameState {
 /// up onto the floor's normal, one per frame with a floor (a ring of at most
 /// CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
 /// the estimate is the median of one such cluster, kept until another holds twice its
-/// frames. The floor under the feet is level most of the time: a ramp walked for a while
-/// forms its own cluster, and an estimate taken on one is left once the level floor has
+/// frames over 20 s or more. The floor under the feet is level most of the time: a ramp walked for
+/// a while forms its own cluster, and an estimate taken on one is left once the level floor has
 /// been seen for twice as long.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
   std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
+  std::vector<int64_t> up_stamps;           // per sample: its frame's time
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "stages.h"
@@ -66,11 +67,12 @@ double Median(std::vector<double>& v) {
 // (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
 // taken for the floor. A ramp under the feet does: the estimate is the median of a cluster
 // of the kept frames' measures (within kAgreeRad of one another), the first one until
-// another holds twice as many, applied from the first such frame when the height is known,
-// else from the kMinOffsetFrames-th.
+// another holds twice as many over kSwitchS, applied from the first such frame when the height is
+// known, else from the kMinOffsetFrames-th.
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
+constexpr double kSwitchS = 20.0;
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
@@ -102,10 +104,12 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;
   const double r2 = kAgreeRad * kAgreeRad;
+  auto& ts = m.up_stamps;
   size_t slot = o.size();
   if (o.size() < cap) {
     o.push_back(w);
     nb.push_back(0);
+    ts.push_back(s.frame->stamp_ns);
   } else {  // the oldest sample leaves, with its share of its neighbours' counts
     slot = m.up_offsets_next % cap;
     for (size_t j = 0; j < o.size(); ++j) {
@@ -113,6 +117,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
     o[slot] = w;
     nb[slot] = 0;
+    ts[slot] = s.frame->stamp_ns;
   }
   for (size_t j = 0; j < o.size(); ++j) {
     if (j != slot && (w - o[j]).squaredNorm() < r2) {
@@ -121,14 +126,23 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
-  // The cluster in use stays until another holds twice its frames: walking a ramp for
-  // longer than the level floor before it does not make the ramp the level.
+  // The cluster in use stays until another holds twice its frames over kSwitchS or more: a
+  // ramp runs 9 m at most between landings (ADA), so walking one for longer than the level
+  // floor before it does not make the ramp the level.
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
   if (m.has_up_cluster) {
     int current = 0;
-    for (const auto& x : o) current += (x - m.up_offset).squaredNorm() < r2;
-    if (current > 0 && nb[best_i] + 1 <= 2 * current) center = m.up_offset;
+    int64_t first = INT64_MAX, last = INT64_MIN;
+    for (size_t j = 0; j < o.size(); ++j) {
+      current += (o[j] - m.up_offset).squaredNorm() < r2;
+      if ((o[j] - o[best_i]).squaredNorm() < r2) {
+        first = std::min(first, ts[j]);
+        last = std::max(last, ts[j]);
+      }
+    }
+    const bool lasting = last > first && static_cast<double>(last - first) * 1e-9 >= kSwitchS;
+    if (current > 0 && (nb[best_i] + 1 <= 2 * current || !lasting)) center = m.up_offset;
   }
   std::vector<double>& c = s.level_median;
   for (int k = 0; k < 3; ++k) {
