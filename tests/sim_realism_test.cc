@@ -5,6 +5,8 @@
 // the sampling spread of a few rendered frames (stated per assertion).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 
 #include "sim_test_util.h"
@@ -254,6 +256,7 @@ TEST(RealFrames, TheTunnelFrameMeasuresAsTheIssueReportsIt) {
   // The same function on the real Kinect-class tunnel frame, so rendered and real figures
   // compare: its IR intrinsics from calib_params.xml.
   const std::string dir = std::string(WAYFIND_SHARED_DIR) + "/data/real/cape_tunnel/";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no ../shared";
   sensors::Intrinsics k{640, 480, 575.93, 576.41, 315.15, 230.59};
   const sensors::RgbdFrame f = sensors::ReadRealFrame(dir + "depth_0.png", 1000, k, "");
   const sensors::DepthStats s = sensors::MeasureDepthStats(f.depth, k);
