@@ -5,9 +5,8 @@
 // the sampling spread of a few rendered frames (stated per assertion).
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include <cmath>
+#include <filesystem>
 
 #include "sim_test_util.h"
 #include "wayfind/sensors/depth_stats.h"
