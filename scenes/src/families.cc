@@ -187,6 +187,20 @@ class Chain {
     y_walk = 0;
   }
 
+  // A wall across the corridor at the front with an opening `cw` wide, `off` left of the
+  // axis; the walker goes through its middle.
+  void Doorway(double cw, double off) {
+    Add(El("doorway")
+            .F("position", Vec(x, 0, z))
+            .F("span", W)
+            .F("clear_width", cw)
+            .F("offset", off)
+            .F("height", H));
+    Waypoint(x - 1.2, off);
+    Waypoint(x + 0.8, off);
+    y_walk = off;
+  }
+
   // A flat stretch with obstacles: each leaves a lane of at least `lane` m on one side, and
   // the walker passes through that lane.
   void Clutter(double length, double lane) {
@@ -550,15 +564,7 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
     const double cw = r.U(0.8, 1.0);
     const double room = c.W / 2 - cw / 2 - 0.06;
     const double off = r.U(-room, room);
-    c.Add(El("doorway")
-              .F("position", Vec(c.x, 0, c.z))
-              .F("span", c.W)
-              .F("clear_width", cw)
-              .F("offset", off)
-              .F("height", c.H));
-    c.Waypoint(c.x - 1.2, off);
-    c.Waypoint(c.x + 0.8, off);
-    c.y_walk = off;
+    c.Doorway(cw, off);
     c.Note("doorway " + Num(cw) + " m wide");
     c.Flat(r.U(2.0, 4.0), true);
     GoalAtFront(c, b, 0.7);
@@ -601,15 +607,7 @@ void MixedFamily(Chain& c, Rng& r, Built& b) {
       default: {
         const double cw = r.U(0.85, 1.0), room = c.W / 2 - cw / 2 - 0.06;
         const double off = r.U(-room, room);
-        c.Add(El("doorway")
-                  .F("position", Vec(c.x, 0, c.z))
-                  .F("span", c.W)
-                  .F("clear_width", cw)
-                  .F("offset", off)
-                  .F("height", c.H));
-        c.Waypoint(c.x - 1.2, off);
-        c.Waypoint(c.x + 0.8, off);
-        c.y_walk = off;
+        c.Doorway(cw, off);
         c.Note("doorway");
         c.Flat(r.U(1.5, 2.5));
         break;
