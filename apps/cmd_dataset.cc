@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "commands.h"
 #include "wayfind/sim/dataset.h"
@@ -32,16 +31,7 @@ int Run(const DatasetArgs& a) {
       names.push_back(s);
     }
   }
-  if (!a.shard.empty()) {
-    int i = 0, n = 0;
-    char slash = 0;
-    std::istringstream ss(a.shard);
-    if (!(ss >> i >> slash >> n) || slash != '/' || !ss.eof() || n < 1 || i < 0 || i >= n) {
-      std::cerr << "error: --shard must be i/N with 0 <= i < N, got '" << a.shard << "'\n";
-      return 2;
-    }
-    names = sim::ShardOf(names, i, n);
-  }
+  if (!ApplyShard(a.shard, names)) return 2;
   std::vector<sim::Scenario> scenarios;
   for (const auto& n : names) {
     try {

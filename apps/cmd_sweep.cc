@@ -6,12 +6,10 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 
 #include "commands.h"
 #include "loop.h"
 #include "wayfind/sensors/image_io.h"
-#include "wayfind/sim/dataset.h"
 
 namespace wayfind::apps {
 namespace {
@@ -53,16 +51,7 @@ bool DangerIsTrue(const scenes::SceneTruth& t, const Eigen::Vector3d& p, double 
 
 int Sweep(const SweepArgs& a) {
   std::vector<std::string> names = a.scenarios;
-  if (!a.shard.empty()) {
-    int i = 0, n = 0;
-    char slash = 0;
-    std::istringstream ss(a.shard);
-    if (!(ss >> i >> slash >> n) || slash != '/' || !ss.eof() || n < 1 || i < 0 || i >= n) {
-      std::cerr << "error: --shard must be i/N with 0 <= i < N, got '" << a.shard << "'\n";
-      return 2;
-    }
-    names = sim::ShardOf(names, i, n);
-  }
+  if (!ApplyShard(a.shard, names)) return 2;
   // Every file is checked before any is walked: a bad one is named at once, not an hour in.
   for (const auto& n : names) {
     try {

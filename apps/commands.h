@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/sensors/frames.h"
@@ -49,6 +50,10 @@ sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& colo
 /// terminal, else a line every 30 frames and at the end.
 void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
                    double fps);
+
+/// Keeps shard "i/N" of `names` (sim::ShardOf); an empty `shard` keeps all. A malformed one
+/// is named on stderr and false returned (the caller exits 2).
+bool ApplyShard(const std::string& shard, std::vector<std::string>& names);
 
 void SetExitCode(int code);
 int ExitCode();

@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/recording.h"
+#include "wayfind/sim/dataset.h"
 
 namespace wayfind::apps {
 
@@ -100,6 +101,19 @@ void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t do
             << std::string(fill, '=') << std::string(width - fill, ' ') << "] " << done << "/"
             << total << " frames, " << static_cast<int>(fps) << " fps" << (tty ? "   " : "\n")
             << std::flush;
+}
+
+bool ApplyShard(const std::string& shard, std::vector<std::string>& names) {
+  if (shard.empty()) return true;
+  int i = 0, n = 0;
+  char slash = 0;
+  std::istringstream ss(shard);
+  if (!(ss >> i >> slash >> n) || slash != '/' || !ss.eof() || n < 1 || i < 0 || i >= n) {
+    std::cerr << "error: --shard must be i/N with 0 <= i < N, got '" << shard << "'\n";
+    return false;
+  }
+  names = sim::ShardOf(names, i, n);
+  return true;
 }
 
 }  // namespace wayfind::apps
