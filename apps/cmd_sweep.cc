@@ -37,10 +37,7 @@ bool DangerIsTrue(const scenes::SceneTruth& t, const Eigen::Vector3d& p, double 
   for (const auto& s : t.stairs) {
     // A stair is "down" from the side its top is on: walking along direction_W for a stair
     // going down, against it for one going up.
-    const Eigen::Vector3d top_edge = s.up ? s.first_edge_W +
-                                                s.direction_W * (s.steps - 1) * s.tread_m +
-                                                Eigen::Vector3d(0, 0, s.steps * s.riser_m)
-                                          : s.first_edge_W;
+    const Eigen::Vector3d top_edge = s.TopEdgeW();
     const Eigen::Vector3d side = Eigen::Vector3d(-s.direction_W.y(), s.direction_W.x(), 0);
     const Eigen::Vector3d a = top_edge + side * s.width_m / 2, b = top_edge - side * s.width_m / 2;
     // Standing above it: at or higher than the top (0.3 m of tolerance for the body height).

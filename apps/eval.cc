@@ -329,9 +329,7 @@ void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                 f.ToG((dt.edge_a_W + dt.edge_b_W) / 2).head<2>().norm() < 4.0;
   }
   for (const auto& st : f.truth->stairs) {
-    const Eigen::Vector3d top =
-        st.up ? st.first_edge_W + st.direction_W * (st.steps - 1) * st.tread_m : st.first_edge_W;
-    drop_near = drop_near || f.ToG(top).head<2>().norm() < 4.0 + st.width_m / 2;
+    drop_near = drop_near || f.ToG(st.TopEdgeW()).head<2>().norm() < 4.0 + st.width_m / 2;
   }
   for (const auto& rt : f.truth->ramps) {  // a ramp's side walls drop beside it
     drop_near = drop_near || f.ToG(rt.start_W).head<2>().norm() < 4.0 ||

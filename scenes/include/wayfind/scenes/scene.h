@@ -74,6 +74,14 @@ struct StairTruth {
   Eigen::Vector3d first_edge_W;  // centre of the first edge met walking along direction_W:
                                  // bottom of the first riser (up) or the top nosing (down)
   Eigen::Vector3d direction_W;   // horizontal unit vector of travel onto the stair
+
+  /// Centre of the top edge in W, where the stair goes down from: the top nosing of a stair
+  /// going down, the last riser's top of one going up.
+  Eigen::Vector3d TopEdgeW() const {
+    return up ? first_edge_W + direction_W * (steps - 1) * tread_m +
+                    Eigen::Vector3d(0, 0, steps * riser_m)
+              : first_edge_W;
+  }
 };
 
 struct RampTruth {
