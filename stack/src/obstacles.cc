@@ -211,10 +211,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     // The depth quantisation step (a whole patch can sit one step off) counts too.
     if (kind[c] == 1) {
       const double range = std::max(0.3, ob.center_G.norm());
-      const double share = std::abs(ob.center_G.z()) / range;
-      const double sigma_h = SensorSigma(range) * share;
-      const double step_h = cam.quant_m_per_m2 * range * range * share;
-      if (ob.height_m < 4.0 * sigma_h + step_h) {
+      const HeightNoise n = HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2);
+      if (ob.height_m < 4.0 * n.sigma_m + n.step_m) {
         kind[c] = 0;
         continue;
       }

@@ -82,6 +82,16 @@ template <typename T>
 inline T SensorSigma(T z) {
   return T(0.0012) + T(0.0019) * (z - T(0.4)) * (z - T(0.4));
 }
+/// The depth noise (one sigma) and quantisation step at `range` (m from the camera) as
+/// heights, for a point `drop` below or above the camera: both run along the ray, and their
+/// share in height is |drop| / range.
+struct HeightNoise {
+  double sigma_m, step_m;
+};
+inline HeightNoise HeightNoiseAt(double range, double drop, double quant_m_per_m2) {
+  const double share = std::abs(drop) / range;
+  return {SensorSigma(range) * share, quant_m_per_m2 * range * range * share};
+}
 /// The share of a depth error along the ray that moves a point off a plane: |n . ray| for
 /// the unit ray to `p` (C; the camera at the origin), at least 0.2 (edges, model error).
 inline double Incidence(const Eigen::Vector3d& normal, const Eigen::Vector3d& p) {

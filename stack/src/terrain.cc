@@ -267,10 +267,8 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       const Eigen::Vector3d mid((b.min_G.x() + b.max_G.x()) / 2, (b.min_G.y() + b.max_G.y()) / 2,
                                 s.floor_z);
       const double range = std::max(0.3, mid.norm());
-      const double share = std::abs(s.floor_z) / range;
-      const double noise_h =
-          1.5 * SensorSigma(range) * share + 0.5 * cam.quant_m_per_m2 * range * range * share;
-      if (top < std::max(bumps.min_m, noise_h)) continue;
+      const HeightNoise n = HeightNoiseAt(range, s.floor_z, cam.quant_m_per_m2);
+      if (top < std::max(bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m)) continue;
       b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
       b.center_G = (b.min_G + b.max_G) / 2;
