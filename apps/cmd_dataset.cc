@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -47,15 +46,12 @@ int Run(const DatasetArgs& a) {
       return 2;
     }
     if (a.camera_rate_hz > 0) {
-      // Fewer frames over the whole walk: the physics and the attitude sensor keep their rates.
-      auto& sc = scenarios.back();
-      const double ratio = sc.physics_rate_hz / a.camera_rate_hz;
-      if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
-        std::cerr << "error: --camera-rate " << a.camera_rate_hz << " must divide " << sc.name
-                  << "'s physics rate of " << sc.physics_rate_hz << " Hz\n";
+      try {
+        sim::OverrideCameraRate(scenarios.back(), a.camera_rate_hz);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "error: --camera-rate: " << e.what() << "\n";
         return 2;
       }
-      sc.camera_rate_hz = a.camera_rate_hz;
     }
   }
   std::error_code ec;

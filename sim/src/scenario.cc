@@ -174,8 +174,7 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
   for (const auto& [key, rate] :
        {std::pair<const char*, double>{"sensors.camera_rate_hz", s.camera_rate_hz},
         {"sensors.imu_rate_hz", s.imu.rate_hz}}) {
-    const double ratio = s.physics_rate_hz / rate;
-    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
+    if (!DividesPhysicsRate(s.physics_rate_hz, rate)) {
       top.Fail("physics_rate_hz", std::string("must be a whole multiple of ") + key);
     }
   }
@@ -197,6 +196,21 @@ Scenario LoadScenario(const std::string& path_or_name) {
                                       std::filesystem::path(path).parent_path().string());
   s.source_path = path;
   return s;
+}
+
+bool DividesPhysicsRate(double physics_rate_hz, double rate_hz) {
+  const double ratio = physics_rate_hz / rate_hz;
+  return std::abs(ratio - std::round(ratio)) <= 1e-9 && ratio >= 1;
+}
+
+void OverrideCameraRate(Scenario& s, double rate_hz) {
+  if (!DividesPhysicsRate(s.physics_rate_hz, rate_hz)) {
+    std::ostringstream m;
+    m << "camera rate " << rate_hz << " Hz must divide " << s.name << "'s physics rate of "
+      << s.physics_rate_hz << " Hz";
+    throw std::invalid_argument(m.str());
+  }
+  s.camera_rate_hz = rate_hz;
 }
 
 void OverrideCamera(Scenario& s, const std::string& camera, const std::string& noise) {

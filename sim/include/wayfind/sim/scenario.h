@@ -50,6 +50,11 @@ Scenario LoadScenarioFromString(const std::string& yaml, const std::string& orig
 /// realsense); an empty name keeps what the scenario says, and a new camera without a noise
 /// name takes its own model. Throws std::invalid_argument with the reason.
 void OverrideCamera(Scenario& s, const std::string& camera, const std::string& noise);
+/// Whether the physics steps a whole number of times (one or more) per sample at `rate_hz`.
+bool DividesPhysicsRate(double physics_rate_hz, double rate_hz);
+/// Replaces the camera's frame rate (the physics and the attitude sensor keep theirs).
+/// Throws std::invalid_argument unless it divides the physics rate.
+void OverrideCameraRate(Scenario& s, double rate_hz);
 /// Bundled scenarios (scenes/data/scenarios/*.yaml), sorted by name.
 std::vector<std::string> ListBundledScenarios();
 
