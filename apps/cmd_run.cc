@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "guidance.h"
 #include "loop.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/safe_io.h"
@@ -19,6 +21,29 @@
 
 namespace wayfind::apps {
 namespace {
+
+std::string HtmlEscape(const std::string& in) {
+  std::string o;
+  for (char c : in) {
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
+  }
+  return o;
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
 
 namespace fs = std::filesystem;
 
@@ -201,6 +226,12 @@ int Run(const RunArgs& a) {
   for (const auto& e : res.events)
     ev.push_back({{"t", e.t}, {"kind", sim::EventName(e.kind)}, {"what", e.what}});
   s["sim_events"] = ev;
+  // The guide's messages judged against the scene's truth (guidance.h).
+  std::optional<GuidanceScore> g;
+  if (opt.user == User::kGuide) {
+    g = ScoreGuidance(sc.scene, res);
+    s["guidance"] = GuidanceJson(*g, res, true);
+  }
   sensors::WriteFileAtomic((fs::path(a.out) / "summary.json").string(), s.dump(2) + "\n");
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=utf-8><title>wayfind run " << sc.name
@@ -211,8 +242,41 @@ int Run(const RunArgs& a) {
        << res.falls << " falls, goal " << (res.goal_reached ? "reached" : "not reached")
        << ".</p>\n";
   if (opt.audio) html << "<audio controls src=\"audio.wav\"></audio>\n";
+  if (g) {
+    html << "<h2>Guidance score</h2>\n<p>Each message about stairs, a ramp, a drop-off, an "
+            "obstacle or a bump, checked against the scene's truth where it was said.</p>\n"
+         << "<table border=1 cellpadding=3><tr><th>hazards in the path</th><th>missed</th>"
+            "<th>told under 1.5 s before</th><th>messages judged</th><th>true</th>"
+            "<th>false alarms</th><th>wrong details</th><th>wrong side</th>"
+            "<th>contradictions</th><th>overlapping speech (s)</th><th>shortest lead (s)</th>"
+            "</tr>\n<tr><td>"
+         << g->hazards.size() << "</td><td>" << g->missed_hazards << "</td><td>" << g->late_hazards
+         << "</td><td>" << g->scored_messages << "</td><td>" << g->true_messages << "</td><td>"
+         << g->false_alarms << "</td><td>" << g->wrong_details << "</td><td>" << g->wrong_side
+         << "</td><td>" << g->contradictions << "</td><td>" << Fixed(g->overlapping_speech_s, 1)
+         << "</td><td>"
+         << (g->lead_time_s_min < 0 ? std::string("none") : Fixed(g->lead_time_s_min, 1))
+         << "</td></tr></table>\n<ul>\n";
+    for (const auto& h : g->hazards) {
+      html << "<li>" << HtmlEscape(h.what) << ": "
+           << (h.missed ? "<b>missed</b>" : "told at " + Fixed(h.t_announced, 2) + " s")
+           << (h.reached ? ", reached at " : ", nearest at ") << Fixed(h.t_reached, 2) << " s"
+           << (h.late ? " (<b>late</b>)" : "")
+           << (h.contradictions ? ", " + std::to_string(h.contradictions) + " contradictions" : "")
+           << "</li>\n";
+    }
+    html << "</ul>\n";
+  }
   html << "<h2>Feedback</h2><ul>\n";
-  for (const auto& m : res.messages) html << "<li>" << feedback::ConsoleLine(m) << "</li>\n";
+  for (size_t i = 0; i < res.messages.size(); ++i) {
+    html << "<li>" << HtmlEscape(feedback::ConsoleLine(res.messages[i]));
+    if (g && i < g->verdicts.size() && g->verdicts[i].verdict != "not_scored") {
+      const auto& v = g->verdicts[i];
+      html << " &mdash; " << (v.verdict == "true" ? "true" : "<b>" + v.verdict + "</b>")
+           << (v.why.empty() ? "" : ": " + HtmlEscape(v.why));
+    }
+    html << "</li>\n";
+  }
   html << "</ul><h2>Key moments</h2>\n";
   for (const auto& m : moments) {
     html << "<h3>" << m.t << " s: " << m.why << "</h3>";
@@ -228,6 +292,15 @@ int Run(const RunArgs& a) {
             << " messages (" << warnings << " warnings), " << res.collisions << " collisions, "
             << res.falls << " falls, goal " << (res.goal_reached ? "reached" : "not reached")
             << "\n"
+            << (g ? "guidance: " + std::to_string(g->hazards.size()) + " hazards in the path, " +
+                        std::to_string(g->missed_hazards) + " missed, " +
+                        std::to_string(g->late_hazards) + " late; " +
+                        std::to_string(g->scored_messages) + " messages judged, " +
+                        std::to_string(g->false_alarms) + " false alarms, " +
+                        std::to_string(g->wrong_details) + " wrong details, " +
+                        std::to_string(g->wrong_side) + " wrong sides, " +
+                        std::to_string(g->contradictions) + " contradictions\n"
+                  : "")
             << "report in " << a.out << " (index.html, summary.json, feedback.jsonl"
             << (opt.audio ? ", audio.wav" : "") << ", images/)\n";
   if (opt.audio && !feedback::AudioTrack::espeak_found()) {

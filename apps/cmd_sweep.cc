@@ -1,13 +1,16 @@
 // wayfind sweep: many scenarios in the closed loop, no reports; per scenario and in total,
 // whether the goal was reached, collisions, falls, and the danger messages checked against
-// the scene's truth (a drop-off or stairs-down danger with none of either near is false).
+// the scene's truth (a drop-off or stairs-down danger with none of either near is false),
+// and for pedestrian walks the guidance score (guidance.h).
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
+#include "guidance.h"
 #include "loop.h"
 #include "wayfind/sensors/image_io.h"
 
@@ -18,6 +21,7 @@ struct SweepArgs {
   std::vector<std::string> scenarios;
   std::string shard, json, camera, noise;
   double near_m = 4.0;
+  bool detail = false;
 };
 
 double SegmentDistance2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -62,9 +66,13 @@ int Sweep(const SweepArgs& a) {
   nlohmann::json rows = nlohmann::json::array();
   int reached = 0, collisions = 0, falls = 0, dangers = 0, false_dangers = 0, cannot_see = 0;
   double minutes = 0;
+  // The guidance score (guidance.h) summed over the pedestrian walks.
+  int g_hazards = 0, g_missed = 0, g_late = 0, g_false = 0, g_wrong = 0, g_side = 0, g_contra = 0,
+      g_scored = 0, g_true = 0;
+  double g_overlap = 0, g_lead_min = -1, g_minutes = 0;
   std::cout << std::left << std::setw(28) << "scenario"
             << " goal  coll fall  danger false  "
-            << "cannot-see  min\n";
+            << "cannot-see  min   hazards missed late  msgs false wrong side contra overlap\n";
   for (size_t k = 0; k < names.size(); ++k) {
     sim::Scenario sc;
     try {
@@ -100,6 +108,30 @@ int Sweep(const SweepArgs& a) {
       }
     }
     const double min = res.frames / sc.camera_rate_hz / 60.0;
+    nlohmann::json guidance = nullptr;
+    std::ostringstream gcols;
+    if (opt.user == User::kGuide) {
+      const GuidanceScore g = ScoreGuidance(sc.scene, res);
+      guidance = GuidanceJson(g, res, a.detail);
+      g_hazards += static_cast<int>(g.hazards.size());
+      g_missed += g.missed_hazards;
+      g_late += g.late_hazards;
+      g_false += g.false_alarms;
+      g_wrong += g.wrong_details;
+      g_side += g.wrong_side;
+      g_contra += g.contradictions;
+      g_scored += g.scored_messages;
+      g_true += g.true_messages;
+      g_overlap += g.overlapping_speech_s;
+      g_minutes += g.minutes;
+      if (g.lead_time_s_min >= 0 && (g_lead_min < 0 || g.lead_time_s_min < g_lead_min))
+        g_lead_min = g.lead_time_s_min;
+      gcols << std::setw(10) << g.hazards.size() << std::setw(7) << g.missed_hazards << std::setw(5)
+            << g.late_hazards << std::setw(6) << g.scored_messages << std::setw(6) << g.false_alarms
+            << std::setw(6) << g.wrong_details << std::setw(5) << g.wrong_side << std::setw(7)
+            << g.contradictions << std::setw(8) << std::fixed << std::setprecision(1)
+            << g.overlapping_speech_s << std::defaultfloat;
+    }
     reached += res.goal_reached;
     collisions += res.collisions;
     falls += res.falls;
@@ -111,7 +143,7 @@ int Sweep(const SweepArgs& a) {
               << (res.goal_reached ? "yes " : "NO  ") << std::right << std::setw(5)
               << res.collisions << std::setw(5) << res.falls << std::setw(8) << d << std::setw(6)
               << fd << std::setw(12) << cs << std::setw(6) << std::fixed << std::setprecision(2)
-              << min << std::defaultfloat << "\n";
+              << min << std::defaultfloat << gcols.str() << "\n";
     rows.push_back({{"scenario", sc.name},
                     {"walker", opt.user == User::kGuide ? "pedestrian" : "wheelchair"},
                     {"goal_reached", res.goal_reached},
@@ -121,13 +153,34 @@ int Sweep(const SweepArgs& a) {
                     {"false_danger_messages", fd},
                     {"false_dangers", false_list},
                     {"cannot_see_messages", cs},
-                    {"minutes", min}});
+                    {"minutes", min},
+                    {"guidance", guidance}});
   }
   const double fpm = minutes > 0 ? false_dangers / minutes : 0;
   std::cout << "total: " << names.size() << " scenarios, goal reached in " << reached << ", "
             << collisions << " collisions, " << falls << " falls, " << dangers
             << " danger messages of which " << false_dangers << " false (" << fpm
             << " a minute over " << minutes << " min), " << cannot_see << " 'cannot see' dangers\n";
+  const double g_fpm = g_minutes > 0 ? g_false / g_minutes : 0;
+  std::cout << "guidance (pedestrian walks): " << g_hazards << " hazards in the path, " << g_missed
+            << " missed, " << g_late << " told under 1.5 s before; " << g_scored
+            << " messages scored, " << g_true << " true, " << g_false << " false alarms (" << g_fpm
+            << " a minute), " << g_wrong << " wrong details, " << g_side << " wrong sides, "
+            << g_contra << " contradictions, " << g_overlap
+            << " s of overlapping speech, shortest lead " << g_lead_min << " s\n";
+  const nlohmann::json g_total = {{"hazards_in_path", g_hazards},
+                                  {"missed_hazards", g_missed},
+                                  {"late_hazards", g_late},
+                                  {"scored_messages", g_scored},
+                                  {"true_messages", g_true},
+                                  {"false_alarms", g_false},
+                                  {"false_alarms_per_min", g_fpm},
+                                  {"wrong_details", g_wrong},
+                                  {"wrong_side", g_side},
+                                  {"contradictions", g_contra},
+                                  {"overlapping_speech_s", g_overlap},
+                                  {"lead_time_s_min", g_lead_min},
+                                  {"minutes", g_minutes}};
   if (!a.json.empty()) {
     const nlohmann::json out = {{"scenarios", rows},
                                 {"total",
@@ -139,7 +192,8 @@ int Sweep(const SweepArgs& a) {
                                   {"false_danger_messages", false_dangers},
                                   {"false_danger_messages_per_min", fpm},
                                   {"cannot_see_messages", cannot_see},
-                                  {"minutes", minutes}}},
+                                  {"minutes", minutes},
+                                  {"guidance", g_total}}},
                                 {"provenance",
                                  {{"program", std::string("wayfind ") + WAYFIND_VERSION},
                                   {"shard", a.shard.empty() ? "all" : a.shard},
@@ -165,6 +219,8 @@ void RegisterSweep(CLI::App& app) {
   cmd->add_option("SCENARIO", args.scenarios, "Scenario files or bundled names")->required();
   cmd->add_option("--shard", args.shard, "Only shard i of N (0-based) of the list, as i/N");
   cmd->add_option("--json", args.json, "Write per-scenario results and totals as JSON");
+  cmd->add_flag("--detail", args.detail,
+                "In --json, every hazard in the path and every judged message with its verdict");
   cmd->add_option("--danger-within", args.near_m,
                   "A drop-off or stairs-down danger is true with such a hazard this near (m)")
       ->check(FiniteRange(0.5, 20))

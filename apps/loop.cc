@@ -2,8 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace wayfind::apps {
+namespace {
+
+double Yaw(const Eigen::Isometry3d& X_WB) {
+  const Eigen::Vector3d x = X_WB.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
+}  // namespace
 
 LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -27,6 +36,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
       res.message_positions_W.push_back(run.walker().BodyPose().translation());
+      res.message_yaws_rad.push_back(Yaw(run.walker().BodyPose()));
       if (opt.on_message) opt.on_message(m);
       if (opt.audio) res.audio.AddSpeech(t, m.text);
       if (opt.user == User::kGuide) {
@@ -87,6 +97,8 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
     const Session::Output& o = session.Frame(t, frame, run.walker().commanded_speed());
     const stack::SceneReport& r = *o.report;
     ++res.frames;
+    res.trajectory.push_back(
+        {t, run.walker().BodyPose().translation(), Yaw(run.walker().BodyPose())});
     res.valid_frames += r.valid;
     stack_ms.push_back(r.times.total_ms);
     if (opt.on_frame) opt.on_frame(frame, r, run);

@@ -47,10 +47,19 @@ struct CommandSample {
   std::string reason;
 };
 
+/// The walker's body in the world frame W at one frame: position and heading (yaw about +z).
+struct PoseSample {
+  double t = 0;
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();
+  double yaw_rad = 0;
+};
+
 struct LoopResult {
   std::vector<sim::SimEvent> events;
   std::vector<feedback::Message> messages;
   std::vector<Eigen::Vector3d> message_positions_W;  // the walker's body when each was said
+  std::vector<double> message_yaws_rad;              // and its heading
+  std::vector<PoseSample> trajectory;                // the walker's body at every frame
   std::vector<CommandSample> commands;  // wheelchair advice per frame (and watchdog ticks)
   int frames = 0;
   int valid_frames = 0;

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 
+#include "guidance.h"
 #include "loop.h"
 
 namespace wayfind::apps {
@@ -166,6 +167,18 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
     }
   }
   EXPECT_LT(longest, 0.5) << "the chair stood still for " << longest << " s";
+  if (opt.user != User::kGuide) return;
+  // The guidance score: no hazard in the path goes untold, and stairs and drop-offs are told
+  // at least 1.5 s before they are reached. (Wrong sides, false alarms, contradictions and
+  // overlapping speech are measured by `wayfind sweep`; they do not yet meet the bars.)
+  const GuidanceScore g = ScoreGuidance(sc.scene, r);
+  EXPECT_EQ(g.missed_hazards, 0) << GuidanceJson(g, r, true).dump(1);
+  for (const auto& h : g.hazards) {
+    if ((h.kind == "stairs" || h.kind == "dropoff") && h.reached) {
+      EXPECT_GE(h.lead_s, 1.5) << h.what << " told at " << h.t_announced << " s, reached at "
+                               << h.t_reached << " s";
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -29,6 +29,12 @@ std::string Metres(double d) {
 
 }  // namespace
 
+std::pair<double, double> SpokenInterval(double d) {
+  const double r = std::round(d * 2) / 2;
+  if (r < 1.0) return {0.0, 1.0};
+  return {r - 0.25, r + 0.25};
+}
+
 const char* MessageKindName(MessageKind k) {
   const int i = static_cast<int>(k);
   return i >= 0 && i < kMessageKinds ? kKindNames[i] : "invalid";
@@ -101,7 +107,7 @@ SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r
 }
 
 void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
-                const std::string& key_in, Action action) {
+                const std::string& key_in, Action action, const Claim& claim) {
   // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
   // 1.5 m" are one situation, repeated only after the hold time.
   const std::string key = key_in.empty() ? text : key_in;
@@ -109,7 +115,7 @@ void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text
   if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;
   last_by_kind_[k] = key;
   last_by_kind_t_[k] = t;
-  Message m{t, pr, kind, text, action};
+  Message m{t, pr, kind, text, action, claim};
   // Danger pre-empts: it goes first.
   auto it = out.speech.begin();
   while (it != out.speech.end() && it->priority >= pr) ++it;
@@ -166,13 +172,14 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     danger = danger || near_down;
     Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(), out,
         std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""),
-        r.stairs.up ? Action::kStairsUp : Action::kStairsDown);
+        r.stairs.up ? Action::kStairsUp : Action::kStairsDown,
+        Claim{r.stairs.distance_m, r.stairs.steps, r.stairs.up ? 1 : -1, 0.0});
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     danger = true;
     Say(t, Priority::kDanger, MessageKind::kDropoff,
         "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff",
-        Action::kStop);
+        Action::kStop, Claim{r.dropoff.distance_m, 0, -1, 0.0});
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
   // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
@@ -183,7 +190,10 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     std::ostringstream o;
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";
-    Say(t, Priority::kInfo, MessageKind::kRamp, o.str(), out, r.ramp.up ? "up" : "down");
+    Say(t, Priority::kInfo, MessageKind::kRamp, o.str(), out, r.ramp.up ? "up" : "down",
+        Action::kNone,
+        Claim{r.ramp.distance_m, 0, r.ramp.up ? 1 : -1,
+              static_cast<double>(std::lround(r.ramp.slope_deg))});
   }
   // A bump in the way (a cable, a threshold: traversable, but a trip for a cane user), once it
   // persists: the floor's noise makes a lone bump now and then.
@@ -197,7 +207,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
     Say(t, Priority::kWarning, MessageKind::kBump,
         "Bump on the floor, " + Metres(bump->distance_m) + " ahead. Step over it.", out, "bump",
-        Action::kStepOver);
+        Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});
   }
   // Table I from the free directions and the nearest obstacle in front.
   bool obstacle_front = false;
@@ -254,7 +264,8 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (!danger && path_streak_ >= p_.path_confirm_frames) {
     if (obstacle_front) {
       Say(t, Priority::kWarning, MessageKind::kObstacle, path.text, out,
-          path.text + "#" + std::to_string(obstacle_id_), path.action);
+          path.text + "#" + std::to_string(obstacle_id_), path.action,
+          Claim{front->distance_m, 0, 0, 0.0});
       way_text_ = path.text;
     } else if (path.text != way_text_ || t - way_t_ >= p_.path_repeat_s) {
       // Routine: the same way as last told (no obstacle between) only after path_repeat_s.

@@ -127,7 +127,8 @@ bool BeltLink::Send(double t, const BeltPattern& p) {
 void BeltLink::Deliver(double t, GuideOutput& out) {
   if (Send(t, out.belt) || failure_said_) return;
   failure_said_ = true;
-  out.speech.push_back({t, Priority::kWarning, MessageKind::kSensor, "Belt disconnected."});
+  out.speech.push_back(
+      {t, Priority::kWarning, MessageKind::kSensor, "Belt disconnected.", Action::kNone, {}});
 }
 
 void BeltLink::Write(const std::string& line) {

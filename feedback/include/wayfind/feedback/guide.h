@@ -49,13 +49,26 @@ enum class Action : uint8_t {
 };
 const char* ActionName(Action a);
 
+/// What a message claims, for checking it against the scene's truth (guidance score).
+struct Claim {
+  double distance_m = -1.0;  // the report's distance (spoken rounded, Metres()); < 0 none
+  int steps = 0;             // stairs: the count said
+  int vertical = 0;          // stairs and ramps: +1 going up, -1 going down, 0 not said
+  double slope_deg = 0.0;    // ramps: the slope said (rounded to whole degrees)
+};
+
 struct Message {
   double t = 0.0;
   Priority priority = Priority::kInfo;
   MessageKind kind = MessageKind::kOther;
   std::string text;  // what is spoken
   Action action = Action::kNone;
+  Claim claim;
 };
+
+/// The interval of true distances a spoken distance stands for: "less than 1 metre" is
+/// [0, 1), "1.5 metres" [1.25, 1.75) (Metres rounds to half metres).
+std::pair<double, double> SpokenInterval(double distance_m);
 
 /// The 7-motor belt (guide paper): motor 0 far left (-90 deg... sign: left is positive
 /// bearing), motor 3 ahead, motor 6 far right. Each motor covers about 25.7 deg. Intensity
@@ -105,7 +118,7 @@ class Guide {
 
  private:
   void Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
-           const std::string& key = "", Action action = Action::kNone);
+           const std::string& key = "", Action action = Action::kNone, const Claim& claim = {});
 
   GuideParams p_;
   bool started_ = false;

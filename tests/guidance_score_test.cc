@@ -1,0 +1,195 @@
+// The guidance score on analytic walks: a walker going straight along +x at 1 m/s past
+// hazards placed by hand, with messages whose claims are true, wrong or about nothing.
+#include <gtest/gtest.h>
+
+#include "guidance.h"
+
+namespace wayfind::apps {
+namespace {
+
+using feedback::Action;
+using feedback::Claim;
+using feedback::Message;
+using feedback::MessageKind;
+using feedback::Priority;
+
+// A straight walk from x = 0 at 1 m/s for `seconds`, sampled at 10 Hz.
+LoopResult StraightWalk(double seconds) {
+  LoopResult r;
+  for (int i = 0; i <= static_cast<int>(seconds * 10); ++i) {
+    const double t = i * 0.1;
+    r.trajectory.push_back({t, Eigen::Vector3d(t, 0, 0), 0.0});
+  }
+  return r;
+}
+
+void Say(LoopResult& r, double t, MessageKind kind, const std::string& text, Claim c,
+         Action a = Action::kNone) {
+  Message m;
+  m.t = t;
+  m.priority = Priority::kWarning;
+  m.kind = kind;
+  m.text = text;
+  m.action = a;
+  m.claim = c;
+  r.messages.push_back(m);
+  r.message_positions_W.emplace_back(t, 0, 0);  // 1 m/s along x
+  r.message_yaws_rad.push_back(0.0);
+}
+
+scenes::StairTruth StairsDown(double x, int steps) {
+  scenes::StairTruth s;
+  s.steps = steps;
+  s.riser_m = 0.17;
+  s.tread_m = 0.29;
+  s.width_m = 1.2;
+  s.up = false;
+  s.first_edge_W = Eigen::Vector3d(x, 0, 0);
+  s.direction_W = Eigen::Vector3d::UnitX();
+  return s;
+}
+
+scenes::ObstacleTruth Box(double x, double y, double size, double height) {
+  scenes::ObstacleTruth o;
+  o.kind = "box";
+  o.center_W = Eigen::Vector3d(x, y, height / 2);
+  o.size_m = Eigen::Vector3d(size, size, height);
+  o.height_m = height;
+  return o;
+}
+
+// A wall along x at lateral position y, 0-2 m high, from x0 to x1 (two triangles).
+void Wall(scenes::Scene& s, double y, double x0, double x1) {
+  scenes::Triangle a, b;
+  a.cls = b.cls = sensors::LabelId::kWall;
+  const Eigen::Vector3f p0(x0, y, 0), p1(x1, y, 0), p2(x1, y, 2), p3(x0, y, 2);
+  a.v[0] = p0, a.v[1] = p1, a.v[2] = p2;
+  b.v[0] = p0, b.v[1] = p2, b.v[2] = p3;
+  s.triangles.push_back(a);
+  s.triangles.push_back(b);
+}
+
+TEST(GuidanceScore, StairsToldRightAndInTimeAreTrueWithTheirLead) {
+  scenes::Scene scene;
+  scene.truth.stairs.push_back(StairsDown(5.0, 5));
+  LoopResult r = StraightWalk(6);
+  Say(r, 1.0, MessageKind::kStairs, "Stairs going down, 5 steps, 4 metres ahead.",
+      Claim{4.0, 5, -1, 0});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  ASSERT_EQ(g.hazards.size(), 1u);
+  EXPECT_EQ(g.hazards[0].what, "stairs down, 5 steps");
+  EXPECT_TRUE(g.hazards[0].reached);
+  EXPECT_NEAR(g.hazards[0].t_reached, 4.7, 0.11);  // the body 0.3 m from the top edge
+  EXPECT_NEAR(g.hazards[0].lead_s, 3.7, 0.11);
+  EXPECT_EQ(g.true_messages, 1);
+  EXPECT_EQ(g.false_alarms + g.wrong_details + g.missed_hazards + g.contradictions, 0);
+  EXPECT_NEAR(g.lead_time_s_min, 3.7, 0.11);
+}
+
+TEST(GuidanceScore, AWrongCountOrDirectionIsWrongAndAFlipIsAContradiction) {
+  scenes::Scene scene;
+  scene.truth.stairs.push_back(StairsDown(5.0, 5));
+  LoopResult r = StraightWalk(6);
+  Say(r, 1.0, MessageKind::kStairs, "Stairs going down, 2 steps, 4 metres ahead.",
+      Claim{4.0, 2, -1, 0});
+  Say(r, 2.0, MessageKind::kStairs, "Stairs going up, 5 steps, 3 metres ahead.",
+      Claim{3.0, 5, +1, 0});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  EXPECT_EQ(g.wrong_details, 2);
+  EXPECT_EQ(g.true_messages, 0);
+  EXPECT_EQ(g.contradictions, 1);  // 2 steps down, then 5 up
+  EXPECT_EQ(g.missed_hazards, 0);  // told, if wrongly
+  EXPECT_NE(g.verdicts[1].why.find("direction"), std::string::npos) << g.verdicts[1].why;
+}
+
+TEST(GuidanceScore, ADistanceGrowingOnApproachAndADropOffSaidOfKnownStairsContradict) {
+  scenes::Scene scene;
+  scene.truth.stairs.push_back(StairsDown(5.0, 5));
+  LoopResult r = StraightWalk(6);
+  // 3 m away, said 2.5 m; then 2.5 m away, said 3 m: each within tolerance, but the second
+  // says farther while the walker came nearer.
+  Say(r, 2.0, MessageKind::kStairs, "Stairs going down, 5 steps, 2.5 metres ahead.",
+      Claim{2.5, 5, -1, 0});
+  Say(r, 2.5, MessageKind::kStairs, "Stairs going down, 5 steps, 3 metres ahead.",
+      Claim{3.0, 5, -1, 0});
+  Say(r, 4.0, MessageKind::kDropoff, "Danger, drop-off less than 1 metre ahead. Stop.",
+      Claim{0.9, 0, -1, 0});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  EXPECT_EQ(g.true_messages, 3);
+  EXPECT_EQ(g.contradictions, 2);
+}
+
+TEST(GuidanceScore, AMessageAboutNothingIsAFalseAlarmPerMinute) {
+  scenes::Scene scene;
+  LoopResult r = StraightWalk(6);
+  Say(r, 1.0, MessageKind::kDropoff, "Danger, drop-off 2 metres ahead. Stop.",
+      Claim{2.0, 0, -1, 0});
+  Say(r, 2.0, MessageKind::kRamp, "Ramp going down, 6 degrees, 2 metres ahead.",
+      Claim{2.0, 0, -1, 6});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  EXPECT_EQ(g.false_alarms, 2);
+  EXPECT_NEAR(g.false_alarms_per_min, 2 / 0.1, 1e-9);  // 6 s of walk
+  EXPECT_TRUE(g.hazards.empty());
+}
+
+TEST(GuidanceScore, TheSideWithoutRoomIsAWrongSide) {
+  // A 0.4 m box ahead at x = 3, a wall 0.5 m to its left: only the right has room.
+  scenes::Scene scene;
+  scene.truth.obstacles.push_back(Box(3.0, 0.0, 0.4, 0.8));
+  Wall(scene, 0.7, 0.0, 6.0);
+  LoopResult r = StraightWalk(3);
+  Say(r, 0.5, MessageKind::kObstacle, "Obstacle in front of you. Step to the left.",
+      Claim{2.3, 0, 0, 0}, Action::kStepLeft);
+  Say(r, 0.8, MessageKind::kObstacle, "Obstacle in front of you. Step to the right.",
+      Claim{2.0, 0, 0, 0}, Action::kStepRight);
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  ASSERT_EQ(g.hazards.size(), 1u);
+  EXPECT_EQ(g.wrong_side, 1);
+  EXPECT_EQ(g.verdicts[0].verdict, "wrong");
+  EXPECT_EQ(g.verdicts[1].verdict, "true");
+  EXPECT_EQ(g.contradictions, 1);                  // left, then right, for one box
+  EXPECT_NEAR(g.hazards[0].t_reached, 2.2, 0.11);  // within 0.6 m of its near face
+}
+
+TEST(GuidanceScore, AnUntoldHazardIsMissedAndALateOneLate) {
+  scenes::Scene scene;
+  scenes::ObstacleTruth cable = Box(3.0, 0.0, 0.05, 0.02);
+  cable.kind = "bump";
+  cable.traversable = true;
+  cable.size_m = Eigen::Vector3d(0.05, 2.0, 0.02);
+  scene.truth.obstacles.push_back(cable);
+  scene.truth.obstacles.push_back(Box(6.0, 0.0, 0.4, 0.5));
+  // Beside the lane: not a hazard in the path.
+  scene.truth.obstacles.push_back(Box(4.0, 1.5, 0.4, 0.5));
+  LoopResult r = StraightWalk(6);
+  Say(r, 4.8, MessageKind::kObstacle, "Obstacle in front of you. Step to the right.",
+      Claim{1.0, 0, 0, 0}, Action::kStepRight);
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  ASSERT_EQ(g.hazards.size(), 2u);
+  EXPECT_EQ(g.hazards[0].kind, "bump");
+  EXPECT_TRUE(g.hazards[0].missed);
+  EXPECT_EQ(g.hazards[1].kind, "obstacle");
+  EXPECT_TRUE(g.hazards[1].late);  // reached at 5.2 s, told 0.4 s before
+  EXPECT_EQ(g.missed_hazards, 1);
+  EXPECT_EQ(g.late_hazards, 1);
+}
+
+TEST(GuidanceScore, OverlappingSpeechIsTheTimeWithTwoVoices) {
+  scenes::Scene scene;
+  LoopResult r = StraightWalk(10);
+  // 7 words at 175 words a minute: 2.4 s and a 0.3 s pause.
+  const std::string s = "one two three four five six seven";
+  Say(r, 1.0, MessageKind::kPath, s, {});
+  Say(r, 2.0, MessageKind::kPath, s, {});
+  Say(r, 2.5, MessageKind::kPath, s, {});  // three at once from 2.5 s to 3.7 s
+  Say(r, 8.0, MessageKind::kPath, s, {});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  const double d = SpokenSeconds(s, 175);
+  EXPECT_NEAR(d, 7 * 60.0 / 175 + 0.3, 1e-9);
+  // Two or more voices from 2.0 s until the second-to-last of the three ends.
+  EXPECT_NEAR(g.overlapping_speech_s, (2.0 + d) - 2.0, 1e-9);
+  EXPECT_EQ(g.scored_messages, 0);  // the way is not judged
+}
+
+}  // namespace
+}  // namespace wayfind::apps
