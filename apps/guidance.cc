@@ -273,17 +273,6 @@ double RoomBeside(const scenes::Scene& scene, const Hazard& h, const Body& b, in
 
 }  // namespace
 
-double SpokenSeconds(const std::string& text, double wpm) {
-  int words = 0;
-  bool in = false;
-  for (char c : text) {
-    const bool sp = c == ' ' || c == '\t' || c == '\n';
-    if (!sp && !in) ++words;
-    in = !sp;
-  }
-  return words * 60.0 / std::max(1.0, wpm) + 0.3;
-}
-
 GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
                             const GuidanceTolerances& tol) {
   GuidanceScore out;
@@ -293,8 +282,11 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
   for (size_t k = 0; k < all.size(); ++k) {
     const Hazard& h = all[k];
     if (h.parts.empty() && h.foot.empty()) continue;
-    bool in_path = false;
+    bool in_path = false, in_lane = false;
     int seen = 0;  // up or down, as first met
+    const bool bump = h.kind == "bump";
+    const double ahead = bump ? tol.bump_lane_ahead_m : tol.lane_ahead_m;
+    const double approach = h.kind == "dropoff" ? tol.approach_dropoff_m : tol.approach_m;
     double t_reach = -1, best = kInf, t_best = -1, lane_since = -1;
     for (const auto& ps : walk.trajectory) {
       const Body b(ps.position_W, ps.yaw_rad);
@@ -302,13 +294,16 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
       const double d = (n - b.p).norm();
       if (h.lane_rule) {
         // In the lane for a while, not swept past in a turn.
-        if (OverlapOf(h, LaneW(b, 0.0, tol.lane_ahead_m, tol.body_half_width_m))) {
+        if (OverlapOf(h, LaneW(b, 0.0, ahead, tol.body_half_width_m))) {
           if (lane_since < 0) lane_since = ps.t;
-          if (ps.t - lane_since >= tol.lane_hold_s) in_path = true;
+          if (ps.t - lane_since >= tol.lane_hold_s) in_lane = true;
         } else {
           lane_since = -1;
         }
-      } else if (d <= tol.approach_m && b.Local(n).x() > -0.05) {
+        // An obstacle once in the lane is in the path when the walker then passes near it;
+        // a bump when it stood in the lane just ahead (the feet meet it).
+        if (in_lane && (bump || d <= tol.reach_obstacle_m)) in_path = true;
+      } else if (d <= approach && b.Local(n).x() > -0.05) {
         in_path = true;
       }
       if (in_path && seen == 0) seen = VerticalSeen(h, b.Heading());
@@ -476,13 +471,16 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
       if (hs.reached && x.t > hs.t_reached) break;
       if (hs.t_announced < 0) hs.t_announced = x.t;
     }
-    hs.missed = hs.t_announced < 0;
-    if (!hs.missed && hs.reached) {
+    // Missed or late only when the walk began long enough before reaching it for a timely
+    // word; else counted apart, as at the start.
+    const double t0 = walk.trajectory.empty() ? 0.0 : walk.trajectory.front().t;
+    hs.at_start = hs.reached && hs.t_reached - t0 < tol.lead_s + 0.5;
+    hs.missed = hs.t_announced < 0 && !hs.at_start;
+    if (hs.t_announced >= 0 && hs.reached) {
       hs.lead_s = hs.t_reached - hs.t_announced;
-      // Late only when the walk began long enough before it for a timely word.
-      const double t0 = walk.trajectory.empty() ? 0.0 : walk.trajectory.front().t;
-      hs.late = hs.lead_s < tol.lead_s && hs.t_reached - t0 >= tol.lead_s + 0.5;
+      hs.late = hs.lead_s < tol.lead_s && !hs.at_start;
     }
+    out.at_start += hs.at_start;
     for (size_t j = 1; j < tl.size(); ++j) {
       const Told &a = tl[j - 1], &c = tl[j];
       using feedback::Action;
@@ -501,15 +499,19 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     out.missed_hazards += hs.missed;
     out.late_hazards += hs.late;
     out.contradictions += hs.contradictions;
-    if (!hs.missed && hs.reached && (out.lead_time_s_min < 0 || hs.lead_s < out.lead_time_s_min))
+    if (hs.t_announced >= 0 && hs.reached && !hs.at_start &&
+        (out.lead_time_s_min < 0 || hs.lead_s < out.lead_time_s_min))
       out.lead_time_s_min = hs.lead_s;
   }
   // Overlapping speech: sentences issued while another is still being said.
   // The time during which two or more are being said at once.
   std::vector<std::pair<double, int>> ev;
   for (const auto& m : walk.messages) {
+    double end = m.t + feedback::SpeechSeconds(m.text, tol.words_per_min);
+    for (double c : walk.speech_cuts_t)
+      if (c > m.t && c < end) end = c;
     ev.emplace_back(m.t, +1);
-    ev.emplace_back(m.t + SpokenSeconds(m.text, tol.words_per_min), -1);
+    ev.emplace_back(end, -1);
   }
   std::sort(ev.begin(), ev.end());
   int voices = 0;
@@ -532,6 +534,7 @@ nlohmann::json GuidanceJson(const GuidanceScore& s, const LoopResult& walk, bool
                       {"wrong_side", s.wrong_side},
                       {"missed_hazards", s.missed_hazards},
                       {"late_hazards", s.late_hazards},
+                      {"hazards_at_start", s.at_start},
                       {"contradictions", s.contradictions},
                       {"overlapping_speech_s", s.overlapping_speech_s},
                       {"lead_time_s_min", s.lead_time_s_min},
@@ -549,6 +552,7 @@ nlohmann::json GuidanceJson(const GuidanceScore& s, const LoopResult& walk, bool
                   {"lead_s", h.lead_s},
                   {"missed", h.missed},
                   {"late", h.late},
+                  {"at_start", h.at_start},
                   {"messages", h.messages},
                   {"contradictions", h.contradictions}});
   }

@@ -28,12 +28,15 @@ struct GuidanceTolerances {
   // A claim is about something ahead: nearest point in front of the body (x > -0.3 m) and
   // within this lateral distance.
   double lateral_m = 1.5;
-  // Stairs, ramps and drop-offs are in the path when the walker comes this near with them in
-  // front; obstacles and bumps when they stand in its swept lane (body half-width) within
-  // lane_ahead_m.
+  // Stairs and ramps are in the path when the walker comes this near with them in front,
+  // drop-offs this near (the guide warns at 2.5 m); obstacles when they stood in its lane
+  // (body half-width) within lane_ahead_m and it then passes within reach_obstacle_m; bumps
+  // when they stood in its lane within bump_lane_ahead_m.
   double approach_m = 2.0;
+  double approach_dropoff_m = 2.5;
   double body_half_width_m = 0.3;
   double lane_ahead_m = 2.0;
+  double bump_lane_ahead_m = 1.0;
   double lane_hold_s = 0.2;  // ... for this long running (not swept past in a turn)
   // A message of the right kind whose distance is off by up to this much more is about that
   // hazard ("wrong"); beyond it, about nothing ("false_alarm").
@@ -45,7 +48,7 @@ struct GuidanceTolerances {
   double obstacle_min_height_m = 0.10;  // lower ones are bumps to be told, not obstacles
   double lead_s = 1.5;                  // a hazard told later than this before it is reached
   double pass_gap_m = 0.6;              // room a walker needs beside an obstacle
-  double words_per_min = 175.0;         // espeak-ng's default rate, for speech durations
+  double words_per_min = feedback::kSpeechWordsPerMin;  // for speech durations
 };
 
 struct HazardScore {
@@ -57,9 +60,10 @@ struct HazardScore {
   double t_announced = -1;  // first message about it; < 0 never
   double lead_s = 0;        // t_reached - t_announced, when both exist
   bool missed = false;      // in the path and never told before it was reached
-  // Told, but less than lead_s before it was reached (when the walk began at least
-  // lead_s + 0.5 s before that, so a timely word was possible).
-  bool late = false;
+  // Reached under lead_s + 0.5 s after the walk began: no timely word was possible, so it
+  // counts as neither missed nor late.
+  bool at_start = false;
+  bool late = false;  // told, but less than lead_s before it was reached
   int messages = 0;
   int contradictions = 0;
 };
@@ -80,11 +84,13 @@ struct GuidanceScore {
   int wrong_side = 0;      // past an obstacle, a side without the room while the other had it
   int missed_hazards = 0;  // in the path, never told before reaching it
   int late_hazards = 0;    // told under lead_s before reaching it
+  int at_start = 0;        // reached too soon after the start to be scored
   // For one hazard: a count, direction or side flipping, a distance growing on approach, a
   // drop-off said of stairs already told.
   int contradictions = 0;
-  double overlapping_speech_s = 0;  // time with two or more sentences at once (as issued)
-  double lead_time_s_min = -1;      // over the hazards reached and told; < 0 none
+  // Time with two or more sentences at once (a sentence cut short by a danger ends there).
+  double overlapping_speech_s = 0;
+  double lead_time_s_min = -1;  // over the hazards reached and told; < 0 none
   double minutes = 0;
   double false_alarms_per_min = 0;
 };
@@ -94,8 +100,5 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
 
 /// The totals (and with `detail`, the hazards and every judged message with its text).
 nlohmann::json GuidanceJson(const GuidanceScore& s, const LoopResult& walk, bool detail);
-
-/// Seconds espeak-ng takes to say `text` at `words_per_min` (and a short pause).
-double SpokenSeconds(const std::string& text, double words_per_min);
 
 }  // namespace wayfind::apps

@@ -33,6 +33,10 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   };
   auto deliver = [&](feedback::GuideOutput out, double t) {
     if (opt.belt) opt.belt->Deliver(t, out);
+    if (out.cut_speech) {
+      res.speech_cuts_t.push_back(t);
+      if (opt.audio) res.audio.CutSpeech(t);
+    }
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
       res.message_positions_W.push_back(run.walker().BodyPose().translation());

@@ -85,18 +85,20 @@ std::string PathSentence(const stack::SceneReport& r) {
 TEST(Guide, AnObstacleIsPassedOnTheSideWithRoom) {
   // walk_tour at 0.10 s: 0.15 m between the box and the left wall, 1.25 m on the right.
   const std::string right = PathSentence(BoxBetweenWalls(-0.1, 0.6, 0.75, -1.35));
-  EXPECT_NE(right.find("Step to the right."), std::string::npos) << right;
-  EXPECT_EQ(right.find("Step to the left."), std::string::npos) << right;
+  EXPECT_NE(right.find("step right."), std::string::npos) << right;
+  EXPECT_EQ(right.find("step left."), std::string::npos) << right;
   // Mirrored.
   const std::string left = PathSentence(BoxBetweenWalls(-0.6, 0.1, 1.35, -0.75));
-  EXPECT_NE(left.find("Step to the left."), std::string::npos) << left;
+  EXPECT_NE(left.find("step left."), std::string::npos) << left;
   // Room on both sides: the side with more.
   const std::string more = PathSentence(BoxBetweenWalls(-0.2, 0.2, 1.0, -1.6));
-  EXPECT_NE(more.find("Step to the right."), std::string::npos) << more;
+  EXPECT_NE(more.find("step right."), std::string::npos) << more;
   // Room on neither (0.3 m each side): no step is offered.
   const std::string none = PathSentence(BoxBetweenWalls(-0.3, 0.3, 0.6, -0.6));
-  EXPECT_EQ(none.find("Step to the"), std::string::npos) << none;
-  EXPECT_NE(none.find("Attention"), std::string::npos) << none;
+  EXPECT_EQ(none.find("step "), std::string::npos) << none;
+  EXPECT_TRUE(none.find("Obstacle ahead") != std::string::npos ||
+              none.find("No way through.") != std::string::npos)
+      << none;
 }
 
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
@@ -109,7 +111,9 @@ TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
 }
 
 TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
-  Guide g;
+  GuideParams gp;
+  gp.one_voice = false;  // repetition alone, not the one voice
+  Guide g(gp);
   auto r = Clear();
   // Three reports a step (the way is told once it persists three reports running).
   auto said = [&](double t) {
@@ -133,7 +137,9 @@ TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
 TEST(Guide, ASecondObstacleIsToldThoughItsSentenceIsTheFirstOnes) {
   // A box told at 1.5 m; walking on, it comes nearer (not told again); then a person 1.9 m
   // ahead, farther than the box was: another obstacle, told within the 4 s hold.
-  Guide g;
+  GuideParams gp;
+  gp.one_voice = false;  // repetition alone, not the one voice
+  Guide g(gp);
   int told = 0;
   auto obstacle_messages = [&](const GuideOutput& o) {
     int n = 0;
@@ -158,7 +164,9 @@ TEST(Guide, ASecondObstacleIsToldThoughItsSentenceIsTheFirstOnes) {
 }
 
 TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
-  Guide g;
+  GuideParams gp;
+  gp.one_voice = false;  // repetition alone, not the one voice
+  Guide g(gp);
   auto r = Clear();
   int said = 0;
   auto ramp_messages = [&](const GuideOutput& o) {
@@ -185,7 +193,9 @@ TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
 }
 
 TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
-  Guide g;
+  GuideParams gp;
+  gp.one_voice = false;  // repetition alone, not the one voice
+  Guide g(gp);
   auto r = Clear();
   stack::ObstacleReport cable;
   cable.distance_m = 1.6;
@@ -194,7 +204,7 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
   cable.height_m = 0.02;
   auto bumps_said = [](const GuideOutput& o) {
     int n = 0;
-    for (const auto& m : o.speech) n += m.text.rfind("Bump on the floor", 0) == 0;
+    for (const auto& m : o.speech) n += m.text.rfind("Bump ahead", 0) == 0;
     return n;
   };
   // Two reports, then none: noise, not told.
@@ -203,7 +213,7 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
   EXPECT_EQ(bumps_said(g.Update(0.1, r)), 0);
   r.bumps.clear();
   EXPECT_EQ(bumps_said(g.Update(0.2, r)), 0);
-  // Three running: told once, with its distance.
+  // Three running: told once.
   r.bumps = {cable};
   int said = 0;
   std::string text;
@@ -214,7 +224,7 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
       if (m.kind == MessageKind::kBump) text = m.text;
   }
   EXPECT_EQ(said, 1);
-  EXPECT_EQ(text, "Bump on the floor, 1.5 metres ahead. Step over it.");
+  EXPECT_EQ(text, "Bump ahead, step over it.");
   // Off to the side it is not in the way.
   Guide g2;
   cable.min_G.y() = 0.7;
@@ -222,7 +232,7 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
   for (int i = 0; i < 5; ++i) EXPECT_EQ(bumps_said(g2.Update(0.1 * i, r)), 0);
 }
 
-TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
+TEST(Guide, OneVoiceDangerFirstTheRestAfterItAndSensorLossIsSaid) {
   GuideParams gp;
   gp.ramp_confirm_frames = 1;  // the ramp is told at once here
   Guide g(gp);
@@ -230,16 +240,49 @@ TEST(Guide, DangerPreemptsAndSensorLossIsSaid) {
   r.dropoff = {true, 1.2, 0.9, 0.0};
   r.ramp = {true, true, 4.8, 2.0, 0.0};
   const auto out = g.Update(0.0, r);
-  ASSERT_GE(out.speech.size(), 2u);
+  ASSERT_EQ(out.speech.size(), 1u);  // one voice
   EXPECT_EQ(out.speech.front().priority, Priority::kDanger);
   EXPECT_NE(out.speech.front().text.find("drop-off"), std::string::npos);
+  const double busy = SpeechSeconds(out.speech.front().text);
   EXPECT_TRUE(g.Tick(0.3).speech.empty());  // 0.3 s since the last report
-  const auto lost = g.Tick(0.6);
+  // The sensor goes silent while the danger is said: its warning waits for the voice (a
+  // danger does not cut a danger), and is then said although no report renews it.
+  for (double t = 0.6; t < busy - 0.01; t += 0.1) EXPECT_TRUE(g.Tick(t).speech.empty()) << t;
+  const auto lost = g.Tick(busy + 0.01);
   ASSERT_EQ(lost.speech.size(), 1u);
   EXPECT_EQ(lost.speech[0].text, "Sensor lost. Stop.");
+  EXPECT_NEAR(lost.speech[0].t, busy + 0.01, 1e-9);  // the time it is said
   stack::SceneReport bad;
   bad.status = "frame empty";
   EXPECT_EQ(Guide().Update(0, bad).speech.at(0).text, "Cannot see: frame empty. Stop.");
+}
+
+TEST(Guide, ADangerCutsNewsShortAndStaleNewsIsDropped) {
+  GuideParams gp;
+  gp.ramp_confirm_frames = 1;
+  Guide g(gp);
+  auto r = Clear();
+  r.ramp = {true, true, 4.8, 2.5, 0.0};
+  const auto first = g.Update(0.0, r);
+  ASSERT_EQ(first.speech.size(), 1u);
+  EXPECT_EQ(first.speech[0].kind, MessageKind::kRamp);
+  // A drop-off while the ramp is being said: said at once, cutting it short.
+  r.dropoff = {true, 1.2, 0.9, 0.0};
+  const auto cut = g.Update(0.5, r);
+  ASSERT_EQ(cut.speech.size(), 1u);
+  EXPECT_EQ(cut.speech[0].kind, MessageKind::kDropoff);
+  EXPECT_TRUE(cut.cut_speech);
+  // The way, offered while the danger is said, is gone by the time the voice is free (the
+  // reports after it flicker, so no way is offered again): dropped, never said late.
+  r = Clear();
+  for (double t = 0.6; t < 0.7; t += 0.033) g.Update(t, r);
+  size_t later = 0;
+  bool right = false;
+  for (double t = 0.7; t < 6.0; t += 0.1) {
+    r.free.right = right = !right;
+    later += g.Update(t, r).speech.size();
+  }
+  EXPECT_EQ(later, 0u);
 }
 
 TEST(Belt, MotorsFollowTheBearingAndDistance) {

@@ -177,15 +177,15 @@ TEST(GuidanceScore, AnUntoldHazardIsMissedAndALateOneLate) {
 TEST(GuidanceScore, OverlappingSpeechIsTheTimeWithTwoVoices) {
   scenes::Scene scene;
   LoopResult r = StraightWalk(10);
-  // 7 words at 175 words a minute: 2.4 s and a 0.3 s pause.
+  // 7 words at 170 words a minute: 2.5 s and a 0.3 s pause.
   const std::string s = "one two three four five six seven";
   Say(r, 1.0, MessageKind::kPath, s, {});
   Say(r, 2.0, MessageKind::kPath, s, {});
   Say(r, 2.5, MessageKind::kPath, s, {});  // three at once from 2.5 s to 3.7 s
   Say(r, 8.0, MessageKind::kPath, s, {});
   const GuidanceScore g = ScoreGuidance(scene, r);
-  const double d = SpokenSeconds(s, 175);
-  EXPECT_NEAR(d, 7 * 60.0 / 175 + 0.3, 1e-9);
+  const double d = feedback::SpeechSeconds(s);
+  EXPECT_NEAR(d, 7 * 60.0 / 170 + 0.3, 1e-9);
   // Two or more voices from 2.0 s until the second-to-last of the three ends.
   EXPECT_NEAR(g.overlapping_speech_s, (2.0 + d) - 2.0, 1e-9);
   EXPECT_EQ(g.scored_messages, 0);  // the way is not judged

@@ -1,5 +1,7 @@
 #include "wayfind/feedback/guide.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iterator>
 #include <sstream>
@@ -16,6 +18,14 @@ constexpr const char* kActionNames[] = {"none",      "stop",       "no_way",    
 
 int KindIndex(MessageKind k) { return static_cast<int>(k); }
 
+// What may cut what short: a danger, then a warning, then news of a hazard (a ramp), then
+// routine news (the way, the sensor back).
+int Urgency(const Message& m) {
+  if (m.priority == Priority::kDanger) return 3;
+  if (m.priority == Priority::kWarning) return 2;
+  return m.kind == MessageKind::kPath || m.kind == MessageKind::kSensor ? 0 : 1;
+}
+
 std::string Metres(double d) {
   std::ostringstream o;
   const double r = std::round(d * 2) / 2;  // half metres are what a listener can use
@@ -28,6 +38,23 @@ std::string Metres(double d) {
 }
 
 }  // namespace
+
+double SpeechSeconds(const std::string& text, double wpm) {
+  int words = 0;
+  bool in = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const bool sp = c == ' ' || c == '\t' || c == '\n';
+    if (!sp && !in) ++words;
+    in = !sp;
+    // "2.5" is said "two point five".
+    if (c == '.' && i > 0 && i + 1 < text.size() &&
+        std::isdigit(static_cast<unsigned char>(text[i - 1])) &&
+        std::isdigit(static_cast<unsigned char>(text[i + 1])))
+      words += 2;
+  }
+  return words * 60.0 / std::max(1.0, wpm) + 0.3;
+}
 
 std::pair<double, double> SpokenInterval(double d) {
   const double r = std::round(d * 2) / 2;
@@ -65,6 +92,23 @@ BeltPattern BeltFor(const std::vector<std::pair<double, double>>& things) {
     }
   }
   return p;
+}
+
+std::string SpokenInstruction(const std::string& table_one) {
+  std::string s = table_one;
+  auto swap = [&](const std::string& from, const std::string& to) {
+    const size_t at = s.find(from);
+    if (at != std::string::npos) s.replace(at, from.size(), to);
+  };
+  swap("Attention, obstacle in front of you. ", "Obstacle ahead, ");
+  swap("Step to the left.", "step left.");
+  swap("Step to the right.", "step right.");
+  swap("Go straight.", "go straight.");
+  swap("You should turn right.", "turn right.");
+  swap("You should turn left.", "turn left.");
+  swap("Attention, there's no way.", "No way through.");
+  swap("Attention, available way is ", "Way open ");
+  return s;
 }
 
 Instruction TableOneInstruction(bool obstacle, bool left, bool ahead, bool right, bool wall_left,
@@ -113,13 +157,77 @@ void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text
   const std::string key = key_in.empty() ? text : key_in;
   const int k = KindIndex(kind);
   if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;
-  last_by_kind_[k] = key;
+  (void)out;
+  // It waits for the voice; a newer offer of the same kind replaces it (fresher words).
+  const Message m{t, pr, kind, text, action, claim};
+  for (auto& p : pending_) {
+    if (p.m.kind == kind) {
+      p = {m, key, t};
+      return;
+    }
+  }
+  pending_.push_back({m, key, t});
+}
+
+void Guide::Speak(double t, GuideOutput& out) {
+  // Drop what was not offered again lately: its situation is gone.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (t - it->offered_t > p_.speech_stale_s && it->m.kind != MessageKind::kSensor) {
+      // The way it would have told was never heard: it may be offered again.
+      if (it->m.kind == MessageKind::kPath || it->m.kind == MessageKind::kObstacle)
+        way_text_.clear();
+      it = pending_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  if (pending_.empty()) return;
+  if (!p_.one_voice) {
+    std::stable_sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) {
+      return a.m.priority > b.m.priority;
+    });
+    for (auto& p : pending_) {
+      last_by_kind_[KindIndex(p.m.kind)] = p.key;
+      last_by_kind_t_[KindIndex(p.m.kind)] = t;
+      p.m.t = t;
+      out.speech.push_back(p.m);
+    }
+    pending_.clear();
+    return;
+  }
+  // The most urgent first; among equals the nearest hazard, then the first offered.
+  auto nearer = [](const Message& a, const Message& b) {
+    const double da = a.claim.distance_m < 0 ? 1e9 : a.claim.distance_m;
+    const double db = b.claim.distance_m < 0 ? 1e9 : b.claim.distance_m;
+    return da < db;
+  };
+  auto best = pending_.begin();
+  for (auto it = pending_.begin(); it != pending_.end(); ++it) {
+    const int u = Urgency(it->m), ub = Urgency(best->m);
+    if (u > ub || (u == ub && nearer(it->m, best->m))) best = it;
+  }
+  const bool busy = t < voice_free_t_;
+  const bool preempt = busy && Urgency(best->m) > voice_urgency_;
+  if (busy && !preempt) return;
+  if (preempt && best->m.text == voice_text_) {
+    // The same words, more urgent now (stairs come near): what is being said stands.
+    last_by_kind_[KindIndex(best->m.kind)] = best->key;
+    last_by_kind_t_[KindIndex(best->m.kind)] = t;
+    voice_urgency_ = Urgency(best->m);
+    pending_.erase(best);
+    return;
+  }
+  Message m = best->m;
+  m.t = t;
+  const int k = KindIndex(m.kind);
+  last_by_kind_[k] = best->key;
   last_by_kind_t_[k] = t;
-  Message m{t, pr, kind, text, action, claim};
-  // Danger pre-empts: it goes first.
-  auto it = out.speech.begin();
-  while (it != out.speech.end() && it->priority >= pr) ++it;
-  out.speech.insert(it, m);
+  pending_.erase(best);
+  out.cut_speech = preempt;
+  voice_free_t_ = t + SpeechSeconds(m.text);
+  voice_urgency_ = Urgency(m);
+  voice_text_ = m.text;
+  out.speech.push_back(m);
 }
 
 GuideOutput Guide::Tick(double t) {
@@ -137,6 +245,7 @@ GuideOutput Guide::Tick(double t) {
   }
   // Between frames the belt keeps what the last frame showed; without frames it stops.
   if (!sensor_lost_) out.belt = belt_;
+  Speak(t, out);
   return out;
 }
 
@@ -151,6 +260,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     sensor_lost_ = true;
     Say(t, Priority::kDanger, MessageKind::kSensor, "Cannot see: " + r.status + ". Stop.", out,
         "lost", Action::kStop);
+    Speak(t, out);
     return out;
   }
   if (sensor_lost_) {
@@ -205,8 +315,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   bump_streak_ = bump ? bump_streak_ + 1 : 0;
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
-    Say(t, Priority::kWarning, MessageKind::kBump,
-        "Bump on the floor, " + Metres(bump->distance_m) + " ahead. Step over it.", out, "bump",
+    Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", out, "bump",
         Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});
   }
   // Table I from the free directions and the nearest obstacle in front.
@@ -263,19 +372,20 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   if (!danger && path_streak_ >= p_.path_confirm_frames) {
     if (obstacle_front) {
-      Say(t, Priority::kWarning, MessageKind::kObstacle, path.text, out,
-          path.text + "#" + std::to_string(obstacle_id_), path.action,
-          Claim{front->distance_m, 0, 0, 0.0});
+      Say(t, Priority::kWarning, MessageKind::kObstacle, SpokenInstruction(path.text), out,
+          "#" + std::to_string(obstacle_id_), path.action, Claim{front->distance_m, 0, 0, 0.0});
       way_text_ = path.text;
     } else if (path.text != way_text_ || t - way_t_ >= p_.path_repeat_s) {
       // Routine: the same way as last told (no obstacle between) only after path_repeat_s.
-      Say(t, Priority::kInfo, MessageKind::kPath, path.text, out, "", path.action);
+      Say(t, Priority::kInfo, MessageKind::kPath, SpokenInstruction(path.text), out, "",
+          path.action);
       way_text_ = path.text;
       way_t_ = t;
     }
   }
   out.belt = BeltFor(belt);
   belt_ = out.belt;
+  Speak(t, out);
   return out;
 }
 

@@ -173,7 +173,9 @@ bool AudioTrack::AddSpeech(double t, const std::string& text) {
   for (char c : text) {
     if (std::isalnum(static_cast<unsigned char>(c)) || std::strchr(" ,.'-", c)) safe += c;
   }
-  const std::string cmd = "espeak-ng --stdout -s 170 \"" + safe + "\" 2>/dev/null";
+  const std::string cmd = "espeak-ng --stdout -s " +
+                          std::to_string(static_cast<int>(kSpeechWordsPerMin)) + " \"" + safe +
+                          "\" 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return false;
   std::string bytes;
@@ -183,17 +185,36 @@ bool AudioTrack::AddSpeech(double t, const std::string& text) {
   if (pclose(p) != 0) return false;
   const std::vector<float> pcm = DecodeWav(bytes);
   if (pcm.empty()) return false;
-  const size_t start = static_cast<size_t>(std::max(0.0, t) * kRate);
-  Ensure(start + pcm.size());
-  for (size_t i = 0; i < pcm.size(); ++i) {
-    left_[start + i] += 0.8f * pcm[i];
-    right_[start + i] += 0.8f * pcm[i];
-  }
+  speech_.push_back({static_cast<size_t>(std::max(0.0, t) * kRate), pcm});
   return true;
 }
 
+void AudioTrack::CutSpeech(double t) {
+  const size_t at = static_cast<size_t>(std::max(0.0, t) * kRate);
+  for (auto& s : speech_) {
+    if (s.start < at && s.start + s.pcm.size() > at) s.pcm.resize(at - s.start);
+  }
+}
+
+double AudioTrack::duration_s() const {
+  size_t n = left_.size();
+  for (const auto& s : speech_) n = std::max(n, s.start + s.pcm.size());
+  return static_cast<double>(n) / kRate;
+}
+
 void AudioTrack::Write(const std::string& path) const {
-  const uint32_t n = static_cast<uint32_t>(left_.size());
+  std::vector<float> left = left_, right = right_;
+  for (const auto& s : speech_) {
+    if (left.size() < s.start + s.pcm.size()) {
+      left.resize(s.start + s.pcm.size(), 0.0f);
+      right.resize(s.start + s.pcm.size(), 0.0f);
+    }
+    for (size_t i = 0; i < s.pcm.size(); ++i) {
+      left[s.start + i] += 0.8f * s.pcm[i];
+      right[s.start + i] += 0.8f * s.pcm[i];
+    }
+  }
+  const uint32_t n = static_cast<uint32_t>(left.size());
   std::string data(44 + static_cast<size_t>(n) * 4, '\0');
   auto put32 = [&](size_t at, uint32_t v) { std::memcpy(&data[at], &v, 4); };
   auto put16 = [&](size_t at, uint16_t v) { std::memcpy(&data[at], &v, 2); };
@@ -210,8 +231,8 @@ void AudioTrack::Write(const std::string& path) const {
   std::memcpy(&data[36], "data", 4);
   put32(40, n * 4);
   for (uint32_t i = 0; i < n; ++i) {
-    const auto l = static_cast<int16_t>(std::clamp(left_[i], -1.0f, 1.0f) * 32767);
-    const auto r = static_cast<int16_t>(std::clamp(right_[i], -1.0f, 1.0f) * 32767);
+    const auto l = static_cast<int16_t>(std::clamp(left[i], -1.0f, 1.0f) * 32767);
+    const auto r = static_cast<int16_t>(std::clamp(right[i], -1.0f, 1.0f) * 32767);
     put16(44 + 4 * i, static_cast<uint16_t>(l));
     put16(46 + 4 * i, static_cast<uint16_t>(r));
   }

@@ -1,7 +1,8 @@
 // Guidance for a blind pedestrian from the stack's SceneReport: spoken messages (the NAVI
 // paper's Table I, plus stairs, ramps, drop-offs, walls and sensor loss), stereo beeps (Table
 // II, sound_map.h) and the guide paper's 7-motor belt. Messages are rate limited: one repeats
-// only when the situation changes or after a hold time, and danger pre-empts everything.
+// only when the situation changes or after a hold time. One voice speaks: a sentence waits for
+// the one being said, a more urgent one cuts it short, and a stale one is dropped.
 #pragma once
 
 #include <array>
@@ -66,6 +67,11 @@ struct Message {
   Claim claim;
 };
 
+/// espeak-ng's speaking rate in words a minute, as AudioTrack and the speech queue use it.
+inline constexpr double kSpeechWordsPerMin = 170.0;
+/// Seconds it takes to say `text` at `words_per_min`, with a short pause after.
+double SpeechSeconds(const std::string& text, double words_per_min = kSpeechWordsPerMin);
+
 /// The interval of true distances a spoken distance stands for: "less than 1 metre" is
 /// [0, 1), "1.5 metres" [1.25, 1.75) (Metres rounds to half metres).
 std::pair<double, double> SpokenInterval(double distance_m);
@@ -99,10 +105,18 @@ struct GuideParams {
   // The way with nothing in front ("available way is ...") is routine: the same sentence is
   // repeated only after this long (a change is told at once).
   double path_repeat_s = 20.0;
+  // One voice at a time: a sentence waits while another is said (SpeechSeconds); a more
+  // urgent one (a danger, then a warning, then news of a hazard, then routine news) cuts a
+  // lesser sentence short; a waiting sentence whose situation has not been seen again
+  // for this long is dropped, not said late.
+  // A sensor warning is never dropped.
+  double speech_stale_s = 1.0;
+  bool one_voice = true;  // false: every sentence at once, as offered (unit tests of the rest)
 };
 
 struct GuideOutput {
-  std::vector<Message> speech;
+  std::vector<Message> speech;  // sentences that start now (at most one; t = now)
+  bool cut_speech = false;      // the sentence being said is cut short now (by a danger)
   std::vector<Beep> beeps;
   BeltPattern belt;
 };
@@ -119,6 +133,18 @@ class Guide {
  private:
   void Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
            const std::string& key = "", Action action = Action::kNone, const Claim& claim = {});
+  // Starts the next waiting sentence when the voice is free (or a danger pre-empts).
+  void Speak(double t, GuideOutput& out);
+
+  struct Pending {
+    Message m;
+    std::string key;
+    double offered_t;
+  };
+  std::vector<Pending> pending_;  // at most one per kind: the newest offer
+  double voice_free_t_ = -1e9;
+  int voice_urgency_ = 0;  // of the sentence being said (see Urgency in guide.cc)
+  std::string voice_text_;
 
   GuideParams p_;
   bool started_ = false;
@@ -162,6 +188,12 @@ struct SideGaps {
 };
 SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r,
                     double open_m = 3.0);
+
+/// What the guide says for a Table I sentence: the same advice in few words, so that one
+/// voice keeps up with a walker ("Obstacle ahead, step right." for "Attention, obstacle in
+/// front of you. Step to the right.", "Way open left and ahead." for "Attention, available
+/// way is left and ahead.").
+std::string SpokenInstruction(const std::string& table_one);
 
 Instruction TableOneInstruction(bool obstacle_in_front, bool left_free, bool ahead_free,
                                 bool right_free, bool wall_left, bool wall_right);

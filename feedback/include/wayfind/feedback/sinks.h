@@ -65,14 +65,21 @@ class AudioTrack {
   /// Speech at time t through espeak-ng; returns false (and adds nothing) when the program
   /// is not installed or fails. `espeak_found()` tells which.
   bool AddSpeech(double t, const std::string& text);
+  /// Cuts short, at time t, any sentence still being said then (a danger pre-empts it).
+  void CutSpeech(double t);
   static bool espeak_found();
   /// Writes a WAV file (via a temporary name). Throws std::runtime_error on failure.
   void Write(const std::string& path) const;
-  double duration_s() const { return static_cast<double>(left_.size()) / kRate; }
+  double duration_s() const;
 
  private:
   void Ensure(size_t n);
-  std::vector<float> left_, right_;
+  std::vector<float> left_, right_;  // the beeps
+  struct Sentence {
+    size_t start;
+    std::vector<float> pcm;
+  };
+  std::vector<Sentence> speech_;  // mixed in at Write, after any cut
 };
 
 }  // namespace wayfind::feedback
