@@ -70,6 +70,8 @@ int Sweep(const SweepArgs& a) {
   int g_hazards = 0, g_missed = 0, g_late = 0, g_false = 0, g_wrong = 0, g_side = 0, g_contra = 0,
       g_scored = 0, g_true = 0;
   double g_overlap = 0, g_lead_min = -1, g_minutes = 0;
+  int w_changes = 0, w_fast = 0;  // the wheelchair walks' command changes
+  double w_seconds = 0;
   std::cout << std::left << std::setw(28) << "scenario"
             << " goal  coll fall  danger false  "
             << "cannot-see  min   hazards missed late  msgs false wrong side contra overlap\n";
@@ -108,8 +110,20 @@ int Sweep(const SweepArgs& a) {
       }
     }
     const double min = res.frames / sc.camera_rate_hz / 60.0;
-    nlohmann::json guidance = nullptr;
+    nlohmann::json guidance = nullptr, chair = nullptr;
     std::ostringstream gcols;
+    if (opt.user == User::kWheelchair) {
+      const WheelchairScore w = ScoreWheelchair(res);
+      chair = {{"command_changes", w.command_changes},
+               {"changes_per_s", w.changes_per_s},
+               {"stop_go_stop_within_0_5_s", w.stop_go_stop_fast}};
+      gcols << "   chair: " << w.command_changes << " changes (" << std::fixed
+            << std::setprecision(2) << w.changes_per_s << "/s), " << w.stop_go_stop_fast
+            << " STOP-go-STOP < 0.5 s" << std::defaultfloat;
+      w_changes += w.command_changes;
+      w_fast += w.stop_go_stop_fast;
+      w_seconds += w.seconds;
+    }
     if (opt.user == User::kGuide) {
       const GuidanceScore g = ScoreGuidance(sc.scene, res);
       guidance = GuidanceJson(g, res, a.detail);
@@ -154,7 +168,8 @@ int Sweep(const SweepArgs& a) {
                     {"false_dangers", false_list},
                     {"cannot_see_messages", cs},
                     {"minutes", min},
-                    {"guidance", guidance}});
+                    {"guidance", guidance},
+                    {"wheelchair", chair}});
   }
   const double fpm = minutes > 0 ? false_dangers / minutes : 0;
   std::cout << "total: " << names.size() << " scenarios, goal reached in " << reached << ", "
@@ -168,6 +183,10 @@ int Sweep(const SweepArgs& a) {
             << " a minute), " << g_wrong << " wrong details, " << g_side << " wrong sides, "
             << g_contra << " contradictions, " << g_overlap
             << " s of overlapping speech, shortest lead " << g_lead_min << " s\n";
+  if (w_seconds > 0) {
+    std::cout << "wheelchair walks: " << w_changes << " command changes (" << w_changes / w_seconds
+              << " a second), " << w_fast << " STOP-go-STOP within 0.5 s\n";
+  }
   const nlohmann::json g_total = {{"hazards_in_path", g_hazards},
                                   {"missed_hazards", g_missed},
                                   {"late_hazards", g_late},
@@ -193,7 +212,11 @@ int Sweep(const SweepArgs& a) {
                                   {"false_danger_messages_per_min", fpm},
                                   {"cannot_see_messages", cannot_see},
                                   {"minutes", minutes},
-                                  {"guidance", g_total}}},
+                                  {"guidance", g_total},
+                                  {"wheelchair",
+                                   {{"command_changes", w_changes},
+                                    {"changes_per_s", w_seconds > 0 ? w_changes / w_seconds : 0},
+                                    {"stop_go_stop_within_0_5_s", w_fast}}}}},
                                 {"provenance",
                                  {{"program", std::string("wayfind ") + WAYFIND_VERSION},
                                   {"shard", a.shard.empty() ? "all" : a.shard},

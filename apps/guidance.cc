@@ -525,6 +525,22 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
   return out;
 }
 
+WheelchairScore ScoreWheelchair(const LoopResult& walk) {
+  WheelchairScore w;
+  const auto& c = walk.commands;
+  if (c.size() < 2) return w;
+  w.seconds = c.back().t - c.front().t;
+  double last_go_from_stop = -1;  // when a STOP last turned to go
+  for (size_t i = 1; i < c.size(); ++i) {
+    if (c[i].stop != c[i - 1].stop || c[i].reason != c[i - 1].reason) ++w.command_changes;
+    if (c[i - 1].stop && !c[i].stop) last_go_from_stop = c[i].t;
+    if (!c[i - 1].stop && c[i].stop && last_go_from_stop >= 0 && c[i].t - last_go_from_stop < 0.5)
+      ++w.stop_go_stop_fast;
+  }
+  w.changes_per_s = w.seconds > 0 ? w.command_changes / w.seconds : 0;
+  return w;
+}
+
 nlohmann::json GuidanceJson(const GuidanceScore& s, const LoopResult& walk, bool detail) {
   nlohmann::json j = {{"hazards_in_path", s.hazards.size()},
                       {"scored_messages", s.scored_messages},

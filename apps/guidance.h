@@ -95,6 +95,15 @@ struct GuidanceScore {
   double false_alarms_per_min = 0;
 };
 
+/// The wheelchair advisor's steadiness over a walk (LoopResult::commands, one per frame).
+struct WheelchairScore {
+  int command_changes = 0;    // stop <-> go, or the reason changing
+  double changes_per_s = 0;   // over the walk
+  int stop_go_stop_fast = 0;  // STOP -> go -> STOP within 0.5 s
+  double seconds = 0;
+};
+WheelchairScore ScoreWheelchair(const LoopResult& walk);
+
 GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
                             const GuidanceTolerances& tol = {});
 

@@ -191,5 +191,23 @@ TEST(GuidanceScore, OverlappingSpeechIsTheTimeWithTwoVoices) {
   EXPECT_EQ(g.scored_messages, 0);  // the way is not judged
 }
 
+TEST(WheelchairScore, CountsChangesAndAStopGoStopFlicker) {
+  LoopResult r;
+  auto at = [&](double t, bool stop, const char* why) {
+    r.commands.push_back({t, stop ? 0.0 : 1.0, stop, why});
+  };
+  at(0.0, false, "clear");
+  at(1.0, true, "drop-off");  // change 1
+  at(1.2, false, "clear");    // change 2: go after a stop
+  at(1.5, true, "drop-off");  // change 3: STOP again 0.3 s later
+  at(3.0, true, "obstacle");  // change 4: the reason
+  at(4.0, false, "clear");    // change 5
+  at(5.0, true, "drop-off");  // change 6: 1 s after going, not a flicker
+  const WheelchairScore w = ScoreWheelchair(r);
+  EXPECT_EQ(w.command_changes, 6);
+  EXPECT_EQ(w.stop_go_stop_fast, 1);
+  EXPECT_NEAR(w.changes_per_s, 6 / 5.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace wayfind::apps
