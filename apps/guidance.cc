@@ -503,13 +503,13 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
         (out.lead_time_s_min < 0 || hs.lead_s < out.lead_time_s_min))
       out.lead_time_s_min = hs.lead_s;
   }
-  // Overlapping speech: sentences issued while another is still being said.
-  // The time during which two or more are being said at once.
+  // Overlapping speech: the time during which two or more are being said at once.
   std::vector<std::pair<double, int>> ev;
-  for (const auto& m : walk.messages) {
+  for (size_t i = 0; i < walk.messages.size(); ++i) {
+    const auto& m = walk.messages[i];
     double end = m.t + feedback::SpeechSeconds(m.text, tol.words_per_min);
-    for (double c : walk.speech_cuts_t)
-      if (c > m.t && c < end) end = c;
+    if (i < walk.message_cut_t.size() && walk.message_cut_t[i] >= 0)
+      end = std::min(end, walk.message_cut_t[i]);
     ev.emplace_back(m.t, +1);
     ev.emplace_back(end, -1);
   }

@@ -34,13 +34,15 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   auto deliver = [&](feedback::GuideOutput out, double t) {
     if (opt.belt) opt.belt->Deliver(t, out);
     if (out.cut_speech) {
-      res.speech_cuts_t.push_back(t);
+      // The sentence being said is the last one delivered.
+      if (!res.message_cut_t.empty()) res.message_cut_t.back() = t;
       if (opt.audio) res.audio.CutSpeech(t);
     }
     for (const auto& m : out.speech) {
       res.messages.push_back(m);
       res.message_positions_W.push_back(run.walker().BodyPose().translation());
       res.message_yaws_rad.push_back(Yaw(run.walker().BodyPose()));
+      res.message_cut_t.push_back(-1);
       if (opt.on_message) opt.on_message(m);
       if (opt.audio) res.audio.AddSpeech(t, m.text);
       if (opt.user == User::kGuide) {

@@ -60,7 +60,7 @@ struct LoopResult {
   std::vector<Eigen::Vector3d> message_positions_W;  // the walker's body when each was said
   std::vector<double> message_yaws_rad;              // and its heading
   std::vector<PoseSample> trajectory;                // the walker's body at every frame
-  std::vector<double> speech_cuts_t;                 // when a danger cut a sentence short
+  std::vector<double> message_cut_t;    // when each was cut short by a more urgent one; < 0 not
   std::vector<CommandSample> commands;  // wheelchair advice per frame (and watchdog ticks)
   int frames = 0;
   int valid_frames = 0;

@@ -285,6 +285,17 @@ TEST(Guide, ADangerCutsNewsShortAndStaleNewsIsDropped) {
   EXPECT_EQ(later, 0u);
 }
 
+TEST(Guide, CannotSeeStopsWhenTheSensorIsBack) {
+  Guide g;
+  stack::SceneReport bad;
+  bad.status = "no floor found";
+  ASSERT_EQ(g.Update(0.0, bad).speech.at(0).text, "Cannot see: no floor found. Stop.");
+  const auto back = g.Update(0.1, Clear());
+  EXPECT_TRUE(back.cut_speech);  // no longer true: not said to its end
+  ASSERT_EQ(back.speech.size(), 1u);
+  EXPECT_EQ(back.speech[0].text, "Sensor back.");
+}
+
 TEST(Belt, MotorsFollowTheBearingAndDistance) {
   EXPECT_EQ(*MotorForBearing(0.0), 3);
   EXPECT_EQ(*MotorForBearing(1.5), 0);

@@ -172,7 +172,10 @@ void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text
 void Guide::Speak(double t, GuideOutput& out) {
   // Drop what was not offered again lately: its situation is gone.
   for (auto it = pending_.begin(); it != pending_.end();) {
-    if (t - it->offered_t > p_.speech_stale_s && it->m.kind != MessageKind::kSensor) {
+    // A sensor danger holds until the sensor is back.
+    const bool sensor_danger =
+        it->m.kind == MessageKind::kSensor && it->m.priority == Priority::kDanger;
+    if (t - it->offered_t > p_.speech_stale_s && !sensor_danger) {
       // The way it would have told was never heard: it may be offered again.
       if (it->m.kind == MessageKind::kPath || it->m.kind == MessageKind::kObstacle)
         way_text_.clear();
@@ -223,10 +226,11 @@ void Guide::Speak(double t, GuideOutput& out) {
   last_by_kind_[k] = best->key;
   last_by_kind_t_[k] = t;
   pending_.erase(best);
-  out.cut_speech = preempt;
+  out.cut_speech = out.cut_speech || preempt;
   voice_free_t_ = t + SpeechSeconds(m.text);
   voice_urgency_ = Urgency(m);
   voice_text_ = m.text;
+  voice_kind_ = m.kind;
   out.speech.push_back(m);
 }
 
@@ -266,6 +270,13 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (sensor_lost_) {
     sensor_lost_ = false;
     last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
+    // "Cannot see" no longer holds: it stops (if still being said) and is not said later.
+    std::erase_if(pending_, [](const Pending& p) { return p.m.kind == MessageKind::kSensor; });
+    if (t < voice_free_t_ && voice_kind_ == MessageKind::kSensor) {
+      out.cut_speech = true;
+      voice_free_t_ = t;
+      voice_urgency_ = 0;
+    }
     Say(t, Priority::kInfo, MessageKind::kSensor, "Sensor back.", out);
   }
   last_valid_t_ = t;

@@ -109,7 +109,7 @@ struct GuideParams {
   // urgent one (a danger, then a warning, then news of a hazard, then routine news) cuts a
   // lesser sentence short; a waiting sentence whose situation has not been seen again
   // for this long is dropped, not said late.
-  // A sensor warning is never dropped.
+  // A sensor danger is never dropped; it stops when the sensor is back.
   double speech_stale_s = 1.0;
   bool one_voice = true;  // false: every sentence at once, as offered (unit tests of the rest)
 };
@@ -145,6 +145,7 @@ class Guide {
   double voice_free_t_ = -1e9;
   int voice_urgency_ = 0;  // of the sentence being said (see Urgency in guide.cc)
   std::string voice_text_;
+  MessageKind voice_kind_ = MessageKind::kOther;
 
   GuideParams p_;
   bool started_ = false;
