@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "wayfind/feedback/wheelchair.h"
+
 namespace wayfind::apps {
 namespace {
 
@@ -532,7 +534,10 @@ WheelchairScore ScoreWheelchair(const LoopResult& walk) {
   w.seconds = c.back().t - c.front().t;
   double last_go_from_stop = -1;  // when a STOP last turned to go
   for (size_t i = 1; i < c.size(); ++i) {
-    if (c[i].stop != c[i - 1].stop || c[i].reason != c[i - 1].reason) ++w.command_changes;
+    // A reason changes when its gist does, not its numbers ("drop-off 1.2 m ahead").
+    if (c[i].stop != c[i - 1].stop ||
+        feedback::ReasonGist(c[i].reason) != feedback::ReasonGist(c[i - 1].reason))
+      ++w.command_changes;
     if (c[i - 1].stop && !c[i].stop) last_go_from_stop = c[i].t;
     if (!c[i - 1].stop && c[i].stop && last_go_from_stop >= 0 && c[i].t - last_go_from_stop < 0.5)
       ++w.stop_go_stop_fast;

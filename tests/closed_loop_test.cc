@@ -183,17 +183,15 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
 
 INSTANTIATE_TEST_SUITE_P(
     Bundled, EveryScenario,
-    ::testing::Values(Walk{"walk_corridor", "Way open", nullptr, "Bump"},
-                      Walk{"walk_corridor_lino", "Way open", nullptr, "Bump"},
-                      Walk{"walk_corridor_shadows", "Way open", nullptr, "Bump"},
-                      Walk{"walk_doorway", "Way open"}, Walk{"walk_kiosk", "Way open"},
-                      Walk{"walk_obstacles", "Obstacle ahead", "Bump ahead"},
-                      Walk{"walk_ramps", "Ramp going up"}, Walk{"walk_rough_patch", "Way open"},
-                      Walk{"walk_stairs_down", "Stairs going down"},
-                      Walk{"walk_stairs_up", "Stairs going up"},
-                      Walk{"walk_t_junction", "Way open left"},
-                      Walk{"walk_tour", "Stairs going down"},
-                      Walk{"wheelchair_obstacles", nullptr}),
+    ::testing::Values(
+        Walk{"walk_corridor", "Way open", nullptr, "Bump"},
+        Walk{"walk_corridor_lino", "Way open", nullptr, "Bump"},
+        Walk{"walk_corridor_shadows", "Way open", nullptr, "Bump"},
+        Walk{"walk_doorway", "Way open"}, Walk{"walk_kiosk", "Way open"},
+        Walk{"walk_obstacles", "Obstacle ahead", "Bump ahead"}, Walk{"walk_ramps", "Ramp going up"},
+        Walk{"walk_rough_patch", "Way open"}, Walk{"walk_stairs_down", "Stairs going down"},
+        Walk{"walk_stairs_up", "Stairs going up"}, Walk{"walk_t_junction", "Way open left"},
+        Walk{"walk_tour", "Stairs going down"}, Walk{"wheelchair_obstacles", nullptr}),
     [](const ::testing::TestParamInfo<Walk>& i) { return std::string(i.param.scenario); });
 
 // Faults: the stack says so, the wheelchair stops within 200 ms, and it recovers.

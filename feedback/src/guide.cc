@@ -210,7 +210,10 @@ void Guide::Speak(double t, GuideOutput& out) {
     if (u > ub || (u == ub && nearer(it->m, best->m))) best = it;
   }
   const bool busy = t < voice_free_t_;
-  const bool preempt = busy && Urgency(best->m) > voice_urgency_;
+  // Stairs going down found where a drop-off is being told explain it: they are said now.
+  const bool explains = best->m.kind == MessageKind::kStairs && best->m.claim.vertical < 0 &&
+                        voice_kind_ == MessageKind::kDropoff;
+  const bool preempt = busy && (Urgency(best->m) > voice_urgency_ || explains);
   if (busy && !preempt) return;
   if (preempt && best->m.text == voice_text_) {
     // The same words, more urgent now (stairs come near): what is being said stands.
