@@ -26,9 +26,12 @@ int Urgency(const Message& m) {
   return m.kind == MessageKind::kPath || m.kind == MessageKind::kSensor ? 0 : 1;
 }
 
+// Half metres are what a listener can use; SpokenInterval inverts this rounding.
+double HalfMetres(double d) { return std::round(d * 2) / 2; }
+
 std::string Metres(double d) {
   std::ostringstream o;
-  const double r = std::round(d * 2) / 2;  // half metres are what a listener can use
+  const double r = HalfMetres(d);
   if (r < 1.0) {
     o << "less than 1 metre";
   } else {
@@ -57,7 +60,7 @@ double SpeechSeconds(const std::string& text, double wpm) {
 }
 
 std::pair<double, double> SpokenInterval(double d) {
-  const double r = std::round(d * 2) / 2;
+  const double r = HalfMetres(d);
   if (r < 1.0) return {0.0, 1.0};
   return {r - 0.25, r + 0.25};
 }
