@@ -20,7 +20,7 @@ struct DetectArgs {
   bool planes = false;
   std::string rpy;
   double camera_height = 0;
-  std::string method = "cells";
+  StackArgs stack;
   std::string labels_out;
   std::string color;
 };
@@ -85,10 +85,9 @@ int Run(const DetectArgs& a) {
       std::cerr << "error: " << a.color << " is not the size of the depth image\n";
       return 1;
     }
-    stack::StackParams p;
+    stack::StackParams p = LoadStackArgs(a.stack);
     p.color_floor.enabled = !a.color.empty();
-    p.planes.method = stack::PlaneMethodFromName(a.method);
-    p.camera.height_m = a.camera_height;
+    if (a.camera_height > 0) p.camera.height_m = a.camera_height;
     stack::Stack st(p);
     std::optional<sensors::ImuSample> imu;
     if (!a.rpy.empty()) {
@@ -144,8 +143,7 @@ void RegisterDetect(CLI::App& app) {
                   "Attitude of the camera body (REP-103), roll,pitch,yaw in degrees");
   cmd->add_option("--camera-height", args.camera_height,
                   "Expected camera height above the floor (m)");
-  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac, normals")
-      ->capture_default_str();
+  AddStackOptions(cmd, args.stack);
   cmd->add_option("--color", args.color,
                   "Colour PNG registered to the depth: expand the floor with colour (NAVI II-B)");
   cmd->add_option("--labels", args.labels_out, "Write the pseudo-coloured labels to this PNG");

@@ -24,8 +24,7 @@ using nlohmann::json;
 
 struct EvalArgs {
   std::vector<std::string> datasets;
-  std::string method = "cells";
-  std::string params;
+  StackArgs stack;
   std::string json_out;
   std::string images;
   int images_every = 30;
@@ -159,11 +158,8 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
 int Run(const EvalArgs& a) {
   stack::StackParams params;
   try {
-    if (!a.params.empty()) params = stack::LoadStackParams(a.params);
-    params.planes.method = stack::PlaneMethodFromName(a.method);
+    params = LoadStackArgs(a.stack);
     if (!a.no_color_floor) params.color_floor.enabled = true;
-    if (const std::string e = params.Validate(); !e.empty())
-      throw std::invalid_argument("stack parameters: " + e);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -182,7 +178,8 @@ int Run(const EvalArgs& a) {
     }
   }
   json out = eval::Metrics(T, !a.no_color_floor);
-  out["method"] = a.method;
+  const std::string method = stack::PlaneMethodName(params.planes.method);
+  out["method"] = method;
   // Where the figures come from, so a JSON file can be traced and reproduced.
   out["provenance"] = {
       {"program", std::string("wayfind ") + WAYFIND_VERSION},
@@ -192,9 +189,9 @@ int Run(const EvalArgs& a) {
        a.camera_height_m >= 0 ? json(a.camera_height_m) : json("from each scenario.yaml")},
       {"attitude", a.no_imu ? "ignored" : "recorded"},
       {"color_floor", !a.no_color_floor},
-      {"params", a.params.empty() ? json("defaults") : json(a.params)}};
+      {"params", a.stack.params.empty() ? json("defaults") : json(a.stack.params)}};
   out["sequences"] = per_seq;
-  eval::PrintMetrics(out, T, a.within_m, a.method, std::cout);
+  eval::PrintMetrics(out, T, a.within_m, method, std::cout);
   if (!a.json_out.empty()) {
     try {
       sensors::WriteFileAtomic(a.json_out, out.dump(2) + "\n");
@@ -215,9 +212,7 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("DATASET", args.datasets,
                   "Dataset folders (a sequence, or a folder of sequences)")
       ->required();
-  cmd->add_option("--method", args.method, "Plane segmentation: cells, ransac, normals")
-      ->capture_default_str();
-  cmd->add_option("--params", args.params, "Stack parameters (YAML)");
+  AddStackOptions(cmd, args.stack);
   cmd->add_option("--json", args.json_out, "Write the metrics as JSON");
   cmd->add_option("--images", args.images, "Write truth | prediction label images to this folder");
   cmd->add_option("--images-every", args.images_every, "Write an image every N frames")

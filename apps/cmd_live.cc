@@ -32,6 +32,7 @@ struct LiveArgs {
   bool no_color = false;
   std::string belt;
   int belt_baud = 115200;
+  StackArgs stack;
 };
 
 std::unique_ptr<sensors::RgbdSource> OpenCamera(const LiveArgs& a) {
@@ -55,6 +56,13 @@ int Run(const LiveArgs& a, bool record_only) {
   if (record_only && a.record.empty()) {
     std::cerr << "error: --out is required\n";
     return 2;
+  }
+  stack::StackParams params;
+  try {
+    params = LoadStackArgs(a.stack);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
   }
   std::unique_ptr<sensors::RgbdSource> camera;
   try {
@@ -92,6 +100,7 @@ int Run(const LiveArgs& a, bool record_only) {
     }
   }
   LiveOptions o;
+  o.stack = params;
   o.wheelchair = a.user == "wheelchair";
   o.run_stack = !record_only;
   o.chair_speed_mps = a.chair_speed;
@@ -170,6 +179,7 @@ void RegisterLive(CLI::App& app) {
   cmd->add_option("--chair-speed", live.chair_speed,
                   "The chair's speed for braking distances (m/s)")
       ->capture_default_str();
+  AddStackOptions(cmd, live.stack);
   cmd->callback([] { SetExitCode(Run(live, false)); });
 
   static LiveArgs rec;

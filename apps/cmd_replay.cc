@@ -23,6 +23,7 @@ struct ReplayArgs {
   double camera_height = 0;
   bool no_imu = false;
   std::string belt;
+  StackArgs stack;
 };
 
 int Run(const ReplayArgs& a) {
@@ -42,6 +43,12 @@ int Run(const ReplayArgs& a) {
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
   SessionOptions so;
+  try {
+    so.stack = LoadStackArgs(a.stack);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
   // A recorded scenario knows the camera's height (as eval uses it); otherwise the stack
   // measures it.
   const auto scenario = std::filesystem::path(a.dir) / "scenario.yaml";
@@ -94,6 +101,7 @@ void RegisterReplay(CLI::App& app) {
   cmd->add_option("--camera-height", args.camera_height,
                   "Expected camera height above the floor (m)");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore recorded attitude");
+  AddStackOptions(cmd, args.stack);
   AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }

@@ -53,6 +53,7 @@ struct RunArgs {
   std::string out = "out/run";
   std::string belt;
   std::string camera, noise;  // empty: the scenario's
+  StackArgs stack;
 };
 
 sensors::ColorImage GridImage(const stack::DrivabilityGrid& g) {
@@ -92,6 +93,12 @@ int Run(const RunArgs& a) {
     return 2;
   }
   LoopOptions opt;
+  try {
+    opt.stack = LoadStackArgs(a.stack);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
   if (a.user.empty()) {
     opt.user =
         sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
@@ -211,6 +218,8 @@ int Run(const RunArgs& a) {
   nlohmann::json s = {{"scenario", sc.name},
                       {"scene", sc.scene.name},
                       {"user", opt.user == User::kGuide ? "guide" : "wheelchair"},
+                      {"method", stack::PlaneMethodName(opt.stack.planes.method)},
+                      {"params", a.stack.params.empty() ? "defaults" : a.stack.params},
                       {"frames", res.frames},
                       {"valid_frames", res.valid_frames},
                       {"wall_s", res.wall_s},
@@ -321,6 +330,7 @@ void RegisterRun(CLI::App& app) {
   cmd->add_option("--user", args.user, "guide or wheelchair (default: from the scenario's walker)");
   cmd->add_option("--out", args.out, "Report folder")->capture_default_str();
   AddCameraOverrideOptions(cmd, args.camera, args.noise);
+  AddStackOptions(cmd, args.stack);
   AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }

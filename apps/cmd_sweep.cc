@@ -22,6 +22,7 @@ struct SweepArgs {
   std::string shard, json, camera, noise;
   double near_m = 4.0;
   bool detail = false;
+  StackArgs stack;
 };
 
 double SegmentDistance2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
@@ -53,6 +54,13 @@ bool DangerIsTrue(const scenes::SceneTruth& t, const Eigen::Vector3d& p, double 
 int Sweep(const SweepArgs& a) {
   std::vector<std::string> names = a.scenarios;
   if (!ApplyShard(a.shard, names)) return 2;
+  stack::StackParams params;
+  try {
+    params = LoadStackArgs(a.stack);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
   // Every file is checked before any is walked: a bad one is named at once, not an hour in.
   for (const auto& n : names) {
     try {
@@ -85,6 +93,7 @@ int Sweep(const SweepArgs& a) {
       return 1;
     }
     LoopOptions opt;
+    opt.stack = params;
     opt.user =
         sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
     LoopResult res;
@@ -221,6 +230,8 @@ int Sweep(const SweepArgs& a) {
                                  {{"program", std::string("wayfind ") + WAYFIND_VERSION},
                                   {"shard", a.shard.empty() ? "all" : a.shard},
                                   {"danger_true_within_m", a.near_m},
+                                  {"method", stack::PlaneMethodName(params.planes.method)},
+                                  {"params", a.stack.params.empty() ? "defaults" : a.stack.params},
                                   {"camera", a.camera.empty() ? "each scenario's" : a.camera}}}};
     try {
       sensors::WriteFileAtomic(a.json, out.dump(2) + "\n");
@@ -249,6 +260,7 @@ void RegisterSweep(CLI::App& app) {
       ->check(FiniteRange(0.5, 20))
       ->capture_default_str();
   AddCameraOverrideOptions(cmd, args.camera, args.noise);
+  AddStackOptions(cmd, args.stack);
   cmd->callback([] { SetExitCode(Sweep(args)); });
 }
 

@@ -9,6 +9,7 @@
 
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/sensors/frames.h"
+#include "wayfind/stack/params.h"
 
 namespace wayfind::apps {
 
@@ -28,6 +29,17 @@ void AddBeltOption(CLI::App* cmd, std::string& path);
 /// Opens the belt at `path` into `belt` (nothing when `path` is empty). On failure prints
 /// "error: <why>" and returns false; the caller exits 3.
 bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltLink>& belt);
+
+/// The stack's parameters as run, live, replay, eval, detect and sweep take them.
+struct StackArgs {
+  std::string method;  // cells, ransac or normals; empty: the params file's, else cells
+  std::string params;  // a stack parameters YAML file (stack::LoadStackParams)
+};
+/// --method and --params on `cmd`.
+void AddStackOptions(CLI::App* cmd, StackArgs& a);
+/// The parameters those options give, validated. Throws std::exception naming the file, line
+/// and field, or the method.
+stack::StackParams LoadStackArgs(const StackArgs& a);
 
 /// A depth image in a file and its intrinsics, as `detect` and `noise-stats` take them.
 struct DepthFileArgs {

@@ -19,6 +19,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   };
   LiveResult res;
   SessionOptions so;
+  so.stack = o.stack;
   so.stack.camera.height_m = o.camera_height_m;
   so.wheelchair = o.wheelchair;
   so.imu_max_age_s = o.imu_max_age_s;

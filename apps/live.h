@@ -18,6 +18,7 @@
 namespace wayfind::apps {
 
 struct LiveOptions {
+  stack::StackParams stack;              // camera.height_m is set from camera_height_m below
   bool wheelchair = false;               // the wheelchair advisor instead of the pedestrian guide
   bool run_stack = true;                 // false: acquisition only (`wayfind record`)
   double chair_speed_mps = 0.5;          // the chair's speed assumed for braking distances

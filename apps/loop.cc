@@ -20,7 +20,8 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   sim::ScenarioRun run(sc, true);
   run.set_render_color(opt.color);
   SessionOptions so;
-  so.stack.camera.height_m = sc.walker.camera_height_m;
+  so.stack = opt.stack;
+  if (so.stack.camera.height_m <= 0) so.stack.camera.height_m = sc.walker.camera_height_m;
   so.wheelchair = opt.user == User::kWheelchair;
   Session session(so);
   std::vector<double> stack_ms;

@@ -25,6 +25,8 @@ struct Fault {
 
 struct LoopOptions {
   User user = User::kGuide;
+  /// The stack's parameters; camera.height_m 0 takes the scenario walker's camera height.
+  stack::StackParams stack;
   std::vector<Fault> faults;
   bool audio = false;  // mix beeps (and speech when espeak-ng is there) into `audio`
   feedback::BeltLink* belt = nullptr;  // the guide's belt patterns go here, if anywhere

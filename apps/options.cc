@@ -13,6 +13,23 @@
 
 namespace wayfind::apps {
 
+void AddStackOptions(CLI::App* cmd, StackArgs& a) {
+  cmd->add_option("--method", a.method,
+                  "Plane segmentation: cells (default), ransac (NAVI) or normals (the guide "
+                  "paper)");
+  cmd->add_option("--params", a.params,
+                  "Stack parameters (YAML: one section per stage, as the README shows)");
+}
+
+stack::StackParams LoadStackArgs(const StackArgs& a) {
+  stack::StackParams p;
+  if (!a.params.empty()) p = stack::LoadStackParams(a.params);
+  if (!a.method.empty()) p.planes.method = stack::PlaneMethodFromName(a.method);
+  if (const std::string e = p.Validate(); !e.empty())
+    throw std::invalid_argument("stack parameters: " + e);
+  return p;
+}
+
 CLI::Validator FiniteRange(double lo, double hi) {
   return CLI::Validator(
       [lo, hi](std::string& s) -> std::string {

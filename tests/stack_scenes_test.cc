@@ -91,6 +91,40 @@ TEST_F(StackOnScenes, TheGuidePapersNormalMethodFindsFloorWallsAndStairs) {
   EXPECT_NEAR(s.stairs.distance_m, 1.7, 0.15);
 }
 
+TEST_F(StackOnScenes, TheNaviRansacFindsFloorWallsStairsAndABox) {
+  // NAVI's formula (1): P = 99.87% and 60% outliers give its 100 hypotheses.
+  stack::PlaneParams pp;
+  EXPECT_EQ(stack::RansacIterations(pp), 101) << "log(0.0013) / log(0.936) = 100.5";
+  pp.ransac_outlier_ratio = 0.5;
+  EXPECT_EQ(stack::RansacIterations(pp), 50);
+  pp.ransac_iterations = 7;
+  EXPECT_EQ(stack::RansacIterations(pp), 7) << "a fixed count overrides the formula";
+  for (bool with_imu : {true, false}) {
+    const auto& r = See("corridor", 1.0, 0, 0, 20, false, stack::PlaneMethod::kRansac, with_imu);
+    ASSERT_TRUE(r.valid) << r.status;
+    EXPECT_NEAR(r.camera_height_m, 1.3, 0.03);
+    EXPECT_EQ(DistinctWalls(r), 2) << "the two side walls";
+    EXPECT_TRUE(r.free.ahead);
+    EXPECT_TRUE(r.obstacles.empty());
+    EXPECT_FALSE(r.stairs.found);
+  }
+  const auto& s = See("stairs_down", 4.0 - 1.7, 0, 0, 20, false, stack::PlaneMethod::kRansac);
+  ASSERT_TRUE(s.valid) << s.status;
+  ASSERT_TRUE(s.stairs.found);
+  EXPECT_FALSE(s.stairs.up);
+  EXPECT_EQ(s.stairs.steps, 5);
+  EXPECT_NEAR(s.stairs.distance_m, 1.7, 0.15);
+  const auto& u = See("stairs_up", 1.0, 0, 0, 20, false, stack::PlaneMethod::kRansac);
+  ASSERT_TRUE(u.valid) << u.status;
+  ASSERT_TRUE(u.stairs.found) << "the risers are pieces of their own, not strips of the walls";
+  EXPECT_TRUE(u.stairs.up);
+  const auto& b = See("obstacles", 0.8, -0.1, 0, 20, false, stack::PlaneMethod::kRansac);
+  ASSERT_TRUE(b.valid) << b.status;
+  ASSERT_FALSE(b.obstacles.empty());
+  EXPECT_NEAR(b.obstacles.front().distance_m, 2.75 - 0.8, 0.1) << "the box's front face";
+  EXPECT_GT(b.obstacles.front().bearing_rad, 0) << "on the left";
+}
+
 TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {
   const auto& r = See("corridor", 1.0, 0, 0, 20, true);
   ASSERT_TRUE(r.valid) << r.status;

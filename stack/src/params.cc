@@ -68,7 +68,12 @@ std::string PlaneParams::Validate() const {
   WAYFIND_CHECK_RANGE(min_region_cells, 1, 10000);
   WAYFIND_CHECK_RANGE(refine_passes, 1, 5);
   WAYFIND_CHECK_RANGE(level_fit_deg, 0, 20);
-  WAYFIND_CHECK_RANGE(ransac_iterations, 1, 100000);
+  WAYFIND_CHECK_RANGE(ransac_iterations, 0, 100000);
+  WAYFIND_CHECK_RANGE(ransac_voxel_m, 0.005, 0.5);
+  if (!(ransac_probability > 0 && ransac_probability < 1))
+    return "ransac_probability must be in (0, 1)";
+  if (!(ransac_outlier_ratio >= 0 && ransac_outlier_ratio < 0.99))
+    return "ransac_outlier_ratio must be in [0, 0.99)";
   WAYFIND_CHECK_RANGE(normal_max_curvature, 1e-6, 1 / 3.0);
   WAYFIND_CHECK_RANGE(normal_vertical_deg, 0, 45);
   if (!(normal_radius_m > 0.005 && normal_radius_m < 0.5))
@@ -220,6 +225,9 @@ std::vector<Section> Sections(StackParams& p) {
         F("min_region_cells", pl.min_region_cells),
         F("refine_passes", pl.refine_passes),
         F("level_fit_deg", pl.level_fit_deg),
+        F("ransac_voxel_m", pl.ransac_voxel_m),
+        F("ransac_probability", pl.ransac_probability),
+        F("ransac_outlier_ratio", pl.ransac_outlier_ratio),
         F("ransac_iterations", pl.ransac_iterations),
         F("ransac_seed", pl.ransac_seed),
         F("normal_radius_m", pl.normal_radius_m),

@@ -124,8 +124,6 @@ struct CellScratch {
 };
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
                   const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells);
-/// The NAVI paper's sequential RANSAC (planes_ransac.cc).
-void SegmentRansac(const OrganizedCloud& cloud, const PlaneParams& p, Segmentation& seg);
 
 /// Buffers of the normal-component method, reused frame to frame.
 struct NormalsWork {

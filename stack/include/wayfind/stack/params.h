@@ -43,18 +43,27 @@ struct BumpParams {
 /// Plane segmentation (planes.cc, planes_ransac.cc, planes_normals.cc).
 struct PlaneParams {
   PlaneMethod method = PlaneMethod::kCells;
-  int cell_px = 8;                     // cells: cell side on the processed grid
-  double merge_angle_deg = 12.0;       // cells: region growing's normal agreement
-  int min_region_cells = 3;            // cells: smaller regions are dropped
-  int refine_passes = 2;               // cells: pixel refinement passes at region boundaries
-  double level_fit_deg = 2.5;          // cells: regions within twice this of level may go level
-  int ransac_iterations = 200;         // ransac: hypotheses per plane
+  int cell_px = 8;                // cells: cell side on the processed grid
+  double merge_angle_deg = 12.0;  // cells: region growing's normal agreement
+  int min_region_cells = 3;       // cells: smaller regions are dropped
+  int refine_passes = 2;          // cells: pixel refinement passes at region boundaries
+  double level_fit_deg = 2.5;     // cells: regions within twice this of level may go level
+  // ransac (NAVI): a voxel filter first, then per plane m hypotheses by formula (1),
+  // m = log(1-P) / log(1-(1-e)^3): P = 99.87% and e = 60% outliers give the paper's 100.
+  double ransac_voxel_m = 0.05;
+  double ransac_probability = 0.9987;  // P
+  double ransac_outlier_ratio = 0.6;   // e
+  int ransac_iterations = 0;           // > 0: this many hypotheses instead of formula (1)
   uint64_t ransac_seed = 1;            // ransac: its generator's seed
   double normal_radius_m = 0.03;       // normals: the guide paper's search radius
   double normal_max_curvature = 0.05;  // normals: no normal where the patch bends more
   double normal_vertical_deg = 15.0;   // normals: within this of vertical is a wall normal
   std::string Validate() const;
 };
+
+/// The NAVI method's hypotheses per plane: formula (1) from ransac_probability and
+/// ransac_outlier_ratio (3 points a plane), unless ransac_iterations fixes them.
+int RansacIterations(const PlaneParams& p);
 
 /// Plane classes in the gravity frame (classify.cc).
 struct ClassifyParams {
