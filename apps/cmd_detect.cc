@@ -22,6 +22,7 @@ struct DetectArgs {
   double camera_height = 0;
   StackArgs stack;
   std::string labels_out;
+  std::string smoothness_out;
   std::string color;
 };
 
@@ -63,6 +64,10 @@ std::string DescribeReport(const stack::SceneReport& r) {
   }
   for (const auto& b : r.bumps) {
     o << "bump " << b.distance_m << " m ahead, " << b.height_m << " m high\n";
+  }
+  for (const auto& g : r.rough) {
+    o << "rough ground " << g.distance_m << " m ahead, bearing " << Deg(g.bearing_rad) << " deg, "
+      << g.area_m2 << " m^2" << (g.in_path ? ", in the path" : "") << "\n";
   }
   if (r.dropoff.found)
     o << "drop-off " << r.dropoff.distance_m << " m ahead, " << r.dropoff.drop_m << " m down\n";
@@ -121,6 +126,8 @@ int Run(const DetectArgs& a) {
                 << std::fixed << r.floor_far_m << " m ahead; the depth floor reaches "
                 << r.range_floor_far_m << " m\n";
     }
+    if (!a.smoothness_out.empty() && !r.smoothness_map.upd.empty())
+      sensors::WriteColorPng(a.smoothness_out, SmoothnessImage(r.smoothness_map));
     if (!a.labels_out.empty()) {
       sensors::WriteColorPng(a.labels_out,
                              sensors::ColorizeLabels(r.label_width, r.label_height, r.labels));
@@ -147,6 +154,8 @@ void RegisterDetect(CLI::App& app) {
   cmd->add_option("--color", args.color,
                   "Colour PNG registered to the depth: expand the floor with colour (NAVI II-B)");
   cmd->add_option("--labels", args.labels_out, "Write the pseudo-coloured labels to this PNG");
+  cmd->add_option("--smoothness", args.smoothness_out,
+                  "Write the smoothness maps (UPD | VAR | DNV | rough ground) to this PNG");
   cmd->add_flag("--planes", args.planes, "List every plane (class, tilt, height, extent in G)");
   cmd->callback([] { SetExitCode(Run(args)); });
 }

@@ -24,6 +24,7 @@ struct ReplayArgs {
   bool no_imu = false;
   std::string belt;
   StackArgs stack;
+  std::string depth_format = "depth";
 };
 
 int Run(const ReplayArgs& a) {
@@ -32,6 +33,7 @@ int Run(const ReplayArgs& a) {
     std::optional<sensors::Intrinsics> k;
     if (!a.intrinsics.empty()) k = sensors::ReadCameraYaml(a.intrinsics);
     seq = std::make_unique<sensors::TumSequence>(a.dir, k);
+    seq->set_depth_format(sensors::DepthFormatFromName(a.depth_format));
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
@@ -102,6 +104,7 @@ void RegisterReplay(CLI::App& app) {
                   "Expected camera height above the floor (m)");
   cmd->add_flag("--no-imu", args.no_imu, "Ignore recorded attitude");
   AddStackOptions(cmd, args.stack);
+  AddDepthFormatOption(cmd, args.depth_format);
   AddBeltOption(cmd, args.belt);
   cmd->callback([] { SetExitCode(Run(args)); });
 }

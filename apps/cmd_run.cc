@@ -195,6 +195,8 @@ int Run(const RunArgs& a) {
                              sensors::ColorizeLabels(r.label_width, r.label_height, r.labels));
     }
     if (!r.grid.cells.empty()) sensors::WriteColorPng(prefix + "_grid.png", GridImage(r.grid));
+    if (!r.smoothness_map.upd.empty())
+      sensors::WriteColorPng(prefix + "_smooth.png", SmoothnessImage(r.smoothness_map));
     moments.push_back({t, why, name});
   };
   std::cout << "running " << sc.name << " (" << sc.scene.name << ", " << sc.duration_s
@@ -289,8 +291,12 @@ int Run(const RunArgs& a) {
   html << "</ul><h2>Key moments</h2>\n";
   for (const auto& m : moments) {
     html << "<h3>" << m.t << " s: " << m.why << "</h3>";
-    for (const char* k : {"_color", "_depth", "_labels", "_grid"}) {
-      html << "<img src=\"images/" << m.prefix << k << ".png\">";
+    // Only the pictures this moment has (no grid or smoothness map when the stack saw no floor).
+    for (const char* k : {"_color", "_depth", "_labels", "_grid", "_smooth"}) {
+      const std::string file = "images/" + m.prefix + k + ".png";
+      std::error_code ec;
+      if (fs::exists(fs::path(a.out) / file, ec))
+        html << "<img src=\"" << file << "\" alt=\"" << m.prefix << k << "\">";
     }
     html << "\n";
   }

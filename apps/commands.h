@@ -10,6 +10,7 @@
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/sensors/frames.h"
 #include "wayfind/stack/params.h"
+#include "wayfind/stack/report.h"
 
 namespace wayfind::apps {
 
@@ -41,15 +42,25 @@ void AddStackOptions(CLI::App* cmd, StackArgs& a);
 /// and field, or the method.
 stack::StackParams LoadStackArgs(const StackArgs& a);
 
+/// The guide paper's smoothness maps as one picture, four panels left to right: UPD, VAR,
+/// DNV (blue smooth to red rough; UPD 1 to sqrt(2)/2, sqrt(VAR) 0 to 2 cm, DNV 0 to 0.3)
+/// and the cells called rough (magenta) on the ground judged (green); dark grey where no
+/// ground was judged. 4 x 4 pixels a cell.
+sensors::ColorImage SmoothnessImage(const stack::SmoothnessMap& m);
+
 /// A depth image in a file and its intrinsics, as `detect` and `noise-stats` take them.
 struct DepthFileArgs {
   std::string depth;
   std::string intrinsics = "kinect1";     // kinect1, kinect2 or a camera.yaml
   double fx = 0, fy = 0, cx = 0, cy = 0;  // fx > 0: these instead of `intrinsics`
   double depth_per_metre = 0;             // 0: the camera.yaml's depth_scale, else 1000
+  std::string depth_format = "depth";     // or disparity11 (raw Kinect v1 disparity)
 };
-/// DEPTH, --intrinsics, --fx, --fy, --cx, --cy and --depth-per-metre on `cmd`.
+/// DEPTH, --intrinsics, --fx, --fy, --cx, --cy, --depth-per-metre and --depth-format on
+/// `cmd`.
 void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a);
+/// --depth-format depth|disparity11 into `format`.
+void AddDepthFormatOption(CLI::App* cmd, std::string& format);
 /// A number in [lo, hi]; NaN and infinities are refused (CLI::Range lets NaN through).
 CLI::Validator FiniteRange(double lo, double hi);
 /// --camera and --noise, replacing the scenario's (sim::OverrideCamera).

@@ -64,6 +64,28 @@ void AddPixels(const FrameTruth& f, const stack::SceneReport& r, double within_m
       if (verbose && (tc == 1) != (pc == 1)) floor_err[{tc, pc}]++;
     }
   }
+  // Rough ground, cell by cell of the smoothness map (the cell's centre pixel).
+  const stack::SmoothnessMap& m = r.smoothness_map;
+  for (int cy = 0; cy < m.height; ++cy) {
+    for (int cx = 0; cx < m.width; ++cx) {
+      const int us = (cx * m.cell_px + m.cell_px / 2) * s,
+                vs = (cy * m.cell_px + m.cell_px / 2) * s;
+      if (us >= k.width || vs >= k.height) continue;
+      const uint16_t mm = f.frame->depth.at(us, vs);
+      if (mm == 0 || mm > std::min(within_m, 3.5) * 1000) continue;
+      const bool truth = f.labels->rgb[3 * (static_cast<size_t>(vs) * k.width + us)] ==
+                         static_cast<int>(sensors::LabelId::kRough);
+      const bool pred = m.rough[static_cast<size_t>(cy) * m.width + cx] != 0;
+      if (pred) {
+        T.rough_precision.total++;
+        T.rough_precision.hit += truth;
+      }
+      if (truth) {
+        T.rough_recall.total++;
+        T.rough_recall.hit += pred;
+      }
+    }
+  }
   if (verbose && !floor_err.empty()) {
     *verbose << f.name << " " << f.stamp << " floor errors (truth>pred px):";
     for (const auto& [kk, n] : floor_err)
@@ -422,6 +444,10 @@ json Metrics(const Totals& T, bool color_floor) {
                       {"bump_precision", T.bumps_precision.Rate()},
                       {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
                       {"bump_cases", T.bumps_as_bumps.total}};
+  out["rough_ground"] = {{"cells_true_within_3_5m", T.rough_recall.total},
+                         {"cells_called_rough", T.rough_precision.total},
+                         {"precision", T.rough_precision.Rate()},
+                         {"recall", T.rough_recall.Rate()}};
   out["dropoffs"] = {{"cases_within_3m", T.dropoffs_detect.total},
                      {"detection_rate", T.dropoffs_detect.Rate()},
                      {"distance_error_m_mean", T.dropoff_dist_err.Mean()},
@@ -517,6 +543,14 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     o << " as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
       << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
       << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n";
+  }
+  o << "rough     ";
+  if (T.rough_recall.total == 0) {
+    o << " none in view; " << T.rough_precision.total << " map cells called rough\n";
+  } else {
+    o << " recall " << T.rough_recall.Rate() << " of " << T.rough_recall.total
+      << " cells, precision " << T.rough_precision.Rate() << " of " << T.rough_precision.total
+      << "\n";
   }
   o << "drop-offs ";
   if (T.dropoffs_detect.total == 0) {

@@ -38,6 +38,9 @@ struct Totals {
       frames_valid;
   // Frames with no ramp (no drop-off) within 4 m ahead: `hit` counts those reporting one.
   Counter ramps_false, dropoffs_false;
+  // Rough ground on the smoothness map's cells within 3.5 m: precision (hit: true rough among
+  // the cells called rough) and recall (hit: called rough among the truly rough).
+  Counter rough_precision, rough_recall;
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;

@@ -334,6 +334,40 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     const auto& m = walk.messages[i];
     MessageVerdict v;
     v.message = i;
+    if (m.kind == MessageKind::kRough && i < walk.message_positions_W.size() &&
+        i < walk.message_yaws_rad.size()) {
+      // Rough ground: true when the scene's rough triangles lie within 4 m ahead on the side
+      // said (in the lane for "ahead"); said of the wrong side when only the other has them.
+      ++out.scored_messages;
+      const Body b(walk.message_positions_W[i], walk.message_yaws_rad[i]);
+      bool left = false, right = false, ahead = false;
+      for (const auto& tri : scene.triangles) {
+        if (tri.cls != sensors::LabelId::kRough) continue;
+        const Vector2d c = ((tri.v[0] + tri.v[1] + tri.v[2]) / 3.0f).head<2>().cast<double>();
+        const Vector2d l = b.Local(c);
+        if (l.x() < -0.5 || l.x() > 4.0 || std::abs(l.y()) > 3.0) continue;
+        ahead = ahead || std::abs(l.y()) < tol.body_half_width_m + 0.3;
+        left = left || l.y() > 0;
+        right = right || l.y() < 0;
+      }
+      const int side = m.claim.side;
+      const bool there = side == 0 ? ahead : side > 0 ? left : right;
+      if (there) {
+        v.verdict = "true";
+        ++out.true_messages;
+      } else if (left || right) {
+        v.verdict = "wrong";
+        v.why = side == 0 ? "side: rough ground beside the way, not in it"
+                          : "side: rough ground on the other side";
+        ++out.wrong_side;
+      } else {
+        v.verdict = "false_alarm";
+        v.why = "no rough ground there";
+        ++out.false_alarms;
+      }
+      out.verdicts.push_back(v);
+      continue;
+    }
     const bool scored = m.kind == MessageKind::kStairs || m.kind == MessageKind::kDropoff ||
                         m.kind == MessageKind::kRamp || m.kind == MessageKind::kObstacle ||
                         m.kind == MessageKind::kBump;

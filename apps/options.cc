@@ -1,6 +1,7 @@
 // Options and openings shared by several subcommands.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -12,6 +13,46 @@
 #include "wayfind/sim/dataset.h"
 
 namespace wayfind::apps {
+
+sensors::ColorImage SmoothnessImage(const stack::SmoothnessMap& m) {
+  constexpr int kPx = 4, kGap = 4;
+  sensors::ColorImage img;
+  if (m.width <= 0 || m.height <= 0) return img;
+  const int pw = m.width * kPx;
+  img.Resize(4 * pw + 3 * kGap, m.height * kPx);
+  std::fill(img.rgb.begin(), img.rgb.end(), uint8_t{255});
+  auto ramp = [](double v, uint8_t* c) {  // 0 blue .. 1 red
+    v = std::clamp(v, 0.0, 1.0);
+    c[0] = static_cast<uint8_t>(255 * v);
+    c[1] = static_cast<uint8_t>(255 * (1 - std::abs(2 * v - 1)));
+    c[2] = static_cast<uint8_t>(255 * (1 - v));
+  };
+  for (int cy = 0; cy < m.height; ++cy) {
+    for (int cx = 0; cx < m.width; ++cx) {
+      const size_t c = static_cast<size_t>(cy) * m.width + cx;
+      uint8_t col[4][3];
+      const bool judged = std::isfinite(m.upd[c]);
+      for (auto& k : col) k[0] = k[1] = k[2] = 60;
+      if (judged) {
+        ramp((1.0 - m.upd[c]) / (1.0 - std::sqrt(0.5)), col[0]);
+        ramp(std::sqrt(std::max(0.0f, m.var[c])) / 0.02, col[1]);
+        ramp(m.dnv[c] / 0.3, col[2]);
+        const uint8_t rough[3] = {230, 0, 230}, ground[3] = {40, 170, 60};
+        std::copy(m.rough[c] ? rough : ground, (m.rough[c] ? rough : ground) + 3, col[3]);
+      }
+      for (int panel = 0; panel < 4; ++panel) {
+        for (int y = 0; y < kPx; ++y) {
+          for (int x = 0; x < kPx; ++x) {
+            const size_t px = (static_cast<size_t>(cy * kPx + y) * img.width) +
+                              panel * (pw + kGap) + cx * kPx + x;
+            std::copy(col[panel], col[panel] + 3, &img.rgb[3 * px]);
+          }
+        }
+      }
+    }
+  }
+  return img;
+}
 
 void AddStackOptions(CLI::App* cmd, StackArgs& a) {
   cmd->add_option("--method", a.method,
@@ -68,6 +109,15 @@ void AddDepthFileOptions(CLI::App* cmd, DepthFileArgs& a) {
                   "PNG units per metre: 1000 (mm) or 5000 (TUM); default the camera.yaml's "
                   "depth_scale, else 1000")
       ->check(CLI::PositiveNumber);
+  AddDepthFormatOption(cmd, a.depth_format);
+}
+
+void AddDepthFormatOption(CLI::App* cmd, std::string& format) {
+  cmd->add_option("--depth-format", format,
+                  "depth (PNG units per --depth-per-metre) or disparity11 (raw 11-bit Kinect v1 "
+                  "disparity, as libfreenect gives it: z = 1/(-0.0030711016 d + 3.3309495161) m)")
+      ->check(CLI::IsMember({"depth", "disparity11"}))
+      ->capture_default_str();
 }
 
 sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& color) {
@@ -89,7 +139,8 @@ sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& colo
     k = sensors::ReadCameraYaml(a.intrinsics, &yaml_scale);
   }
   const double per_metre = a.depth_per_metre > 0 ? a.depth_per_metre : yaml_scale;
-  return sensors::ReadRealFrame(a.depth, per_metre, k, color);
+  return sensors::ReadRealFrame(a.depth, per_metre, k, color,
+                                sensors::DepthFormatFromName(a.depth_format));
 }
 
 void AddBeltOption(CLI::App* cmd, std::string& path) {

@@ -208,6 +208,23 @@ TEST(ImageIo, DepthAndColorRoundTrip) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(DepthFormat, RawKinectDisparityBecomesMillimetresByTheObstaclePapersFormula) {
+  DepthImage d;
+  d.Resize(7, 1);
+  d.mm = {0, 600, 1000, 1083, 1084, 1500, 2047};
+  DisparityToMillimetres(d);
+  // z = 1 / (-0.0030711016 d + 3.3309495161) m.
+  EXPECT_EQ(d.mm[0], 300) << "the nearest a Kinect v1 reads";
+  EXPECT_EQ(d.mm[1], 672);
+  EXPECT_EQ(d.mm[2], 3848);
+  EXPECT_EQ(d.mm[3], 0) << "202 m: past what millimetres in 16 bits hold";
+  EXPECT_EQ(d.mm[4], 0) << "at the formula's pole";
+  EXPECT_EQ(d.mm[5], 0) << "past it";
+  EXPECT_EQ(d.mm[6], 0) << "2047: no reading";
+  EXPECT_EQ(DepthFormatFromName("disparity11"), DepthFormat::kDisparity11);
+  EXPECT_THROW(DepthFormatFromName("mm"), std::invalid_argument);
+}
+
 TEST(ImageIo, ReadsTheRealFrames) {
   const std::string root = WAYFIND_SHARED_DIR "/data/real/";
   if (!std::filesystem::exists(root)) GTEST_SKIP() << "no ../shared beside the checkout";

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 #include <utility>
 
 #include "wayfind/scenes/scene.h"
+#include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/recording.h"
 #include "wayfind/sim/camera.h"
 #include "wayfind/stack/stack.h"
@@ -19,13 +21,17 @@ constexpr double kDeg = M_PI / 180;
 
 class StackOnScenes : public ::testing::Test {
  protected:
-  // Renders `scene` from a chest camera (1.3 m, pitched 20 deg down) at (x, y) looking +x and
-  // runs the stack with the attitude of that pose.
+  // Renders `scene` (a bundled name, or YAML text) from a chest camera (1.3 m, pitched 20 deg down)
+  // at (x, y) looking +x and runs the stack with the attitude of that pose.
   const stack::SceneReport& See(const std::string& scene, double x, double y, double z0 = 0,
                                 double pitch_deg = 20, bool color_floor = false,
                                 stack::PlaneMethod method = stack::PlaneMethod::kCells,
                                 bool with_imu = true, bool same_stack = false) {
-    renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
+    if (scene.find('\n') != std::string::npos) {
+      renderer_.Upload(scenes::LoadSceneFromString(scene, "test scene", "."));
+    } else {
+      renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
+    }
     sim::CameraConfig cfg;
     sim::SimCamera cam(renderer_, cfg, 42);
     cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, 0), 0, frame_);
@@ -123,6 +129,45 @@ TEST_F(StackOnScenes, TheNaviRansacFindsFloorWallsStairsAndABox) {
   ASSERT_FALSE(b.obstacles.empty());
   EXPECT_NEAR(b.obstacles.front().distance_m, 2.75 - 0.8, 0.1) << "the box's front face";
   EXPECT_GT(b.obstacles.front().bearing_rad, 0) << "on the left";
+}
+
+// A smooth path with a rough patch beside it or across it: `y` its centre (left positive),
+// `roughness` and `cell` as the scene element takes them.
+std::string RoughScene(double y, double width, double roughness, double cell, int seed) {
+  std::ostringstream o;
+  o << "name: rough_test\nseed: " << seed << "\nelements:\n"
+    << "  - {type: floor, position: [5, 0, 0], size: [10, 6, 0]}\n"
+    << "  - {type: rough, position: [5, " << y << ", 0.001], size: [6, " << width
+    << ", 0], roughness: " << roughness << ", cell: " << cell << "}\n";
+  return o.str();
+}
+
+TEST_F(StackOnScenes, RoughGroundIsFoundOnItsSideAndSmoothFloorIsNot) {
+  // Seeds, roughness and grain unlike the bundled patch's (2 cm on 10 cm cells, seed 7).
+  struct Case {
+    double y, width, roughness, cell;
+    int seed;
+  };
+  for (const Case& c : {Case{-1.2, 1.5, 0.03, 0.08, 11}, Case{1.2, 1.5, 0.025, 0.12, 12},
+                        Case{-1.1, 1.3, 0.04, 0.1, 13}, Case{1.3, 1.7, 0.035, 0.06, 14}}) {
+    SCOPED_TRACE(testing::Message() << "rough " << c.roughness << " m on " << c.cell << " m cells");
+    const auto& r = See(RoughScene(c.y, c.width, c.roughness, c.cell, c.seed), 1.0, 0);
+    ASSERT_TRUE(r.valid) << r.status;
+    ASSERT_FALSE(r.rough.empty()) << "rough " << c.roughness << " m on " << c.cell << " m cells";
+    EXPECT_EQ(r.rough.front().bearing_rad > 0, c.y > 0) << "on the side it lies";
+    EXPECT_FALSE(r.rough.front().in_path) << "the path itself is smooth";
+    EXPECT_FALSE(r.ramp.found) << "its facets are not a ramp: " << r.ramp.slope_deg << " deg, "
+                               << r.ramp.distance_m << " m, bearing " << r.ramp.bearing_rad;
+    for (const auto& o : r.obstacles) EXPECT_GE(o.height_m, 0.1) << "tufts are not obstacles";
+  }
+  const auto& across = See(RoughScene(0, 4, 0.03, 0.1, 15), 1.0, 0);
+  ASSERT_FALSE(across.rough.empty());
+  EXPECT_TRUE(across.rough.front().in_path);
+  for (const char* smooth : {"corridor", "ramps", "obstacles"}) {
+    const auto& s = See(smooth, 1.0, 0);
+    EXPECT_TRUE(s.rough.empty()) << smooth << ": " << s.rough.size() << " patches, the first "
+                                 << (s.rough.empty() ? 0 : s.rough.front().distance_m) << " m";
+  }
 }
 
 TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {
@@ -348,6 +393,30 @@ TEST(StackOnRealFrames, FloorInTheTunnel) {
   EXPECT_GT(r.camera_height_m, 1.0);  // walking height
   EXPECT_LT(r.camera_height_m, 1.8);
   EXPECT_FALSE(r.stairs.found);
+}
+
+TEST(StackOnRealFrames, TheTunnelAsRawKinectDisparityGivesTheSameFloor) {
+  if (!std::filesystem::exists(kReal)) GTEST_SKIP() << "no ../shared";
+  sensors::Intrinsics k;
+  k.fx = 575.93, k.fy = 576.41, k.cx = 315.15, k.cy = 230.59;
+  const auto f = sensors::ReadRealFrame(kReal + "cape_tunnel/depth_0.png", 1000, k);
+  // The frame as libfreenect would have delivered it: d = (1/z - 3.3309495161) / -0.0030711016.
+  sensors::DepthImage raw = f.depth;
+  for (auto& v : raw.mm) {
+    v = v == 0 ? 2047
+               : static_cast<uint16_t>(std::lround((1000.0 / v - 3.3309495161) / -0.0030711016));
+  }
+  const auto path = std::filesystem::temp_directory_path() / "wayfind_disparity11.png";
+  sensors::WriteDepthPng(path.string(), raw);
+  const auto g =
+      sensors::ReadRealFrame(path.string(), 1000, k, "", sensors::DepthFormat::kDisparity11);
+  std::filesystem::remove(path);
+  stack::Stack a, b;
+  const stack::SceneReport ra = a.Process(f, std::nullopt);
+  const stack::SceneReport& rb = b.Process(g, std::nullopt);
+  ASSERT_TRUE(ra.valid && rb.valid) << rb.status;
+  EXPECT_NEAR(rb.camera_height_m, ra.camera_height_m, 0.03);
+  EXPECT_EQ(rb.stairs.found, ra.stairs.found);
 }
 
 TEST(StackOnRealFrames, ColourReachesFartherDownTheTunnelThanDepth) {

@@ -268,6 +268,13 @@ TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
   long obstacle_px = 0;
   for (uint8_t l : r.labels) obstacle_px += l == static_cast<uint8_t>(Label::kObstacle);
   EXPECT_GT(obstacle_px, 100);
+  // The obstacle paper's pass-through (0.5-1.4 m ahead) leaves the box at 2 m out.
+  Pipeline near(1.3);
+  near.P.obstacles.pass_near_m = 0.5;
+  near.P.obstacles.pass_far_m = 1.4;
+  EXPECT_TRUE(near.Run(f, 30, true, Upto::kObstacles).obstacles.empty());
+  near.P.obstacles.pass_far_m = 2.2;
+  EXPECT_EQ(near.Run(f, 30, true, Upto::kObstacles).obstacles.size(), 1u) << "its front face";
 }
 
 TEST(StageObstacles, ATwoCentimetreCableIsABumpNeverAnObstacle) {

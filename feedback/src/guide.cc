@@ -9,8 +9,8 @@
 namespace wayfind::feedback {
 namespace {
 
-constexpr const char* kKindNames[] = {"path", "obstacle", "stairs", "ramp", "dropoff",
-                                      "wall", "sensor",   "bump",   "other"};
+constexpr const char* kKindNames[] = {"path", "obstacle", "stairs", "ramp",  "dropoff",
+                                      "wall", "sensor",   "bump",   "rough", "other"};
 static_assert(std::size(kKindNames) == kMessageKinds, "one name per message kind");
 constexpr const char* kActionNames[] = {"none",      "stop",       "no_way",     "go_straight",
                                         "step_left", "step_right", "turn_left",  "turn_right",
@@ -334,6 +334,22 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
     Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", out, "bump",
         Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});
+  }
+  // Rough ground near (grass, gravel), once it persists: in the way first, else the nearest,
+  // on the side it lies.
+  const stack::RoughReport* rough = nullptr;
+  for (const auto& g : r.rough) {
+    if (g.distance_m >= p_.rough_warn_m) continue;
+    if (!rough || (g.in_path && !rough->in_path)) rough = &g;
+  }
+  rough_streak_ = rough ? rough_streak_ + 1 : 0;
+  if (rough && rough_streak_ >= p_.rough_confirm_frames) {
+    const int side = rough->in_path ? 0 : rough->bearing_rad > 0 ? 1 : -1;
+    const std::string where = side == 0 ? "ahead" : side > 0 ? "on your left" : "on your right";
+    Claim c{rough->distance_m, 0, 0, 0.0};
+    c.side = side;
+    Say(t, Priority::kInfo, MessageKind::kRough, "Rough ground " + where + ".", out, where,
+        Action::kNone, c);
   }
   // Table I from the free directions and the nearest obstacle in front.
   bool obstacle_front = false;

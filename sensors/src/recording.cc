@@ -296,14 +296,27 @@ TumSequence::TumSequence(const std::string& dir, std::optional<Intrinsics> intri
 bool TumSequence::Next(RgbdFrame& frame) {
   if (next_ >= frames_.size()) return false;
   const TumFrameEntry& e = frames_[next_];
-  frame = ReadRealFrame(e.depth_path, depth_per_metre_, k_, e.rgb_path);
+  frame = ReadRealFrame(e.depth_path, depth_per_metre_, k_, e.rgb_path, format_);
   frame.stamp_ns = e.stamp_ns;
   frame.sequence = next_++;
   return true;
 }
 
+DepthFormat DepthFormatFromName(const std::string& name) {
+  if (name == "depth") return DepthFormat::kScaled;
+  if (name == "disparity11") return DepthFormat::kDisparity11;
+  throw std::invalid_argument("unknown depth format '" + name + "' (depth, disparity11)");
+}
+
+void DisparityToMillimetres(DepthImage& d) {
+  for (auto& v : d.mm) {
+    const double inv_m = -0.0030711016 * v + 3.3309495161;  // 1 / z
+    v = v >= 2047 || inv_m <= 1.0 / 65.535 ? 0 : static_cast<uint16_t>(std::lround(1000.0 / inv_m));
+  }
+}
+
 RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, const Intrinsics& k,
-                        const std::string& color_png) {
+                        const std::string& color_png, DepthFormat format) {
   if (!(depth_per_metre > 0)) throw std::invalid_argument("depth_per_metre must be positive");
   RgbdFrame f;
   f.intrinsics = k;
@@ -313,7 +326,9 @@ RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, co
                              std::to_string(f.depth.height) + " does not match the intrinsics");
   }
   const double to_mm = 1000.0 / depth_per_metre;
-  if (to_mm != 1.0) {
+  if (format == DepthFormat::kDisparity11) {
+    DisparityToMillimetres(f.depth);
+  } else if (to_mm != 1.0) {
     for (auto& v : f.depth.mm) {
       v = static_cast<uint16_t>(std::min(65535.0, std::round(v * to_mm)));
     }

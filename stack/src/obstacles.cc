@@ -29,8 +29,8 @@ struct VoxelGrid {
 // Whether point i is a candidate: ahead, above the floor, and not on a classified surface.
 class Candidates {
  public:
-  Candidates(const BumpParams& bumps, double range_m, const FrameState& s)
-      : bumps_(bumps), range_m_(range_m), s_(s) {
+  Candidates(const BumpParams& bumps, double near_m, double far_m, const FrameState& s)
+      : bumps_(bumps), near_m_(near_m), far_m_(far_m), s_(s) {
     // Points near a classified plane (within its extent) are that surface, not an obstacle.
     // The planes are tested in float: the tolerance is centimetres at metres.
     for (const auto& pl : s.report.planes) {
@@ -48,7 +48,7 @@ class Candidates {
   }
   bool operator()(size_t i) const {
     const Eigen::Vector3f& q = s_.pts_G[i];
-    if (!std::isfinite(q.z()) || q.x() < 0.2f || q.x() > range_m_) return false;  // pass-through
+    if (!std::isfinite(q.z()) || q.x() < near_m_ || q.x() > far_m_) return false;  // pass-through
     const float h = q.z() - static_cast<float>(s_.floor_z);
     if (h < bumps_.min_m || h > 2.0f) return false;
     const uint8_t l = s_.report.labels[i];
@@ -81,7 +81,7 @@ class Candidates {
     bool skip_floor_points = false;
   };
   const BumpParams& bumps_;
-  float range_m_;
+  float near_m_, far_m_;
   const FrameState& s_;
   std::vector<Surface> surfaces_;
 };
@@ -139,7 +139,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   VoxelGrid g;
   g.vs = p.voxel_m;
   g.floor_z = s.floor_z;
-  g.nx = static_cast<int>(std::ceil(cam.range_m / g.vs));
+  const double far_m = p.pass_far_m > 0 ? p.pass_far_m : cam.range_m;
+  g.nx = static_cast<int>(std::ceil(far_m / g.vs));
   g.ny = static_cast<int>(std::ceil(5.0 / g.vs));
   g.nz = static_cast<int>(std::ceil(2.0 / g.vs));
   // The grid is cleared once and then only where the last frame wrote.
@@ -153,7 +154,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     voxel_label_[v] = -1;
   }
   occupied_.clear();
-  const Candidates candidate(bumps, cam.range_m, s);
+  const Candidates candidate(bumps, p.pass_near_m, far_m, s);
   const size_t N = s.pts_G.size();
   point_voxel_.resize(N);
   for (size_t i = 0; i < N; ++i) {

@@ -114,6 +114,10 @@ std::string LevelParams::Validate() const {
 std::string ObstacleParams::Validate() const {
   if (!(voxel_m > 0.005 && voxel_m < 0.5)) return "voxel_m must be in (0.005, 0.5)";
   WAYFIND_CHECK_RANGE(min_cluster_voxels, 1, 100000);
+  WAYFIND_CHECK_RANGE(pass_near_m, 0, 20);
+  WAYFIND_CHECK_RANGE(pass_far_m, 0, 20);
+  if (pass_far_m > 0 && pass_far_m <= pass_near_m)
+    return "pass_far_m must be 0 (the camera's range) or beyond pass_near_m";
   return {};
 }
 
@@ -142,6 +146,9 @@ std::string FreeParams::Validate() const {
 
 std::string SmoothnessParams::Validate() const {
   if (!(r1_m > 0 && r2_m > r1_m && r2_m <= 1)) return "need 0 < r1_m < r2_m <= 1";
+  WAYFIND_CHECK_RANGE(rough_sigma_m, 0, 0.5);
+  WAYFIND_CHECK_RANGE(rough_noise_margin, 0, 10);
+  WAYFIND_CHECK_RANGE(rough_min_area_m2, 0, 100);
   return {};
 }
 
@@ -245,14 +252,20 @@ std::vector<Section> Sections(StackParams& p) {
       {"levels",
        {F("min_extent_m", p.levels.min_extent_m), F("max_below_m", p.levels.max_below_m),
         F("landing_memory_s", p.levels.landing_memory_s)}},
-      {"obstacles", {F("voxel_m", o.voxel_m), F("min_cluster_voxels", o.min_cluster_voxels)}},
+      {"obstacles",
+       {F("voxel_m", o.voxel_m), F("min_cluster_voxels", o.min_cluster_voxels),
+        F("pass_near_m", o.pass_near_m), F("pass_far_m", o.pass_far_m)}},
       {"dropoffs",
        {F("lane_m", d.lane_m), F("min_drop_m", d.min_drop_m), F("min_points", d.min_points)}},
       {"terrain",
        {F("cell_m", t.cell_m), F("range_m", t.range_m), F("bump_gradient_m", t.bump_gradient_m),
         F("obstacle_gradient_m", t.obstacle_gradient_m), F("mask_cells", t.mask_cells)}},
       {"free", {F("safety_distance_m", p.free.safety_distance_m)}},
-      {"smoothness", {F("r1_m", p.smoothness.r1_m), F("r2_m", p.smoothness.r2_m)}},
+      {"smoothness",
+       {F("r1_m", p.smoothness.r1_m), F("r2_m", p.smoothness.r2_m),
+        F("rough_sigma_m", p.smoothness.rough_sigma_m),
+        F("rough_noise_margin", p.smoothness.rough_noise_margin),
+        F("rough_min_area_m2", p.smoothness.rough_min_area_m2)}},
       {"color_floor",
        {F("enabled", cf.enabled), F("min_seed_px", cf.min_seed_px),
         F("mean_shift_spatial", cf.mean_shift_spatial), F("mean_shift_color", cf.mean_shift_color),

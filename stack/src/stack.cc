@@ -47,6 +47,7 @@ struct Stack::Impl {
   internal::ObstacleStage obstacles;
   internal::DropoffStage dropoffs;
   internal::TerrainStage terrain;
+  internal::SmoothnessStage smoothness;
   ColorFloorOutput color_out;
 };
 
@@ -140,7 +141,7 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   Timed(T.dropoffs_ms, [&] { m.dropoffs.Run(P.dropoffs, P.camera, s); });
   Timed(T.terrain_ms, [&] { m.terrain.Run(P.terrain, P.bumps, P.classify, P.camera, s); });
   Timed(T.free_ms, [&] { internal::FindFreeDirections(P.free, s); });
-  Timed(T.smoothness_ms, [&] { internal::MeasureSmoothness(P.smoothness, s); });
+  Timed(T.smoothness_ms, [&] { m.smoothness.Run(P.smoothness, P.ramps, P.camera, s); });
   T.total_ms = Ms(t_all);  // the range stack; the colour floor is timed apart
   // Colour floor expansion (NAVI II-B).
   if (P.color_floor.enabled && r.floor_found && !r.floor_assumed && !frame.color.empty() &&

@@ -111,8 +111,22 @@ class TerrainStage {
 /// report.grid, report.dropoff. Writes report.free.
 void FindFreeDirections(const FreeParams& p, FrameState& s);
 
-/// smoothness.cc. UPD, VAR and DNV over floor pixels (the guide paper). Reads cloud, pts_G,
-/// report.labels. Writes report.smoothness and report.times.normals_ms.
-void MeasureSmoothness(const SmoothnessParams& p, FrameState& s);
+/// smoothness.cc. UPD, VAR and DNV (the guide paper) as maps over the ground, their means
+/// over floor pixels, and patches of rough ground; inside a patch, bumps, ramp planes and
+/// objects under 10 cm become its floor. Reads cloud, pts_G, floor_z, seg, report.labels,
+/// planes, bumps, obstacles. Writes report.smoothness, smoothness_map, rough,
+/// times.normals_ms, and where a patch explains them report.bumps, obstacles, ramp, planes'
+/// classes and labels.
+class SmoothnessStage {
+ public:
+  void Run(const SmoothnessParams& p, const RampParams& ramps, const CameraParams& cam,
+           FrameState& s);
+
+ private:
+  std::vector<double> cell_area_;  // m^2 of each rough cell
+  std::vector<int> patch_, queue_;
+  std::vector<int> plane_rough_, plane_px_;
+  std::vector<float> resid_;
+};
 
 }  // namespace wayfind::stack::internal

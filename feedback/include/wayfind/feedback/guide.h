@@ -28,10 +28,12 @@ enum class MessageKind : uint8_t {
   kWall,
   kSensor,  // cannot see, sensor lost, sensor back
   kBump,
+  kRough,  // rough ground (grass, gravel) ahead or beside the way
   kOther,
 };
-inline constexpr int kMessageKinds = 9;
-/// "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor", "bump", "other".
+inline constexpr int kMessageKinds = 10;
+/// "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor", "bump", "rough",
+/// "other".
 const char* MessageKindName(MessageKind k);
 
 /// What a message asks of the user; the simulated user acts on this, never on the text.
@@ -56,6 +58,7 @@ struct Claim {
   int steps = 0;             // stairs: the count said
   int vertical = 0;          // stairs and ramps: +1 going up, -1 going down, 0 not said
   double slope_deg = 0.0;    // ramps: the slope said (rounded to whole degrees)
+  int side = 0;              // rough ground: +1 on the left, -1 on the right, 0 ahead
 };
 
 struct Message {
@@ -99,9 +102,11 @@ struct GuideParams {
   // The way (Table I) is told once the same sentence comes this many reports running: the
   // advice does not swap with one noisy frame.
   int path_confirm_frames = 3;
-  int ramp_confirm_frames = 3;  // a ramp is told once seen this many reports running, one way
-  double bump_warn_m = 2.5;     // a bump (a cable, a threshold) in the way is told within this
-  int bump_confirm_frames = 3;  // ... once seen this many reports running
+  int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
+  double bump_warn_m = 2.5;      // a bump (a cable, a threshold) in the way is told within this
+  int bump_confirm_frames = 3;   // ... once seen this many reports running
+  double rough_warn_m = 3.0;     // rough ground (stack::RoughReport) is told within this
+  int rough_confirm_frames = 5;  // ... once seen this many reports running
   // The way with nothing in front ("available way is ...") is routine: the same sentence is
   // repeated only after this long (a change is told at once).
   double path_repeat_s = 20.0;
@@ -155,7 +160,8 @@ class Guide {
   bool stairs_near_ = false;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
-  int bump_streak_ = 0;  // consecutive reports with a bump in the way
+  int bump_streak_ = 0;   // consecutive reports with a bump in the way
+  int rough_streak_ = 0;  // consecutive reports with rough ground near
   // The side last offered past an obstacle in front (0 none, 1 left, 2 right) and when: it is
   // kept while it still fits, so the advice does not swap sides with the noise.
   int pass_side_ = 0;
@@ -172,7 +178,8 @@ class Guide {
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[kMessageKinds];
-  double last_by_kind_t_[kMessageKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9, -1e9};
+  double last_by_kind_t_[kMessageKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9,
+                                           -1e9, -1e9, -1e9, -1e9, -1e9};
 };
 
 /// The NAVI paper's Table I sentence for the free directions and an obstacle in front, and

@@ -19,6 +19,19 @@
 
 namespace wayfind::sensors {
 
+/// What a depth PNG's 16-bit values are.
+enum class DepthFormat {
+  kScaled,       // depth in units of 1/depth_per_metre m (0 = no reading)
+  kDisparity11,  // raw 11-bit Kinect v1 disparity, as libfreenect delivers it
+};
+/// "depth" or "disparity11"; throws std::invalid_argument naming the choices.
+DepthFormat DepthFormatFromName(const std::string& name);
+
+/// Raw 11-bit Kinect v1 disparity to millimetres, in place, by the obstacle paper's formula
+/// (after Burrus): z = 1 / (-0.0030711016 d + 3.3309495161) m. 2047 (no reading) and values
+/// at or past the formula's pole (d >= 1084) become 0.
+void DisparityToMillimetres(DepthImage& d);
+
 struct TumFrameEntry {
   TimestampNs stamp_ns = 0;
   std::string depth_path;  // absolute or relative to the sequence folder
@@ -37,11 +50,14 @@ class TumSequence final : public RgbdSource {
   const std::vector<ImuSample>& imu_samples() const { return imu_; }
   /// Depth PNG unit: 5000 per metre in TUM sequences.
   double depth_per_metre() const { return depth_per_metre_; }
+  /// Read the depth PNGs as raw Kinect disparity instead (depth_per_metre then unused).
+  void set_depth_format(DepthFormat f) { format_ = f; }
 
  private:
   std::string dir_;
   Intrinsics k_;
   double depth_per_metre_ = 5000.0;
+  DepthFormat format_ = DepthFormat::kScaled;
   std::vector<TumFrameEntry> frames_;
   std::vector<ImuSample> imu_;
   size_t next_ = 0;
@@ -63,9 +79,11 @@ class TumImu final : public ImuSource {
 };
 
 /// One real depth frame (and optional colour) with given intrinsics. `depth_per_metre` is
-/// 1000 for millimetre PNGs and 5000 for TUM ones; values become millimetres.
+/// 1000 for millimetre PNGs and 5000 for TUM ones; values become millimetres. With
+/// kDisparity11 the values are raw disparity (DisparityToMillimetres).
 RgbdFrame ReadRealFrame(const std::string& depth_png, double depth_per_metre, const Intrinsics& k,
-                        const std::string& color_png = "");
+                        const std::string& color_png = "",
+                        DepthFormat format = DepthFormat::kScaled);
 
 /// TUM-style time stamp: seconds with 6 decimals.
 std::string TumStamp(TimestampNs ns);

@@ -102,6 +102,10 @@ struct LevelParams {
 struct ObstacleParams {
   double voxel_m = 0.04;
   int min_cluster_voxels = 3;
+  // The pass-through: points this far ahead (x in G) are candidates. pass_far_m 0 is
+  // camera.range_m; the obstacle paper's wheelchair used 0.5-1.4 m.
+  double pass_near_m = 0.2;
+  double pass_far_m = 0;
   std::string Validate() const;
 };
 
@@ -133,6 +137,15 @@ struct FreeParams {
 /// The guide paper's smoothness measures (smoothness.cc).
 struct SmoothnessParams {
   double r1_m = 0.03, r2_m = 0.10;  // the two normal radii
+  // A cell is rough where the spread of the ground within r2 about its plane, beyond the
+  // sensor's noise at that range (times rough_noise_margin), exceeds rough_sigma_m (median over the
+  // cell and its neighbours); a patch of rough cells counts from rough_min_area_m2. Bumps, ramps
+  // and low objects inside a patch are its unevenness, not reported apart.
+  double rough_sigma_m = 0.006;
+  // Real sensors are noisier than the stack's model (Nguyen's): the noise is taken this many
+  // times the model's.
+  double rough_noise_margin = 1.5;
+  double rough_min_area_m2 = 0.15;
   std::string Validate() const;
 };
 

@@ -92,6 +92,30 @@ struct Smoothness {
   int samples = 0;
 };
 
+/// The same measures as maps: one cell per cell_px x cell_px pixels of the label grid,
+/// row-major, over the ground (points within a few centimetres of the floor's height and
+/// facing up); NaN elsewhere. `rough` is 1 where the cell is rough ground: VAR or DNV beyond
+/// what the sensor's noise at that range explains.
+struct SmoothnessMap {
+  int width = 0, height = 0, cell_px = 8;
+  std::vector<float> upd, var, dnv;
+  // Unevenness at the r2 scale: the spread (m) of the points within r2 about their plane,
+  // and the spread the sensor's noise alone would give there.
+  std::vector<float> spread_m, noise_m;
+  std::vector<uint8_t> rough;
+};
+
+/// A patch of rough ground (grass, gravel, broken paving) in G: its nearest point, the
+/// bearing of its centre and its extent. in_path: it covers the walker's lane (0.3 m either
+/// side of straight ahead) within 3 m.
+struct RoughReport {
+  double distance_m = 0.0;
+  double bearing_rad = 0.0;
+  double area_m2 = 0.0;
+  double min_y_m = 0.0, max_y_m = 0.0;
+  bool in_path = false;
+};
+
 /// The CPU time of the calling thread spent in each stage of one frame, in milliseconds (0
 /// when the stage did not run), so that other work on the machine does not inflate it.
 /// normals_ms is the part of smoothness_ms spent on normals. total_ms is the range stack
@@ -139,6 +163,8 @@ struct SceneReport {
   DrivabilityGrid grid;
   FreeDirections free;
   Smoothness smoothness;
+  SmoothnessMap smoothness_map;
+  std::vector<RoughReport> rough;  // nearest first
   StageTimes times;
 
   // Colour floor expansion (when enabled and the frame has colour): the floor of range and
