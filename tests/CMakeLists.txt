@@ -10,15 +10,24 @@ function(wayfind_unit_test name)
   target_compile_definitions(${name} PRIVATE WAYFIND_SHARED_DIR="${WAYFIND_SHARED_DIR}"
                                              WAYFIND_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   wayfind_warnings(${name})
+  # WAYFIND_TEST_LOCK, when set, names a resource the tests may not share with others at once.
+  set(lock)
+  if(WAYFIND_TEST_LOCK)
+    set(lock RESOURCE_LOCK ${WAYFIND_TEST_LOCK})
+  endif()
   gtest_discover_tests(${name} PROPERTIES LABELS unit
-                       ENVIRONMENT "WAYFIND_SCENE_DIR=${WAYFIND_SCENE_DIR_BUILD}"
+                       ENVIRONMENT "WAYFIND_SCENE_DIR=${WAYFIND_SCENE_DIR_BUILD}" ${lock}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
 wayfind_unit_test(sensors_test sensors_test.cc)
 target_link_libraries(sensors_test PRIVATE wayfind::sensors)
 
+# OpenNI2's drivers (Dummy, OniFile) crashed once with another OpenNI2 process running
+# beside them under ctest -j2: the tests that load them run one at a time.
+set(WAYFIND_TEST_LOCK openni2)
 wayfind_unit_test(sensors_hw_test sensors_hw_test.cc)
+unset(WAYFIND_TEST_LOCK)
 target_link_libraries(sensors_hw_test PRIVATE wayfind::sensors)
 
 wayfind_unit_test(scenes_test scenes_test.cc)
@@ -118,6 +127,7 @@ set_tests_properties(cli_generalise PROPERTIES PASS_REGULAR_EXPRESSION "generali
 add_test(NAME cli_hostile_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.sh ${WF}
                  ${CMAKE_CURRENT_BINARY_DIR}/hostile ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/hostile)
+set_tests_properties(cli_hostile_input PROPERTIES RESOURCE_LOCK openni2)
 set_tests_properties(cli_hostile_input PROPERTIES PASS_REGULAR_EXPRESSION "hostile input ok"
                      TIMEOUT 300)
 add_test(NAME cli_dataset_camera
@@ -137,6 +147,7 @@ if(WAYFIND_HAVE_OPENNI2)
   add_test(NAME cli_live_record_replay
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_cli_test.sh ${WF} ${CMAKE_CURRENT_BINARY_DIR}/live)
   set_tests_properties(cli_live_record_replay PROPERTIES PASS_REGULAR_EXPRESSION "live ok")
+  set_tests_properties(cli_live_dummy cli_live_record_replay PROPERTIES RESOURCE_LOCK openni2)
   add_test(NAME cli_live_no_camera
            COMMAND ${CMAKE_COMMAND} -DCMD=${WF}$<SEMICOLON>live$<SEMICOLON>--camera$<SEMICOLON>openni
                    -DEXPECT_CODE=3 -DEXPECT_ERR=no\ OpenNI2\ camera\ found -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
