@@ -135,6 +135,7 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
     }
     f.labels = &lab_rgb;
     eval::AddPixels(f, r, a.within_m, T, verbose);
+    eval::AddGrid(f, r, T);
     if (r.color_floor) eval::AddColorFloor(f, r, T);
     const eval::Counter c = eval::AddStairs(f, r, T, verbose);
     seq_stairs.total += c.total;

@@ -96,6 +96,48 @@ void AddPixels(const FrameTruth& f, const stack::SceneReport& r, double within_m
   }
 }
 
+void AddGrid(const FrameTruth& f, const stack::SceneReport& r, Totals& T) {
+  const stack::DrivabilityGrid& g = r.grid;
+  if (g.cells.empty()) return;
+  using D = stack::Drivability;
+  using L = sensors::LabelId;
+  // Truth per cell, by rank: 0 none, then floor, ramp, bump, obstacle.
+  std::vector<uint8_t> truth(g.cells.size(), 0);
+  const int s = f.downsample;
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  for (int v = 0; v < r.label_height; ++v) {
+    for (int u = 0; u < r.label_width; ++u) {
+      const int us = u * s, vs = v * s;
+      const uint16_t mm = f.frame->depth.at(us, vs);
+      if (mm == 0) continue;
+      const auto tc = static_cast<L>(f.labels->rgb[3 * (static_cast<size_t>(vs) * k.width + us)]);
+      uint8_t rank = 0;
+      if (tc == L::kFloor || tc == L::kRough) rank = 1;
+      if (tc == L::kRamp) rank = 2;
+      if (tc == L::kBump) rank = 3;
+      if (tc == L::kObstacle || tc == L::kWall || tc == L::kDoor || tc == L::kStairTread ||
+          tc == L::kStairRiser)
+        rank = 4;
+      if (rank == 0) continue;
+      const double z = mm * 1e-3;
+      const Eigen::Vector3d p_G = r.R_GC * Eigen::Vector3d((us - k.cx) / k.fx * z, (vs - k.cy) / k.fy * z, z);
+      // Floor well below the one the camera stands over (the foot of stairs going down, the
+      // ground beyond a platform's edge) is no ground to drive on, as the stack grades it.
+      if (rank == 1 && p_G.z() < -r.camera_height_m - 0.08) rank = 4;
+      const int ix = static_cast<int>(std::floor((p_G.x() - g.x0) / g.cell_m));
+      const int iy = static_cast<int>(std::floor((p_G.y() - g.y0) / g.cell_m));
+      if (ix < 0 || iy < 0 || ix >= g.nx || iy >= g.ny) continue;
+      uint8_t& t = truth[static_cast<size_t>(iy) * g.nx + ix];
+      t = std::max(t, rank);
+    }
+  }
+  for (size_t c = 0; c < g.cells.size(); ++c) {
+    if (truth[c] == 0) continue;
+    static_assert(static_cast<int>(D::kObstacle) == 4, "ranks are Drivability values");
+    T.grid[truth[c]][static_cast<int>(g.cells[c])]++;
+  }
+}
+
 void AddColorFloor(const FrameTruth& f, const stack::SceneReport& r, Totals& T) {
   T.color_methods[r.color_method]++;
   const int s = f.downsample;
@@ -444,6 +486,36 @@ json Metrics(const Totals& T, bool color_floor) {
                       {"bump_precision", T.bumps_precision.Rate()},
                       {"bumps_not_obstacles", T.cable_not_obstacle.Rate()},
                       {"bump_cases", T.bumps_as_bumps.total}};
+  {
+    // The drivability grid: per class precision and recall over cells with truth.
+    static const char* kNames[5] = {"unknown", "floor", "ramp", "bump", "obstacle"};
+    json gj = json::object();
+    long cells = 0, unknown = 0;
+    for (int t = 1; t < 5; ++t) {
+      for (int p = 0; p < 5; ++p) cells += T.grid[t][p];
+      unknown += T.grid[t][0];
+    }
+    for (int c = 1; c < 5; ++c) {
+      long truth = 0, pred = 0;
+      for (int p = 0; p < 5; ++p) truth += T.grid[c][p];
+      for (int t = 1; t < 5; ++t) pred += T.grid[t][c];
+      gj[kNames[c]] = {{"truth_cells", truth},
+                       {"predicted_cells", pred},
+                       {"precision", pred > 0 ? json(double(T.grid[c][c]) / pred) : json(nullptr)},
+                       {"recall", truth > 0 ? json(double(T.grid[c][c]) / truth) : json(nullptr)}};
+    }
+    gj["cells_with_truth"] = cells;
+    gj["unknown_share"] = cells > 0 ? json(double(unknown) / cells) : json(nullptr);
+    json conf = json::object();
+    for (int t = 1; t < 5; ++t)
+      for (int p = 0; p < 5; ++p) conf[kNames[t]][kNames[p]] = T.grid[t][p];
+    gj["confusion"] = conf;
+    gj["confusion_layout"] =
+        "confusion[truth class][predicted class] = cells; truth is the worst class of a cell's "
+        "pixels (walls, doors, stairs and floor 8 cm or more below the camera's are "
+        "obstacles)";
+    out["drivability_grid"] = gj;
+  }
   out["rough_ground"] = {{"cells_true_within_3_5m", T.rough_recall.total},
                          {"cells_called_rough", T.rough_precision.total},
                          {"precision", T.rough_precision.Rate()},
@@ -543,6 +615,20 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     o << " as bumps " << T.bumps_as_bumps.Rate() << ", not obstacles "
       << T.cable_not_obstacle.Rate() << " of " << T.bumps_as_bumps.total << ", precision "
       << T.bumps_precision.Rate() << " of " << T.bumps_precision.total << " reports\n";
+  }
+  {
+    const json& gj = out["drivability_grid"];
+    o << "grid      ";
+    for (const char* c : {"floor", "ramp", "bump", "obstacle"}) {
+      const json& x = gj[c];
+      o << c << " P ";
+      if (x["precision"].is_null()) o << "-"; else o << x["precision"].get<double>();
+      o << " R ";
+      if (x["recall"].is_null()) o << "-"; else o << x["recall"].get<double>();
+      o << (std::string(c) == "obstacle" ? "" : ", ");
+    }
+    o << "; unknown " << (gj["unknown_share"].is_null() ? 0.0 : gj["unknown_share"].get<double>())
+      << " of " << gj["cells_with_truth"].get<long>() << " cells\n";
   }
   o << "rough     ";
   if (T.rough_recall.total == 0) {

@@ -41,6 +41,10 @@ struct Totals {
   // Rough ground on the smoothness map's cells within 3.5 m: precision (hit: true rough among
   // the cells called rough) and recall (hit: called rough among the truly rough).
   Counter rough_precision, rough_recall;
+  // The drivability grid's cells against the truth (the worst truth class of the pixels in
+  // each cell: obstacle, then bump, ramp, floor; walls, doors, stairs and floor 8 cm or more
+  // below the camera's floor are obstacles to a wheelchair): grid[truth][predicted], classes as stack::Drivability (0 unknown .. 4).
+  long grid[5][5] = {};
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
@@ -81,6 +85,8 @@ void AddStageTimes(const stack::SceneReport& r, Totals& T);
 void AddPixels(const FrameTruth& f, const stack::SceneReport& r, double within_m, Totals& T,
                std::ostream* verbose);
 void AddColorFloor(const FrameTruth& f, const stack::SceneReport& r, Totals& T);
+/// The drivability grid against the truth labels, cell by cell.
+void AddGrid(const FrameTruth& f, const stack::SceneReport& r, Totals& T);
 /// Returns whether the frame counted for stairs (two steps within 3 m) and they were found.
 Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                   std::ostream* verbose);

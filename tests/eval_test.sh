@@ -22,6 +22,13 @@ for key in '"confusion"' '"floor"' '"precision"' '"stairs"' '"step_count_exact_r
   '"stage_times"' '"median_ms"'; do
   grep -q "$key" "$work/eval.json" || { echo "JSON without $key" >&2; exit 1; }
 done
+# The drivability grid against the truth: the floor before the stair is driven on, the stair
+# (obstacles to a wheelchair) is not.
+gfield() { echo "$out" | awk -v key="$1" -v what="$2" '$1 == "grid" { for (i = 2; i < NF; ++i) if ($i == key) { for (j = i; j < NF; ++j) if ($j == what) { print $(j + 1); exit } } }' | tr -d ','; }
+awk_ge "$(gfield floor P)" 0.9 || { echo "grid floor precision below 90%" >&2; exit 1; }
+awk_ge "$(gfield floor R)" 0.7 || { echo "grid floor recall below 70%" >&2; exit 1; }
+awk_ge "$(gfield obstacle R)" 0.9 || { echo "grid obstacle recall below 90%" >&2; exit 1; }
+grep -q '"drivability_grid"' "$work/eval.json" || { echo "JSON without the grid" >&2; exit 1; }
 [ "$(ls "$work/img" | wc -l)" = 3 ] || { echo "expected 3 label pictures" >&2; exit 1; }
 set +e
 "$wf" eval "$work/img" 2> "$work/err.txt"
