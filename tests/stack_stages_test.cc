@@ -221,6 +221,32 @@ TEST(StageRamps, ACreaseIntoAOneInTwelveRampIsARampGoingUp) {
   EXPECT_FALSE(r.stairs.found);
 }
 
+TEST(StageTerrain, TheRampIsRampCellsWithTheMaskGrownEitherWay) {
+  const double slope = 1.0 / 12;
+  const auto f = Render({Floor(-1, 1.5), {{1.5, -1, -1}, {4.5, 1, 0}, slope}}, 1.3, 25);
+  for (bool in_window : {false, true}) {
+    Pipeline p;
+    p.P.terrain.mask_in_window = in_window;
+    const SceneReport& r = p.Run(f, 25, true, Upto::kTerrain);
+    const DrivabilityGrid& g = r.grid;
+    int ramp_far = 0, ramp_near = 0, floor_near = 0;
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
+        if (std::abs(y) > 0.5) continue;
+        const Drivability d = g.at(i, j);
+        if (x > 2.2 && x < 3.2) ramp_far += d == Drivability::kRamp;
+        if (x > 0.8 && x < 1.2) {
+          ramp_near += d == Drivability::kRamp;
+          floor_near += d == Drivability::kFloor;
+        }
+      }
+    }
+    EXPECT_GT(ramp_far, 100) << (in_window ? "in window" : "whole grid") << ": the 1:12 ramp";
+    EXPECT_GT(floor_near, 5 * ramp_near) << "the level floor before it";
+  }
+}
+
 TEST(StageStairs, FiveStepsUpAreFiveStepsUpAtTheirFirstEdge) {
   const auto f = Render(FiveSteps(1.5, true), 1.3, 30);
   Pipeline p(1.3);

@@ -118,9 +118,10 @@ void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, Fram
 
 // Connected averaging mask: each floor cell's height is averaged over the floor cells of a
 // mask_cells window that belong to its own connected stretch of floor, so no average crosses
-// an obstacle's or a bump's edge into floor beyond it. (Connection is taken over the whole
-// grid, not only inside the window: floor on both sides of a post, joined around it, is the
-// same floor.) Then the second gradient map on the smoothed heights: floor against ramp.
+// an obstacle's or a bump's edge into floor beyond it. (By default connection is taken over
+// the whole grid, not only inside the window: floor on both sides of a post, joined around
+// it, is the same floor; mask_in_window grows it inside the window, as the paper does.) Then the
+// second gradient map on the smoothed heights: floor against ramp.
 void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s) {
   DrivabilityGrid& g = s.report.grid;
   const size_t nc = g.cells.size();
@@ -151,10 +152,42 @@ void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameStat
     }
   }
   comp_start_.push_back(static_cast<int>(members_.size()));
+  if (p.mask_in_window) {
+    // As the paper writes it: the mask grows from the centre cell through floor cells inside
+    // the window only.
+    stamp_.assign(nc, 0);
+    int stamp = 0;
+    for (size_t c0 = 0; c0 < nc; ++c0) {
+      if (g.cells[c0] != Drivability::kFloor) continue;
+      ++stamp;
+      const int ci = static_cast<int>(c0) % g.nx, cj = static_cast<int>(c0) / g.nx;
+      stack_.assign(1, static_cast<int>(c0));
+      stamp_[c0] = stamp;
+      double sum = 0;
+      int n = 0;
+      while (!stack_.empty()) {
+        const int e = stack_.back();
+        stack_.pop_back();
+        sum += g.height_m[e];
+        ++n;
+        const int ei = e % g.nx, ej = e / g.nx;
+        const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
+        for (const auto& b : nb) {
+          if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
+          if (std::abs(b[0] - ci) > half || std::abs(b[1] - cj) > half) continue;
+          const int f = b[1] * g.nx + b[0];
+          if (stamp_[f] == stamp || g.cells[f] != Drivability::kFloor) continue;
+          stamp_[f] = stamp;
+          stack_.push_back(f);
+        }
+      }
+      smooth_h_[c0] = static_cast<float>(sum / n);
+    }
+  }
   // A large stretch sums its window from a summed-area table of its own cells; a small one
   // pairs up its cells directly (no more work than its window holds).
   const int W = g.nx + 1;
-  for (size_t k = 0; k + 1 < comp_start_.size(); ++k) {
+  for (size_t k = 0; !p.mask_in_window && k + 1 < comp_start_.size(); ++k) {
     const int* m0 = members_.data() + comp_start_[k];
     const int* m1 = members_.data() + comp_start_[k + 1];
     if (m1 - m0 < 4 * p.mask_cells) {

@@ -125,6 +125,9 @@ struct TerrainParams {
   double bump_gradient_m = 0.015;
   double obstacle_gradient_m = 0.10;
   int mask_cells = 15;  // the connected averaging mask's side, in cells
+  // Grow the mask through floor inside the window only, as the paper does (its code: 1 cm
+  // cells, mask_cells 30); by default floor connected anywhere in the grid counts.
+  bool mask_in_window = false;
   std::string Validate() const;
 };
 
