@@ -120,7 +120,8 @@ void AddGrid(const FrameTruth& f, const stack::SceneReport& r, Totals& T) {
         rank = 4;
       if (rank == 0) continue;
       const double z = mm * 1e-3;
-      const Eigen::Vector3d p_G = r.R_GC * Eigen::Vector3d((us - k.cx) / k.fx * z, (vs - k.cy) / k.fy * z, z);
+      const Eigen::Vector3d p_G =
+          r.R_GC * Eigen::Vector3d((us - k.cx) / k.fx * z, (vs - k.cy) / k.fy * z, z);
       // Floor well below the one the camera stands over (the foot of stairs going down, the
       // ground beyond a platform's edge) is no ground to drive on, as the stack grades it.
       if (rank == 1 && p_G.z() < -r.camera_height_m - 0.08) rank = 4;
@@ -622,9 +623,15 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     for (const char* c : {"floor", "ramp", "bump", "obstacle"}) {
       const json& x = gj[c];
       o << c << " P ";
-      if (x["precision"].is_null()) o << "-"; else o << x["precision"].get<double>();
+      if (x["precision"].is_null())
+        o << "-";
+      else
+        o << x["precision"].get<double>();
       o << " R ";
-      if (x["recall"].is_null()) o << "-"; else o << x["recall"].get<double>();
+      if (x["recall"].is_null())
+        o << "-";
+      else
+        o << x["recall"].get<double>();
       o << (std::string(c) == "obstacle" ? "" : ", ");
     }
     o << "; unknown " << (gj["unknown_share"].is_null() ? 0.0 : gj["unknown_share"].get<double>())

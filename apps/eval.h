@@ -43,7 +43,8 @@ struct Totals {
   Counter rough_precision, rough_recall;
   // The drivability grid's cells against the truth (the worst truth class of the pixels in
   // each cell: obstacle, then bump, ramp, floor; walls, doors, stairs and floor 8 cm or more
-  // below the camera's floor are obstacles to a wheelchair): grid[truth][predicted], classes as stack::Drivability (0 unknown .. 4).
+  // below the camera's floor are obstacles to a wheelchair): grid[truth][predicted], classes as
+  // stack::Drivability (0 unknown .. 4).
   long grid[5][5] = {};
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
   std::map<std::string, Stats> stage_ms;

@@ -41,9 +41,11 @@ class StackOnScenes : public ::testing::Test {
     p.camera.height_m = 1.3;
     p.color_floor.enabled = color_floor;
     p.planes.method = method;
+    p.planes.normal_wall_products = wall_products_;
     if (!same_stack || !stack_) stack_ = std::make_unique<stack::Stack>(p);
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
+  bool wall_products_ = false;  // the normal method's walls by normal products
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
   std::unique_ptr<stack::Stack> stack_;
@@ -95,6 +97,19 @@ TEST_F(StackOnScenes, TheGuidePapersNormalMethodFindsFloorWallsAndStairs) {
   ASSERT_TRUE(s.stairs.found);
   EXPECT_FALSE(s.stairs.up);
   EXPECT_NEAR(s.stairs.distance_m, 1.7, 0.15);
+}
+
+TEST_F(StackOnScenes, TheGuidePapersWallStepByNormalProductsPartsTheWalls) {
+  wall_products_ = true;
+  for (const char* scene : {"corridor", "t_junction"}) {
+    const auto& r = See(scene, 1.0, 0, 0, 20, false, stack::PlaneMethod::kNormals);
+    ASSERT_TRUE(r.valid) << r.status;
+    EXPECT_EQ(DistinctWalls(r), 2) << scene << ": the two side walls, each one wall";
+    EXPECT_TRUE(r.free.ahead) << scene;
+  }
+  const auto& d = See("doorway", 3.0, 0, 0, 20, false, stack::PlaneMethod::kNormals);
+  ASSERT_TRUE(d.valid) << d.status;
+  EXPECT_GE(DistinctWalls(d), 3) << "the side walls and the wall across with the doorway";
 }
 
 TEST_F(StackOnScenes, TheNaviRansacFindsFloorWallsStairsAndABox) {

@@ -134,6 +134,25 @@ void SegmentNormals(const OrganizedCloud& cloud, const PlaneParams& p,
     const double c = std::abs(w.normal_C[i].cast<double>().dot(up));
     w.kind[i] = c >= t_h ? 1 : c <= t_v ? 2 : 3;  // level, vertical, tilted
   }
+  // 4b. The guide paper's wall step (normal_wall_products): vertical pixels parted by the
+  //     product of their normal's forward and sideways components in the levelled frame,
+  //     n_f n_s = sin(2a) / 2 for a wall facing a: facing one diagonal (> 0.25), the other
+  //     (< -0.25), else the camera (|n_f| > |n_s|) or the side. Walls then grow by plane
+  //     alone within one part.
+  if (p.normal_wall_products) {
+    Eigen::Vector3d fwd = Eigen::Vector3d::UnitZ() - up * up.z();
+    if (fwd.norm() < 1e-6) fwd = Eigen::Vector3d::UnitX() - up * up.x();
+    fwd.normalize();
+    const Eigen::Vector3d side = up.cross(fwd);
+    for (size_t i = 0; i < N; ++i) {
+      if (w.kind[i] != 2) continue;
+      const Eigen::Vector3d n = w.normal_C[i].cast<double>();
+      const double nf = n.dot(fwd), ns = n.dot(side), h = std::hypot(nf, ns);
+      if (h < 1e-6) continue;
+      const double prod = nf * ns / (h * h);
+      w.kind[i] = prod > 0.25 ? 4 : prod < -0.25 ? 5 : std::abs(nf) > std::abs(ns) ? 6 : 2;
+    }
+  }
   // 5. Regions grown in the image among pixels of one kind: level ones at one height, vertical
   //    ones facing one way on one plane, tilted ones with one normal.
   const double cos_wall = std::cos(15 * M_PI / 180), cos_tilt = std::cos(8 * M_PI / 180);
@@ -169,8 +188,10 @@ void SegmentNormals(const OrganizedCloud& cloud, const PlaneParams& p,
         bool ok = false;
         if (kind == 1) {
           ok = std::abs((qj - mean).dot(up)) < tol;  // one height
-        } else if (kind == 2) {
+        } else if (kind == 2 && !p.normal_wall_products) {
           ok = nj.dot(nm) > cos_wall && std::abs((qj - mean).dot(nm)) < tol;  // one wall
+        } else if (kind == 2 || kind >= 4) {
+          ok = std::abs((qj - mean).dot(nm)) < tol;  // one wall of one product part
         } else {
           ok = nj.dot(nm) > cos_tilt && std::abs((qj - mean).dot(nm)) < tol;
         }

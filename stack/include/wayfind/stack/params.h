@@ -58,6 +58,7 @@ struct PlaneParams {
   double normal_radius_m = 0.03;       // normals: the guide paper's search radius
   double normal_max_curvature = 0.05;  // normals: no normal where the patch bends more
   double normal_vertical_deg = 15.0;   // normals: within this of vertical is a wall normal
+  bool normal_wall_products = false;   // normals: part walls by normal products (the paper)
   std::string Validate() const;
 };
 
