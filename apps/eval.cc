@@ -649,8 +649,9 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
   if (T.dropoffs_detect.total == 0) {
     o << none;
   } else {
-    o << " detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total
-      << ", distance err " << T.dropoff_dist_err.Mean() << " m\n";
+    o << " detected " << T.dropoffs_detect.Rate() << " of " << T.dropoffs_detect.total;
+    if (!T.dropoff_dist_err.v.empty()) o << ", distance err " << T.dropoff_dist_err.Mean() << " m";
+    o << "\n";
   }
   if (T.dropoffs_false.total > 0) {
     o << "           false drop-off in " << T.dropoffs_false.Rate() << " of "
