@@ -131,4 +131,12 @@ sleep 2
 kill -INT "$pid"
 for _ in $(seq 1 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
 kill -0 "$pid" 2>/dev/null && { kill -9 "$pid"; fail "live ignored SIGINT with /dev/urandom"; }
+# Stack parameters on the closed loop and the replay: a bad value, a misspelt key and an
+# unknown method are named before anything runs.
+printf 'planes:\n  method: ransac\n  ransac_probability: 1.5\n' > "$work/p_bad.yaml"
+expect 1 "p_bad.yaml: planes: ransac_probability must be in" "$wf" run walk_corridor --params "$work/p_bad.yaml" --out "$work/run_p"
+printf 'smoothness:\n  rough_sigmaa_m: 1\n' > "$work/p_key.yaml"
+expect 1 "p_key.yaml:2: field 'smoothness.rough_sigmaa_m': unknown key" "$wf" sweep walk_corridor --params "$work/p_key.yaml"
+expect 1 "unknown plane method 'cellz'" "$wf" run walk_corridor --method cellz --out "$work/run_m"
+expect 2 "depth-format" "$wf" detect "$work/p_key.yaml" --depth-format mm
 echo "hostile input ok"
