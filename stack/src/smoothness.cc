@@ -112,7 +112,8 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       }
       var_c /= k;
       // The spread about the r2 plane over the r2 window of the ground's
-      // points, robustly (1.4826 MAD): a wall's or a box's foot in the window is not spread.
+      // points, robustly (trimmed at 2.5 sigma): a wall's or a box's foot in the window is
+      // not spread.
       resid_.clear();
       int other = 0;  // window points off the ground
       for (int dv = -k2; dv <= k2; dv += st2) {
@@ -133,12 +134,18 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       }
       double spread = 0;
       if (resid_.size() >= 5) {
-        const size_t mid = resid_.size() / 2;
-        std::nth_element(resid_.begin(), resid_.begin() + mid, resid_.end());
-        const float med = resid_[mid];
-        for (auto& e : resid_) e = std::abs(e - med);
-        std::nth_element(resid_.begin(), resid_.begin() + mid, resid_.end());
-        spread = 1.4826 * resid_[mid];
+        // Standard deviation, then again over the points within 2.5 of it of the mean.
+        double s1 = 0, s2 = 0;
+        for (float e : resid_) s1 += e, s2 += double(e) * e;
+        const double n0 = static_cast<double>(resid_.size()), mean0 = s1 / n0;
+        const double cut = 2.5 * std::sqrt(std::max(0.0, s2 / n0 - mean0 * mean0)) + 1e-6;
+        double t1 = 0, t2 = 0;
+        int nt = 0;
+        for (float e : resid_) {
+          if (std::abs(e - mean0) > cut) continue;
+          t1 += e, t2 += double(e) * e, ++nt;
+        }
+        if (nt >= 3) spread = std::sqrt(std::max(0.0, t2 / nt - (t1 / nt) * (t1 / nt)));
       }
       const double upd_c = sum.norm() / k, dnv_c = (*n1 - *n2).norm() / 2.0;
       m.upd[cy * m.width + cx] = static_cast<float>(upd_c);
