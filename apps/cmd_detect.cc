@@ -90,7 +90,8 @@ int Run(const DetectArgs& a) {
       std::cerr << "error: " << a.color << " is not the size of the depth image\n";
       return 1;
     }
-    stack::StackParams p = LoadStackArgs(a.stack);
+    stack::StackParams p;
+    if (!LoadStackArgs(a.stack, p)) return 1;
     p.color_floor.enabled = !a.color.empty();
     if (a.camera_height > 0) p.camera.height_m = a.camera_height;
     stack::Stack st(p);

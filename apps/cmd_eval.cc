@@ -158,13 +158,8 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
 
 int Run(const EvalArgs& a) {
   stack::StackParams params;
-  try {
-    params = LoadStackArgs(a.stack);
-    if (!a.no_color_floor) params.color_floor.enabled = true;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  }
+  if (!LoadStackArgs(a.stack, params)) return 2;
+  if (!a.no_color_floor) params.color_floor.enabled = true;
   std::vector<std::string> seqs;
   if (!FindSequences(a.datasets, seqs)) return 1;
   eval::Totals T;

@@ -58,12 +58,7 @@ int Run(const LiveArgs& a, bool record_only) {
     return 2;
   }
   stack::StackParams params;
-  try {
-    params = LoadStackArgs(a.stack);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  if (!LoadStackArgs(a.stack, params)) return 1;
   std::unique_ptr<sensors::RgbdSource> camera;
   try {
     camera = OpenCamera(a);

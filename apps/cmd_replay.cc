@@ -45,12 +45,7 @@ int Run(const ReplayArgs& a) {
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
   SessionOptions so;
-  try {
-    so.stack = LoadStackArgs(a.stack);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  if (!LoadStackArgs(a.stack, so.stack)) return 1;
   // A recorded scenario knows the camera's height (as eval uses it); otherwise the stack
   // measures it.
   const auto scenario = std::filesystem::path(a.dir) / "scenario.yaml";

@@ -93,12 +93,7 @@ int Run(const RunArgs& a) {
     return 2;
   }
   LoopOptions opt;
-  try {
-    opt.stack = LoadStackArgs(a.stack);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  if (!LoadStackArgs(a.stack, opt.stack)) return 1;
   if (a.user.empty()) {
     opt.user =
         sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;

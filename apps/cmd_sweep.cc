@@ -55,12 +55,7 @@ int Sweep(const SweepArgs& a) {
   std::vector<std::string> names = a.scenarios;
   if (!ApplyShard(a.shard, names)) return 2;
   stack::StackParams params;
-  try {
-    params = LoadStackArgs(a.stack);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
+  if (!LoadStackArgs(a.stack, params)) return 1;
   // Every file is checked before any is walked: a bad one is named at once, not an hour in.
   for (const auto& n : names) {
     try {

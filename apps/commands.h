@@ -38,9 +38,9 @@ struct StackArgs {
 };
 /// --method and --params on `cmd`.
 void AddStackOptions(CLI::App* cmd, StackArgs& a);
-/// The parameters those options give, validated. Throws std::exception naming the file, line
-/// and field, or the method.
-stack::StackParams LoadStackArgs(const StackArgs& a);
+/// The parameters those options give, validated, into `p`. On failure prints "error: <why>"
+/// (the file, line and field, or the method) and returns false.
+bool LoadStackArgs(const StackArgs& a, stack::StackParams& p);
 
 /// The guide paper's smoothness maps as one picture, four panels left to right: UPD, VAR,
 /// DNV (blue smooth to red rough; UPD 1 to sqrt(2)/2, sqrt(VAR) 0 to 2 cm, DNV 0 to 0.3)

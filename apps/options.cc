@@ -62,13 +62,17 @@ void AddStackOptions(CLI::App* cmd, StackArgs& a) {
                   "Stack parameters (YAML: one section per stage, as the README shows)");
 }
 
-stack::StackParams LoadStackArgs(const StackArgs& a) {
-  stack::StackParams p;
-  if (!a.params.empty()) p = stack::LoadStackParams(a.params);
-  if (!a.method.empty()) p.planes.method = stack::PlaneMethodFromName(a.method);
-  if (const std::string e = p.Validate(); !e.empty())
-    throw std::invalid_argument("stack parameters: " + e);
-  return p;
+bool LoadStackArgs(const StackArgs& a, stack::StackParams& p) {
+  try {
+    p = a.params.empty() ? stack::StackParams{} : stack::LoadStackParams(a.params);
+    if (!a.method.empty()) p.planes.method = stack::PlaneMethodFromName(a.method);
+    if (const std::string e = p.Validate(); !e.empty())
+      throw std::invalid_argument("stack parameters: " + e);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  return true;
 }
 
 CLI::Validator FiniteRange(double lo, double hi) {
