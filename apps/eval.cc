@@ -119,9 +119,9 @@ void AddGrid(const FrameTruth& f, const stack::SceneReport& r, Totals& T) {
           tc == L::kStairRiser)
         rank = 4;
       if (rank == 0) continue;
-      const double z = mm * 1e-3;
-      const Eigen::Vector3d p_G =
-          r.R_GC * Eigen::Vector3d((us - k.cx) / k.fx * z, (vs - k.cy) / k.fy * z, z);
+      // The pixel's point as the stack makes it (undistorted ray times depth), in G.
+      const Eigen::Vector2d ray = k.PixelRay(us, vs);
+      const Eigen::Vector3d p_G = r.R_GC * (Eigen::Vector3d(ray.x(), ray.y(), 1.0) * (mm * 1e-3));
       // Floor well below the one the camera stands over (the foot of stairs going down, the
       // ground beyond a platform's edge) is no ground to drive on, as the stack grades it.
       if (rank == 1 && p_G.z() < -r.camera_height_m - 0.08) rank = 4;
