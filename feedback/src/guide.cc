@@ -153,14 +153,13 @@ SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r
   return {std::max(0.0, g.left_m), std::max(0.0, g.right_m)};
 }
 
-void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
+void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text,
                 const std::string& key_in, Action action, const Claim& claim) {
   // The situation (key) decides repetition, not the wording: "ramp up, 2 m" and "ramp up,
   // 1.5 m" are one situation, repeated only after the hold time.
   const std::string key = key_in.empty() ? text : key_in;
   const int k = KindIndex(kind);
   if (key == last_by_kind_[k] && t - last_by_kind_t_[k] < p_.hold_s) return;
-  (void)out;
   // It waits for the voice; a newer offer of the same kind replaces it (fresher words).
   const Message m{t, pr, kind, text, action, claim};
   for (auto& p : pending_) {
@@ -250,8 +249,7 @@ GuideOutput Guide::Tick(double t) {
   if (t - last_valid_t_ > p_.sensor_timeout_s && !sensor_lost_) {
     last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, MessageKind::kSensor, "Sensor lost. Stop.", out, "lost",
-        Action::kStop);
+    Say(t, Priority::kDanger, MessageKind::kSensor, "Sensor lost. Stop.", "lost", Action::kStop);
   }
   // Between frames the belt keeps what the last frame showed; without frames it stops.
   if (!sensor_lost_) out.belt = belt_;
@@ -268,8 +266,8 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (!r.valid) {
     if (!sensor_lost_) last_by_kind_[KindIndex(MessageKind::kSensor)].clear();
     sensor_lost_ = true;
-    Say(t, Priority::kDanger, MessageKind::kSensor, "Cannot see: " + r.status + ". Stop.", out,
-        "lost", Action::kStop);
+    Say(t, Priority::kDanger, MessageKind::kSensor, "Cannot see: " + r.status + ". Stop.", "lost",
+        Action::kStop);
     Speak(t, out);
     return out;
   }
@@ -283,7 +281,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
       voice_free_t_ = t;
       voice_urgency_ = 0;
     }
-    Say(t, Priority::kInfo, MessageKind::kSensor, "Sensor back.", out);
+    Say(t, Priority::kInfo, MessageKind::kSensor, "Sensor back.");
   }
   last_valid_t_ = t;
   std::vector<std::pair<double, double>> belt;
@@ -297,7 +295,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
     danger = danger || near_down;
-    Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(), out,
+    Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
         std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""),
         r.stairs.up ? Action::kStairsUp : Action::kStairsDown,
         Claim{r.stairs.distance_m, r.stairs.steps, r.stairs.up ? 1 : -1, 0.0});
@@ -305,7 +303,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     danger = true;
     Say(t, Priority::kDanger, MessageKind::kDropoff,
-        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", out, "dropoff",
+        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", "dropoff",
         Action::kStop, Claim{r.dropoff.distance_m, 0, -1, 0.0});
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
@@ -317,8 +315,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     std::ostringstream o;
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";
-    Say(t, Priority::kInfo, MessageKind::kRamp, o.str(), out, r.ramp.up ? "up" : "down",
-        Action::kNone,
+    Say(t, Priority::kInfo, MessageKind::kRamp, o.str(), r.ramp.up ? "up" : "down", Action::kNone,
         Claim{r.ramp.distance_m, 0, r.ramp.up ? 1 : -1,
               static_cast<double>(std::lround(r.ramp.slope_deg))});
   }
@@ -332,7 +329,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   bump_streak_ = bump ? bump_streak_ + 1 : 0;
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
-    Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", out, "bump",
+    Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", "bump",
         Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});
   }
   // Rough ground near (grass, gravel), once it persists: in the way first, else the nearest,
@@ -348,7 +345,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     const std::string where = side == 0 ? "ahead" : side > 0 ? "on your left" : "on your right";
     Claim c{rough->distance_m, 0, 0, 0.0};
     c.side = side;
-    Say(t, Priority::kInfo, MessageKind::kRough, "Rough ground " + where + ".", out, where,
+    Say(t, Priority::kInfo, MessageKind::kRough, "Rough ground " + where + ".", where,
         Action::kNone, c);
   }
   // Table I from the free directions and the nearest obstacle in front.
@@ -405,13 +402,12 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   if (!danger && path_streak_ >= p_.path_confirm_frames) {
     if (obstacle_front) {
-      Say(t, Priority::kWarning, MessageKind::kObstacle, SpokenInstruction(path.text), out,
+      Say(t, Priority::kWarning, MessageKind::kObstacle, SpokenInstruction(path.text),
           "#" + std::to_string(obstacle_id_), path.action, Claim{front->distance_m, 0, 0, 0.0});
       way_text_ = path.text;
     } else if (path.text != way_text_ || t - way_t_ >= p_.path_repeat_s) {
       // Routine: the same way as last told (no obstacle between) only after path_repeat_s.
-      Say(t, Priority::kInfo, MessageKind::kPath, SpokenInstruction(path.text), out, "",
-          path.action);
+      Say(t, Priority::kInfo, MessageKind::kPath, SpokenInstruction(path.text), "", path.action);
       way_text_ = path.text;
       way_t_ = t;
     }

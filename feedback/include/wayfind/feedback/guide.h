@@ -136,7 +136,7 @@ class Guide {
   GuideOutput Tick(double t);
 
  private:
-  void Say(double t, Priority pr, MessageKind kind, const std::string& text, GuideOutput& out,
+  void Say(double t, Priority pr, MessageKind kind, const std::string& text,
            const std::string& key = "", Action action = Action::kNone, const Claim& claim = {});
   // Starts the next waiting sentence when the voice is free (or a danger pre-empts).
   void Speak(double t, GuideOutput& out);
