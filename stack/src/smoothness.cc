@@ -199,13 +199,13 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
   if (n > 0) r.smoothness = {upd / n, var / n, dnv / n, n};
 
   // Patches: 4-connected rough cells; smaller than rough_min_area_m2 they are noise.
-  patch_.assign(nc, -1);
+  visited_.assign(nc, 0);
   r.rough.clear();
   for (size_t c0 = 0; c0 < nc; ++c0) {
-    if (!m.rough[c0] || patch_[c0] != -1) continue;
+    if (!m.rough[c0] || visited_[c0]) continue;
     queue_.clear();
     queue_.push_back(static_cast<int>(c0));
-    patch_[c0] = static_cast<int>(r.rough.size());
+    visited_[c0] = 1;
     double area = 0;
     for (size_t head = 0; head < queue_.size(); ++head) {
       const int c = queue_[head], x = c % m.width, y = c / m.width;
@@ -213,16 +213,13 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       const int nb[4] = {x > 0 ? c - 1 : -1, x + 1 < m.width ? c + 1 : -1, y > 0 ? c - m.width : -1,
                          y + 1 < m.height ? c + m.width : -1};
       for (int j : nb) {
-        if (j < 0 || !m.rough[j] || patch_[j] != -1) continue;
-        patch_[j] = patch_[c0];
+        if (j < 0 || !m.rough[j] || visited_[j]) continue;
+        visited_[j] = 1;
         queue_.push_back(j);
       }
     }
     if (area < p.rough_min_area_m2) {
-      for (int c : queue_) {
-        m.rough[c] = 0;
-        patch_[c] = -2;
-      }
+      for (int c : queue_) m.rough[c] = 0;
       continue;
     }
     RoughReport rr;
@@ -244,7 +241,6 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
     rr.bearing_rad = std::atan2(centre.y(), centre.x());
     r.rough.push_back(rr);
   }
-  for (auto& c : patch_) c = std::max(c, -1);
   if (r.rough.empty()) return;
   std::sort(r.rough.begin(), r.rough.end(),
             [](const RoughReport& a, const RoughReport& b) { return a.distance_m < b.distance_m; });

@@ -124,7 +124,8 @@ class SmoothnessStage {
 
  private:
   std::vector<double> cell_area_;  // m^2 of each rough cell
-  std::vector<int> patch_, queue_;
+  std::vector<uint8_t> visited_;   // cells already in a patch (or in one too small)
+  std::vector<int> queue_;
   std::vector<int> plane_rough_, plane_px_;
   std::vector<float> resid_;
 };
