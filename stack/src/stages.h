@@ -100,6 +100,10 @@ class TerrainStage {
  private:
   void Classes(const TerrainParams& p, const BumpParams& bumps, FrameState& s);
   void Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s);
+  // Smooth's averaging mask, into smooth_h_: grown inside the window (the paper), or over
+  // the floor connected anywhere in the grid.
+  void AverageInWindow(int half, const DrivabilityGrid& g);
+  void AverageOverStretches(int half, int mask_cells, const DrivabilityGrid& g);
   void GridBumps(const BumpParams& bumps, const CameraParams& cam, FrameState& s);
   std::vector<float> sum_, filled_, smooth_h_;
   std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_, stamp_;

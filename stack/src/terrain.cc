@@ -116,17 +116,43 @@ void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, Fram
   }
 }
 
-// Connected averaging mask: each floor cell's height is averaged over the floor cells of a
-// mask_cells window that belong to its own connected stretch of floor, so no average crosses
-// an obstacle's or a bump's edge into floor beyond it. (By default connection is taken over
-// the whole grid, not only inside the window: floor on both sides of a post, joined around
-// it, is the same floor; mask_in_window grows it inside the window, as the paper does.) Then the
-// second gradient map on the smoothed heights: floor against ramp.
-void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s) {
-  DrivabilityGrid& g = s.report.grid;
+// As the paper writes it: the mask grows from the centre cell through floor cells inside the
+// window only.
+void TerrainStage::AverageInWindow(int half, const DrivabilityGrid& g) {
   const size_t nc = g.cells.size();
-  smooth_h_.assign(nc, std::numeric_limits<float>::quiet_NaN());
-  const int half = p.mask_cells / 2;
+  stamp_.assign(nc, 0);
+  int stamp = 0;
+  for (size_t c0 = 0; c0 < nc; ++c0) {
+    if (g.cells[c0] != Drivability::kFloor) continue;
+    ++stamp;
+    const int ci = static_cast<int>(c0) % g.nx, cj = static_cast<int>(c0) / g.nx;
+    stack_.assign(1, static_cast<int>(c0));
+    stamp_[c0] = stamp;
+    double sum = 0;
+    int n = 0;
+    while (!stack_.empty()) {
+      const int e = stack_.back();
+      stack_.pop_back();
+      sum += g.height_m[e];
+      ++n;
+      const int ei = e % g.nx, ej = e / g.nx;
+      const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
+      for (const auto& b : nb) {
+        if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
+        if (std::abs(b[0] - ci) > half || std::abs(b[1] - cj) > half) continue;
+        const int f = b[1] * g.nx + b[0];
+        if (stamp_[f] == stamp || g.cells[f] != Drivability::kFloor) continue;
+        stamp_[f] = stamp;
+        stack_.push_back(f);
+      }
+    }
+    smooth_h_[c0] = static_cast<float>(sum / n);
+  }
+}
+
+// Each floor cell over the floor of its window that is connected to it anywhere in the grid.
+void TerrainStage::AverageOverStretches(int half, int mask_cells, const DrivabilityGrid& g) {
+  const size_t nc = g.cells.size();
   comp_.assign(nc, -1);  // connected floor stretch of each cell, -1 none
   members_.clear();      // the cells of each stretch, stretch after stretch
   comp_start_.clear();
@@ -152,45 +178,13 @@ void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameStat
     }
   }
   comp_start_.push_back(static_cast<int>(members_.size()));
-  if (p.mask_in_window) {
-    // As the paper writes it: the mask grows from the centre cell through floor cells inside
-    // the window only.
-    stamp_.assign(nc, 0);
-    int stamp = 0;
-    for (size_t c0 = 0; c0 < nc; ++c0) {
-      if (g.cells[c0] != Drivability::kFloor) continue;
-      ++stamp;
-      const int ci = static_cast<int>(c0) % g.nx, cj = static_cast<int>(c0) / g.nx;
-      stack_.assign(1, static_cast<int>(c0));
-      stamp_[c0] = stamp;
-      double sum = 0;
-      int n = 0;
-      while (!stack_.empty()) {
-        const int e = stack_.back();
-        stack_.pop_back();
-        sum += g.height_m[e];
-        ++n;
-        const int ei = e % g.nx, ej = e / g.nx;
-        const int nb[4][2] = {{ei - 1, ej}, {ei + 1, ej}, {ei, ej - 1}, {ei, ej + 1}};
-        for (const auto& b : nb) {
-          if (b[0] < 0 || b[1] < 0 || b[0] >= g.nx || b[1] >= g.ny) continue;
-          if (std::abs(b[0] - ci) > half || std::abs(b[1] - cj) > half) continue;
-          const int f = b[1] * g.nx + b[0];
-          if (stamp_[f] == stamp || g.cells[f] != Drivability::kFloor) continue;
-          stamp_[f] = stamp;
-          stack_.push_back(f);
-        }
-      }
-      smooth_h_[c0] = static_cast<float>(sum / n);
-    }
-  }
   // A large stretch sums its window from a summed-area table of its own cells; a small one
   // pairs up its cells directly (no more work than its window holds).
   const int W = g.nx + 1;
-  for (size_t k = 0; !p.mask_in_window && k + 1 < comp_start_.size(); ++k) {
+  for (size_t k = 0; k + 1 < comp_start_.size(); ++k) {
     const int* m0 = members_.data() + comp_start_[k];
     const int* m1 = members_.data() + comp_start_[k + 1];
-    if (m1 - m0 < 4 * p.mask_cells) {
+    if (m1 - m0 < 4 * mask_cells) {
       for (const int* a = m0; a < m1; ++a) {
         const int ai = *a % g.nx, aj = *a / g.nx;
         double sum = 0;
@@ -230,6 +224,23 @@ void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameStat
           sat_n_[y1 * W + x1] - sat_n_[y0 * W + x1] - sat_n_[y1 * W + x0] + sat_n_[y0 * W + x0];
       smooth_h_[*a] = static_cast<float>(sum / n);
     }
+  }
+}
+
+// Connected averaging mask: each floor cell's height is averaged over the floor cells of a
+// mask_cells window that belong to its own connected stretch of floor, so no average crosses
+// an obstacle's or a bump's edge into floor beyond it. (By default connection is taken over
+// the whole grid, not only inside the window: floor on both sides of a post, joined around
+// it, is the same floor; mask_in_window grows it inside the window, as the paper does.) Then the
+// second gradient map on the smoothed heights: floor against ramp.
+void TerrainStage::Smooth(const TerrainParams& p, double ramp_min_deg, FrameState& s) {
+  DrivabilityGrid& g = s.report.grid;
+  smooth_h_.assign(g.cells.size(), std::numeric_limits<float>::quiet_NaN());
+  const int half = p.mask_cells / 2;
+  if (p.mask_in_window) {
+    AverageInWindow(half, g);
+  } else {
+    AverageOverStretches(half, p.mask_cells, g);
   }
   const float ramp_grad = static_cast<float>(2 * g.cell_m * std::tan(ramp_min_deg * M_PI / 180));
   for (int j = 0; j < g.ny; ++j) {
