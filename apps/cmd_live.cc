@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "live.h"
 #include "wayfind/sensors/jy901_serial.h"
+#include "wayfind/sensors/oni_file.h"
 #include "wayfind/sensors/openni2.h"
 
 namespace wayfind::apps {
@@ -37,9 +38,18 @@ struct LiveArgs {
 
 std::unique_ptr<sensors::RgbdSource> OpenCamera(const LiveArgs& a) {
   if (fs::is_directory(a.camera)) {
-    if (!a.record_oni.empty())
-      throw std::runtime_error("--record-oni needs an OpenNI2 camera or .oni recording");
+    if (!a.record_oni.empty()) throw std::runtime_error("--record-oni needs an OpenNI2 camera");
     return std::make_unique<sensors::TumSequence>(a.camera);
+  }
+  if (a.camera.size() > 4 && a.camera.compare(a.camera.size() - 4, 4, ".oni") == 0) {
+    if (!a.record_oni.empty())
+      throw std::runtime_error("--record-oni records a camera; " + a.camera +
+                               " is a recording already (--record DIR writes a TUM folder)");
+    sensors::OniFileOptions o;
+    o.path = a.camera;
+    o.color = !a.no_color;
+    o.paced = true;  // as the camera delivered it
+    return sensors::OpenOniFile(o);
   }
   sensors::OpenNi2Options o;
   o.uri = a.camera;

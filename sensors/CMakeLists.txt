@@ -8,12 +8,14 @@ add_library(wayfind_sensors
   src/jy901.cc
   src/visualize.cc
   src/recording.cc
+  src/oni_file.cc
   src/tum_writer.cc
   src/jy901_serial.cc
   src/serial_port.cc)
 add_library(wayfind::sensors ALIAS wayfind_sensors)
 target_include_directories(wayfind_sensors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wayfind_sensors PUBLIC Eigen3::Eigen PRIVATE PkgConfig::PNG)
+find_package(JPEG REQUIRED)  # .oni colour frames
+target_link_libraries(wayfind_sensors PUBLIC Eigen3::Eigen PRIVATE PkgConfig::PNG JPEG::JPEG)
 wayfind_warnings(wayfind_sensors)
 
 # OpenNI2 cameras and .oni recordings: an optional backend (Debian's libopenni2-dev).

@@ -22,6 +22,8 @@ endfunction()
 
 wayfind_unit_test(sensors_test sensors_test.cc)
 target_link_libraries(sensors_test PRIVATE wayfind::sensors)
+wayfind_unit_test(oni_file_test oni_file_test.cc)
+target_link_libraries(oni_file_test PRIVATE wayfind::sensors)
 
 # OpenNI2's drivers (Dummy, OniFile) crashed once with another OpenNI2 process running
 # beside them under ctest -j2: the tests that load them run one at a time.

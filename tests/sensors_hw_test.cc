@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "wayfind/sensors/jy901_serial.h"
+#include "wayfind/sensors/oni_file.h"
 #include "wayfind/sensors/openni2.h"
 #include "wayfind/sensors/recording.h"
 
@@ -85,6 +86,7 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
   if (!OpenNi2Built()) GTEST_SKIP() << "built without OpenNI2";
   const fs::path dir = TempDir("oni");
   const std::string oni = (dir / "dummy.oni").string();
+  std::vector<std::vector<uint16_t>> live;  // the frames the device delivered
   {
     OpenNi2Options o;
     o.uri = "Dummy";
@@ -92,7 +94,10 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
     o.record_oni = oni;
     auto src = OpenOpenNi2(o);
     RgbdFrame f;
-    for (int i = 0; i < 12; ++i) ASSERT_EQ(src->Read(f, 1.0), ReadStatus::kFrame);
+    for (int i = 0; i < 12; ++i) {
+      ASSERT_EQ(src->Read(f, 1.0), ReadStatus::kFrame);
+      live.push_back(f.depth.mm);
+    }
     EXPECT_FALSE(fs::exists(oni)) << "the recording keeps a temporary name until closed";
   }
   ASSERT_TRUE(fs::exists(oni));
@@ -104,8 +109,32 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
   const int n = OniFrameCount(oni);
   EXPECT_GE(n, 10);
   EXPECT_LE(n, 12);
-  // Playback: the recorded frames, or (Debian's OniFile driver 2.2.0.33 delivers none) a clear
-  // error within the timeout, never a hang.
+  // Our reader plays the recorder's 16zT frames: each is a frame the device delivered, in
+  // order, 33 ms apart.
+  {
+    const OniInfo info = ReadOniInfo(oni);
+    ASSERT_NE(info.depth(), nullptr);
+    EXPECT_EQ(info.depth()->codec, "16zT");
+    EXPECT_EQ(info.depth()->frames, n);
+    auto ours = OpenOniFile({oni, true, false});
+    RgbdFrame f;
+    size_t next = 0;
+    int played = 0;
+    int64_t last = -1;
+    while (ours->Next(f)) {
+      EXPECT_EQ(f.depth.width, 320);
+      while (next < live.size() && live[next] != f.depth.mm) ++next;
+      EXPECT_LT(next, live.size()) << "frame " << played << " is not one the device delivered";
+      if (last >= 0) {
+        EXPECT_NEAR(static_cast<double>(f.stamp_ns - last), 33e6, 5e6);
+      }
+      last = f.stamp_ns;
+      ++played;
+    }
+    EXPECT_EQ(played, n);
+  }
+  // OpenNI2's own playback: the recorded frames, or (Debian's OniFile driver 2.2.0.33 delivers
+  // none) a clear error within the timeout, never a hang.
   OpenNi2Options p;
   p.uri = oni;
   p.file_timeout_s = 1.0;
@@ -125,6 +154,45 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
     EXPECT_NE(std::string(e.what()).find("delivered no frame"), std::string::npos) << e.what();
   }
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  fs::remove_all(dir);
+}
+
+TEST(OpenNi2, OurReaderDecodesTheRecordersJpegColour) {
+  if (!OpenNi2Built()) GTEST_SKIP() << "built without OpenNI2";
+  const fs::path dir = TempDir("oni_colour");
+  const std::string oni = (dir / "colour.oni").string();
+  std::vector<std::vector<uint8_t>> live;
+  {
+    OpenNi2Options o;
+    o.uri = "Dummy";
+    o.record_oni = oni;
+    auto src = OpenOpenNi2(o);
+    RgbdFrame f;
+    for (int i = 0; i < 8; ++i) {
+      ASSERT_EQ(src->Read(f, 1.0), ReadStatus::kFrame);
+      if (!f.color.empty()) live.push_back(f.color.rgb);
+    }
+  }
+  ASSERT_FALSE(live.empty());
+  const OniInfo info = ReadOniInfo(oni);
+  ASSERT_NE(info.color(), nullptr);
+  EXPECT_EQ(info.color()->codec, "JPEG");
+  auto ours = OpenOniFile({oni, true, false});
+  RgbdFrame f;
+  int with_colour = 0;
+  while (ours->Next(f)) {
+    if (f.color.empty()) continue;
+    ++with_colour;
+    ASSERT_EQ(f.color.rgb.size(), live[0].size());
+    double best = 1e9;  // JPEG is lossy: the nearest live frame, mean absolute difference
+    for (const auto& l : live) {
+      double sum = 0;
+      for (size_t i = 0; i < l.size(); ++i) sum += std::abs(int(l[i]) - int(f.color.rgb[i]));
+      best = std::min(best, sum / static_cast<double>(l.size()));
+    }
+    EXPECT_LT(best, 6.0);
+  }
+  EXPECT_GE(with_colour, 5);
   fs::remove_all(dir);
 }
 
