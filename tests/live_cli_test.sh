@@ -16,6 +16,13 @@ echo "$out" | grep -q "replayed 10 frames" || { echo "replay: $out" >&2; exit 1;
 out=$("$wf" live --camera "$work/session" --user wheelchair)
 echo "$out" | grep -q "wheelchair: STOP" || { echo "live: $out" >&2; exit 1; }
 echo "$out" | grep -q "10 frames" || { echo "live frames: $out" >&2; exit 1; }
+# An .oni recording of the Dummy, played back at its pace by wayfind's own reader.
+out=$("$wf" live --camera Dummy --frames 10 --record-oni "$work/dummy.oni")
+test -f "$work/dummy.oni" || { echo "no .oni written: $out" >&2; exit 1; }
+out=$("$wf" live --camera "$work/dummy.oni" --user wheelchair)
+echo "$out" | grep -q "our reader" || { echo "live .oni: $out" >&2; exit 1; }
+echo "$out" | grep -Eq "(9|10) frames in 0\.(2[3-9]|[3-9])" || { echo "live .oni pace: $out" >&2; exit 1; }
+echo "$out" | grep -q "wheelchair: STOP" || { echo "live .oni: $out" >&2; exit 1; }
 # Missing devices: a clear message and exit code 3 each.
 set +e
 "$wf" live --camera Dummy --imu /dev/ttyNOPE0 > /dev/null 2> "$work/err1.txt"; c1=$?
