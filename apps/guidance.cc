@@ -108,7 +108,21 @@ struct Hazard {
   double slope_deg = 0;
   double floor_z = 0;
   bool lane_rule = false;  // obstacles and bumps: in the path when in the walker's lane
+  const scenes::Mover* mover = nullptr;  // a person walking: `foot` moves with time
 };
+
+Poly BoxFoot(const scenes::ObstacleTruth& ob) {
+  const Vector2d ax(std::cos(ob.yaw_rad), std::sin(ob.yaw_rad)), ay(-ax.y(), ax.x());
+  return Rect(ob.center_W.head<2>() - ax * ob.size_m.x() / 2, ax, ay, ob.size_m.x(), ob.size_m.y());
+}
+
+// The hazard where it is at time t: a person's foot moves, everything else stays.
+const Hazard& At(const Hazard& h, double t, Hazard& tmp) {
+  if (!h.mover) return h;
+  tmp = h;
+  tmp.foot = BoxFoot(h.mover->TruthAt(t));
+  return tmp;
+}
 
 std::vector<Hazard> Hazards(const scenes::Scene& scene, const GuidanceTolerances& tol) {
   const scenes::SceneTruth& t = scene.truth;
@@ -177,6 +191,20 @@ std::vector<Hazard> Hazards(const scenes::Scene& scene, const GuidanceTolerances
     }
     std::ostringstream o;
     o << h.kind << " (" << ob.kind << ", " << std::round(ob.height_m * 100) << " cm high)";
+    h.what = o.str();
+    hs.push_back(h);
+  }
+  for (size_t i = 0; i < scene.movers.size(); ++i) {
+    const auto& m = scene.movers[i];
+    Hazard h;
+    h.kind = "obstacle";
+    h.truth_index = static_cast<int>(t.obstacles.size() + i);  // as Scene::ObstaclesAt
+    h.mover = &m;
+    h.foot = BoxFoot(m.TruthAt(0));
+    h.floor_z = m.path_W.front().z();
+    h.lane_rule = true;
+    std::ostringstream o;
+    o << "obstacle (person walking, " << std::round(m.height_m * 100) << " cm high)";
     h.what = o.str();
     hs.push_back(h);
   }
@@ -284,6 +312,7 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
   for (size_t k = 0; k < all.size(); ++k) {
     const Hazard& h = all[k];
     if (h.parts.empty() && h.foot.empty()) continue;
+    Hazard moved;
     bool in_path = false, in_lane = false;
     int seen = 0;  // up or down, as first met
     const bool bump = h.kind == "bump";
@@ -292,11 +321,12 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     double t_reach = -1, best = kInf, t_best = -1, lane_since = -1;
     for (const auto& ps : walk.trajectory) {
       const Body b(ps.position_W, ps.yaw_rad);
-      const Vector2d n = NearestOf(h, b.p);
+      const Hazard& here = At(h, ps.t, moved);
+      const Vector2d n = NearestOf(here, b.p);
       const double d = (n - b.p).norm();
       if (h.lane_rule) {
         // In the lane for a while, not swept past in a turn.
-        if (OverlapOf(h, LaneW(b, 0.0, ahead, tol.body_half_width_m))) {
+        if (OverlapOf(here, LaneW(b, 0.0, ahead, tol.body_half_width_m))) {
           if (lane_since < 0) lane_since = ps.t;
           if (ps.t - lane_since >= tol.lane_hold_s) in_lane = true;
         } else {
@@ -385,8 +415,9 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     int best = -1, best_any = -1;
     double best_d = kInf, best_any_d = kInf;
     std::string detail_wrong;
+    Hazard moved;
     for (size_t k = 0; k < all.size(); ++k) {
-      const Hazard& h = all[k];
+      const Hazard& h = At(all[k], m.t, moved);
       const Vector2d n = NearestOf(h, b.p);
       const Vector2d l = b.Local(n);
       const double d = (n - b.p).norm();
@@ -449,7 +480,7 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
       v.hazard = score_of[best];
     }
     if (best >= 0) {
-      const Hazard& h = all[best];
+      const Hazard& h = At(all[best], m.t, moved);
       const int seen = h.kind == "stairs" || h.kind == "ramp" ? VerticalSeen(h, b.Heading()) : 0;
       std::ostringstream o;
       if (m.kind == MessageKind::kStairs) {

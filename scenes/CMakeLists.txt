@@ -2,6 +2,7 @@
 # Links sensors (file helpers) only; never linked by stack/ or feedback/.
 add_library(wayfind_scenes
   src/scene.cc
+  src/movers.cc
   src/geometry.cc
   src/loader.cc
   src/yaml_fields.cc

@@ -248,6 +248,62 @@ struct BadCase {
   const char* expect_field;  // substring naming the field
 };
 
+// A person walks its path at its speed: to and fro, round a loop, or once and stops; its
+// body (legs swinging) and truth box are where its pose says, with its own instance id.
+TEST(SceneLoader, APersonWalksItsPathAtItsSpeed) {
+  const Scene s = FromText(
+      "elements:\n"
+      "  - type: corridor\n    length: 10\n    width: 3\n"
+      "  - type: person\n    path: [[2, 1, 0], [2, -1, 0]]\n    speed: 1.0\n    start_s: 1\n"
+      "  - type: person\n    position: [5, 0, 0]\n    yaw_deg: 90\n"
+      "    path: [[0, 0, 0], [2, 0, 0], [2, 2, 0]]\n    speed: 2\n    mode: loop\n"
+      "  - type: person\n    path: [[8, 0, 0], [6, 0, 0]]\n    mode: once\n    height: 1.5\n");
+  ASSERT_EQ(s.movers.size(), 3u);
+  const Mover& a = s.movers[0];
+  EXPECT_NEAR((a.PoseAt(0.5).position_W - Eigen::Vector3d(2, 1, 0)).norm(), 0, 1e-9)
+      << "stands until start_s";
+  EXPECT_NEAR((a.PoseAt(2.5).position_W - Eigen::Vector3d(2, -0.5, 0)).norm(), 0, 1e-9);
+  EXPECT_NEAR(a.PoseAt(2.5).yaw_rad, -M_PI / 2, 1e-9);
+  EXPECT_NEAR((a.PoseAt(4.5).position_W - Eigen::Vector3d(2, 0.5, 0)).norm(), 0, 1e-9)
+      << "and back";
+  EXPECT_NEAR(a.PoseAt(4.5).yaw_rad, M_PI / 2, 1e-9);
+  // The loop's path is in the element's frame (at (5, 0), turned 90 deg): 2 + 2 + 2.83 m.
+  const Mover& b = s.movers[1];
+  EXPECT_NEAR((b.PoseAt(0.5).position_W - Eigen::Vector3d(5, 1, 0)).norm(), 0, 1e-9);
+  EXPECT_NEAR(
+      (b.PoseAt((4 + std::sqrt(8.0)) / 2 + 0.25).position_W - Eigen::Vector3d(5, 0.5, 0)).norm(), 0,
+      1e-9)
+      << "round again";
+  const Mover& c = s.movers[2];
+  EXPECT_NEAR((c.PoseAt(60).position_W - Eigen::Vector3d(6, 0, 0)).norm(), 0, 1e-9)
+      << "once: stops at the end";
+  // Body and truth at t = 2.5 for the first person.
+  std::vector<Triangle> body;
+  a.AppendTriangles(2.5, body);
+  ASSERT_FALSE(body.empty());
+  Eigen::Vector3f lo = body[0].v[0], hi = lo;
+  for (const auto& t : body) {
+    EXPECT_EQ(t.cls, SurfaceClass::kObstacle);
+    EXPECT_EQ(t.instance, a.instance);
+    for (const auto& v : t.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  }
+  EXPECT_NEAR(hi.z(), 1.7, 1e-5);
+  EXPECT_NEAR(lo.z(), 0.0, 0.02);
+  EXPECT_NEAR(0.5 * (lo.y() + hi.y()), -0.5, 0.05);
+  const auto truth = s.ObstaclesAt(2.5);
+  ASSERT_EQ(truth.size(), 3u);
+  EXPECT_EQ(truth[0].kind, "person");
+  EXPECT_NEAR(truth[0].center_W.y(), -0.5, 1e-9);
+  EXPECT_NEAR(truth[2].height_m, 1.5, 1e-9);
+  // The legs swing as it walks (along y here): its length along the way changes in a step.
+  std::vector<Triangle> later;
+  a.AppendTriangles(2.5 + 0.3, later);
+  Eigen::Vector3f lo1 = later[0].v[0], hi1 = lo1;
+  for (const auto& t : later)
+    for (const auto& v : t.v) lo1 = lo1.cwiseMin(v), hi1 = hi1.cwiseMax(v);
+  EXPECT_GT(std::abs((hi.y() - lo.y()) - (hi1.y() - lo1.y())), 0.05f);
+}
+
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, IsRejectedWithLineAndField) {
@@ -296,6 +352,17 @@ INSTANTIATE_TEST_SUITE_P(
                 "elements:\n  - type: box\n    size: [1, 1, 1]\nlights:\n  - position: [0, 0, 2]\n"
                 "  - position: [1, 0, 2]\n  - position: [2, 0, 2]\n",
                 ":5:", "lights"},
+        BadCase{"person_bad_point",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\n  - type: person\n"
+                "    path: [[0, 0, 0], [1, x, 0]]\n",
+                ":5:", "path"},
+        BadCase{"person_without_path",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\n  - type: person\n    speed: 1\n",
+                ":4:", "path"},
+        BadCase{"person_too_fast",
+                "elements:\n  - type: box\n    size: [1, 1, 1]\n  - type: person\n"
+                "    path: [[0, 0, 0], [2, 0, 0]]\n    speed: 5\n",
+                ":6:", "speed"},
         BadCase{"gloss_above_one",
                 "elements:\n  - type: box\n    size: [1, 1, 1]\n    gloss: 1.5\n", ":4:", "gloss"}),
     [](const auto& info) { return std::string(info.param.name); });

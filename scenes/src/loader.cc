@@ -206,7 +206,7 @@ class Builder {
     const std::string type =
         f.Choice("type",
                  {"corridor", "doorway", "ramp", "stairs", "box", "cylinder", "bump", "dropoff",
-                  "rough", "mesh", "floor", "wall", "table", "chair"},
+                  "rough", "mesh", "floor", "wall", "table", "chair", "person"},
                  "");
     pos_ = f.Vec3("position", Vector3d::Zero());
     yaw_ = f.Number("yaw_deg", 0.0) * kDeg;
@@ -417,6 +417,51 @@ class Builder {
       t.yaw_rad = yaw_;
       t.height_m = h;
       scene_.truth.obstacles.push_back(t);
+    } else if (type == "person") {
+      // A person walking `path` (points in the element's frame), drawn per frame.
+      Mover m;
+      m.instance = inst;
+      m.material = mb.material_for[static_cast<int>(C::kObstacle)];
+      m.line = f.line();
+      if (!f.Has("path")) f.Fail("path", "missing required field");
+      const int path_line = f.Line("path");
+      const YAML::Node path = f.Take("path");
+      if (!path.IsSequence() || path.size() < 2 || path.size() > 64)
+        f.Fail("path", "expected a list of 2 to 64 points [x, y, z]");
+      for (size_t i = 0; i < path.size(); ++i) {
+        const YAML::Node& q = path[i];
+        Vector3d v;
+        bool ok = q.IsSequence() && q.size() == 3;
+        for (size_t k = 0; ok && k < 3; ++k) {
+          try {
+            v[static_cast<int>(k)] = q[k].as<double>();
+            ok = std::isfinite(v[static_cast<int>(k)]) &&
+                 std::abs(v[static_cast<int>(k)]) < internal::kMaxMagnitude;
+          } catch (const YAML::Exception&) {
+            ok = false;
+          }
+        }
+        if (!ok)
+          f.Fail("path", "point " + std::to_string(i) + " (line " + std::to_string(path_line) +
+                             "): expected [x, y, z] in metres");
+        m.path_W.push_back(ToWorld(v));
+      }
+      double length = 0;
+      for (size_t i = 1; i < m.path_W.size(); ++i) length += (m.path_W[i] - m.path_W[i - 1]).norm();
+      if (length < 0.1) f.Fail("path", "the path is shorter than 0.1 m");
+      m.speed_mps = f.Positive("speed", 1.2);
+      if (m.speed_mps > 3.0) f.Fail("speed", "at most 3 m/s");
+      m.start_s = f.NonNegative("start_s", 0.0);
+      const std::string mode =
+          f.Choice("mode", {"back_and_forth", "loop", "once"}, "back_and_forth");
+      m.mode = mode == "loop"   ? Mover::Mode::kLoop
+               : mode == "once" ? Mover::Mode::kOnce
+                                : Mover::Mode::kBackAndForth;
+      m.radius_m = f.Positive("radius", 0.22);
+      if (m.radius_m < 0.1 || m.radius_m > 0.5) f.Fail("radius", "must be within 0.1-0.5 m");
+      m.height_m = f.Positive("height", 1.7);
+      if (m.height_m < 0.5 || m.height_m > 2.3) f.Fail("height", "must be within 0.5-2.3 m");
+      scene_.movers.push_back(m);
     } else if (type == "dropoff") {
       const std::string kind = f.Choice("kind", {"edge", "hole"}, "edge");
       const double drop = f.Positive("drop");

@@ -263,6 +263,10 @@ struct Renderer::Impl {
   GLuint depth_program = 0;
   GLuint vao = 0, vbo = 0;
   GLsizei vertex_count = 0;
+  // What moves (people): drawn after the static scene, not in the lights' shadow maps.
+  GLuint moving_vao = 0, moving_vbo = 0;
+  GLsizei moving_count = 0;
+  std::vector<Vertex> moving_verts;
   // Offscreen targets: [0] for full views, [1] for depth-only views (the projector, often at
   // another size), so alternating between them never reallocates.
   struct Target {
@@ -447,6 +451,10 @@ struct Renderer::Impl {
     if (!depth_only && req.color) SetLights(prog, X_WC);
     glBindVertexArray(vao);
     glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+    if (moving_count > 0) {
+      glBindVertexArray(moving_vao);
+      glDrawArrays(GL_TRIANGLES, 0, moving_count);
+    }
     glFinish();
   }
 
@@ -488,6 +496,8 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
   impl_->depth_program = Link(kVertexShader, kDepthFragmentShader);
   glGenVertexArrays(1, &impl_->vao);
   glGenBuffers(1, &impl_->vbo);
+  glGenVertexArrays(1, &impl_->moving_vao);
+  glGenBuffers(1, &impl_->moving_vbo);
 }
 
 Renderer::~Renderer() {
@@ -497,6 +507,8 @@ Renderer::~Renderer() {
   for (auto& t : impl_->light_maps) Impl::Free(t);
   glDeleteBuffers(1, &impl_->vbo);
   glDeleteVertexArrays(1, &impl_->vao);
+  glDeleteBuffers(1, &impl_->moving_vbo);
+  glDeleteVertexArrays(1, &impl_->moving_vao);
   for (auto& row : impl_->program) {
     for (GLuint p : row) glDeleteProgram(p);
   }
@@ -511,15 +523,16 @@ std::string Renderer::description() const {
   return r ? r : "unknown";
 }
 
-void Renderer::Upload(const scenes::Scene& scene) {
-  impl_->MakeCurrent();
-  std::vector<Vertex> verts;
-  verts.reserve(scene.triangles.size() * 3);
-  for (const auto& t : scene.triangles) {
+namespace {
+void ToVertices(const std::vector<scenes::Triangle>& tris,
+                const std::vector<scenes::Material>& materials, std::vector<Vertex>& verts) {
+  verts.clear();
+  verts.reserve(tris.size() * 3);
+  for (const auto& t : tris) {
     Eigen::Vector3f n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
     const float len = n.norm();
     n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
-    const scenes::Material& m = scene.materials.at(t.material);
+    const scenes::Material& m = materials.at(t.material);
     for (const auto& v : t.v) {
       Vertex x{};
       for (int i = 0; i < 3; ++i) {
@@ -534,10 +547,10 @@ void Renderer::Upload(const scenes::Scene& scene) {
       verts.push_back(x);
     }
   }
-  glBindVertexArray(impl_->vao);
-  glBindBuffer(GL_ARRAY_BUFFER, impl_->vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
-               verts.data(), GL_STATIC_DRAW);
+}
+
+// The vertex layout of the bound VAO and VBO.
+void BindLayout() {
   const auto off = [](size_t o) { return reinterpret_cast<const void*>(o); };
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, pos)));
@@ -551,11 +564,37 @@ void Renderer::Upload(const scenes::Scene& scene) {
   glVertexAttribIPointer(4, 1, GL_UNSIGNED_INT, sizeof(Vertex), off(offsetof(Vertex, label)));
   glEnableVertexAttribArray(5);
   glVertexAttribPointer(5, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex), off(offsetof(Vertex, gloss)));
+}
+}  // namespace
+
+void Renderer::Upload(const scenes::Scene& scene) {
+  impl_->MakeCurrent();
+  std::vector<Vertex> verts;
+  ToVertices(scene.triangles, scene.materials, verts);
+  glBindVertexArray(impl_->vao);
+  glBindBuffer(GL_ARRAY_BUFFER, impl_->vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
+               verts.data(), GL_STATIC_DRAW);
+  BindLayout();
   impl_->vertex_count = static_cast<GLsizei>(verts.size());
+  impl_->moving_count = 0;
   impl_->lights.assign(
       scene.lights.begin(),
       scene.lights.begin() + std::min<size_t>(scene.lights.size(), scenes::kMaxLights));
   impl_->RenderLightMaps();
+}
+
+void Renderer::SetMoving(const std::vector<scenes::Triangle>& triangles,
+                         const std::vector<scenes::Material>& materials) {
+  impl_->MakeCurrent();
+  ToVertices(triangles, materials, impl_->moving_verts);
+  glBindVertexArray(impl_->moving_vao);
+  glBindBuffer(GL_ARRAY_BUFFER, impl_->moving_vbo);
+  glBufferData(GL_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(impl_->moving_verts.size() * sizeof(Vertex)),
+               impl_->moving_verts.data(), GL_STREAM_DRAW);
+  BindLayout();
+  impl_->moving_count = static_cast<GLsizei>(impl_->moving_verts.size());
 }
 
 void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,

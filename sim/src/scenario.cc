@@ -274,15 +274,25 @@ void ScenarioRun::set_render_color(bool on) {
 const sensors::ColorImage& ScenarioRun::FrameColor() {
   if (!frame_.color.empty() || !camera_ || !scenario_.camera.color) return frame_.color;
   if (color_frame_ != frame_.sequence) {
+    PoseMovers(frame_t_);
     camera_->RenderColor(X_WC_, color_);
     color_frame_ = frame_.sequence;
   }
   return color_;
 }
 
+void ScenarioRun::PoseMovers(double t) {
+  if (!renderer_ || scenario_.scene.movers.empty() || t == moving_t_) return;
+  moving_.clear();
+  for (const auto& m : scenario_.scene.movers) m.AppendTriangles(t, moving_);
+  renderer_->SetMoving(moving_, scenario_.scene.materials);
+  moving_t_ = t;
+}
+
 void ScenarioRun::Physics() {
   const double dt = 1.0 / scenario_.physics_rate_hz;
   ++step_;
+  world_->MoveMovers(time_s());
   walker_->Step(time_s(), dt, events_);
   imu_poses_.push_back(walker_->CameraBodyPose());
   while (imu_poses_.size() > 3) imu_poses_.pop_front();
@@ -316,7 +326,9 @@ bool ScenarioRun::Advance(Output& what) {
       pending_camera_ = false;
       X_WC_ = walker_->CameraBodyPose();
       X_WC_.linear() = X_WC_.linear() * sensors::OpticalFromBody();
+      frame_t_ = time_s();
       if (camera_ && render_frames_) {
+        PoseMovers(frame_t_);
         camera_->CaptureFrame(X_WC_, stamp_ns_, camera_count_, frame_);
       } else {
         frame_.stamp_ns = stamp_ns_;

@@ -28,13 +28,17 @@ struct RayCallback : btCollisionWorld::ClosestRayResultCallback {
 struct SweepCallback : btCollisionWorld::ClosestConvexResultCallback {
   using ClosestConvexResultCallback::ClosestConvexResultCallback;
   int triangle = -1;
-  const btCollisionObject* only = nullptr;  // restrict to the static world
+  const btCollisionObject* only = nullptr;    // restrict to the static world and the movers
+  const btCollisionObject* object = nullptr;  // what was hit
   bool needsCollision(btBroadphaseProxy* proxy) const override {
-    if (only && proxy->m_clientObject != only) return false;
+    const auto* o = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+    if (only && o != only && !(o->getCollisionFlags() & btCollisionObject::CF_KINEMATIC_OBJECT))
+      return false;
     return ClosestConvexResultCallback::needsCollision(proxy);
   }
   btScalar addSingleResult(btCollisionWorld::LocalConvexResult& r, bool normal_in_world) override {
     triangle = r.m_localShapeInfo ? r.m_localShapeInfo->m_triangleIndex : -1;
+    object = r.m_hitCollisionObject;
     return ClosestConvexResultCallback::addSingleResult(r, normal_in_world);
   }
 };
@@ -64,6 +68,20 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btDefaultMotionState> motion;
   std::unique_ptr<btRigidBody> body;
   std::vector<std::pair<scenes::SurfaceClass, uint16_t>> labels;  // per triangle
+  // People walking: kinematic upright cylinders (user index = instance id) moved by Move().
+  std::vector<scenes::Mover> movers;
+  std::vector<std::unique_ptr<btCylinderShapeZ>> mover_shapes;
+  std::vector<std::unique_ptr<btRigidBody>> mover_bodies;
+
+  // The label of what was hit: a mover's instance, or the static triangle's.
+  RayHit FromObject(RayHit h, const btCollisionObject* o, int tri) const {
+    if (o && o != body.get() && o->getUserIndex() > 0) {
+      h.cls = scenes::SurfaceClass::kObstacle;
+      h.instance = static_cast<uint16_t>(o->getUserIndex());
+      return h;
+    }
+    return FromTriangle(h, tri);
+  }
 
   RayHit FromTriangle(RayHit h, int tri) const {
     if (tri >= 0 && static_cast<size_t>(tri) < labels.size()) {
@@ -87,9 +105,54 @@ PhysicsWorld::PhysicsWorld(const scenes::Scene& scene) : impl_(std::make_unique<
   m.body = std::make_unique<btRigidBody>(0.0, m.motion.get(), m.shape.get());
   m.body->setFriction(0.8);
   m.world.addRigidBody(m.body.get());
+  m.movers = scene.movers;
+  for (const auto& mv : scene.movers) {
+    m.mover_shapes.push_back(
+        std::make_unique<btCylinderShapeZ>(btVector3(mv.radius_m, mv.radius_m, mv.height_m / 2)));
+    auto b = std::make_unique<btRigidBody>(0.0, nullptr, m.mover_shapes.back().get());
+    b->setCollisionFlags(b->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    b->setActivationState(DISABLE_DEACTIVATION);
+    b->setUserIndex(mv.instance);
+    m.world.addRigidBody(b.get());
+    m.mover_bodies.push_back(std::move(b));
+  }
+  MoveMovers(0.0);
 }
 
-PhysicsWorld::~PhysicsWorld() { impl_->world.removeRigidBody(impl_->body.get()); }
+PhysicsWorld::~PhysicsWorld() {
+  for (auto& b : impl_->mover_bodies) impl_->world.removeRigidBody(b.get());
+  impl_->world.removeRigidBody(impl_->body.get());
+}
+
+void PhysicsWorld::MoveMovers(double t) {
+  auto& m = *impl_;
+  for (size_t i = 0; i < m.movers.size(); ++i) {
+    const scenes::Pose2 p = m.movers[i].PoseAt(t);
+    btTransform x;
+    x.setIdentity();
+    x.setOrigin(Bt(p.position_W + Eigen::Vector3d(0, 0, m.movers[i].height_m / 2)));
+    m.mover_bodies[i]->setWorldTransform(x);
+    m.mover_bodies[i]->setInterpolationWorldTransform(x);
+  }
+}
+
+RayHit PhysicsWorld::MoverContact(const Eigen::Vector3d& p_W, double radius) const {
+  RayHit h;
+  for (size_t i = 0; i < impl_->movers.size(); ++i) {
+    const auto& mv = impl_->movers[i];
+    const btVector3& o = impl_->mover_bodies[i]->getWorldTransform().getOrigin();
+    const Eigen::Vector2d c(o.x(), o.y()), d = p_W.head<2>() - c;
+    if (d.norm() > radius + mv.radius_m) continue;
+    const Eigen::Vector2d at = c + d.normalized() * mv.radius_m;
+    h.hit = true;
+    h.point_W = Eigen::Vector3d(at.x(), at.y(), p_W.z());
+    h.cls = scenes::SurfaceClass::kObstacle;
+    h.instance = mv.instance;
+    h.fraction = 0;
+    return h;
+  }
+  return h;
+}
 
 RayHit PhysicsWorld::RayCast(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
   RayCallback cb(Bt(from), Bt(to));
@@ -120,7 +183,7 @@ RayHit PhysicsWorld::SweepSphere(const Eigen::Vector3d& from, const Eigen::Vecto
   h.point_W = Ei(cb.m_hitPointWorld);
   h.normal_W = Ei(cb.m_hitNormalWorld).normalized();
   h.fraction = cb.m_closestHitFraction;
-  return impl_->FromTriangle(h, cb.triangle);
+  return impl_->FromObject(h, cb.object, cb.triangle);
 }
 
 void PhysicsWorld::StepDynamics(double dt) { impl_->world.stepSimulation(dt, 0); }
@@ -217,6 +280,11 @@ class Pedestrian final : public Walker {
           frac = hit.fraction;
           first = hit;
         }
+      }
+      if (!first.hit) {
+        // A person walking into the walker meets it even when the walker's sweep does not.
+        first = world_.MoverContact(pos_ + delta, r);
+        frac = first.hit ? 0.0 : 1.0;
       }
       if (first.hit) {
         delta *= std::max(0.0, frac - 0.05);
@@ -374,10 +442,11 @@ class Wheelchair final : public Walker {
       for (int k = 0; k < m->getNumContacts(); ++k) {
         const btManifoldPoint& pt = m->getContactPoint(k);
         if (pt.getDistance() > 0.005 || std::abs(pt.m_normalWorldOnB.z()) > 0.6) continue;
-        const int tri = m->getBody0() == body_.get() ? pt.m_index1 : pt.m_index0;
+        const bool first = m->getBody0() == body_.get();
+        const int tri = first ? pt.m_index1 : pt.m_index0;
         RayHit h;
         h.point_W = Ei(pt.getPositionWorldOnB());
-        h = world_.impl().FromTriangle(h, tri);
+        h = world_.impl().FromObject(h, first ? m->getBody1() : m->getBody0(), tri);
         if (t - last_collision_t_ > 1.0 || h.instance != last_collision_instance_) {
           events.push_back({SimEvent::Kind::kCollision, t, h.point_W, Describe(h)});
         }

@@ -127,6 +127,29 @@ struct ElementInfo {
   size_t triangles = 0;
 };
 
+/// A person walking a path (scene element `person`): the only thing in a scene that moves.
+/// Its body is drawn at time t (seconds since the start of the run) with swinging legs; it is
+/// class kObstacle with its own instance id. Frame: the path is in W, z the floor under it.
+struct Mover {
+  enum class Mode { kBackAndForth, kLoop, kOnce };
+  uint16_t instance = 0;
+  uint16_t material = 0;
+  std::vector<Eigen::Vector3d> path_W;  // two or more waypoints
+  double speed_mps = 1.2;
+  double start_s = 0.0;  // stands at the first waypoint until then
+  Mode mode = Mode::kBackAndForth;
+  double radius_m = 0.22;  // half the shoulder width
+  double height_m = 1.7;
+  int line = 0;
+
+  /// Position on the floor and heading at time t.
+  Pose2 PoseAt(double t) const;
+  /// The body at time t, in W, appended to `out`.
+  void AppendTriangles(double t, std::vector<Triangle>& out) const;
+  /// Its bounding box at time t as obstacle truth (kind "person").
+  ObstacleTruth TruthAt(double t) const;
+};
+
 /// A built scene: immutable triangles, materials, truth and named poses.
 constexpr int kMaxLights = 2;
 
@@ -140,6 +163,10 @@ struct Scene {
   SceneTruth truth;
   std::map<std::string, Pose2> poses;  // "start", "goal", ...
   std::vector<ElementInfo> elements;
+  std::vector<Mover> movers;  // people walking; not in `triangles` or `truth`
+
+  /// Obstacle truth at time t: the static obstacles, then every mover where it is then.
+  std::vector<ObstacleTruth> ObstaclesAt(double t) const;
 
   /// Axis-aligned bounds of all triangles in W.
   void Bounds(Eigen::Vector3f& lo, Eigen::Vector3f& hi) const;

@@ -50,6 +50,10 @@ class Renderer {
 
   /// Uploads the scene's triangles once; later frames only move the camera.
   void Upload(const scenes::Scene& scene);
+  /// Triangles that move (people, in W), drawn with the scene until replaced; empty = none.
+  /// Upload() clears them.
+  void SetMoving(const std::vector<scenes::Triangle>& triangles,
+                 const std::vector<scenes::Material>& materials);
 
   /// Renders from camera pose X_WC with intrinsics k. Reuses `out`'s buffers. With a lens
   /// distortion (k.distorted()) the scene is drawn through a pinhole large enough to hold

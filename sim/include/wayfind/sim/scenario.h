@@ -95,6 +95,8 @@ class ScenarioRun {
 
  private:
   void Physics();
+  // Puts the scene's people where they are at time t in the renderer (once per time).
+  void PoseMovers(double t);
 
   const Scenario& scenario_;
   std::unique_ptr<PhysicsWorld> world_;
@@ -118,6 +120,9 @@ class ScenarioRun {
   std::deque<Eigen::Isometry3d> imu_poses_;  // camera body poses of the last physics steps
   bool pending_camera_ = false;
   bool pending_imu_ = false;
+  std::vector<scenes::Triangle> moving_;  // the people's bodies at moving_t_
+  double moving_t_ = -1;
+  double frame_t_ = 0;  // time of the last camera frame
 };
 
 /// The run as the sensors/ interfaces a real camera and attitude sensor implement. Both share

@@ -37,7 +37,8 @@ struct SimEvent {
 };
 std::string_view EventName(SimEvent::Kind k);
 
-/// The static world. Owns the Bullet collision and dynamics worlds.
+/// The world: the scene's triangles (static) and its people (kinematic, moved by
+/// MoveMovers). Owns the Bullet collision and dynamics worlds.
 class PhysicsWorld {
  public:
   explicit PhysicsWorld(const scenes::Scene& scene);
@@ -49,6 +50,10 @@ class PhysicsWorld {
   /// Sphere of `radius` swept from `from_W` to `to_W` against the static world.
   RayHit SweepSphere(const Eigen::Vector3d& from_W, const Eigen::Vector3d& to_W,
                      double radius) const;
+  /// Moves the scene's people (kinematic cylinders) to where they are at time t.
+  void MoveMovers(double t);
+  /// The first person whose cylinder overlaps a walker of `radius` standing at p_W.
+  RayHit MoverContact(const Eigen::Vector3d& p_W, double radius) const;
   /// Advances the dynamic bodies (wheelchairs) by dt.
   void StepDynamics(double dt);
 
