@@ -35,6 +35,62 @@ TEST(ClosedLoop, PedestrianHearsStairsDownBeforeTheEdgeAndWalksDownSafely) {
   EXPECT_GE(4.0 - (r.message_positions_W[i].x() + 0.1), 1.5 - 0.05) << "said at " << m->t << " s";
 }
 
+// People walking (walk_people): the one crossing 4 m ahead is seen where it is as it moves,
+// told before the walker reaches it and never walked into; the one coming the other way on
+// the right passes without a collision.
+TEST(ClosedLoop, PeopleWalkingAreSeenWhereTheyAreAndToldInTime) {
+  const sim::Scenario sc = sim::LoadScenario("walk_people");
+  ASSERT_EQ(sc.scene.movers.size(), 2u);
+  const scenes::Mover& crossing = sc.scene.movers[0];
+  LoopOptions opt;
+  opt.user = User::kGuide;
+  int seen_frames = 0, located = 0;
+  std::vector<double> ys;  // where its pixels are across the image, per frame in view
+  opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& r,
+                     sim::ScenarioRun& run) {
+    const auto& v = run.view();
+    double u_sum = 0;
+    int px = 0;
+    for (size_t i = 0; i < v.instance.size(); ++i) {
+      if (v.instance[i] != crossing.instance) continue;
+      u_sum += static_cast<double>(i % static_cast<size_t>(v.width));
+      ++px;
+    }
+    if (px < 800) return;  // not (much) in view
+    ys.push_back(u_sum / px);
+    const Eigen::Vector3d cam = run.walker().CameraBodyPose().translation();
+    const Eigen::Vector3d p = crossing.PoseAt(run.time_s()).position_W;
+    const double d = (p - cam).head<2>().norm() - 0.6 * crossing.radius_m;
+    if (d < 1.0 || d > 4.0) return;
+    ++seen_frames;
+    for (const auto& ob : r.obstacles) {
+      if (std::abs(ob.distance_m - d) < 0.4 && ob.height_m > 1.0) {
+        ++located;
+        break;
+      }
+    }
+  };
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_TRUE(r.goal_reached);
+  ASSERT_GT(seen_frames, 20);
+  EXPECT_GE(located, seen_frames * 8 / 10) << located << " of " << seen_frames;
+  // It moved across the image while in view (renderer, not a static obstacle).
+  ASSERT_GE(ys.size(), 2u);
+  EXPECT_GT(*std::max_element(ys.begin(), ys.end()) - *std::min_element(ys.begin(), ys.end()),
+            100.0);
+  const GuidanceScore g = ScoreGuidance(sc.scene, r);
+  bool told = false;
+  for (const auto& h : g.hazards) {
+    if (h.what.find("person walking") == std::string::npos || !h.reached) continue;
+    told = true;
+    EXPECT_FALSE(h.missed);
+    EXPECT_GE(h.lead_s, 1.5) << h.what;
+  }
+  EXPECT_TRUE(told) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.false_alarms, 0) << GuidanceJson(g, r, true).dump(1);
+}
+
 // Walking up the 1:12 ramp (3 s) for longer than the level floor was underfoot before it
 // (2 s), with the attitude sensor mounted 3 deg off: the sensor's offset is learnt from the
 // level floor, not from the ramp, so the level landing at the top is the floor, not a ramp.
@@ -191,7 +247,8 @@ INSTANTIATE_TEST_SUITE_P(
         Walk{"walk_obstacles", "Obstacle ahead", "Bump ahead"}, Walk{"walk_ramps", "Ramp going up"},
         Walk{"walk_rough_patch", "Way open"}, Walk{"walk_stairs_down", "Stairs going down"},
         Walk{"walk_stairs_up", "Stairs going up"}, Walk{"walk_t_junction", "Way open left"},
-        Walk{"walk_tour", "Stairs going down"}, Walk{"wheelchair_obstacles", nullptr}),
+        Walk{"walk_tour", "Stairs going down"}, Walk{"walk_people", "Obstacle ahead"},
+        Walk{"walk_stairs_people", "Stairs going down"}, Walk{"wheelchair_obstacles", nullptr}),
     [](const ::testing::TestParamInfo<Walk>& i) { return std::string(i.param.scenario); });
 
 // Faults: the stack says so, the wheelchair stops within 200 ms, and it recovers.

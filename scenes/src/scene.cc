@@ -97,6 +97,12 @@ std::string Summarize(const Scene& s) {
       << d.edge_a_W.x() << ", " << d.edge_a_W.y() << "] - [" << d.edge_b_W.x() << ", "
       << d.edge_b_W.y() << "]\n";
   }
+  for (const auto& m : s.movers) {
+    static const char* kModes[] = {"to and fro", "round", "once"};
+    o << "  person #" << m.instance << ": " << m.height_m << " m tall, walks " << m.path_W.size()
+      << " points " << kModes[static_cast<int>(m.mode)] << " at " << m.speed_mps << " m/s from ["
+      << m.path_W[0].x() << ", " << m.path_W[0].y() << "] after " << m.start_s << " s\n";
+  }
   for (const auto& [name, p] : s.poses) {
     o << "  pose " << name << ": [" << p.position_W.x() << ", " << p.position_W.y() << ", "
       << p.position_W.z() << "] yaw " << p.yaw_rad * 180 / M_PI << " deg\n";
