@@ -88,7 +88,10 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
         dir + "` runs the stack and the feedback on it");
   }
   const auto gt = eval::ReadGroundTruth((fs::path(dir) / "groundtruth.txt").string());
-  const scenes::SceneTruth truth = scenes::ReadTruthJson((fs::path(dir) / "truth.json").string());
+  std::vector<scenes::Mover> people;
+  const scenes::SceneTruth truth =
+      scenes::ReadTruthJson((fs::path(dir) / "truth.json").string(), &people);
+  scenes::SceneTruth truth_now = truth;  // with the people where they are at each frame
   SessionOptions so;
   so.stack = params;
   so.stack.camera.height_m =
@@ -117,6 +120,11 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
                                sensors::TumStamp(frame.stamp_ns));
     }
     ++fi;
+    if (!people.empty()) {
+      truth_now.obstacles.resize(truth.obstacles.size());
+      for (const auto& m : people) truth_now.obstacles.push_back(m.TruthAt(frame.stamp_ns * 1e-9));
+      f.truth = &truth_now;
+    }
     f.SetPose(pose->X_WC);
     FeedAttitude(imu, frame.stamp_ns, imu_i, session);
     const stack::SceneReport& r = *session.Frame(frame.stamp_ns * 1e-9, frame).report;

@@ -34,6 +34,13 @@ struct Reader {
       Fail(f + key, "expected [x, y, z]");
     return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
   }
+  Eigen::Vector3d Vec3(const json& list, size_t k, const std::string& f) const {
+    const json& v = list[k];
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+        !v[2].is_number())
+      Fail(f + "[" + std::to_string(k) + "]", "expected [x, y, z]");
+    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+  }
   std::string Str(const json& j, const std::string& key, const std::string& f) const {
     const json& v = At(j, key, f);
     if (!v.is_string()) Fail(f + key, "expected a string");
@@ -54,7 +61,8 @@ struct Reader {
 
 }  // namespace
 
-std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth) {
+std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth,
+                          const std::vector<Mover>& people) {
   json j;
   j["frame"] = "world W of the scene: x forward, y left, z up; metres";
   j["scene"] = scene_name;
@@ -99,10 +107,25 @@ std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth
                              {"edge_b_W", Vec(d.edge_b_W)},
                              {"drop_m", d.drop_m}});
   }
+  if (!people.empty()) {
+    static const char* kModes[] = {"back_and_forth", "loop", "once"};
+    j["people"] = json::array();
+    for (const auto& m : people) {
+      json path = json::array();
+      for (const auto& p : m.path_W) path.push_back(Vec(p));
+      j["people"].push_back({{"instance", m.instance},
+                             {"path_W", path},
+                             {"speed_mps", m.speed_mps},
+                             {"start_s", m.start_s},
+                             {"mode", kModes[static_cast<int>(m.mode)]},
+                             {"radius_m", m.radius_m},
+                             {"height_m", m.height_m}});
+    }
+  }
   return j.dump(2) + "\n";
 }
 
-SceneTruth ReadTruthJson(const std::string& path) {
+SceneTruth ReadTruthJson(const std::string& path, std::vector<Mover>* people) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   json root;
@@ -164,6 +187,28 @@ SceneTruth ReadTruthJson(const std::string& path) {
     d.edge_b_W = R.Vec3(j, "edge_b_W", f);
     d.drop_m = R.Num(j, "drop_m", f);
     t.dropoffs.push_back(d);
+  }
+  for (size_t i = 0; people && i < R.List(root, "people").size(); ++i) {
+    const json& j = root["people"][i];
+    const std::string f = "people[" + std::to_string(i) + "].";
+    Mover m;
+    m.instance = static_cast<uint16_t>(R.Num(j, "instance", f));
+    const json& pts = R.At(j, "path_W", f);
+    if (!pts.is_array() || pts.size() < 2) R.Fail(f + "path_W", "expected 2 or more points");
+    for (size_t k = 0; k < pts.size(); ++k) m.path_W.push_back(R.Vec3(pts, k, f + "path_W"));
+    m.speed_mps = R.Num(j, "speed_mps", f);
+    m.start_s = R.Num(j, "start_s", f);
+    const std::string mode = R.Str(j, "mode", f);
+    if (mode != "back_and_forth" && mode != "loop" && mode != "once")
+      R.Fail(f + "mode", "expected back_and_forth, loop or once");
+    m.mode = mode == "loop"   ? Mover::Mode::kLoop
+             : mode == "once" ? Mover::Mode::kOnce
+                              : Mover::Mode::kBackAndForth;
+    m.radius_m = R.Num(j, "radius_m", f);
+    m.height_m = R.Num(j, "height_m", f);
+    if (!(m.speed_mps > 0 && m.speed_mps <= 3 && m.radius_m > 0 && m.height_m > 0))
+      R.Fail(f + "speed_mps", "speed, radius and height must be positive (speed at most 3)");
+    people->push_back(m);
   }
   return t;
 }

@@ -74,7 +74,7 @@ std::string Fingerprint(const Scenario& sc) {
     add(&t.cls, sizeof t.cls);
     add(&t.instance, sizeof t.instance);
   }
-  add_s(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+  add_s(scenes::TruthJsonText(sc.scene.name, sc.scene.truth, sc.scene.movers));
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return std::string(buf) + "\n";
@@ -288,7 +288,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   sensors::WriteFileAtomic((dir / "camera.yaml").string(), CameraYaml(sc));
   // The scene's truth, and the attitude sensor's as drawn for this sequence.
   nlohmann::json truth =
-      nlohmann::json::parse(scenes::TruthJsonText(sc.scene.name, sc.scene.truth));
+      nlohmann::json::parse(scenes::TruthJsonText(sc.scene.name, sc.scene.truth, sc.scene.movers));
   const ImuModel& imu = run.imu_model();
   truth["attitude_sensor"] = {
       {"frame", "sensor S (x forward, y left, z up) against its nominal mounting"},

@@ -9,9 +9,12 @@
 
 namespace wayfind::scenes {
 
-/// The JSON text of `truth` (two-space indented, newline-terminated).
-std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth);
-/// Reads a truth.json; throws std::runtime_error naming the file and the bad field.
-SceneTruth ReadTruthJson(const std::string& path);
+/// The JSON text of `truth` (two-space indented, newline-terminated), with the scene's people
+/// under "people" (path, speed, start, mode, size: where each is at any time follows).
+std::string TruthJsonText(const std::string& scene_name, const SceneTruth& truth,
+                          const std::vector<Mover>& people = {});
+/// Reads a truth.json; throws std::runtime_error naming the file and the bad field. The people
+/// go to `people` when given.
+SceneTruth ReadTruthJson(const std::string& path, std::vector<Mover>* people = nullptr);
 
 }  // namespace wayfind::scenes
