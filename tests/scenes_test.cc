@@ -11,6 +11,7 @@
 
 #include "wayfind/scenes/geometry.h"
 #include "wayfind/scenes/scene.h"
+#include "wayfind/scenes/truth_io.h"
 
 namespace wayfind::scenes {
 namespace {
@@ -302,6 +303,28 @@ TEST(SceneLoader, APersonWalksItsPathAtItsSpeed) {
   for (const auto& t : later)
     for (const auto& v : t.v) lo1 = lo1.cwiseMin(v), hi1 = hi1.cwiseMax(v);
   EXPECT_GT(std::abs((hi.y() - lo.y()) - (hi1.y() - lo1.y())), 0.05f);
+}
+
+// truth.json carries the people: read back, each is where the scene's person is at any time.
+TEST(TruthJson, PeopleRoundTrip) {
+  const Scene s = LoadScene(ResolveScene("people"));
+  ASSERT_EQ(s.movers.size(), 2u);
+  const auto path = std::filesystem::temp_directory_path() / "wayfind_people_truth.json";
+  {
+    std::ofstream f(path);
+    f << TruthJsonText(s.name, s.truth, s.movers);
+  }
+  std::vector<Mover> back;
+  ReadTruthJson(path.string(), &back);
+  ASSERT_EQ(back.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    for (double t : {0.0, 1.7, 5.2, 13.0}) {
+      EXPECT_NEAR((back[i].PoseAt(t).position_W - s.movers[i].PoseAt(t).position_W).norm(), 0,
+                  1e-9);
+      EXPECT_EQ(back[i].TruthAt(t).instance, s.movers[i].instance);
+    }
+  }
+  std::filesystem::remove(path);
 }
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};
