@@ -1,7 +1,7 @@
 # libFuzzer harnesses of every reader of outside input (WAYFIND_FUZZ=ON, clang). Each takes a
 # corpus folder (corpus/NAME/, seeds from the repository's own files) and runs as libFuzzer
 # does: `build-fuzz/fuzz/fuzz_scene -max_total_time=60 fuzz/corpus/scene`. ci/fuzz runs them all.
-foreach(name scene scenario png camera_yaml tum jy901)
+foreach(name scene scenario png camera_yaml tum jy901 oni)
   add_executable(fuzz_${name} fuzz_${name}.cc)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   wayfind_warnings(fuzz_${name})
@@ -12,3 +12,4 @@ target_link_libraries(fuzz_png PRIVATE wayfind::sensors)
 target_link_libraries(fuzz_camera_yaml PRIVATE wayfind::sensors)
 target_link_libraries(fuzz_tum PRIVATE wayfind::sensors)
 target_link_libraries(fuzz_jy901 PRIVATE wayfind::sensors)
+target_link_libraries(fuzz_oni PRIVATE wayfind::sensors)
