@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -332,6 +333,28 @@ TEST(OniFile, PacedPlaybackTakesTheRecordedTime) {
   }
   EXPECT_EQ(n, 3);
   EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.066);
+  fs::remove(p);
+}
+
+TEST(OniFile, ADamagedTimeStampNeitherStallsNorOverflows) {
+  OniWriter w;
+  w.Node(1, "Depth", 2, "16zP");
+  w.Mode(1, 32, 24, 30, 100);
+  const uint64_t stamps[] = {1000, 34333, 0xFFFFFFFFFFFF0000ull, 67666, 101000};
+  for (uint32_t i = 0; i < 5; ++i)
+    w.Data(1, stamps[i], i + 1, Encode16zP(SceneFrame(32, 24, 100 + i)));
+  w.Finish();
+  const fs::path p = Temp("stamps.oni");
+  w.Save(p);
+  auto src = OpenOniFile({p.string(), false, true});
+  RgbdFrame f;
+  std::vector<int64_t> got;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (src->Next(f)) got.push_back(f.stamp_ns);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_EQ(got[2], got[1]) << "the damaged stamp is held at the previous one";
+  EXPECT_EQ(got[4], 100000000);
   fs::remove(p);
 }
 

@@ -377,9 +377,13 @@ class OniFileSource final : public RgbdSource {
     if (!have_first_) {
       first_ts_ = ts;
       have_first_ = true;
-      start_ = std::chrono::steady_clock::now();
+      next_wall_ = std::chrono::steady_clock::now();
     }
-    frame.stamp_ns = static_cast<TimestampNs>(ts >= first_ts_ ? ts - first_ts_ : 0) * 1000;
+    // Microseconds since the first frame; a damaged stamp (before the first, or past a year
+    // after it) is held at the previous frame's.
+    const uint64_t since = ts >= first_ts_ ? ts - first_ts_ : 0;
+    if (since <= kMaxSinceUs) last_since_ = since;
+    frame.stamp_ns = static_cast<TimestampNs>(last_since_) * 1000;
     frame.sequence = read_++;
     frame.intrinsics = k_;
     if (k_.width != s->width || k_.height != s->height)
@@ -458,9 +462,14 @@ class OniFileSource final : public RgbdSource {
     }
   }
 
-  void Pace(uint64_t ts) {
+  // Waits the recorded gap since the previous frame, at most 1 s (a damaged stamp or a pause
+  // in the recording never stalls playback).
+  void Pace(uint64_t) {
     if (!opt_.paced) return;
-    std::this_thread::sleep_until(start_ + std::chrono::microseconds(ts - first_ts_));
+    const uint64_t gap = last_since_ >= paced_since_ ? last_since_ - paced_since_ : 0;
+    paced_since_ = last_since_;
+    next_wall_ += std::chrono::microseconds(std::min<uint64_t>(gap, 1000000));
+    std::this_thread::sleep_until(next_wall_);
   }
 
   OniFileOptions opt_;
@@ -478,7 +487,9 @@ class OniFileSource final : public RgbdSource {
   bool have_color_ = false;
   uint64_t first_ts_ = 0, read_ = 0;
   bool have_first_ = false;
-  std::chrono::steady_clock::time_point start_;
+  uint64_t last_since_ = 0, paced_since_ = 0;  // microseconds since the first frame
+  static constexpr uint64_t kMaxSinceUs = 365ull * 24 * 3600 * 1000000;
+  std::chrono::steady_clock::time_point next_wall_;
 };
 
 }  // namespace
