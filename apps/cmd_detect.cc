@@ -125,7 +125,24 @@ int Run(const DetectArgs& a) {
     if (r.color_floor) {
       std::cout << "floor by colour (" << r.color_method << "): reaches " << std::setprecision(2)
                 << std::fixed << r.floor_far_m << " m ahead; the depth floor reaches "
-                << r.range_floor_far_m << " m\n";
+                << r.range_floor_far_m << " m; down a 0.8 m lane ahead unbroken " << r.lane_floor_m
+                << " m (depth alone " << r.range_lane_floor_m << " m)\n";
+      auto junction = [](double d, bool l, bool rt) {
+        std::ostringstream o;
+        if (d < 0) return std::string("none");
+        o << std::setprecision(2) << std::fixed << d << " m ahead, "
+          << (l && rt ? "both sides"
+              : l     ? "left"
+                      : "right");
+        return o.str();
+      };
+      std::cout << "floor widens (junction): "
+                << junction(r.junction_m, r.junction_left, r.junction_right)
+                << " by colour; by depth alone "
+                << (r.range_junction_m < 0
+                        ? "none"
+                        : std::to_string(r.range_junction_m).substr(0, 4) + " m ahead")
+                << "\n";
     }
     if (!a.smoothness_out.empty() && !r.smoothness_map.upd.empty())
       sensors::WriteColorPng(a.smoothness_out, SmoothnessImage(r.smoothness_map));

@@ -254,6 +254,72 @@ std::string Describe(const Hazard& h, int vertical) {
 
 // Room beside an obstacle (body frame of `b`): from its left (side +1) or right (-1) edge to
 // the nearest wall, door or other obstacle, by rays across at three heights; capped at 3 m.
+// Distance from `o` along the unit vector `dir` to the nearest wall or door (and obstacle,
+// with `obstacles`) triangle, capped at `cap`.
+double ToWalls(const scenes::Scene& scene, const Vector3d& o, const Vector3d& dir, double cap,
+               bool obstacles) {
+  double best = cap;
+  for (const auto& tri : scene.triangles) {
+    if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor &&
+        !(obstacles && tri.cls == sensors::LabelId::kObstacle))
+      continue;
+    // Möller-Trumbore.
+    const Vector3d v0 = tri.v[0].cast<double>(), e1 = tri.v[1].cast<double>() - v0,
+                   e2 = tri.v[2].cast<double>() - v0;
+    const Vector3d pv = dir.cross(e2);
+    const double det = e1.dot(pv);
+    if (std::abs(det) < 1e-12) continue;
+    const Vector3d tv = o - v0;
+    const double u = tv.dot(pv) / det;
+    if (u < 0 || u > 1) continue;
+    const Vector3d qv = tv.cross(e1);
+    const double v = dir.dot(qv) / det;
+    if (v < 0 || u + v > 1) continue;
+    const double d = e2.dot(qv) / det;
+    if (d > 0 && d < best) best = d;
+  }
+  return best;
+}
+
+// A message about the way beyond the depth (MessageKind::kLayout), judged from the walls: the
+// corridor going on (side 0) is true when nothing closes the way ahead for the distance
+// claimed; a junction at d on a side when, within 1.5 m of d and short of the wall ahead, the
+// room to that side is 0.8 m more than where the walker is. Returns the verdict and why.
+std::pair<std::string, std::string> JudgeLayout(const scenes::Scene& scene,
+                                                const feedback::Message& m, const Body& b,
+                                                double floor_z, const GuidanceTolerances& tol) {
+  const Vector2d f = b.Heading(), left(-f.y(), f.x());
+  const double z = floor_z + 1.0;
+  auto ray = [&](const Vector2d& p, const Vector2d& d, double cap) {
+    return ToWalls(scene, Vector3d(p.x(), p.y(), z), Vector3d(d.x(), d.y(), 0), cap, false);
+  };
+  const double ahead = ray(b.p, f, 30.0);
+  std::ostringstream why;
+  if (m.claim.side == 0) {
+    if (ahead >= m.claim.distance_m - tol.distance_m) return {"true", ""};
+    why << "a wall " << std::round(ahead * 10) / 10 << " m ahead";
+    return {"false_alarm", why.str()};
+  }
+  const double d = m.claim.distance_m;
+  auto opens = [&](int side) {
+    const Vector2d dir = side > 0 ? left : Vector2d(-left);
+    constexpr double kCap = 4.0;
+    const double here = ray(b.p + f * 0.3, dir, kCap);
+    for (double x = std::max(0.5, d - 1.5); x <= std::min(d + 1.5, ahead - 0.2); x += 0.25) {
+      if (ray(b.p + f * x, dir, kCap) >= std::min(kCap, here + 0.8)) return true;
+    }
+    return false;
+  };
+  const bool l = opens(+1), r = opens(-1);
+  const int side = m.claim.side;
+  if (side == 2 ? l && r : side > 0 ? l : r) return {"true", ""};
+  if (side == 2 ? l || r : side > 0 ? r : l) {
+    return {"wrong", side == 2 ? "side: open on one side only" : "side: open on the other side"};
+  }
+  why << "no opening " << std::max(0.0, d - 1.5) << "-" << d + 1.5 << " m ahead";
+  return {"false_alarm", why.str()};
+}
+
 double RoomBeside(const scenes::Scene& scene, const Hazard& h, const Body& b, int side) {
   constexpr double kCap = 3.0;
   double x0 = kInf, x1 = -kInf, edge = side > 0 ? -kInf : kInf;
@@ -277,25 +343,7 @@ double RoomBeside(const scenes::Scene& scene, const Hazard& h, const Body& b, in
     for (double z : {0.3, 0.9, 1.5}) {
       const Vector2d o2 = b.p + f * x + left * (edge + side * 0.01);
       const Vector3d o(o2.x(), o2.y(), h.floor_z + z);
-      for (const auto& tri : scene.triangles) {
-        if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor &&
-            tri.cls != sensors::LabelId::kObstacle)
-          continue;
-        // Möller-Trumbore.
-        const Vector3d v0 = tri.v[0].cast<double>(), e1 = tri.v[1].cast<double>() - v0,
-                       e2 = tri.v[2].cast<double>() - v0;
-        const Vector3d pv = dir.cross(e2);
-        const double det = e1.dot(pv);
-        if (std::abs(det) < 1e-12) continue;
-        const Vector3d tv = o - v0;
-        const double u = tv.dot(pv) / det;
-        if (u < 0 || u > 1) continue;
-        const Vector3d qv = tv.cross(e1);
-        const double v = dir.dot(qv) / det;
-        if (v < 0 || u + v > 1) continue;
-        const double d = e2.dot(qv) / det;
-        if (d > 0 && d < room) room = d;
-      }
+      room = std::min(room, ToWalls(scene, o, dir, kCap, true));
     }
   }
   return room;
@@ -393,6 +441,23 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
       } else {
         v.verdict = "false_alarm";
         v.why = "no rough ground there";
+        ++out.false_alarms;
+      }
+      out.verdicts.push_back(v);
+      continue;
+    }
+    if (m.kind == MessageKind::kLayout && i < walk.message_positions_W.size() &&
+        i < walk.message_yaws_rad.size()) {
+      ++out.scored_messages;
+      const Body b(walk.message_positions_W[i], walk.message_yaws_rad[i]);
+      const auto [verdict, why] = JudgeLayout(scene, m, b, walk.message_positions_W[i].z(), tol);
+      v.verdict = verdict;
+      v.why = why;
+      if (verdict == "true") {
+        ++out.true_messages;
+      } else if (verdict == "wrong") {
+        ++out.wrong_side;
+      } else {
         ++out.false_alarms;
       }
       out.verdicts.push_back(v);

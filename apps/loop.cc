@@ -18,7 +18,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   LoopResult res;
   sim::ScenarioRun run(sc, true);
-  run.set_render_color(opt.color);
+  run.set_render_color(opt.color || opt.stack.color_floor.enabled);  // the colour floor reads it
   SessionOptions so;
   so.stack = opt.stack;
   if (so.stack.camera.height_m <= 0) so.stack.camera.height_m = sc.walker.camera_height_m;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
@@ -230,6 +231,78 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
   cable.min_G.y() = 0.7;
   r.bumps = {cable};
   for (int i = 0; i < 5; ++i) EXPECT_EQ(bumps_said(g2.Update(0.1 * i, r)), 0);
+}
+
+// The colour floor's layout: a junction farther than Table I looks is told once it persists,
+// once, with its side and distance; the corridor going on past the depth's end is told once;
+// neither without the colour floor, nor a junction nearer than 2.5 m (Table I's) or past 6 m.
+TEST(Guide, TheLayoutBeyondTheDepthIsToldOnce) {
+  auto layout_said = [](Guide& g, const stack::SceneReport& r, double t0, int n,
+                        std::vector<Message>* said = nullptr) {
+    int k = 0;
+    for (int i = 0; i < n; ++i) {
+      for (const auto& m : g.Update(t0 + 0.1 * i, r).speech) {
+        if (m.kind != MessageKind::kLayout) continue;
+        ++k;
+        if (said) said->push_back(m);
+      }
+    }
+    return k;
+  };
+  auto r = Clear();
+  r.color_floor = true;
+  r.junction_m = 4.2;
+  r.junction_right = true;
+  r.lane_floor_m = 4.5;
+  r.range_lane_floor_m = 4.0;
+  {
+    Guide g;
+    std::vector<Message> said;
+    EXPECT_EQ(layout_said(g, r, 0.0, 4, &said), 0) << "not yet: 4 reports";
+    EXPECT_EQ(layout_said(g, r, 0.4, 30, &said), 1);
+    ASSERT_EQ(said.size(), 1u);
+    EXPECT_EQ(said[0].text, "Junction ahead on your right, 4 metres.");
+    EXPECT_EQ(said[0].claim.side, -1);
+    EXPECT_NEAR(said[0].claim.distance_m, 4.2, 1e-9);
+  }
+  {
+    Guide g;  // both sides
+    auto b = r;
+    b.junction_left = true;
+    std::vector<Message> said;
+    layout_said(g, b, 0.0, 10, &said);
+    ASSERT_EQ(said.size(), 1u);
+    EXPECT_EQ(said[0].text, "Junction ahead on both sides, 4 metres.");
+    EXPECT_EQ(said[0].claim.side, 2);
+  }
+  for (double d : {1.5, 7.0}) {
+    Guide g;
+    auto n = r;
+    n.junction_m = d;
+    EXPECT_EQ(layout_said(g, n, 0.0, 20), 0) << d << " m";
+  }
+  {
+    Guide g;
+    auto off = r;
+    off.color_floor = false;
+    EXPECT_EQ(layout_said(g, off, 0.0, 20), 0) << "no colour floor, no layout";
+  }
+  {
+    Guide g;  // the corridor going on: 9 m of floor down the lane, the depth's 5 m
+    auto c = Clear();
+    c.color_floor = true;
+    c.lane_floor_m = 9.0;
+    c.range_lane_floor_m = 5.0;
+    std::vector<Message> said;
+    EXPECT_EQ(layout_said(g, c, 0.0, 100, &said), 1) << "once in 10 s";
+    ASSERT_EQ(said.size(), 1u);
+    EXPECT_EQ(said[0].text, "Corridor continues ahead.");
+    EXPECT_NEAR(said[0].claim.distance_m, 7.0, 1e-9) << "past the depth's end by 2 m";
+    auto near = c;
+    near.lane_floor_m = 6.0;  // only 1 m past the depth's end
+    Guide g2;
+    EXPECT_EQ(layout_said(g2, near, 0.0, 20), 0);
+  }
 }
 
 TEST(Guide, OneVoiceDangerFirstTheRestAfterItAndSensorLossIsSaid) {

@@ -209,5 +209,52 @@ TEST(WheelchairScore, CountsChangesAndAStopGoStopFlicker) {
   EXPECT_NEAR(w.changes_per_s, 6 / 5.0, 1e-12);
 }
 
+// A wall across the way at x, from y0 to y1, 0-2 m high.
+void CrossWall(scenes::Scene& s, double x, double y0, double y1) {
+  scenes::Triangle a, b;
+  a.cls = b.cls = sensors::LabelId::kWall;
+  const Eigen::Vector3f p0(x, y0, 0), p1(x, y1, 0), p2(x, y1, 2), p3(x, y0, 2);
+  a.v[0] = p0, a.v[1] = p1, a.v[2] = p2;
+  b.v[0] = p0, b.v[1] = p2, b.v[2] = p3;
+  s.triangles.push_back(a);
+  s.triangles.push_back(b);
+}
+
+// Layout messages judged from the walls: a corridor 2 m wide along x whose right wall opens
+// from x = 5 to 7 (a side corridor), closed by a wall at x = 12.
+TEST(GuidanceScore, LayoutMessagesAreJudgedFromTheWalls) {
+  scenes::Scene scene;
+  Wall(scene, 1.0, 0, 12);
+  Wall(scene, -1.0, 0, 5);
+  Wall(scene, -1.0, 7, 12);
+  CrossWall(scene, 12.0, -1.0, 1.0);
+  LoopResult r = StraightWalk(8);
+  Claim right{4.0, 0, 0, 0.0};
+  right.side = -1;
+  Claim left = right;
+  left.side = 1;
+  Claim both = right;
+  both.side = 2;
+  Say(r, 1.0, MessageKind::kLayout, "Junction ahead on your right, 4 metres.", right);
+  Say(r, 1.1, MessageKind::kLayout, "Junction ahead on your left, 4 metres.", left);
+  Say(r, 1.2, MessageKind::kLayout, "Junction ahead on both sides, 4 metres.", both);
+  Claim far = right;
+  far.distance_m = 9.0;  // nothing opens 7.5-10.5 m ahead of x = 1.3
+  Say(r, 1.3, MessageKind::kLayout, "Junction ahead on your right, 9 metres.", far);
+  Say(r, 1.4, MessageKind::kLayout, "Corridor continues ahead.", Claim{7.0, 0, 0, 0.0});
+  Say(r, 6.0, MessageKind::kLayout, "Corridor continues ahead.", Claim{7.0, 0, 0, 0.0});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  ASSERT_EQ(g.verdicts.size(), 6u);
+  EXPECT_EQ(g.verdicts[0].verdict, "true");
+  EXPECT_EQ(g.verdicts[1].verdict, "wrong") << g.verdicts[1].why;
+  EXPECT_EQ(g.verdicts[2].verdict, "wrong") << "open on one side only";
+  EXPECT_EQ(g.verdicts[3].verdict, "false_alarm") << g.verdicts[3].why;
+  EXPECT_EQ(g.verdicts[4].verdict, "true") << "10.6 m to the far wall";
+  EXPECT_EQ(g.verdicts[5].verdict, "false_alarm") << "6 m to the far wall";
+  EXPECT_EQ(g.true_messages, 2);
+  EXPECT_EQ(g.wrong_side, 2);
+  EXPECT_EQ(g.false_alarms, 2);
+}
+
 }  // namespace
 }  // namespace wayfind::apps

@@ -201,6 +201,26 @@ TEST_F(StackOnScenes, ColourCarriesTheCorridorFloorBeyondTheDepthRange) {
   EXPECT_EQ(over_walls, 0u) << "a range wall never becomes floor";
 }
 
+// The colour floor's layout: down the corridor the floor runs unbroken past the depth's
+// end and no side opens; seen from off the middle of the T-junction's corridor, the cross
+// corridor's floor passes the right wall's line where the walls end (4 m ahead of the camera
+// at x = 4); from the corridor's middle it hides behind the wall ends and nothing is said.
+TEST_F(StackOnScenes, ColourFloorShowsTheCorridorGoingOnAndWhereASideOpens) {
+  const stack::SceneReport c = See("corridor", 1.0, 0, 0, 20, true);  // copies: See reuses
+  ASSERT_TRUE(c.color_floor);
+  EXPECT_GT(c.lane_floor_m, c.range_lane_floor_m + 1.0);
+  EXPECT_LT(c.junction_m, 0) << "a plain corridor has no opening";
+  const stack::SceneReport t = See("t_junction", 4.0, 0.4, 0, 20, true);
+  ASSERT_TRUE(t.color_floor);
+  EXPECT_TRUE(t.junction_right);
+  EXPECT_NEAR(t.junction_m, 4.0, 0.75);
+  const stack::SceneReport mid = See("t_junction", 2.0, 0, 0, 20, true);
+  EXPECT_LT(mid.junction_m, 0);
+  const auto& off = See("t_junction", 4.0, 0.4, 0, 20, false);
+  EXPECT_FALSE(off.color_floor);
+  EXPECT_LT(off.junction_m, 0) << "without colour there is no layout";
+}
+
 TEST_F(StackOnScenes, FiveStepsGoingDownAheadOfTheUser) {
   const auto& r = See("stairs_down", 4.0 - 1.7, 0);  // first edge 1.7 m ahead of the camera
   ASSERT_TRUE(r.valid) << r.status;

@@ -9,8 +9,8 @@
 namespace wayfind::feedback {
 namespace {
 
-constexpr const char* kKindNames[] = {"path", "obstacle", "stairs", "ramp",  "dropoff",
-                                      "wall", "sensor",   "bump",   "rough", "other"};
+constexpr const char* kKindNames[] = {"path",   "obstacle", "stairs", "ramp",   "dropoff", "wall",
+                                      "sensor", "bump",     "rough",  "layout", "other"};
 static_assert(std::size(kKindNames) == kMessageKinds, "one name per message kind");
 constexpr const char* kActionNames[] = {"none",      "stop",       "no_way",     "go_straight",
                                         "step_left", "step_right", "turn_left",  "turn_right",
@@ -227,6 +227,15 @@ void Guide::Speak(double t, GuideOutput& out) {
   }
   Message m = best->m;
   m.t = t;
+  if (m.kind == MessageKind::kLayout) {  // what of the layout has been said, and when
+    if (best->key == "continues") {
+      continues_told_t_ = t;
+    } else {
+      junction_told_t_ = t;
+      junction_told_d_ = m.claim.distance_m;
+      junction_told_sides_ = m.claim.side == 2 ? 3 : m.claim.side > 0 ? 1 : 2;
+    }
+  }
   const int k = KindIndex(m.kind);
   last_by_kind_[k] = best->key;
   last_by_kind_t_[k] = t;
@@ -346,6 +355,44 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     Claim c{rough->distance_m, 0, 0, 0.0};
     c.side = side;
     Say(t, Priority::kInfo, MessageKind::kRough, "Rough ground " + where + ".", where,
+        Action::kNone, c);
+  }
+  // The layout beyond the depth (colour floor): a junction farther than Table I looks, once
+  // it persists on the same sides; the corridor going on well past the depth floor's end.
+  const int jsides =
+      r.color_floor && r.junction_m >= p_.junction_min_m && r.junction_m <= p_.junction_max_m
+          ? (r.junction_left ? 1 : 0) | (r.junction_right ? 2 : 0)
+          : 0;
+  // The same junction: a side in common with the last report's, no farther than it was.
+  const bool jsame = (jsides & junction_sides_) && r.junction_m < junction_d_ + 1.0;
+  junction_streak_ = jsides ? (jsame ? junction_streak_ + 1 : 1) : 0;
+  junction_sides_ = jsides;
+  junction_d_ = r.junction_m;
+  if (junction_streak_ >= p_.layout_confirm_frames) {
+    // Told once: the same sides again only after the repeat time, or farther than the one told
+    // (another junction beyond it).
+    const bool told = jsides == junction_told_sides_ && t - junction_told_t_ < p_.layout_repeat_s &&
+                      r.junction_m < junction_told_d_ + 1.5;
+    if (!told) {  // offered each report until it is said (Speak notes it)
+      const std::string where = jsides == 3   ? "on both sides"
+                                : jsides == 1 ? "on your left"
+                                              : "on your right";
+      Claim c{r.junction_m, 0, 0, 0.0};
+      c.side = jsides == 3 ? 2 : jsides == 1 ? 1 : -1;
+      Say(t, Priority::kInfo, MessageKind::kLayout,
+          "Junction ahead " + where + ", " + Metres(r.junction_m) + ".", "junction " + where,
+          Action::kNone, c);
+    }
+  }
+  const bool goes_on = r.color_floor && !jsides && r.free.ahead &&
+                       r.lane_floor_m >= p_.continues_min_m &&
+                       r.lane_floor_m >= r.range_lane_floor_m + p_.continues_margin_m;
+  continues_streak_ = goes_on ? continues_streak_ + 1 : 0;
+  if (continues_streak_ >= p_.layout_confirm_frames &&
+      t - continues_told_t_ >= p_.layout_repeat_s) {
+    // Said without a distance: it claims the way goes on past the depth floor's end.
+    Claim c{std::min(r.lane_floor_m, r.range_lane_floor_m + p_.continues_margin_m), 0, 0, 0.0};
+    Say(t, Priority::kInfo, MessageKind::kLayout, "Corridor continues ahead.", "continues",
         Action::kNone, c);
   }
   // Table I from the free directions and the nearest obstacle in front.

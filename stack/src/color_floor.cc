@@ -3,7 +3,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "wayfind/stack/report.h"
 
@@ -42,6 +44,7 @@ struct ColorFloorOutput::Work {
       edges, regions, cuts, flat, marks, bgr, region_mask, h, m;
   cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   std::vector<cv::Vec4i> lines;
+  std::vector<uint8_t> range_floor, layout_floor;
   struct Acc {
     int px = 0, range_seed = 0, image_seed = 0, obst = 0, below = 0;
   };
@@ -145,13 +148,97 @@ void FloorRegions(const ColorFloorParams& p, int nregions, ColorFloorOutput::Wor
 
 }  // namespace
 
+namespace {
+
+// The floor's layout on the ground: in bins of 0.25 m ahead, how far it reaches to either
+// side. A side opens (a junction, a doorway left open) where the floor reaches 0.25 m (plus
+// 3 cm a metre ahead) or more beyond that side's wall line in two of the next bins: the opening
+// starts where it first passed the line. The wall line is the farthest of the range's wall planes
+// along that side; without one the side is not judged (a hall). Seen down the middle of a corridor,
+// an opening's floor hides behind the wall ends and barely passes the line: only an off-centre view
+// or a wide opening shows it. Also how far the floor runs unbroken down a lane 0.8 m wide straight
+// ahead (`lane_m`): to two bins running of the lane where half of what is seen is not floor (bins
+// the view does not reach are skipped).
+void FindJunction(const std::vector<uint8_t>& floor, const std::vector<float>& gx,
+                  const std::vector<float>& gy, const float wall_line[2], double& junction_m,
+                  int& sides, double& lane_m) {
+  constexpr double kBin = 0.25;
+  constexpr int kBins = 48;  // 12 m
+  constexpr float kWiden = 0.25f, kLane = 0.4f;
+  std::array<float, kBins> ext[2], view[2];
+  std::array<int, kBins> lane_seen, lane_floor;
+  lane_seen.fill(0);
+  lane_floor.fill(0);
+  for (int k = 0; k < 2; ++k) {
+    ext[k].fill(-1.0f);
+    view[k].fill(-1.0f);
+  }
+  for (size_t i = 0; i < floor.size(); ++i) {
+    if (std::isnan(gx[i]) || gx[i] <= 0) continue;
+    const int b = static_cast<int>(gx[i] / kBin);
+    if (b >= kBins) continue;
+    const int k = gy[i] > 0 ? 0 : 1;
+    const float y = std::abs(gy[i]);
+    view[k][b] = std::max(view[k][b], y);
+    if (floor[i]) ext[k][b] = std::max(ext[k][b], y);
+    if (y < kLane) {
+      ++lane_seen[b];
+      lane_floor[b] += floor[i] != 0;
+    }
+  }
+  lane_m = 0;
+  int gap = 0;
+  for (int b = 0; b < kBins; ++b) {
+    if (lane_seen[b] == 0) continue;
+    if (lane_floor[b] * 2 < lane_seen[b]) {  // half the lane there is not floor
+      // Nearer than 1 m the floor may be out of the view's bottom; one bin alone is a gap in
+      // the segmentation, two running are something across the way.
+      if (b * kBin >= 1.0 && ++gap == 2) break;
+      continue;
+    }
+    gap = 0;
+    lane_m = (b + 1) * kBin;
+  }
+  junction_m = -1;
+  sides = 0;
+  for (int b = 0; b < kBins; ++b) {
+    int found = 0;
+    double at = 1e9;
+    for (int k = 0; k < 2; ++k) {
+      const float run = wall_line[k];  // the side's wall line (< 0: no wall seen there)
+      if (run < 0) continue;
+      // Farther, a little of a wall's foot taken for floor projects well past its line: the
+      // margin grows with the distance.
+      const float widen = kWiden + 0.03f * static_cast<float>(b * kBin);
+      if (ext[k][b] < run + widen) continue;
+      bool again = false;
+      for (int q = b + 1; q <= b + 2 && q < kBins; ++q) again = again || ext[k][q] >= run + widen;
+      if (!again) continue;
+      int start = b;
+      while (start > 0 && start > b - 3 && ext[k][start - 1] > run + 0.05f) --start;
+      found |= 1 << k;
+      at = std::min(at, start * kBin);
+    }
+    if (found) {
+      junction_m = at;
+      sides = found;
+      return;
+    }
+  }
+}
+
+}  // namespace
+
 void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint8_t>& labels,
                         int lw, int lh, int s, const sensors::Intrinsics& k,
                         const Eigen::Matrix3d& R_GC, double camera_height_m,
-                        const ColorFloorParams& p, ColorFloorOutput& out) {
+                        const std::vector<Plane>& planes, const ColorFloorParams& p,
+                        ColorFloorOutput& out) {
   const size_t n = static_cast<size_t>(lw) * lh;
   out.mask.assign(n, 0);
   out.reach.assign(n, -1.0);
+  out.gx.assign(n, std::numeric_limits<float>::quiet_NaN());
+  out.gy.assign(n, std::numeric_limits<float>::quiet_NaN());
   out.method.clear();
   out.lines = 0;
   out.spread = 0;
@@ -165,6 +252,29 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
       if (labels[i] == static_cast<uint8_t>(Label::kFloor))
         out.range_far_m = std::max(out.range_far_m, out.reach[i]);
     }
+    // Each side's wall line: the farthest range wall plane along it (facing across, 0.8 m or
+    // more long, within 3 m).
+    float wall_line[2] = {-1.0f, -1.0f};
+    for (const auto& pl : planes) {
+      if (pl.cls != Label::kWall || std::abs(pl.normal_G.y()) < 0.9 ||
+          pl.max_G.x() - pl.min_G.x() < 0.8 || std::abs(pl.centroid_G.y()) > 3.0)
+        continue;
+      const int k = pl.centroid_G.y() > 0 ? 0 : 1;
+      wall_line[k] = std::max(wall_line[k], static_cast<float>(std::abs(pl.centroid_G.y())));
+    }
+    // The layout from the range floor and the colour's where the range has no reading (a
+    // region may hold a few range obstacle pixels: the foot of a wall must not widen it).
+    w.range_floor.resize(n);
+    w.layout_floor.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      w.range_floor[i] = labels[i] == static_cast<uint8_t>(Label::kFloor);
+      w.layout_floor[i] =
+          w.range_floor[i] || (out.mask[i] && labels[i] == static_cast<uint8_t>(Label::kUnknown));
+    }
+    FindJunction(w.layout_floor, out.gx, out.gy, wall_line, out.junction_m, out.junction_sides,
+                 out.lane_m);
+    FindJunction(w.range_floor, out.gx, out.gy, wall_line, out.range_junction_m,
+                 out.range_junction_sides, out.range_lane_m);
   };
   // Range seeds and range obstacles (anything the range labelled that is not floor).
   cv::Mat &seed = w.seed, &obstacle = w.obstacle, &below = w.below;
@@ -186,6 +296,11 @@ void ExpandFloorByColor(const sensors::ColorImage& color, const std::vector<uint
       below.at<uint8_t>(v, u) =
           d_G.z() < -std::sin(p.horizon_margin_deg * M_PI / 180) * d_G.norm() ? 255 : 0;
       // Near the horizon the distance is ill-conditioned: capped.
+      if (below.at<uint8_t>(v, u)) {
+        const double t = camera_height_m / -d_G.z();
+        out.gx[static_cast<size_t>(v) * lw + u] = static_cast<float>(t * d_G.x());
+        out.gy[static_cast<size_t>(v) * lw + u] = static_cast<float>(t * d_G.y());
+      }
       if (d_G.z() < 0 && std::abs(std::atan2(d_G.y(), d_G.x())) <= 15 * M_PI / 180) {
         out.reach[static_cast<size_t>(v) * lw + u] =
             std::min(p.max_reach_m, camera_height_m * std::hypot(d_G.x(), d_G.y()) / -d_G.z());

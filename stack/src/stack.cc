@@ -149,13 +149,19 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
     Timed(T.color_ms, [&] {
       ExpandFloorByColor(frame.color, r.labels, s.cloud.width, s.cloud.height,
                          P.preprocess.downsample, frame.intrinsics, r.R_GC, r.camera_height_m,
-                         P.color_floor, m.color_out);
+                         r.planes, P.color_floor, m.color_out);
     });
     r.color_floor = true;
     r.color_method = m.color_out.method;
     r.floor_expanded = m.color_out.mask;
     r.floor_far_m = m.color_out.far_m;
     r.range_floor_far_m = m.color_out.range_far_m;
+    r.junction_m = m.color_out.junction_m;
+    r.range_junction_m = m.color_out.range_junction_m;
+    r.junction_left = m.color_out.junction_sides & 1;
+    r.junction_right = m.color_out.junction_sides & 2;
+    r.lane_floor_m = m.color_out.lane_m;
+    r.range_lane_floor_m = m.color_out.range_lane_m;
   }
   r.valid = r.floor_found;
   if (r.floor_found) r.status = "ok";

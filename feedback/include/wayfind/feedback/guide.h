@@ -28,12 +28,13 @@ enum class MessageKind : uint8_t {
   kWall,
   kSensor,  // cannot see, sensor lost, sensor back
   kBump,
-  kRough,  // rough ground (grass, gravel) ahead or beside the way
+  kRough,   // rough ground (grass, gravel) ahead or beside the way
+  kLayout,  // the way beyond what the depth sees (colour floor): a junction, the corridor going on
   kOther,
 };
-inline constexpr int kMessageKinds = 10;
+inline constexpr int kMessageKinds = 11;
 /// "path", "obstacle", "stairs", "ramp", "dropoff", "wall", "sensor", "bump", "rough",
-/// "other".
+/// "layout", "other".
 const char* MessageKindName(MessageKind k);
 
 /// What a message asks of the user; the simulated user acts on this, never on the text.
@@ -58,7 +59,7 @@ struct Claim {
   int steps = 0;             // stairs: the count said
   int vertical = 0;          // stairs and ramps: +1 going up, -1 going down, 0 not said
   double slope_deg = 0.0;    // ramps: the slope said (rounded to whole degrees)
-  int side = 0;              // rough ground: +1 on the left, -1 on the right, 0 ahead
+  int side = 0;  // rough ground, junctions: +1 on the left, -1 on the right, 2 both, 0 ahead
 };
 
 struct Message {
@@ -110,6 +111,15 @@ struct GuideParams {
   // The way with nothing in front ("available way is ...") is routine: the same sentence is
   // repeated only after this long (a change is told at once).
   double path_repeat_s = 20.0;
+  // The colour floor's layout (with stack color_floor on; NAVI uses it for planning): a
+  // junction or opening seen farther than the free directions look (Table I tells nearer
+  // ones), and the floor going on well beyond what the depth sees. Told once seen this many
+  // reports running; the same again only after layout_repeat_s.
+  double junction_min_m = 2.5, junction_max_m = 6.0;  // farther, the floor's sides blur
+  double continues_margin_m = 2.0;                    // colour reach beyond the depth floor's, and
+  double continues_min_m = 6.0;                       // at least this far
+  int layout_confirm_frames = 5;
+  double layout_repeat_s = 30.0;
   // One voice at a time: a sentence waits while another is said (SpeechSeconds); a more
   // urgent one (a danger, then a warning, then news of a hazard, then routine news) cuts a
   // lesser sentence short; a waiting sentence whose situation has not been seen again
@@ -162,6 +172,13 @@ class Guide {
   bool ramp_up_ = false;
   int bump_streak_ = 0;   // consecutive reports with a bump in the way
   int rough_streak_ = 0;  // consecutive reports with rough ground near
+  // The layout: reports running with a junction on the same sides (and its distance then),
+  // and with the floor going on; what was told and when.
+  int junction_streak_ = 0, junction_sides_ = 0;
+  double junction_d_ = 0;
+  int continues_streak_ = 0;
+  double junction_told_t_ = -1e9, junction_told_d_ = 0, continues_told_t_ = -1e9;
+  int junction_told_sides_ = 0;
   // The side last offered past an obstacle in front (0 none, 1 left, 2 right) and when: it is
   // kept while it still fits, so the advice does not swap sides with the noise.
   int pass_side_ = 0;
@@ -178,7 +195,7 @@ class Guide {
   std::string last_text_;
   double last_said_t_ = -1e9;
   std::string last_by_kind_[kMessageKinds];
-  double last_by_kind_t_[kMessageKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9,
+  double last_by_kind_t_[kMessageKinds] = {-1e9, -1e9, -1e9, -1e9, -1e9, -1e9,
                                            -1e9, -1e9, -1e9, -1e9, -1e9};
 };
 

@@ -175,6 +175,12 @@ struct SceneReport {
   std::vector<uint8_t> floor_expanded;  // per label pixel, 1 = floor
   double floor_far_m = 0.0;             // with colour
   double range_floor_far_m = 0.0;       // from range alone
+  // Where the floor first widens on a side beyond where it ran between walls: a junction or
+  // an opening, distance ahead (-1 = none), with colour and from the range floor alone.
+  double junction_m = -1.0, range_junction_m = -1.0;
+  bool junction_left = false, junction_right = false;
+  // How far the floor runs unbroken down a lane 0.8 m wide ahead (12 m at most).
+  double lane_floor_m = 0.0, range_lane_floor_m = 0.0;
 };
 
 }  // namespace wayfind::stack
