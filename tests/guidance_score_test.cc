@@ -58,16 +58,19 @@ scenes::ObstacleTruth Box(double x, double y, double size, double height) {
   return o;
 }
 
-// A wall along x at lateral position y, 0-2 m high, from x0 to x1 (two triangles).
-void Wall(scenes::Scene& s, double y, double x0, double x1) {
+// A wall 0-2 m high standing on the floor from (ax, ay) to (bx, by) (two triangles).
+void WallFromTo(scenes::Scene& s, double ax, double ay, double bx, double by) {
   scenes::Triangle a, b;
   a.cls = b.cls = sensors::LabelId::kWall;
-  const Eigen::Vector3f p0(x0, y, 0), p1(x1, y, 0), p2(x1, y, 2), p3(x0, y, 2);
+  const Eigen::Vector3f p0(ax, ay, 0), p1(bx, by, 0), p2(bx, by, 2), p3(ax, ay, 2);
   a.v[0] = p0, a.v[1] = p1, a.v[2] = p2;
   b.v[0] = p0, b.v[1] = p2, b.v[2] = p3;
   s.triangles.push_back(a);
   s.triangles.push_back(b);
 }
+
+// A wall along x at lateral position y, from x0 to x1.
+void Wall(scenes::Scene& s, double y, double x0, double x1) { WallFromTo(s, x0, y, x1, y); }
 
 TEST(GuidanceScore, StairsToldRightAndInTimeAreTrueWithTheirLead) {
   scenes::Scene scene;
@@ -209,16 +212,8 @@ TEST(WheelchairScore, CountsChangesAndAStopGoStopFlicker) {
   EXPECT_NEAR(w.changes_per_s, 6 / 5.0, 1e-12);
 }
 
-// A wall across the way at x, from y0 to y1, 0-2 m high.
-void CrossWall(scenes::Scene& s, double x, double y0, double y1) {
-  scenes::Triangle a, b;
-  a.cls = b.cls = sensors::LabelId::kWall;
-  const Eigen::Vector3f p0(x, y0, 0), p1(x, y1, 0), p2(x, y1, 2), p3(x, y0, 2);
-  a.v[0] = p0, a.v[1] = p1, a.v[2] = p2;
-  b.v[0] = p0, b.v[1] = p2, b.v[2] = p3;
-  s.triangles.push_back(a);
-  s.triangles.push_back(b);
-}
+// A wall across the way at x, from y0 to y1.
+void CrossWall(scenes::Scene& s, double x, double y0, double y1) { WallFromTo(s, x, y0, x, y1); }
 
 // Layout messages judged from the walls: a corridor 2 m wide along x whose right wall opens
 // from x = 5 to 7 (a side corridor), closed by a wall at x = 12.
