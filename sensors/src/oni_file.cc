@@ -146,6 +146,17 @@ class RecordStream {
     return static_cast<bool>(in_.read(reinterpret_cast<char*>(out.data()), r.payload_size));
   }
 
+  // Reads every record from here to the end: the stream table and each stream's frames.
+  void Scan() {
+    Record r;
+    while (Next(r)) {
+      Describe(r);
+      if (r.type == kNewData) {
+        if (OniStream* s = Stream(r.node)) ++s->frames;
+      }
+    }
+  }
+
   OniStream* Stream(uint32_t node) {
     for (auto& s : info_.streams)
       if (s.node_id == node) return &s;
@@ -255,13 +266,7 @@ class OniFileSource final : public RgbdSource {
  public:
   explicit OniFileSource(const OniFileOptions& o) : opt_(o), rs_(o.path) {
     // Scan once for the stream table and the frame counts, then play from the first record.
-    Record r;
-    while (rs_.Next(r)) {
-      rs_.Describe(r);
-      if (r.type == kNewData) {
-        if (OniStream* s = rs_.Stream(r.node)) ++s->frames;
-      }
-    }
+    rs_.Scan();
     const OniStream* d = rs_.info().depth();
     if (!d) throw std::runtime_error(o.path + ": the recording has no depth stream");
     depth_node_ = d->node_id;
@@ -508,13 +513,7 @@ const OniStream* OniInfo::color() const {
 
 OniInfo ReadOniInfo(const std::string& path) {
   RecordStream rs(path);
-  Record r;
-  while (rs.Next(r)) {
-    rs.Describe(r);
-    if (r.type == kNewData) {
-      if (OniStream* s = rs.Stream(r.node)) ++s->frames;
-    }
-  }
+  rs.Scan();
   return rs.info();
 }
 
