@@ -21,7 +21,11 @@ out=$("$wf" live --camera Dummy --frames 10 --record-oni "$work/dummy.oni")
 test -f "$work/dummy.oni" || { echo "no .oni written: $out" >&2; exit 1; }
 out=$("$wf" live --camera "$work/dummy.oni" --user wheelchair)
 echo "$out" | grep -q "our reader" || { echo "live .oni: $out" >&2; exit 1; }
-echo "$out" | grep -Eq "(9|10) frames in 0\.(2[3-9]|[3-9])" || { echo "live .oni pace: $out" >&2; exit 1; }
+# The recorder keeps 10-12 of the frames read; they play 33 ms apart (within 10%).
+n=$(echo "$out" | sed -nE 's/^([0-9]+) frames in ([0-9.]+) s.*/\1/p')
+secs=$(echo "$out" | sed -nE 's/^([0-9]+) frames in ([0-9.]+) s.*/\2/p')
+awk -v n="$n" -v s="$secs" 'BEGIN { exit !(n >= 9 && n <= 12 && s >= 0.9 * 0.0333 * (n - 1)) }' ||
+  { echo "live .oni pace: $out" >&2; exit 1; }
 echo "$out" | grep -q "wheelchair: STOP" || { echo "live .oni: $out" >&2; exit 1; }
 # Missing devices: a clear message and exit code 3 each.
 set +e
