@@ -101,4 +101,20 @@ Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
   return {roll, pitch, yaw};
 }
 
+void ResampleRgbNearest(const uint8_t* rgb, int w, int h, size_t stride, int out_w, int out_h,
+                        ColorImage& out) {
+  out.Resize(out_w, out_h);
+  for (int v = 0; v < out_h; ++v) {
+    const int sv = std::min(h - 1, v * h / out_h);
+    for (int u = 0; u < out_w; ++u) {
+      const int su = std::min(w - 1, u * w / out_w);
+      const uint8_t* p = rgb + static_cast<size_t>(sv) * stride + 3 * static_cast<size_t>(su);
+      uint8_t* q = out.rgb.data() + 3 * (static_cast<size_t>(v) * out_w + u);
+      q[0] = p[0];
+      q[1] = p[1];
+      q[2] = p[2];
+    }
+  }
+}
+
 }  // namespace wayfind::sensors

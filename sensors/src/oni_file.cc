@@ -452,19 +452,8 @@ class OniFileSource final : public RgbdSource {
     const OniStream* s = rs_.Stream(color_node_);
     const double period_us = s && s->fps > 0 ? 1e6 / s->fps : 33333.0;
     if (!have_color_ || std::fabs(double(color_ts_) - double(ts)) > period_us) return;
-    const int w = frame.depth.width, h = frame.depth.height;
-    frame.color.Resize(w, h);
-    for (int v = 0; v < h; ++v) {
-      const int cv = std::min(ch_ - 1, v * ch_ / h);
-      for (int u = 0; u < w; ++u) {
-        const int cu = std::min(cw_ - 1, u * cw_ / w);
-        const uint8_t* p = color_.data() + 3 * (static_cast<size_t>(cv) * cw_ + cu);
-        uint8_t* q = frame.color.rgb.data() + 3 * (static_cast<size_t>(v) * w + u);
-        q[0] = p[0];
-        q[1] = p[1];
-        q[2] = p[2];
-      }
-    }
+    ResampleRgbNearest(color_.data(), cw_, ch_, 3 * static_cast<size_t>(cw_), frame.depth.width,
+                       frame.depth.height, frame.color);
   }
 
   // Waits the recorded gap since the previous frame, at most 1 s (a damaged stamp or a pause

@@ -246,22 +246,10 @@ class OpenNi2Source final : public RgbdSource {
 
   void CopyColor(RgbdFrame& f) {
     if (cframe_.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888) return;
-    const int cw = cframe_.getWidth(), ch = cframe_.getHeight();
-    const int w = f.depth.width, h = f.depth.height;
-    f.color.Resize(w, h);  // on the depth grid (nearest pixel when the sizes differ)
-    const auto* base = static_cast<const uint8_t*>(cframe_.getData());
-    const int stride = cframe_.getStrideInBytes();
-    for (int v = 0; v < h; ++v) {
-      const int cv = std::min(ch - 1, v * ch / h);
-      for (int u = 0; u < w; ++u) {
-        const int cu = std::min(cw - 1, u * cw / w);
-        const uint8_t* p = base + static_cast<size_t>(cv) * stride + 3 * cu;
-        uint8_t* q = f.color.rgb.data() + 3 * (static_cast<size_t>(v) * w + u);
-        q[0] = p[0];
-        q[1] = p[1];
-        q[2] = p[2];
-      }
-    }
+    // On the depth grid (nearest pixel when the sizes differ).
+    ResampleRgbNearest(static_cast<const uint8_t*>(cframe_.getData()), cframe_.getWidth(),
+                       cframe_.getHeight(), static_cast<size_t>(cframe_.getStrideInBytes()),
+                       f.depth.width, f.depth.height, f.color);
   }
 
   void Close() {

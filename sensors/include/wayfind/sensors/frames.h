@@ -87,6 +87,11 @@ struct ColorImage {
 };
 
 /// One RGB-D frame. Colour, when present, is registered to depth (same pixel grid).
+/// An RGB888 image of w x h (rows `stride` bytes apart) onto an out_w x out_h grid, nearest
+/// pixel: colour on the depth grid when the sizes differ.
+void ResampleRgbNearest(const uint8_t* rgb, int w, int h, size_t stride, int out_w, int out_h,
+                        ColorImage& out);
+
 struct RgbdFrame {
   TimestampNs stamp_ns = 0;
   uint64_t sequence = 0;
