@@ -9,8 +9,7 @@ namespace {
 using Eigen::Vector3d;
 using Eigen::Vector3f;
 
-// Walked distance along the path at time t, the path's points to walk through (closed for a
-// loop), and whether it is walked backwards at that moment.
+// Where a mover is at time t: its point, its heading, and the distance walked so far.
 struct Where {
   Vector3d p = Vector3d::Zero();
   Vector3d dir = Vector3d::UnitX();
@@ -18,16 +17,18 @@ struct Where {
 };
 
 Where Locate(const Mover& m, double t) {
-  std::vector<Vector3d> pts = m.path_W;
-  if (m.mode == Mover::Mode::kLoop) pts.push_back(pts.front());
+  // The points walked through: the path, back to its first point for a loop (no copy: this
+  // runs every physics step).
+  const size_t n = m.path_W.size() + (m.mode == Mover::Mode::kLoop ? 1 : 0);
+  auto pt = [&](size_t i) -> const Vector3d& { return m.path_W[i % m.path_W.size()]; };
   double L = 0;
-  for (size_t i = 1; i < pts.size(); ++i) L += (pts[i] - pts[i - 1]).norm();
+  for (size_t i = 1; i < n; ++i) L += (pt(i) - pt(i - 1)).norm();
   Where w;
   w.walked = std::max(0.0, t - m.start_s) * m.speed_mps;
   double s = w.walked;
   bool back = false;
   if (L <= 1e-9) {
-    w.p = pts.front();
+    w.p = pt(0);
     return w;
   }
   switch (m.mode) {
@@ -46,18 +47,18 @@ Where Locate(const Mover& m, double t) {
       }
       break;
   }
-  for (size_t i = 1; i < pts.size(); ++i) {
-    const Vector3d seg = pts[i] - pts[i - 1];
+  for (size_t i = 1; i < n; ++i) {
+    const Vector3d seg = pt(i) - pt(i - 1);
     const double len = seg.norm();
     if (len <= 1e-9) continue;
-    if (s <= len || i + 1 == pts.size()) {
-      w.p = pts[i - 1] + seg * (std::min(s, len) / len);
+    if (s <= len || i + 1 == n) {
+      w.p = pt(i - 1) + seg * (std::min(s, len) / len);
       w.dir = back ? Vector3d(-seg / len) : Vector3d(seg / len);
       return w;
     }
     s -= len;
   }
-  w.p = pts.back();
+  w.p = pt(n - 1);
   return w;
 }
 
