@@ -4,6 +4,7 @@
 // and for pedestrian walks the guidance score (guidance.h).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -22,8 +23,18 @@ struct SweepArgs {
   std::string shard, json, camera, noise;
   double near_m = 4.0;
   bool detail = false;
+  bool as_wheelchair = false;
   StackArgs stack;
 };
+
+// The scenario driven by the wheelchair (its own camera mount and speed) along the same
+// start, waypoints and goal, with the time the walk was given stretched by the slower speed.
+void AsWheelchair(sim::Scenario& sc) {
+  if (sc.walker.type == sim::WalkerParams::Type::kWheelchair) return;
+  const double walked = sc.walker.speed_mps;
+  sc.walker = sim::WalkerParams::Wheelchair();
+  sc.duration_s = std::min(3600.0, sc.duration_s * std::max(1.0, walked / sc.walker.speed_mps));
+}
 
 double SegmentDistance2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                         const Eigen::Vector3d& b) {
@@ -61,6 +72,7 @@ int Sweep(const SweepArgs& a) {
     try {
       sim::Scenario sc = sim::LoadScenario(n);
       sim::OverrideCamera(sc, a.camera, a.noise);
+      if (a.as_wheelchair) AsWheelchair(sc);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
@@ -73,7 +85,7 @@ int Sweep(const SweepArgs& a) {
   int g_hazards = 0, g_missed = 0, g_late = 0, g_false = 0, g_wrong = 0, g_side = 0, g_contra = 0,
       g_scored = 0, g_true = 0;
   double g_overlap = 0, g_lead_min = -1, g_minutes = 0;
-  int w_changes = 0, w_fast = 0;  // the wheelchair walks' command changes
+  WheelchairScore w_sum;  // over the wheelchair walks
   double w_seconds = 0;
   std::cout << std::left << std::setw(28) << "scenario"
             << " goal  coll fall  danger false  "
@@ -83,6 +95,7 @@ int Sweep(const SweepArgs& a) {
     try {
       sc = sim::LoadScenario(names[k]);
       sim::OverrideCamera(sc, a.camera, a.noise);
+      if (a.as_wheelchair) AsWheelchair(sc);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return 1;
@@ -117,15 +130,25 @@ int Sweep(const SweepArgs& a) {
     nlohmann::json guidance = nullptr, chair = nullptr;
     std::ostringstream gcols;
     if (opt.user == User::kWheelchair) {
-      const WheelchairScore w = ScoreWheelchair(res);
-      chair = {{"command_changes", w.command_changes},
-               {"changes_per_s", w.changes_per_s},
-               {"stop_go_stop_within_0_5_s", w.stop_go_stop_fast}};
+      const WheelchairScore w = ScoreWheelchair(sc.scene, res);
+      chair = WheelchairJson(w);
       gcols << "   chair: " << w.command_changes << " changes (" << std::fixed
             << std::setprecision(2) << w.changes_per_s << "/s), " << w.stop_go_stop_fast
-            << " STOP-go-STOP < 0.5 s" << std::defaultfloat;
-      w_changes += w.command_changes;
-      w_fast += w.stop_go_stop_fast;
+            << " STOP-go-STOP < 0.5 s, bumps " << w.bumps_crossed_fast << "/" << w.bumps_crossed
+            << " fast, ramps " << w.ramps_entered_fast << "/" << w.ramps_entered << " fast, "
+            << w.false_slow_downs << "/" << w.slow_downs << " slow-downs false"
+            << std::defaultfloat;
+      w_sum.command_changes += w.command_changes;
+      w_sum.stop_go_stop_fast += w.stop_go_stop_fast;
+      w_sum.bumps_crossed += w.bumps_crossed;
+      w_sum.bumps_crossed_fast += w.bumps_crossed_fast;
+      w_sum.bump_speed_max_mps = std::max(w_sum.bump_speed_max_mps, w.bump_speed_max_mps);
+      w_sum.ramps_entered += w.ramps_entered;
+      w_sum.ramps_entered_fast += w.ramps_entered_fast;
+      w_sum.ramp_entry_speed_max_mps =
+          std::max(w_sum.ramp_entry_speed_max_mps, w.ramp_entry_speed_max_mps);
+      w_sum.slow_downs += w.slow_downs;
+      w_sum.false_slow_downs += w.false_slow_downs;
       w_seconds += w.seconds;
     }
     if (opt.user == User::kGuide) {
@@ -187,9 +210,16 @@ int Sweep(const SweepArgs& a) {
             << " a minute), " << g_wrong << " wrong details, " << g_side << " wrong sides, "
             << g_contra << " contradictions, " << g_overlap
             << " s of overlapping speech, shortest lead " << g_lead_min << " s\n";
+  w_sum.seconds = w_seconds;
+  w_sum.changes_per_s = w_seconds > 0 ? w_sum.command_changes / w_seconds : 0;
   if (w_seconds > 0) {
-    std::cout << "wheelchair walks: " << w_changes << " command changes (" << w_changes / w_seconds
-              << " a second), " << w_fast << " STOP-go-STOP within 0.5 s\n";
+    std::cout << "wheelchair walks: " << w_sum.command_changes << " command changes ("
+              << w_sum.changes_per_s << " a second), " << w_sum.stop_go_stop_fast
+              << " STOP-go-STOP within 0.5 s; " << w_sum.bumps_crossed_fast << " of "
+              << w_sum.bumps_crossed << " bumps crossed fast (fastest " << w_sum.bump_speed_max_mps
+              << " m/s), " << w_sum.ramps_entered_fast << " of " << w_sum.ramps_entered
+              << " ramps entered fast (fastest " << w_sum.ramp_entry_speed_max_mps << " m/s); "
+              << w_sum.slow_downs << " slow-downs, " << w_sum.false_slow_downs << " false\n";
   }
   const nlohmann::json g_total = {{"hazards_in_path", g_hazards},
                                   {"missed_hazards", g_missed},
@@ -217,10 +247,7 @@ int Sweep(const SweepArgs& a) {
                                   {"cannot_see_messages", cannot_see},
                                   {"minutes", minutes},
                                   {"guidance", g_total},
-                                  {"wheelchair",
-                                   {{"command_changes", w_changes},
-                                    {"changes_per_s", w_seconds > 0 ? w_changes / w_seconds : 0},
-                                    {"stop_go_stop_within_0_5_s", w_fast}}}}},
+                                  {"wheelchair", WheelchairJson(w_sum)}}},
                                 {"provenance",
                                  {{"program", std::string("wayfind ") + WAYFIND_VERSION},
                                   {"shard", a.shard.empty() ? "all" : a.shard},
@@ -248,6 +275,9 @@ void RegisterSweep(CLI::App& app) {
   cmd->add_option("SCENARIO", args.scenarios, "Scenario files or bundled names")->required();
   cmd->add_option("--shard", args.shard, "Only shard i of N (0-based) of the list, as i/N");
   cmd->add_option("--json", args.json, "Write per-scenario results and totals as JSON");
+  cmd->add_flag("--as-wheelchair", args.as_wheelchair,
+                "Drive every pedestrian scenario's path with the wheelchair (camera 1.0 m, 50 deg "
+                "down, 0.5 m/s)");
   cmd->add_flag("--detail", args.detail,
                 "In --json, every hazard in the path and every judged message with its verdict");
   cmd->add_option("--danger-within", args.near_m,

@@ -657,7 +657,27 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
   return out;
 }
 
-WheelchairScore ScoreWheelchair(const LoopResult& walk) {
+namespace {
+
+// The walker's pose sample nearest time t (trajectory in time order, not empty).
+const PoseSample& PoseAt(const std::vector<PoseSample>& tr, double t) {
+  auto it = std::lower_bound(tr.begin(), tr.end(), t,
+                             [](const PoseSample& p, double v) { return p.t < v; });
+  if (it == tr.end()) return tr.back();
+  if (it != tr.begin() && t - std::prev(it)->t < it->t - t) --it;
+  return *it;
+}
+
+// Speed over the 0.3 s about t (along the ground, climb included).
+double SpeedAt(const std::vector<PoseSample>& tr, double t) {
+  const PoseSample &a = PoseAt(tr, t - 0.15), &b = PoseAt(tr, t + 0.15);
+  return b.t > a.t ? (b.position_W - a.position_W).norm() / (b.t - a.t) : 0.0;
+}
+
+}  // namespace
+
+WheelchairScore ScoreWheelchair(const scenes::Scene& scene, const LoopResult& walk,
+                                const feedback::WheelchairParams& advisor) {
   WheelchairScore w;
   const auto& c = walk.commands;
   if (c.size() < 2) return w;
@@ -673,7 +693,82 @@ WheelchairScore ScoreWheelchair(const LoopResult& walk) {
       ++w.stop_go_stop_fast;
   }
   w.changes_per_s = w.seconds > 0 ? w.command_changes / w.seconds : 0;
+  if (walk.trajectory.empty()) return w;
+  // Crossing speeds, at the hazards of the chair's path that it reached.
+  const GuidanceScore g = ScoreGuidance(scene, walk);
+  for (const auto& h : g.hazards) {
+    if (!h.reached || (h.kind != "bump" && h.kind != "ramp")) continue;
+    const double v = SpeedAt(walk.trajectory, h.t_reached);
+    if (h.kind == "bump") {
+      ++w.bumps_crossed;
+      w.bumps_crossed_fast += v > advisor.bump_speed_mps + 0.05;
+      w.bump_speed_max_mps = std::max(w.bump_speed_max_mps, v);
+    } else {
+      ++w.ramps_entered;
+      w.ramps_entered_fast += v > advisor.ramp_speed_mps + 0.05;
+      w.ramp_entry_speed_max_mps = std::max(w.ramp_entry_speed_max_mps, v);
+    }
+  }
+  // Each slow-down, against the truth near the chair when it began.
+  const std::vector<Hazard> all = Hazards(scene, {});
+  auto kind_of = [](const std::string& reason) -> std::string {
+    if (reason.rfind("slow: ", 0) != 0) return "";
+    const std::string rest = reason.substr(reason.rfind("slow: on ", 0) == 0 ? 9 : 6);
+    for (const char* k : {"bump", "ramp", "rough ground"})
+      if (rest.rfind(k, 0) == 0) return k;
+    return "";
+  };
+  std::string was;
+  for (const auto& cmd : c) {
+    const std::string k = cmd.stop ? "" : kind_of(cmd.reason);
+    if (!k.empty() && k != was) {
+      ++w.slow_downs;
+      const PoseSample& ps = PoseAt(walk.trajectory, cmd.t);
+      const Body b(ps.position_W, ps.yaw_rad);
+      auto near = [&](const Vector2d& q_W) {
+        const Vector2d l = b.Local(q_W);
+        return l.x() > -1.0 && l.x() < 3.5 && std::abs(l.y()) < 1.0;
+      };
+      bool there = false;
+      if (k == "rough ground") {
+        for (const auto& tri : scene.triangles) {
+          if (tri.cls == sensors::LabelId::kRough &&
+              near(((tri.v[0] + tri.v[1] + tri.v[2]) / 3.0f).head<2>().cast<double>())) {
+            there = true;
+            break;
+          }
+        }
+      } else {
+        // A bump is also where a ramp begins or ends: its change of slope jolts the chair.
+        for (const auto& h : all) {
+          Hazard tmp;
+          const Hazard& here = At(h, cmd.t, tmp);
+          if ((h.kind == k || (k == "bump" && h.kind == "ramp")) &&
+              !(here.parts.empty() && here.foot.empty()) && near(NearestOf(here, b.p))) {
+            there = true;
+            break;
+          }
+        }
+      }
+      w.false_slow_downs += !there;
+    }
+    was = k;
+  }
   return w;
+}
+
+nlohmann::json WheelchairJson(const WheelchairScore& w) {
+  return {{"command_changes", w.command_changes},
+          {"changes_per_s", w.changes_per_s},
+          {"stop_go_stop_within_0_5_s", w.stop_go_stop_fast},
+          {"bumps_crossed", w.bumps_crossed},
+          {"bumps_crossed_fast", w.bumps_crossed_fast},
+          {"bump_speed_max_mps", w.bump_speed_max_mps},
+          {"ramps_entered", w.ramps_entered},
+          {"ramps_entered_fast", w.ramps_entered_fast},
+          {"ramp_entry_speed_max_mps", w.ramp_entry_speed_max_mps},
+          {"slow_downs", w.slow_downs},
+          {"false_slow_downs", w.false_slow_downs}};
 }
 
 nlohmann::json GuidanceJson(const GuidanceScore& s, const LoopResult& walk, bool detail) {

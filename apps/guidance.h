@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "loop.h"
+#include "wayfind/feedback/wheelchair.h"
 #include "wayfind/scenes/scene.h"
 
 namespace wayfind::apps {
@@ -95,14 +96,26 @@ struct GuidanceScore {
   double false_alarms_per_min = 0;
 };
 
-/// The wheelchair advisor's steadiness over a walk (LoopResult::commands, one per frame).
+/// The wheelchair advisor over a walk (LoopResult::commands, one per frame): its steadiness,
+/// how fast the chair crossed the scene's bumps and entered its ramps, and its slow-downs
+/// for nothing.
 struct WheelchairScore {
   int command_changes = 0;    // stop <-> go, or the reason changing
   double changes_per_s = 0;   // over the walk
   int stop_go_stop_fast = 0;  // STOP -> go -> STOP within 0.5 s
   double seconds = 0;
+  // Bumps in the chair's path that it reached, and ramps it drove onto; "fast": at more than
+  // the advisor's bump or ramp speed + 0.05 m/s (the chair's speed over the 0.3 s about).
+  int bumps_crossed = 0, bumps_crossed_fast = 0;
+  int ramps_entered = 0, ramps_entered_fast = 0;
+  double bump_speed_max_mps = 0, ramp_entry_speed_max_mps = 0;
+  // Slow-downs ("slow: bump ...", "slow: ramp ...", "slow: rough ground ..."), and those
+  // with nothing of that kind within 3.5 m ahead and 1 m either side of the chair's axis.
+  int slow_downs = 0, false_slow_downs = 0;
 };
-WheelchairScore ScoreWheelchair(const LoopResult& walk);
+WheelchairScore ScoreWheelchair(const scenes::Scene& scene, const LoopResult& walk,
+                                const feedback::WheelchairParams& advisor = {});
+nlohmann::json WheelchairJson(const WheelchairScore& w);
 
 GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
                             const GuidanceTolerances& tol = {});

@@ -160,6 +160,10 @@ TEST(ClosedLoop, WheelchairClimbsTheOneInTwelveRampAndRefusesTheOneInEight) {
   for (const auto& c : r.commands)
     refused = refused || c.reason.find("ramp too steep") != std::string::npos;
   EXPECT_TRUE(refused);
+  // Onto the 1:12 ramp at the advisor's ramp speed (0.4 m/s), braked from its 0.5 m/s.
+  const WheelchairScore w = ScoreWheelchair(sc.scene, r);
+  EXPECT_GE(w.ramps_entered, 1);
+  EXPECT_EQ(w.ramps_entered_fast, 0) << "fastest " << w.ramp_entry_speed_max_mps << " m/s";
 }
 
 TEST(ClosedLoop, DefaultTourIsWalkedWithoutHarm) {
@@ -223,6 +227,21 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
     }
   }
   EXPECT_LT(longest, 0.5) << "the chair stood still for " << longest << " s";
+  if (opt.user == User::kWheelchair) {
+    // Over the bumps in its lane (the cable) at the advisor's bump speed, and no slowing down
+    // for what is not there.
+    const WheelchairScore w = ScoreWheelchair(sc.scene, r);
+    EXPECT_EQ(w.bumps_crossed_fast, 0) << "fastest " << w.bump_speed_max_mps << " m/s";
+    EXPECT_EQ(w.ramps_entered_fast, 0) << "fastest " << w.ramp_entry_speed_max_mps << " m/s";
+    EXPECT_EQ(w.false_slow_downs, 0) << "of " << w.slow_downs;
+    // (The bundled chair's path crosses each bump of its scene.)
+    for (const auto& ob : sc.scene.truth.obstacles) {
+      if (ob.traversable) {
+        EXPECT_GE(w.bumps_crossed, 1);
+        break;
+      }
+    }
+  }
   if (opt.user != User::kGuide) return;
   // The guidance score: no hazard in the path goes untold, and stairs and drop-offs are told
   // at least 1.5 s before they are reached. (Wrong sides, false alarms, contradictions and

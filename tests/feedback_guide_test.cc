@@ -435,5 +435,169 @@ TEST(Wheelchair, StopsWithinTheBrakingDistanceAndOnTheWatchdog) {
   EXPECT_TRUE(adv.Update(1.0, r, 0.3).speed_limit_mps < 1.0);
 }
 
+// A chair driving at up to 0.8 m/s (taking each limit at once) toward things fixed on the
+// ground, 30 frames a second; `see(x)` gives the report with the camera x m along the way.
+constexpr double kTop = 0.8;
+struct Drive {
+  std::vector<double> x, v;  // camera position and speed per frame
+  std::vector<std::string> reason;
+};
+template <typename See>
+Drive DriveThrough(See see, double until_m, WheelchairAdvisor& adv) {
+  Drive d;
+  double x = 0, v = kTop;
+  for (int i = 0; i < 30 * 60 && x < until_m; ++i) {
+    const auto c = adv.Update(i / 30.0, see(x), v);
+    v = std::min(kTop, c.speed_limit_mps);
+    d.x.push_back(x);
+    d.v.push_back(v);
+    d.reason.push_back(c.reason);
+    x += v / 30.0;
+  }
+  return d;
+}
+
+// A bump `h` m high across y in [y0, y1], from x0 to x0 + depth along the way, seen while
+// between 0.6 m (the camera loses it under the chair) and 3 m ahead.
+stack::ObstacleReport BumpAt(double camera_x, double x0, double depth, double y0, double y1) {
+  stack::ObstacleReport b;
+  b.min_G = {x0 - camera_x, y0, -1.0};
+  b.max_G = {x0 + depth - camera_x, y1, -0.98};
+  b.center_G = (b.min_G + b.max_G) / 2;
+  b.distance_m = x0 - camera_x;
+  b.width_m = y1 - y0;
+  b.height_m = 0.02;
+  return b;
+}
+
+TEST(Wheelchair, CrossesACableAtBumpSpeedFrontAndRearWheelsAndThenGoesOn) {
+  // A 2 cm cable across the way at 3 m, 4 cm deep.
+  WheelchairAdvisor adv;
+  const WheelchairParams p;
+  const Drive d = DriveThrough(
+      [](double x) {
+        auto r = Clear();
+        const double ahead = 3.0 - x;
+        if (ahead > 0.6 && ahead < 3.0) r.bumps.push_back(BumpAt(x, 3.0, 0.04, -1.0, 1.0));
+        return r;
+      },
+      6.0, adv);
+  double fastest_over = 0, slow_from = 1e9;
+  for (size_t i = 0; i < d.x.size(); ++i) {
+    // The chair's front (0.45 m ahead of the camera) to its rear (0.8 m behind) over it.
+    if (d.x[i] + p.front_m >= 3.0 && d.x[i] <= 3.04 + p.chair_length_m)
+      fastest_over = std::max(fastest_over, d.v[i]);
+    if (d.v[i] < kTop && slow_from > 1e8) slow_from = d.x[i];
+  }
+  EXPECT_LE(fastest_over, p.bump_speed_mps + 1e-9);
+  EXPECT_GT(slow_from, 3.0 - p.front_m - 0.5);  // it braked late, not from far away
+  EXPECT_NE(d.reason[d.x.size() / 2].find("bump"), std::string::npos);
+  EXPECT_DOUBLE_EQ(d.v.back(), kTop);  // past it, full speed again
+  EXPECT_EQ(d.reason.back(), "ok");
+}
+
+TEST(Wheelchair, ABumpBesideTheLaneOrSeenInOneFrameDoesNotSlowTheChair) {
+  WheelchairAdvisor adv;
+  int frame = 0;
+  const Drive d = DriveThrough(
+      [&](double x) {
+        auto r = Clear();
+        // Beside the lane (0.45 m either side) all the way; in it, for one frame only.
+        if (3.0 - x > 0.6) r.bumps.push_back(BumpAt(x, 3.0, 0.2, 0.7, 1.2));
+        if (++frame == 20) r.bumps.push_back(BumpAt(x, 2.0, 0.1, -0.2, 0.2));
+        return r;
+      },
+      5.0, adv);
+  for (double v : d.v) EXPECT_DOUBLE_EQ(v, kTop);
+}
+
+// A drivability grid with ramp cells across `cells` of the lane's cells from x0 to x1 ahead.
+stack::DrivabilityGrid GridWithRamp(double x0, double x1, int cells) {
+  stack::DrivabilityGrid g;
+  g.cell_m = 0.05;
+  g.nx = 80;
+  g.ny = 80;
+  g.y0 = -2.0;
+  g.cells.assign(static_cast<size_t>(g.nx) * g.ny, stack::Drivability::kFloor);
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = (i + 0.5) * g.cell_m;
+    if (x < x0 || x > x1) continue;
+    for (int k = 0; k < cells; ++k)
+      g.cells[static_cast<size_t>(38 + k) * g.nx + i] = stack::Drivability::kRamp;
+  }
+  return g;
+}
+
+TEST(Wheelchair, TheGridsRampClassSlowsTheChairOntoTheRampNotItsScatteredCells) {
+  const WheelchairParams p;
+  for (int cells : {2, 12}) {
+    WheelchairAdvisor adv;
+    // A ramp from 2.5 m to 5.5 m along the way that the plane stage never reports.
+    const Drive d = DriveThrough(
+        [&](double x) {
+          auto r = Clear();
+          if (2.5 - x < 3.0) r.grid = GridWithRamp(std::max(0.5, 2.5 - x), 5.5 - x, cells);
+          return r;
+        },
+        3.5, adv);
+    double entry = 0;
+    for (size_t i = 0; i < d.x.size(); ++i)
+      if (d.x[i] + p.front_m >= 2.5 && d.x[i] + p.front_m < 2.6) entry = d.v[i];
+    if (cells == 2) {
+      EXPECT_DOUBLE_EQ(entry, kTop) << "two cells of the lane's 18 are noise, not a ramp";
+    } else {
+      EXPECT_LE(entry, p.ramp_speed_mps + 1e-9);
+      EXPECT_NE(d.reason.back().find("slow: on ramp"), std::string::npos) << d.reason.back();
+    }
+  }
+}
+
+TEST(Wheelchair, ABumpAtARampsFootIsTheRampAndRoughGroundIsDrivenSlowly) {
+  const WheelchairParams p;
+  {
+    // The foot of a ramp at 2 m looks like a bump until the ramp's plane is found.
+    WheelchairAdvisor adv;
+    const Drive d = DriveThrough(
+        [](double x) {
+          auto r = Clear();
+          const double ahead = 2.0 - x;
+          if (ahead > 1.4 && ahead < 3.0) r.bumps.push_back(BumpAt(x, 2.0, 0.3, -0.9, 0.9));
+          if (ahead < 1.4) r.ramp = {true, true, 4.0, std::max(0.0, ahead), 0.0};
+          return r;
+        },
+        3.0, adv);
+    double over = 0;
+    for (size_t i = 0; i < d.x.size(); ++i)
+      if (d.x[i] + p.front_m >= 2.0 && d.x[i] + p.front_m < 2.3) over = std::max(over, d.v[i]);
+    EXPECT_NEAR(over, p.ramp_speed_mps, 1e-9);
+    for (const auto& why : d.reason) EXPECT_EQ(why.find("on bump"), std::string::npos) << why;
+  }
+  {
+    // Grass across the way from 2 m, 2 m long.
+    WheelchairAdvisor adv;
+    const Drive d = DriveThrough(
+        [](double x) {
+          auto r = Clear();
+          const double ahead = 2.0 - x;
+          if (ahead > 0.5 && ahead < 3.0) {
+            stack::RoughReport g;
+            g.distance_m = ahead;
+            g.min_y_m = -1.0;
+            g.max_y_m = 1.0;
+            g.area_m2 = 4.0;
+            g.in_path = true;
+            r.rough.push_back(g);
+          }
+          return r;
+        },
+        3.5, adv);
+    for (size_t i = 0; i < d.x.size(); ++i) {
+      if (d.x[i] + p.front_m >= 2.0) {
+        EXPECT_LE(d.v[i], p.rough_speed_mps + 1e-9);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace wayfind::feedback

@@ -206,7 +206,7 @@ TEST(WheelchairScore, CountsChangesAndAStopGoStopFlicker) {
   at(3.0, true, "obstacle");  // change 4: the reason
   at(4.0, false, "clear");    // change 5
   at(5.0, true, "drop-off");  // change 6: 1 s after going, not a flicker
-  const WheelchairScore w = ScoreWheelchair(r);
+  const WheelchairScore w = ScoreWheelchair(scenes::Scene{}, r);
   EXPECT_EQ(w.command_changes, 6);
   EXPECT_EQ(w.stop_go_stop_fast, 1);
   EXPECT_NEAR(w.changes_per_s, 6 / 5.0, 1e-12);

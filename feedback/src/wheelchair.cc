@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string_view>
 
 namespace wayfind::feedback {
 
@@ -73,7 +74,8 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   }
   // A hazard of the last moments that this frame misses (or sees 0.3 m farther or more)
   // still counts for hazard_hold_s, nearer by what was driven since.
-  if (held_m_ < 1e8) held_m_ -= std::max(0.0, speed) * std::max(0.0, t - held_t_);
+  const double driven = held_t_ > -1e8 ? std::max(0.0, speed) * std::max(0.0, t - held_t_) : 0.0;
+  if (held_m_ < 1e8) held_m_ -= driven;
   held_t_ = t;
   if (held_m_ < hazard - 0.3 && t - held_seen_t_ <= p_.hazard_hold_s) {
     hazard = held_m_;
@@ -83,6 +85,62 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     held_why_ = why;
     held_seen_t_ = t;
   }
+  // Slow zones seen in this frame, then those of earlier frames not yet passed.
+  s_ += driven;
+  ++frame_;
+  for (const auto& b : r.bumps) {
+    if (std::abs(b.center_G.y()) < p_.lane_half_width_m + b.width_m / 2)
+      SeeZone(t, "bump", b.distance_m, b.max_G.x() - b.min_G.x(), p_.bump_speed_mps);
+  }
+  if (r.ramp.found && r.ramp.slope_deg <= p_.max_slope_deg + 0.5)
+    SeeZone(t, "ramp", r.ramp.distance_m, 0.5, p_.ramp_speed_mps);
+  // The grid's ramp class: the nearest and farthest distance at which the lane holds
+  // ramp_cells_min ramp cells.
+  double ramp_near = -1, ramp_far = -1;
+  for (int i = 0; i < g.nx; ++i) {
+    const double x = g.x0 + (i + 0.5) * g.cell_m;
+    if (x > p_.slow_within_m) break;
+    int n = 0;
+    for (int j = 0; j < g.ny; ++j) {
+      const double y = g.y0 + (j + 0.5) * g.cell_m;
+      n += std::abs(y) < p_.lane_half_width_m && g.at(i, j) == stack::Drivability::kRamp;
+    }
+    if (n >= p_.ramp_cells_min) {
+      if (ramp_near < 0) ramp_near = x - g.cell_m / 2;
+      ramp_far = x + g.cell_m / 2;
+    }
+  }
+  if (ramp_near >= 0) SeeZone(t, "ramp", ramp_near, ramp_far - ramp_near, p_.ramp_speed_mps);
+  for (const auto& rg : r.rough) {
+    if (rg.in_path) {
+      const double across = std::max(0.3, rg.max_y_m - rg.min_y_m);
+      SeeZone(t, "rough ground", rg.distance_m, std::clamp(rg.area_m2 / across, 0.3, 3.0),
+              p_.rough_speed_mps);
+    }
+  }
+  // A zone goes once the chair's rear is past it, or when it was seen too few times, or not
+  // for a second while still well in view (a false sighting). A "bump" at a ramp's foot or
+  // crest is the ramp's change of slope (seen before the ramp's plane is): the ramp holds it.
+  auto on_ramp = [&](const Zone& z) {
+    if (std::string_view(z.what) != "bump") return false;
+    for (const auto& q : zones_) {
+      if (q.seen >= 2 && std::string_view(q.what) == "ramp" && z.start_s >= q.start_s - 0.6 &&
+          z.start_s <= q.end_s)
+        return true;
+    }
+    return false;
+  };
+  zones_.erase(std::remove_if(zones_.begin(), zones_.end(),
+                              [&](const Zone& z) {
+                                const double ahead = z.start_s - s_;
+                                return s_ > z.end_s || (z.seen < 2 && z.frame != frame_) ||
+                                       (ahead > 1.2 && t - z.seen_t > 1.0);
+                              }),
+               zones_.end());
+  for (auto& z : zones_) z.seen = on_ramp(z) ? -1 : z.seen;
+  zones_.erase(
+      std::remove_if(zones_.begin(), zones_.end(), [](const Zone& z) { return z.seen < 0; }),
+      zones_.end());
   // What is left to brake in, after the distance covered at the current speed before the
   // command takes effect.
   const double room = hazard - p_.front_m - p_.margin_m - std::max(0.0, speed) * p_.reaction_s;
@@ -95,13 +153,34 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     o << "stop: " << why << " " << hazard << " m ahead";
   } else {
     limit = std::min(limit, std::sqrt(2 * p_.decel_mps2 * room));  // can still brake in time
-    if (hazard < 1e8)
+    // The binding slow zone: braked to its speed by the time the chair's front meets it.
+    const Zone* slow = nullptr;
+    double slow_limit = limit, slow_ahead = 0;
+    for (const auto& z : zones_) {
+      if (z.seen < 2) continue;
+      const double ahead = z.start_s - s_ - p_.front_m;  // from the chair's front
+      const double zroom = ahead - std::max(0.0, speed) * p_.reaction_s;
+      const double v =
+          ahead <= 0
+              ? z.speed_mps
+              : std::sqrt(z.speed_mps * z.speed_mps + 2 * p_.decel_mps2 * std::max(0.0, zroom));
+      if (v < slow_limit) {
+        slow = &z;
+        slow_limit = v;
+        slow_ahead = ahead + p_.front_m;
+      }
+    }
+    if (slow) {
+      limit = slow_limit;
+      if (slow_ahead <= p_.front_m)
+        o << "slow: on " << slow->what;
+      else
+        o << "slow: " << slow->what << " " << slow_ahead << " m ahead";
+    } else if (hazard < 1e8) {
       o << why << " " << hazard << " m ahead";
-    else
+    } else {
       o << "ok";
-  }
-  if (r.ramp.found && r.ramp.distance_m < 1.0 && r.ramp.slope_deg <= p_.max_slope_deg + 0.5) {
-    limit = std::min(limit, p_.ramp_speed_mps);
+    }
   }
   // Steering: toward the free side when ahead is blocked within the safety distance.
   double yaw = 0;
@@ -112,6 +191,27 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   }
   last_ = {limit, yaw, limit < 0.05, o.str()};
   return last_;
+}
+
+void WheelchairAdvisor::SeeZone(double t, const char* what, double distance_m, double extent_m,
+                                double speed_mps) {
+  if (distance_m > p_.slow_within_m) return;
+  const double a = s_ + distance_m, b = a + std::max(0.0, extent_m) + p_.chair_length_m;
+  const bool ramp = std::string_view(what) == "ramp";
+  for (auto& z : zones_) {
+    if (std::string_view(z.what) != what) continue;
+    // One bump or patch of rough ground is seen where it was (the distance driven since
+    // counted off); a ramp grows as more of it comes into view.
+    if (ramp ? (a > z.end_s + 0.3 || b < z.start_s - 0.3) : std::abs(a - z.start_s) > 0.4) continue;
+    // The same zone: the nearer start, the farther end, one more frame that saw it.
+    z.start_s = std::min(z.start_s, a);
+    z.end_s = std::max(z.end_s, b);
+    if (z.frame != frame_) ++z.seen;
+    z.frame = frame_;
+    z.seen_t = t;
+    return;
+  }
+  zones_.push_back({what, a, b, speed_mps, 1, frame_, t});
 }
 
 }  // namespace wayfind::feedback

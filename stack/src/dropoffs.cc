@@ -47,6 +47,8 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   } else if (r.floor_assumed) {
     // The floor one stands on is out of view, yet ground far below it is in view: the edge
     // may be anywhere up to the floor's first visible point, so it is reported right here.
+    // Unless a ramp goes down from here: the lower ground is where it leads (as above).
+    if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < 0.5) return;
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m || q.x() <= 0 ||

@@ -1,11 +1,16 @@
 // Driving advice for a smart wheelchair from the stack's SceneReport and drivability grid:
 // a speed limit, a stop before drop-offs, stairs and obstacles that respects the braking
-// distance at the current speed, slow on ramps, refusal of slopes beyond ADA limits, and
-// steering toward free space. A watchdog stops the chair when no valid frame has come for
-// 200 ms. Speeds in m/s, yaw rates in rad/s (positive left), body frame of the chair.
+// distance at the current speed, refusal of slopes beyond ADA limits, and steering toward
+// free space. Bumps (the voxel stage's and the grid's bump class), ramps (the ramp plane and
+// the grid's ramp class) and rough ground in the lane are slow zones: the chair brakes to
+// their speed before its front meets them and keeps to it until its rear is past, counted
+// by the distance driven since they were seen (the camera loses them under the chair). A watchdog
+// stops the chair when no valid frame has come for 200 ms. Speeds in m/s, yaw rates in rad/s
+// (positive left), body frame of the chair.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "wayfind/stack/report.h"
 
@@ -17,7 +22,12 @@ struct WheelchairParams {
   double margin_m = 0.35;   // kept between the chair's front and any hazard
   double front_m = 0.45;    // camera-to-front-of-chair offset: hazards are measured from the camera
   double ramp_speed_mps = 0.4;
-  double max_slope_deg = 4.76;  // ADA 405.2: 1:12
+  double bump_speed_mps = 0.25;  // over bumps, cables and thresholds
+  double rough_speed_mps = 0.5;  // on rough ground
+  double chair_length_m = 0.8;   // camera to the rear wheels: a slow zone holds this far past
+  double slow_within_m = 3.0;    // slow zones farther than this are not yet acted on
+  int ramp_cells_min = 3;        // grid ramp cells in the lane, at one distance, that make a ramp
+  double max_slope_deg = 4.76;   // ADA 405.2: 1:12
   double watchdog_s = 0.2;
   double reaction_s = 0.1;          // frame age plus the chair's response: travelled before braking
   double lane_half_width_m = 0.45;  // obstacles inside this lane block the way
@@ -54,6 +64,18 @@ class WheelchairAdvisor {
   // The nearest hazard of recent frames (from the camera, as of held_t_), seen at held_seen_t_.
   double held_m_ = 1e9, held_t_ = -1e9, held_seen_t_ = -1e9;
   std::string held_why_;
+  // Slow zones along the distance driven (s_, from the camera), kept until passed.
+  struct Zone {
+    const char* what;
+    double start_s, end_s, speed_mps;
+    int seen;   // frames that saw it: one sighting alone does not slow the chair
+    int frame;  // the last of them
+    double seen_t;
+  };
+  double s_ = 0;
+  int frame_ = 0;
+  std::vector<Zone> zones_;
+  void SeeZone(double t, const char* what, double distance_m, double extent_m, double speed_mps);
 };
 
 }  // namespace wayfind::feedback
