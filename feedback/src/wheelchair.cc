@@ -57,11 +57,13 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     if (std::abs(ob.center_G.y()) < p_.lane_half_width_m + ob.width_m / 2)
       consider(ob.distance_m, "obstacle");
   }
-  // The drivability grid: obstacle cells in the lane ahead (walls, unseen objects).
+  // The drivability grid: obstacle cells in the lane ahead (walls, unseen objects). Not
+  // those between the camera and the chair's front: the chair itself stands there.
   const auto& g = r.grid;
   for (int i = 0; i < g.nx; ++i) {
     const double x = g.x0 + (i + 0.5) * g.cell_m;
     if (x > hazard) break;
+    if (x < p_.front_m) continue;
     bool blocked = false;
     for (int j = 0; j < g.ny && !blocked; ++j) {
       const double y = g.y0 + (j + 0.5) * g.cell_m;
@@ -89,7 +91,8 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   s_ += driven;
   ++frame_;
   for (const auto& b : r.bumps) {
-    if (std::abs(b.center_G.y()) < p_.lane_half_width_m + b.width_m / 2)
+    if (std::abs(b.center_G.y()) < p_.lane_half_width_m + b.width_m / 2 &&
+        b.distance_m <= p_.bump_within_m)
       SeeZone(t, "bump", b.distance_m, b.max_G.x() - b.min_G.x(), p_.bump_speed_mps);
   }
   if (r.ramp.found && r.ramp.slope_deg <= p_.max_slope_deg + 0.5)
@@ -118,14 +121,15 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
               p_.rough_speed_mps);
     }
   }
-  // A zone goes once the chair's rear is past it, or when it was seen too few times, or not
-  // for a second while still well in view (a false sighting). A "bump" at a ramp's foot or
-  // crest is the ramp's change of slope (seen before the ramp's plane is): the ramp holds it.
+  // A zone goes once the chair's rear is past it, when it was seen too few times, or not
+  // for a second while still well in view, or moved along with the chair (false sightings). A
+  // "bump" at a ramp's foot or crest is the ramp's change of slope (seen before the ramp's plane
+  // is): the ramp holds it.
   auto on_ramp = [&](const Zone& z) {
     if (std::string_view(z.what) != "bump") return false;
     for (const auto& q : zones_) {
-      if (q.seen >= 2 && std::string_view(q.what) == "ramp" && z.start_s >= q.start_s - 0.6 &&
-          z.start_s <= q.end_s)
+      if (q.seen >= p_.zone_confirm_frames && std::string_view(q.what) == "ramp" &&
+          z.start_s >= q.start_s - 0.6 && z.start_s <= q.end_s)
         return true;
     }
     return false;
@@ -133,7 +137,12 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   zones_.erase(std::remove_if(zones_.begin(), zones_.end(),
                               [&](const Zone& z) {
                                 const double ahead = z.start_s - s_;
-                                return s_ > z.end_s || (z.seen < 2 && z.frame != frame_) ||
+                                // A bump that keeps ahead of the chair as it drives is a
+                                // ghost of the sensor's noise, not a thing on the ground.
+                                const bool ghost = std::string_view(z.what) != "ramp" &&
+                                                   z.last_at_s - z.first_at_s > 0.3;
+                                return s_ > z.end_s || ghost ||
+                                       (z.seen < p_.zone_confirm_frames && z.frame != frame_) ||
                                        (ahead > 1.2 && t - z.seen_t > 1.0);
                               }),
                zones_.end());
@@ -157,7 +166,7 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     const Zone* slow = nullptr;
     double slow_limit = limit, slow_ahead = 0;
     for (const auto& z : zones_) {
-      if (z.seen < 2) continue;
+      if (z.seen < p_.zone_confirm_frames) continue;
       const double ahead = z.start_s - s_ - p_.front_m;  // from the chair's front
       const double zroom = ahead - std::max(0.0, speed) * p_.reaction_s;
       const double v =
@@ -200,18 +209,20 @@ void WheelchairAdvisor::SeeZone(double t, const char* what, double distance_m, d
   const bool ramp = std::string_view(what) == "ramp";
   for (auto& z : zones_) {
     if (std::string_view(z.what) != what) continue;
-    // One bump or patch of rough ground is seen where it was (the distance driven since
-    // counted off); a ramp grows as more of it comes into view.
-    if (ramp ? (a > z.end_s + 0.3 || b < z.start_s - 0.3) : std::abs(a - z.start_s) > 0.4) continue;
+    // One bump or patch of rough ground is seen where it was last seen (the distance driven
+    // since counted off); a ramp grows as more of it comes into view.
+    if (ramp ? (a > z.end_s + 0.3 || b < z.start_s - 0.3) : std::abs(a - z.last_at_s) > 0.3)
+      continue;
     // The same zone: the nearer start, the farther end, one more frame that saw it.
     z.start_s = std::min(z.start_s, a);
     z.end_s = std::max(z.end_s, b);
     if (z.frame != frame_) ++z.seen;
     z.frame = frame_;
     z.seen_t = t;
+    z.last_at_s = a;
     return;
   }
-  zones_.push_back({what, a, b, speed_mps, 1, frame_, t});
+  zones_.push_back({what, a, b, speed_mps, 1, frame_, t, a, a});
 }
 
 }  // namespace wayfind::feedback

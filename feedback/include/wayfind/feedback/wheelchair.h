@@ -26,8 +26,12 @@ struct WheelchairParams {
   double rough_speed_mps = 0.5;  // on rough ground
   double chair_length_m = 0.8;   // camera to the rear wheels: a slow zone holds this far past
   double slow_within_m = 3.0;    // slow zones farther than this are not yet acted on
-  int ramp_cells_min = 3;        // grid ramp cells in the lane, at one distance, that make a ramp
-  double max_slope_deg = 4.76;   // ADA 405.2: 1:12
+  // Bumps count from this near only: farther, a depth camera's floor noise makes bump-sized
+  // blobs (a RealSense's at 2-3 m), and from here braking to bump speed is still easy.
+  double bump_within_m = 1.5;
+  int zone_confirm_frames = 3;  // a slow zone acts once seen in this many frames running
+  int ramp_cells_min = 3;       // grid ramp cells in the lane, at one distance, that make a ramp
+  double max_slope_deg = 4.76;  // ADA 405.2: 1:12
   double watchdog_s = 0.2;
   double reaction_s = 0.1;          // frame age plus the chair's response: travelled before braking
   double lane_half_width_m = 0.45;  // obstacles inside this lane block the way
@@ -68,9 +72,10 @@ class WheelchairAdvisor {
   struct Zone {
     const char* what;
     double start_s, end_s, speed_mps;
-    int seen;   // frames that saw it: one sighting alone does not slow the chair
+    int seen;   // frames that saw it (running until confirmed)
     int frame;  // the last of them
     double seen_t;
+    double first_at_s, last_at_s;  // where its nearest edge was first and last seen
   };
   double s_ = 0;
   int frame_ = 0;
