@@ -496,7 +496,7 @@ TEST(Wheelchair, CrossesACableAtBumpSpeedFrontAndRearWheelsAndThenGoesOn) {
   EXPECT_EQ(d.reason.back(), "ok");
 }
 
-TEST(Wheelchair, ABumpBesideTheLaneOrSeenInOneFrameDoesNotSlowTheChair) {
+TEST(Wheelchair, ABumpBesideTheLaneSeenInOneFrameOrKeepingAheadDoesNotSlowTheChair) {
   WheelchairAdvisor adv;
   int frame = 0;
   const Drive d = DriveThrough(
@@ -505,6 +505,8 @@ TEST(Wheelchair, ABumpBesideTheLaneOrSeenInOneFrameDoesNotSlowTheChair) {
         // Beside the lane (0.45 m either side) all the way; in it, for one frame only.
         if (3.0 - x > 0.6) r.bumps.push_back(BumpAt(x, 3.0, 0.2, 0.7, 1.2));
         if (++frame == 20) r.bumps.push_back(BumpAt(x, 2.0, 0.1, -0.2, 0.2));
+        // And a ghost of the floor's noise that stays 1.2 m ahead of the camera.
+        r.bumps.push_back(BumpAt(x, x + 1.2, 0.1, -0.2, 0.2));
         return r;
       },
       5.0, adv);
