@@ -505,12 +505,20 @@ TEST(Wheelchair, ABumpBesideTheLaneSeenInOneFrameOrKeepingAheadDoesNotSlowTheCha
         // Beside the lane (0.45 m either side) all the way; in it, for one frame only.
         if (3.0 - x > 0.6) r.bumps.push_back(BumpAt(x, 3.0, 0.2, 0.7, 1.2));
         if (++frame == 20) r.bumps.push_back(BumpAt(x, 2.0, 0.1, -0.2, 0.2));
-        // And a ghost of the floor's noise that stays 1.2 m ahead of the camera.
-        r.bumps.push_back(BumpAt(x, x + 1.2, 0.1, -0.2, 0.2));
         return r;
       },
       5.0, adv);
   for (double v : d.v) EXPECT_DOUBLE_EQ(v, kTop);
+  // A ghost of the floor's noise that stays 1.2 m ahead of the camera.
+  WheelchairAdvisor adv2;
+  const Drive g = DriveThrough(
+      [&](double x) {
+        auto r = Clear();
+        r.bumps.push_back(BumpAt(x, x + 1.2, 0.1, -0.2, 0.2));
+        return r;
+      },
+      5.0, adv2);
+  for (double v : g.v) EXPECT_DOUBLE_EQ(v, kTop);
 }
 
 // A drivability grid with ramp cells across `cells` of the lane's cells from x0 to x1 ahead.

@@ -134,19 +134,19 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     }
     return false;
   };
-  zones_.erase(std::remove_if(zones_.begin(), zones_.end(),
-                              [&](const Zone& z) {
-                                const double ahead = z.start_s - s_;
-                                // A bump that keeps ahead of the chair as it drives is a
-                                // ghost of the sensor's noise, not a thing on the ground
-                                // (until the chair meets it: then its far side is seen).
-                                const bool ghost = std::string_view(z.what) != "ramp" &&
-                                                   ahead > p_.front_m &&
-                                                   z.last_at_s - z.first_at_s > 0.3;
-                                return s_ > z.end_s || ghost ||
-                                       (z.seen < p_.zone_confirm_frames && z.frame != frame_) ||
-                                       (ahead > 1.2 && t - z.seen_t > 1.0);
-                              }),
+  zones_.erase(std::remove_if(
+                   zones_.begin(), zones_.end(),
+                   [&](const Zone& z) {
+                     const double ahead = z.start_s - s_;
+                     // A bump that keeps ahead of the chair as it drives is a
+                     // ghost of the sensor's noise, not a thing on the ground
+                     // (until the chair meets it: then its far side is seen).
+                     const bool ghost = std::string_view(z.what) != "ramp" && ahead > p_.front_m &&
+                                        z.last_at_s - z.first_at_s > 0.3;
+                     return s_ > z.end_s || ghost ||
+                            (z.seen < p_.zone_confirm_frames && t - z.seen_t > p_.zone_confirm_s) ||
+                            (ahead > 1.2 && t - z.seen_t > 1.0);
+                   }),
                zones_.end());
   for (auto& z : zones_) z.seen = on_ramp(z) ? -1 : z.seen;
   zones_.erase(

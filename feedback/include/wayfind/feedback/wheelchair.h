@@ -29,7 +29,10 @@ struct WheelchairParams {
   // Bumps count from this near only: farther, a depth camera's floor noise makes bump-sized
   // blobs (a RealSense's at 2-3 m), and from here braking to bump speed is still easy.
   double bump_within_m = 1.5;
-  int zone_confirm_frames = 3;  // a slow zone acts once seen in this many frames running
+  // A slow zone acts once seen in this many frames, each within zone_confirm_s of the last
+  // (a small bump is seen in one frame of three).
+  int zone_confirm_frames = 3;
+  double zone_confirm_s = 0.3;
   int ramp_cells_min = 3;       // grid ramp cells in the lane, at one distance, that make a ramp
   double max_slope_deg = 4.76;  // ADA 405.2: 1:12
   double watchdog_s = 0.2;
@@ -72,7 +75,7 @@ class WheelchairAdvisor {
   struct Zone {
     const char* what;
     double start_s, end_s, speed_mps;
-    int seen;   // frames that saw it (running until confirmed)
+    int seen;   // frames that saw it
     int frame;  // the last of them
     double seen_t;
     double first_at_s, last_at_s;  // where its nearest edge was first and last seen
