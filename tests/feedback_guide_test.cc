@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "wayfind/feedback/guide.h"
@@ -536,6 +538,60 @@ stack::DrivabilityGrid GridWithRamp(double x0, double x1, int cells) {
       g.cells[static_cast<size_t>(38 + k) * g.nx + i] = stack::Drivability::kRamp;
   }
   return g;
+}
+
+TEST(Wheelchair, AtTheEdgeOfItsBrakingDistanceTheChairDoesNotFlickerAndSaysWhatItDoes) {
+  // A drop-off seen 0.78 m and 0.84 m ahead in turn (front 0.45 + margin 0.35 = 0.8 m), and
+  // the chair creeping toward it as told: at most one change of command a second, no
+  // STOP -> go -> STOP within 0.5 s, and a stop always says "stop" with a zero limit.
+  WheelchairAdvisor adv;
+  bool was_stop = false;
+  int changes = 0, flickers = 0;
+  double go_since = -1;
+  double v = 0;
+  for (int i = 0; i < 90; ++i) {
+    const double t = i / 30.0;
+    auto r = Clear();
+    r.dropoff = {true, i % 2 ? 0.78 : 0.84, 0.9, 0.0};
+    const auto c = adv.Update(t, r, v);
+    v = c.speed_limit_mps;
+    if (c.stop) {
+      EXPECT_EQ(c.speed_limit_mps, 0.0);
+      EXPECT_EQ(c.reason.rfind("stop: ", 0), 0u) << c.reason;
+    } else {
+      EXPECT_GE(c.speed_limit_mps, 0.05);
+    }
+    if (i > 0 && c.stop != was_stop) {
+      ++changes;
+      if (!c.stop) go_since = t;
+      if (c.stop && go_since >= 0 && t - go_since < 0.5) ++flickers;
+    }
+    was_stop = c.stop;
+  }
+  EXPECT_EQ(flickers, 0);
+  EXPECT_LE(changes, 3);
+}
+
+TEST(Wheelchair, OneThingSeenByTwoDetectorsKeepsItsName) {
+  // A box the obstacle stage and the grid see by turns, 0.1 m apart: the reason stays.
+  WheelchairAdvisor adv;
+  stack::ObstacleReport box;
+  box.distance_m = 2.0;
+  box.width_m = 0.4;
+  box.center_G = {2.1, 0.0, 0.2};
+  std::set<std::string> gists;
+  for (int i = 0; i < 30; ++i) {
+    auto r = Clear();
+    if (i % 2) {
+      r.obstacles.push_back(box);
+    } else {
+      r.grid = GridWithRamp(0, 0, 0);
+      r.grid.cells[static_cast<size_t>(40) * r.grid.nx + 38] = stack::Drivability::kObstacle;
+    }
+    if (i % 3 == 0) r.obstacles.push_back(box);
+    gists.insert(ReasonGist(adv.Update(i / 30.0, r, 0.5).reason));
+  }
+  EXPECT_EQ(gists.size(), 1u) << *gists.begin();
 }
 
 TEST(Wheelchair, TheGridsRampClassSlowsTheChairOntoTheRampNotItsScatteredCells) {

@@ -9,6 +9,10 @@
 
 namespace wayfind::feedback {
 
+namespace {
+constexpr double kCreepMps = 0.05;  // a limit below this is a stop, and is said so
+}  // namespace
+
 std::string ReasonGist(const std::string& r) {
   std::string g;
   for (char ch : r)
@@ -43,7 +47,9 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   // The nearest hazard ahead, measured from the camera.
   double hazard = 1e9;
   std::string why;
+  double same_as_last = 1e9;  // the nearest hazard of the kind last reported
   auto consider = [&](double d, const std::string& what) {
+    if (what == last_kind_) same_as_last = std::min(same_as_last, d);
     if (d < hazard) {
       hazard = d;
       why = what;
@@ -78,6 +84,13 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   // still counts for hazard_hold_s, nearer by what was driven since.
   const double driven = held_t_ > -1e8 ? std::max(0.0, speed) * std::max(0.0, t - held_t_) : 0.0;
   if (held_m_ < 1e8) held_m_ -= driven;
+  // One thing seen by two detectors ("obstacle", "blocked") keeps the name it was given while
+  // that one sees it within 0.3 m of the nearest, or the last frame's hazard was there.
+  // (Drop-offs, stairs and steep ramps are always named as what they are.)
+  auto solid = [](const std::string& k) { return k == "obstacle" || k == "blocked"; };
+  if (solid(why) && solid(last_kind_) && why != last_kind_ &&
+      (same_as_last <= hazard + 0.3 || std::abs(held_m_ - hazard) <= 0.3))
+    why = last_kind_;
   held_t_ = t;
   if (held_m_ < hazard - 0.3 && t - held_seen_t_ <= p_.hazard_hold_s) {
     hazard = held_m_;
@@ -159,7 +172,14 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
   std::ostringstream o;
   o.precision(2);
   o << std::fixed;
-  if (room <= 0) {
+  // A stop for a hazard holds min_stop_s, and the chair goes again only with go_room_m to
+  // brake in: no STOP -> go -> STOP at the edge of the braking distance.
+  bool stop = room <= 0;
+  if (!stop && stopped_for_hazard_ && (room < p_.go_room_m || t - stop_since_ < p_.min_stop_s))
+    stop = true;
+  if (!stop && room > 0 && std::sqrt(2 * p_.decel_mps2 * room) < kCreepMps) stop = true;
+  if (stop) {
+    if (!stopped_for_hazard_) stop_since_ = t;
     limit = 0;
     o << "stop: " << why << " " << hazard << " m ahead";
   } else {
@@ -200,7 +220,9 @@ WheelchairCommand WheelchairAdvisor::Update(double t, const stack::SceneReport& 
     if (r.free.right && !r.free.left) yaw = -0.5;
     if (r.free.left && r.free.right) yaw = r.free.left_m >= r.free.right_m ? 0.5 : -0.5;
   }
-  last_ = {limit, yaw, limit < 0.05, o.str()};
+  stopped_for_hazard_ = stop;
+  last_kind_ = hazard < 1e8 ? why : std::string();
+  last_ = {limit, yaw, stop, o.str()};
   return last_;
 }
 

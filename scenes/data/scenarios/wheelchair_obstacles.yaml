@@ -8,7 +8,9 @@ walker:
   # changing lanes at about 20 deg so the straight lane ahead never meets a wall.
   waypoints: [[2.0, -0.35, 0], [3.4, -0.35, 0], [5.0, 0.2, 0], [6.3, 0.2, 0], [7.8, -0.4, 0],
               [10.2, -0.4, 0]]
-  goal: goal
+  # Short of the corridor's end wall (x = 11.9) by more than the chair stops from it: its
+  # front 0.45 m ahead of the camera, the camera 0.3 m ahead of the body, 0.35 m margin.
+  goal: {position: [10.6, -0.4, 0]}
   speed: 0.5
 sensors:
   camera: kinect1

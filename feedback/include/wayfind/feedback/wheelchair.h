@@ -41,6 +41,11 @@ struct WheelchairParams {
   /// Against flapping between STOP and go: a hazard missed in a frame or two (or seen 0.3 m
   /// farther) is kept this long, brought nearer by the distance driven.
   double hazard_hold_s = 0.5;
+  /// A stop for a hazard lasts at least min_stop_s (half a second: a person hears one change,
+  /// not a flicker), and the chair goes again only with go_room_m more than the braking
+  /// distance (0.15 m: three times the hazard distance's frame-to-frame noise at 1 m).
+  double min_stop_s = 0.5;
+  double go_room_m = 0.15;
 };
 
 struct WheelchairCommand {
@@ -71,6 +76,9 @@ class WheelchairAdvisor {
   // The nearest hazard of recent frames (from the camera, as of held_t_), seen at held_seen_t_.
   double held_m_ = 1e9, held_t_ = -1e9, held_seen_t_ = -1e9;
   std::string held_why_;
+  std::string last_kind_;  // the hazard the last command named
+  bool stopped_for_hazard_ = false;
+  double stop_since_ = 0;
   // Slow zones along the distance driven (s_, from the camera), kept until passed.
   struct Zone {
     const char* what;
