@@ -204,6 +204,43 @@ TEST_F(RendererTest, ALightCastsAShadowAndShinesOnAGlossyFloor) {
   EXPECT_LT(grey(side, {3.6, 0, 0}), 0.6 * grey(side, {3.6, 0.8, 0})) << "the shadow stays";
 }
 
+TEST_F(RendererTest, WhatMovesCastsAShadowWhereItIsNow) {
+  // The pillar of the test above as a moving body (a person is one): its shadow falls on the
+  // floor behind it, and moves with it.
+  renderer_.Upload(testing::SceneFromYaml(
+      "elements:\n  - type: floor\n    position: [5, 0, 0]\n    size: [12, 6, 0]\n"
+      "    color: [0.6, 0.6, 0.6]\nlights:\n  - position: [2, 0, 2.5]\n"));
+  auto pillar = [](double y) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "elements:\n  - type: box\n    position: [3, %.2f, 0]\n"
+                  "    size: [0.1, 0.1, 1.5]\n",
+                  y);
+    return testing::SceneFromYaml(buf);
+  };
+  const auto k = sensors::Intrinsics::KinectV1();
+  RenderedView view;
+  const Eigen::Isometry3d side = CameraPoseFromBody({0, 0.8, 1.5}, 0, 0.35, 0);
+  auto grey = [&](const Eigen::Vector3d& p_W) {
+    renderer_.Render(side, k, {true, true, false}, view);
+    const Eigen::Vector3d p = side.inverse() * p_W;
+    const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
+    const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
+    const size_t i = static_cast<size_t>(v) * k.width + u;
+    EXPECT_EQ(view.cls[i], static_cast<uint8_t>(scenes::SurfaceClass::kFloor)) << p_W.transpose();
+    return (view.rgb[3 * i] + view.rgb[3 * i + 1] + view.rgb[3 * i + 2]) / 3.0;
+  };
+  const double bare = grey({3.6, 0, 0});
+  const scenes::Scene here = pillar(0.0);
+  renderer_.SetMoving(here.triangles, here.materials);
+  EXPECT_LT(grey({3.6, 0, 0}), 0.6 * bare) << "no shadow behind the moving pillar";
+  const scenes::Scene there = pillar(-0.8);
+  renderer_.SetMoving(there.triangles, there.materials);
+  EXPECT_NEAR(grey({3.6, 0, 0}), bare, 2.0) << "the shadow stayed where the pillar was";
+  // Its shadow now on the ray from the light through (3, -0.8): at x = 3.6, y = -1.28.
+  EXPECT_LT(grey({3.6, -1.28, 0}), 0.6 * grey({3.6, 1.28, 0})) << "nor did it move with it";
+}
+
 TEST_F(RendererTest, SameInputsGiveIdenticalPixels) {
   renderer_.Upload(scenes::LoadScene(scenes::ResolveScene("tour")));
   const auto k = sensors::Intrinsics::KinectV1();

@@ -263,9 +263,11 @@ struct Renderer::Impl {
   GLuint depth_program = 0;
   GLuint vao = 0, vbo = 0;
   GLsizei vertex_count = 0;
-  // What moves (people): drawn after the static scene, not in the lights' shadow maps.
+  // What moves (people): drawn after the static scene, and into the lights' shadow maps
+  // again before the next lit colour image once it has moved.
   GLuint moving_vao = 0, moving_vbo = 0;
   GLsizei moving_count = 0;
+  bool light_maps_stale = false;
   std::vector<Vertex> moving_verts;
   // Offscreen targets: [0] for full views, [1] for depth-only views (the projector, often at
   // another size), so alternating between them never reallocates.
@@ -312,8 +314,13 @@ struct Renderer::Impl {
       SetCamera(depth_program, LightPose(lights[i]), k);
       glBindVertexArray(vao);
       glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+      if (moving_count > 0) {
+        glBindVertexArray(moving_vao);
+        glDrawArrays(GL_TRIANGLES, 0, moving_count);
+      }
     }
     glFinish();
+    light_maps_stale = false;
   }
 
   void SetLights(GLuint prog, const Eigen::Isometry3d& X_WC) {
@@ -419,6 +426,7 @@ struct Renderer::Impl {
       throw std::invalid_argument("render: bad intrinsics: " + err);
     }
     MakeCurrent();
+    if (!depth_only && req.color && !lights.empty() && light_maps_stale) RenderLightMaps();
     cur = &targets[depth_only ? 1 : 0];
     EnsureFbo(*cur, k.width, k.height);
     glBindFramebuffer(GL_FRAMEBUFFER, cur->fbo);
@@ -594,7 +602,9 @@ void Renderer::SetMoving(const std::vector<scenes::Triangle>& triangles,
                static_cast<GLsizeiptr>(impl_->moving_verts.size() * sizeof(Vertex)),
                impl_->moving_verts.data(), GL_STREAM_DRAW);
   BindLayout();
+  const bool had = impl_->moving_count > 0;
   impl_->moving_count = static_cast<GLsizei>(impl_->moving_verts.size());
+  if (had || impl_->moving_count > 0) impl_->light_maps_stale = true;
 }
 
 void Renderer::Render(const Eigen::Isometry3d& X_WC, const sensors::Intrinsics& k,

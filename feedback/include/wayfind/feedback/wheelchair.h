@@ -4,9 +4,10 @@
 // free space. Bumps (the voxel stage's and the grid's bump class), ramps (the ramp plane and
 // the grid's ramp class) and rough ground in the lane are slow zones: the chair brakes to
 // their speed before its front meets them and keeps to it until its rear is past, counted
-// by the distance driven since they were seen (the camera loses them under the chair). A watchdog
-// stops the chair when no valid frame has come for 200 ms. Speeds in m/s, yaw rates in rad/s
-// (positive left), body frame of the chair.
+// by the distance driven since they were seen (the camera loses them under the chair). A
+// stop holds at least 0.5 s and lifts only with room to spare, so STOP and go do not
+// flicker. A watchdog stops the chair when no valid frame has come for 200 ms. Speeds in m/s,
+// yaw rates in rad/s (positive left), distances from the camera along the chair's heading.
 #pragma once
 
 #include <string>
