@@ -238,6 +238,11 @@ int Run(const RunArgs& a) {
     g = ScoreGuidance(sc.scene, res);
     s["guidance"] = GuidanceJson(*g, res, true);
   }
+  std::optional<WheelchairScore> chair;
+  if (opt.user == User::kWheelchair) {
+    chair = ScoreWheelchair(sc.scene, res);
+    s["wheelchair"] = WheelchairJson(*chair);
+  }
   sensors::WriteFileAtomic((fs::path(a.out) / "summary.json").string(), s.dump(2) + "\n");
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=utf-8><title>wayfind run " << sc.name
@@ -311,6 +316,16 @@ int Run(const RunArgs& a) {
                         std::to_string(g->wrong_side) + " wrong sides, " +
                         std::to_string(g->contradictions) + " contradictions\n"
                   : "")
+            << (chair ? "wheelchair: " + std::to_string(chair->command_changes) +
+                            " command changes, " + std::to_string(chair->stop_go_stop_fast) +
+                            " STOP-go-STOP within 0.5 s; " +
+                            std::to_string(chair->bumps_crossed_fast) + " of " +
+                            std::to_string(chair->bumps_crossed) + " bumps crossed fast, " +
+                            std::to_string(chair->ramps_entered_fast) + " of " +
+                            std::to_string(chair->ramps_entered) + " ramps entered fast; " +
+                            std::to_string(chair->slow_downs) + " slow-downs, " +
+                            std::to_string(chair->false_slow_downs) + " false\n"
+                      : "")
             << "report in " << a.out << " (index.html, summary.json, feedback.jsonl"
             << (opt.audio ? ", audio.wav" : "") << ", images/)\n";
   if (opt.audio && !feedback::AudioTrack::espeak_found()) {
