@@ -8,7 +8,7 @@ wayfind_warnings(wayfind_session)
 
 # wayfind_loop: the closed loop (simulator, stack, feedback) and its guidance score against the
 # scene's truth, shared with the scenario tests.
-add_library(wayfind_loop loop.cc guidance.cc)
+add_library(wayfind_loop loop.cc guidance.cc report.cc)
 target_include_directories(wayfind_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_loop PUBLIC wayfind_session wayfind::sim wayfind::stack wayfind::feedback
                                            wayfind::scenes nlohmann_json::nlohmann_json)

@@ -15,35 +15,13 @@
 #include "commands.h"
 #include "guidance.h"
 #include "loop.h"
+#include "report.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/safe_io.h"
 #include "wayfind/sensors/visualize.h"
 
 namespace wayfind::apps {
 namespace {
-
-std::string HtmlEscape(const std::string& in) {
-  std::string o;
-  for (char c : in) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(digits) << v;
-  return o.str();
-}
 
 namespace fs = std::filesystem;
 
@@ -145,8 +123,13 @@ int Run(const RunArgs& a) {
     return 3;
   }
   std::ostream& events = events_file->stream();
+  // A warning, a danger or a wheelchair stop asks for pictures at the next frame.
+  std::string pending;
+  bool chair_stopped = false;
   opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
     std::cout << feedback::CommandLine(t, c) << "\n";
+    if (c.stop && !chair_stopped) pending = "wheelchair STOP: " + c.reason;
+    chair_stopped = c.stop;
     // The wheelchair's feedback is its commands: one JSON line each, as the guide's messages.
     nlohmann::json j = {{"t", std::round(t * 1000) / 1000},
                         {"kind", "wheelchair"},
@@ -158,25 +141,31 @@ int Run(const RunArgs& a) {
   };
   opt.on_message = [&](const feedback::Message& m) {
     std::cout << feedback::ConsoleLine(m) << "\n";
+    if (m.priority != feedback::Priority::kInfo) pending = "\"" + m.text + "\"";
     events << feedback::JsonLine(m) << "\n";
   };
-  // Key moments: the first frame, each new warning or danger, and every 3 s.
-  struct Moment {
-    double t;
-    std::string why, prefix;
-  };
-  std::vector<Moment> moments;
+  // Key moments: the first frame, each warning, danger and wheelchair stop, stairs near,
+  // the stack going blind, and now and then (every 3 s, or a 40th of a long run). At most
+  // 80, at least 0.5 s apart (a run of warnings is one moment).
+  std::vector<ReportMoment> moments;
+  std::vector<FrameStatus> status;
   double last_image_t = -1e9;
+  bool was_valid = true;
+  const double every_s = std::max(3.0, sc.duration_s / 40);
   LoopResult res;
   opt.on_frame = [&](const sensors::RgbdFrame& f, const stack::SceneReport& r,
                      sim::ScenarioRun& run) {
     const double t = run.time_s();
+    status.push_back({t, r.valid});
     std::string why;
+    if (t - last_image_t >= every_s) why = "now and then";
+    if (r.stairs.found && r.stairs.distance_m < 2.0 && t - last_image_t > 1.0) why = "stairs near";
+    if (!pending.empty()) why = pending;
+    if (!r.valid && was_valid) why = "cannot see: " + r.status;
     if (moments.empty()) why = "start";
-    if (t - last_image_t >= 3.0) why = "every 3 s";
-    if (!r.valid) why = "cannot see: " + r.status;
-    if (r.stairs.found && r.stairs.distance_m < 2.0 && t - last_image_t > 1.0) why = "stairs";
-    if (why.empty()) return;
+    was_valid = r.valid;
+    if (why.empty() || t - last_image_t < 0.5 || moments.size() >= 80) return;
+    pending.clear();
     last_image_t = t;
     char name[32];
     std::snprintf(name, sizeof name, "t%06.2f", t);
@@ -244,64 +233,18 @@ int Run(const RunArgs& a) {
     s["wheelchair"] = WheelchairJson(*chair);
   }
   sensors::WriteFileAtomic((fs::path(a.out) / "summary.json").string(), s.dump(2) + "\n");
-  std::ostringstream html;
-  html << "<!doctype html><html><head><meta charset=utf-8><title>wayfind run " << sc.name
-       << "</title><style>body{font-family:sans-serif}img{height:180px;margin:2px}</style></"
-          "head><body>\n"
-       << "<h1>wayfind run: " << sc.name << "</h1>\n<p>" << res.frames << " frames, " << fps
-       << " frames/s, " << warnings << " warnings, " << res.collisions << " collisions, "
-       << res.falls << " falls, goal " << (res.goal_reached ? "reached" : "not reached")
-       << ".</p>\n";
-  if (opt.audio) html << "<audio controls src=\"audio.wav\"></audio>\n";
-  if (g) {
-    html << "<h2>Guidance score</h2>\n<p>Each message about stairs, a ramp, a drop-off, an "
-            "obstacle or a bump, checked against the scene's truth where it was said.</p>\n"
-         << "<table border=1 cellpadding=3><tr><th>hazards in the path</th><th>missed</th>"
-            "<th>told under 1.5 s before</th><th>messages judged</th><th>true</th>"
-            "<th>false alarms</th><th>wrong details</th><th>wrong side</th>"
-            "<th>contradictions</th><th>overlapping speech (s)</th><th>shortest lead (s)</th>"
-            "</tr>\n<tr><td>"
-         << g->hazards.size() << "</td><td>" << g->missed_hazards << "</td><td>" << g->late_hazards
-         << "</td><td>" << g->scored_messages << "</td><td>" << g->true_messages << "</td><td>"
-         << g->false_alarms << "</td><td>" << g->wrong_details << "</td><td>" << g->wrong_side
-         << "</td><td>" << g->contradictions << "</td><td>" << Fixed(g->overlapping_speech_s, 1)
-         << "</td><td>"
-         << (g->lead_time_s_min < 0 ? std::string("none") : Fixed(g->lead_time_s_min, 1))
-         << "</td></tr></table>\n<ul>\n";
-    for (const auto& h : g->hazards) {
-      html << "<li>" << HtmlEscape(h.what) << ": "
-           << (h.missed ? "<b>missed</b>" : "told at " + Fixed(h.t_announced, 2) + " s")
-           << (h.reached ? ", reached at " : ", nearest at ") << Fixed(h.t_reached, 2) << " s"
-           << (h.late ? " (<b>late</b>)" : "")
-           << (h.contradictions ? ", " + std::to_string(h.contradictions) + " contradictions" : "")
-           << "</li>\n";
-    }
-    html << "</ul>\n";
-  }
-  html << "<h2>Feedback</h2><ul>\n";
-  for (size_t i = 0; i < res.messages.size(); ++i) {
-    html << "<li>" << HtmlEscape(feedback::ConsoleLine(res.messages[i]));
-    if (g && i < g->verdicts.size() && g->verdicts[i].verdict != "not_scored") {
-      const auto& v = g->verdicts[i];
-      html << " &mdash; " << (v.verdict == "true" ? "true" : "<b>" + v.verdict + "</b>")
-           << (v.why.empty() ? "" : ": " + HtmlEscape(v.why));
-    }
-    html << "</li>\n";
-  }
-  html << "</ul><h2>Key moments</h2>\n";
-  for (const auto& m : moments) {
-    html << "<h3>" << m.t << " s: " << m.why << "</h3>";
-    // Only the pictures this moment has (no grid or smoothness map when the stack saw no floor).
-    for (const char* k : {"_color", "_depth", "_labels", "_grid", "_smooth"}) {
-      const std::string file = "images/" + m.prefix + k + ".png";
-      std::error_code ec;
-      if (fs::exists(fs::path(a.out) / file, ec))
-        html << "<img src=\"" << file << "\" alt=\"" << m.prefix << k << "\">";
-    }
-    html << "\n";
-  }
-  html << "</body></html>\n";
-  sensors::WriteFileAtomic((fs::path(a.out) / "index.html").string(), html.str());
+  ReportInput report;
+  report.title = sc.name;
+  report.scene = &sc.scene;
+  report.walk = &res;
+  report.guidance = g ? &*g : nullptr;
+  report.wheelchair = chair ? &*chair : nullptr;
+  report.moments = std::move(moments);
+  report.status = std::move(status);
+  report.out_dir = a.out;
+  report.audio = opt.audio;
+  report.frames_per_s = fps;
+  sensors::WriteFileAtomic((fs::path(a.out) / "index.html").string(), RunReportHtml(report));
   std::cout << "\nsummary: " << res.frames << " frames in " << res.wall_s << " s (" << fps
             << " frames/s, stack median " << res.stack_ms_median << " ms), " << res.messages.size()
             << " messages (" << warnings << " warnings), " << res.collisions << " collisions, "

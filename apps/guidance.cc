@@ -351,6 +351,20 @@ double RoomBeside(const scenes::Scene& scene, const Hazard& h, const Body& b, in
 
 }  // namespace
 
+std::vector<HazardOutline> HazardOutlines(const scenes::Scene& scene) {
+  std::vector<HazardOutline> out;
+  for (const Hazard& h : Hazards(scene, {})) {
+    HazardOutline o;
+    o.kind = h.kind;
+    o.what = Describe(h, h.vertical);
+    o.moving = h.mover != nullptr;
+    for (const auto& p : Parts(h))
+      if (!p.empty()) o.parts.push_back(p);
+    if (!o.parts.empty()) out.push_back(std::move(o));
+  }
+  return out;
+}
+
 GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
                             const GuidanceTolerances& tol) {
   GuidanceScore out;

@@ -117,6 +117,16 @@ WheelchairScore ScoreWheelchair(const scenes::Scene& scene, const LoopResult& wa
                                 const feedback::WheelchairParams& advisor = {});
 nlohmann::json WheelchairJson(const WheelchairScore& w);
 
+/// Each hazard of the scene's truth as drawn on a map: its kind ("stairs", "ramp",
+/// "dropoff", "obstacle", "bump"), a description and its footprint in W (a person walking:
+/// where it starts).
+struct HazardOutline {
+  std::string kind, what;
+  std::vector<std::vector<Eigen::Vector2d>> parts;
+  bool moving = false;
+};
+std::vector<HazardOutline> HazardOutlines(const scenes::Scene& scene);
+
 GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
                             const GuidanceTolerances& tol = {});
 

@@ -2,7 +2,12 @@
 // hazards placed by hand, with messages whose claims are true, wrong or about nothing.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
 #include "guidance.h"
+#include "report.h"
 
 namespace wayfind::apps {
 namespace {
@@ -249,6 +254,89 @@ TEST(GuidanceScore, LayoutMessagesAreJudgedFromTheWalls) {
   EXPECT_EQ(g.true_messages, 2);
   EXPECT_EQ(g.wrong_side, 2);
   EXPECT_EQ(g.false_alarms, 2);
+}
+
+// The report of a walk past stairs with two messages, and of a wheelchair's commands: the map
+// and the timeline are described for a screen reader, each message is drawn where it was
+// said with its text, every picture shown exists and has its caption and alt text.
+TEST(RunReport, MapTimelineAndPicturesAreDescribedAndComplete) {
+  scenes::Scene scene;
+  scene.name = "analytic";
+  Wall(scene, 1.0, 0, 8);
+  Wall(scene, -1.0, 0, 8);
+  scene.truth.stairs.push_back(StairsDown(5.0, 5));
+  LoopResult r = StraightWalk(6);
+  r.frames = 60;
+  Say(r, 1.0, MessageKind::kStairs, "Stairs going down, 5 steps, 4 metres ahead.",
+      Claim{4.0, 5, -1, 0});
+  Say(r, 2.0, MessageKind::kPath, "Way open <ahead> & clear.", {});
+  r.messages[1].priority = Priority::kInfo;
+  for (int i = 0; i < 60; ++i)
+    r.commands.push_back({i * 0.1, i >= 30 && i < 40 ? 0.0 : 0.5, i >= 30 && i < 40,
+                          i >= 30 && i < 40 ? "stop: drop-off 0.80 m ahead" : "ok"});
+  const GuidanceScore g = ScoreGuidance(scene, r);
+  const WheelchairScore w = ScoreWheelchair(scene, r);
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "report";
+  std::filesystem::create_directories(dir / "images");
+  std::ofstream(dir / "images" / "t001.00_depth.png") << "png";
+  ReportInput in;
+  in.title = "analytic walk";
+  in.scene = &scene;
+  in.walk = &r;
+  in.guidance = &g;
+  in.wheelchair = &w;
+  in.moments = {{1.0, "\"Stairs going down\"", "t001.00"}};
+  for (int i = 0; i < 60; ++i) in.status.push_back({i * 0.1, i < 50 || i > 52});
+  in.out_dir = dir.string();
+  const std::string html = RunReportHtml(in);
+  // Two pictures described for a screen reader.
+  const std::regex svg(
+      R"(<svg[^>]*role="img"[^>]*>\s*<title[^>]*>([^<]+)</title>\s*<desc[^>]*>([^<]+)</desc>)");
+  std::vector<std::string> titles, descs;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), svg); it != std::sregex_iterator();
+       ++it) {
+    titles.push_back((*it)[1]);
+    descs.push_back((*it)[2]);
+  }
+  ASSERT_EQ(titles.size(), 2u) << html.substr(0, 2000);
+  EXPECT_NE(titles[0].find("Map of analytic"), std::string::npos);
+  EXPECT_NE(descs[0].find("stairs down, 5 steps"), std::string::npos) << descs[0];
+  EXPECT_NE(descs[0].find("2 messages"), std::string::npos) << descs[0];
+  EXPECT_NE(descs[1].find("3 frames in which the stack could not see"), std::string::npos)
+      << descs[1];
+  // Each message on the map where it was said, and on the timeline; its text escaped.
+  EXPECT_EQ(html.find("<ahead>"), std::string::npos);
+  auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = 0; (at = html.find(what, at)) != std::string::npos; ++at) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("r=\"5\" fill=\"#2a6fdb\" stroke=\"#ffffff\" stroke-width=\"1\"><title>2.00 s: "
+                  "Way open &lt;ahead&gt; &amp; clear."),
+            1u);                                                        // on the map, as news
+  EXPECT_EQ(count("2.00 s: Way open &lt;ahead&gt; &amp; clear."), 2u);  // and on the timeline
+  EXPECT_EQ(count("Way open &lt;ahead&gt; &amp; clear."), 3u);          // and in the list
+  // The wheelchair: the stop on the map, and the commands as they changed (ok, STOP, ok).
+  EXPECT_NE(html.find("STOP, stop: drop-off"), std::string::npos);
+  size_t items = 0;
+  const size_t list = html.find("<h2>Wheelchair commands</h2>");
+  ASSERT_NE(list, std::string::npos);
+  const size_t end = html.find("</ul>", list);
+  for (size_t at = list; (at = html.find("<li>", at)) != std::string::npos && at < end; ++at)
+    ++items;
+  EXPECT_EQ(items, 3u);
+  // Pictures: only those that exist, each with alt text and a caption; the legend is there.
+  const std::regex img(R"re(<img src="([^"]+)" alt="([^"]+)"><figcaption>([^<]+)</figcaption>)re");
+  int shown = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator();
+       ++it) {
+    ++shown;
+    EXPECT_TRUE(std::filesystem::exists(dir / (*it)[1].str())) << (*it)[1];
+    EXPECT_NE((*it)[2].str().find("Depth"), std::string::npos);
+  }
+  EXPECT_EQ(shown, 1);
+  EXPECT_EQ(html.find("_color.png"), std::string::npos);
+  EXPECT_NE(html.find("class=legend"), std::string::npos);
 }
 
 }  // namespace
