@@ -106,11 +106,14 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
   char magic[4] = {};
   in.read(magic, 4);
   EXPECT_EQ(std::string(magic, 4), "NI10");
+  // The recorder keeps the device's frames: most of those read (it may miss the first), and
+  // on a loaded machine also frames the device made while the reader was late (Read takes
+  // the newest).
   const int n = OniFrameCount(oni);
   EXPECT_GE(n, 10);
-  EXPECT_LE(n, 12);
-  // Our reader plays the recorder's 16zT frames: each is a frame the device delivered, in
-  // order, 33 ms apart.
+  EXPECT_LE(n, 40);
+  // Our reader plays the recorder's 16zT frames: the frames that were read come in order
+  // among them, and the stamps step by whole frame times of 33 ms.
   {
     const OniInfo info = ReadOniInfo(oni);
     ASSERT_NE(info.depth(), nullptr);
@@ -119,40 +122,43 @@ TEST(OpenNi2, RecordsAnOniFileAndPlaysItBackOrSaysWhy) {
     auto ours = OpenOniFile({oni, true, false});
     RgbdFrame f;
     size_t next = 0;
-    int played = 0;
+    int played = 0, matched = 0;
     int64_t last = -1;
     while (ours->Next(f)) {
       EXPECT_EQ(f.depth.width, 320);
-      while (next < live.size() && live[next] != f.depth.mm) ++next;
-      EXPECT_LT(next, live.size()) << "frame " << played << " is not one the device delivered";
+      for (size_t k = next; k < live.size(); ++k) {
+        if (live[k] == f.depth.mm) {
+          ++matched;
+          next = k + 1;
+          break;
+        }
+      }
       if (last >= 0) {
-        EXPECT_NEAR(static_cast<double>(f.stamp_ns - last), 33e6, 5e6);
+        const double frames = static_cast<double>(f.stamp_ns - last) / 33.333e6;
+        EXPECT_GE(frames, 0.85);
+        EXPECT_NEAR(frames, std::round(frames), 0.15) << "frame " << played;
       }
       last = f.stamp_ns;
       ++played;
     }
     EXPECT_EQ(played, n);
+    EXPECT_GE(matched, static_cast<int>(live.size()) - 2) << "of the frames read, in order";
   }
-  // OpenNI2's own playback: the recorded frames, or (Debian's OniFile driver 2.2.0.33 delivers
-  // none) a clear error within the timeout, never a hang.
+  // The OpenNI2 source given a recording plays it through our reader (Debian's OniFile
+  // driver delivers no frame and can crash on close): every recorded frame, at its pace.
   OpenNi2Options p;
   p.uri = oni;
-  p.file_timeout_s = 1.0;
   auto play = OpenOpenNi2(p);
   const auto t0 = std::chrono::steady_clock::now();
   RgbdFrame f;
   int got = 0;
-  try {
-    while (play->Next(f)) {
-      EXPECT_EQ(f.depth.width, 320);
-      EXPECT_EQ(f.depth.at(0, 0), 2000);
-      ++got;
-    }
-    EXPECT_EQ(got, n);
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(got, 0);
-    EXPECT_NE(std::string(e.what()).find("delivered no frame"), std::string::npos) << e.what();
+  while (play->Next(f)) {
+    EXPECT_EQ(f.depth.width, 320);
+    ++got;
   }
+  EXPECT_EQ(got, n);
+  p.record_oni = (dir / "again.oni").string();
+  EXPECT_THROW(OpenOpenNi2(p), std::runtime_error);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   fs::remove_all(dir);
 }

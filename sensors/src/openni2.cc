@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "wayfind/sensors/oni_file.h"
+
 namespace wayfind::sensors {
 namespace {
 namespace fs = std::filesystem;
@@ -303,6 +305,14 @@ std::vector<std::string> ListOpenNi2Devices() {
 }
 
 std::unique_ptr<RgbdSource> OpenOpenNi2(const OpenNi2Options& options) {
+  // A recording plays through our own reader (oni_file.h), at its recorded pace: Debian's
+  // OniFile driver (2.2.0.33) delivers no frame, and its player thread can crash the program
+  // when the recording is closed.
+  if (IsFile(options.uri)) {
+    if (!options.record_oni.empty())
+      throw std::runtime_error("cannot record " + options.uri + " again: it is a recording");
+    return OpenOniFile({options.uri, options.color, true});
+  }
   return std::make_unique<OpenNi2Source>(options);
 }
 

@@ -39,7 +39,9 @@ bool OpenNi2Built();
 /// URIs of the connected devices (empty when none, or when built without OpenNI2).
 std::vector<std::string> ListOpenNi2Devices();
 
-/// Opens a device or recording. Throws std::runtime_error with a message for the user:
+/// Opens a device or recording (a recording plays through our reader, oni_file.h, at its
+/// recorded pace: Debian's OniFile driver delivers no frame and can crash when closed).
+/// Throws std::runtime_error with a message for the user:
 /// built without OpenNI2, no device connected, cannot open the URI or file, no depth stream.
 std::unique_ptr<RgbdSource> OpenOpenNi2(const OpenNi2Options& options);
 
