@@ -6,8 +6,8 @@ target_include_directories(wayfind_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_session PUBLIC wayfind::stack wayfind::feedback wayfind::sensors)
 wayfind_warnings(wayfind_session)
 
-# wayfind_loop: the closed loop (simulator, stack, feedback) and its guidance score against the
-# scene's truth, shared with the scenario tests.
+# wayfind_loop: the closed loop (simulator, stack, feedback), its guidance and wheelchair
+# scores against the scene's truth (shared with the scenario tests), and run's HTML report.
 add_library(wayfind_loop loop.cc guidance.cc report.cc)
 target_include_directories(wayfind_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wayfind_loop PUBLIC wayfind_session wayfind::sim wayfind::stack wayfind::feedback
