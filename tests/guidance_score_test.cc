@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "guidance.h"
 #include "report.h"
@@ -289,14 +288,22 @@ TEST(RunReport, MapTimelineAndPicturesAreDescribedAndComplete) {
   for (int i = 0; i < 60; ++i) in.status.push_back({i * 0.1, i < 50 || i > 52});
   in.out_dir = dir.string();
   const std::string html = RunReportHtml(in);
-  // Two pictures described for a screen reader.
-  const std::regex svg(
-      R"(<svg[^>]*role="img"[^>]*>\s*<title[^>]*>([^<]+)</title>\s*<desc[^>]*>([^<]+)</desc>)");
+  // Two pictures described for a screen reader. (Parsed by hand: GCC 12 warns falsely inside
+  // std::regex under the sanitizers.)
+  auto between = [&](size_t from, const std::string& open, const std::string& close, size_t* end) {
+    const size_t a = html.find(open, from);
+    if (a == std::string::npos) return std::string();
+    const size_t b = html.find('>', a) + 1, c = html.find(close, b);
+    if (end) *end = c;
+    return html.substr(b, c - b);
+  };
   std::vector<std::string> titles, descs;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), svg); it != std::sregex_iterator();
-       ++it) {
-    titles.push_back((*it)[1]);
-    descs.push_back((*it)[2]);
+  for (size_t at = 0; (at = html.find("<svg", at)) != std::string::npos; ++at) {
+    const size_t tag_end = html.find('>', at);
+    EXPECT_NE(html.substr(at, tag_end - at).find("role=\"img\""), std::string::npos);
+    size_t e = 0;
+    titles.push_back(between(at, "<title", "</title>", &e));
+    descs.push_back(between(e, "<desc", "</desc>", nullptr));
   }
   ASSERT_EQ(titles.size(), 2u) << html.substr(0, 2000);
   EXPECT_NE(titles[0].find("Map of analytic"), std::string::npos);
@@ -326,13 +333,17 @@ TEST(RunReport, MapTimelineAndPicturesAreDescribedAndComplete) {
     ++items;
   EXPECT_EQ(items, 3u);
   // Pictures: only those that exist, each with alt text and a caption; the legend is there.
-  const std::regex img(R"re(<img src="([^"]+)" alt="([^"]+)"><figcaption>([^<]+)</figcaption>)re");
   int shown = 0;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator();
-       ++it) {
+  for (size_t at = 0; (at = html.find("<img src=\"", at)) != std::string::npos; ++at) {
     ++shown;
-    EXPECT_TRUE(std::filesystem::exists(dir / (*it)[1].str())) << (*it)[1];
-    EXPECT_NE((*it)[2].str().find("Depth"), std::string::npos);
+    const size_t src = at + 10, src_end = html.find('"', src);
+    const std::string file = html.substr(src, src_end - src);
+    EXPECT_TRUE(std::filesystem::exists(dir / file)) << file;
+    const size_t alt = html.find(" alt=\"", src_end);
+    ASSERT_EQ(alt, src_end + 1) << "no alt text";
+    EXPECT_NE(html.substr(alt, 40).find("Depth"), std::string::npos);
+    const size_t img_end = html.find('>', alt);
+    EXPECT_EQ(html.compare(img_end + 1, 12, "<figcaption>"), 0) << "no caption";
   }
   EXPECT_EQ(shown, 1);
   EXPECT_EQ(html.find("_color.png"), std::string::npos);
