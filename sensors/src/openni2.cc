@@ -75,8 +75,6 @@ class OpenNi2Source final : public RgbdSource {
   explicit OpenNi2Source(const OpenNi2Options& o) : opt_(o) {
     Initialise();
     std::string uri = o.uri == "openni" ? "" : o.uri;
-    is_file_ = IsFile(uri);
-    if (is_file_ && !fs::exists(uri)) throw std::runtime_error("no such recording: " + uri);
     if (uri.empty()) {
       const auto list = Cameras();
       if (list.empty()) {
@@ -98,8 +96,7 @@ class OpenNi2Source final : public RgbdSource {
       throw std::runtime_error("OpenNI2 device '" + uri + "' has no depth stream");
     }
     openni::VideoMode mode;
-    if (!is_file_ &&
-        ChooseMode(depth_.getSensorInfo(), o.width, o.height, o.fps, IsDepthFormat, mode)) {
+    if (ChooseMode(depth_.getSensorInfo(), o.width, o.height, o.fps, IsDepthFormat, mode)) {
       depth_.setVideoMode(mode);
     }
     if (depth_.isPropertySupported(openni::STREAM_PROPERTY_MIRRORING))
@@ -109,8 +106,7 @@ class OpenNi2Source final : public RgbdSource {
       has_color_ = true;
       const auto dm = depth_.getVideoMode();
       openni::VideoMode cm;
-      if (!is_file_ &&
-          ChooseMode(
+      if (ChooseMode(
               color_.getSensorInfo(), dm.getResolutionX(), dm.getResolutionY(), dm.getFps(),
               [](openni::PixelFormat f) { return f == openni::PIXEL_FORMAT_RGB888; }, cm)) {
         color_.setVideoMode(cm);
@@ -123,13 +119,6 @@ class OpenNi2Source final : public RgbdSource {
         registered_ = true;
       }
       device_.setDepthColorSyncEnabled(true);
-    }
-    if (auto* pc = device_.getPlaybackControl()) {
-      // Frames at the recorded pace, once. (Speed -1, one frame per read, blocks for ever in
-      // readFrame with Debian's OniFile driver 2.2.0.33.)
-      pc->setRepeatEnabled(false);
-      pc->setSpeed(1.0f);
-      file_frames_ = pc->getNumberOfFrames(depth_);
     }
     if (depth_.start() != openni::STATUS_OK) {
       Close();
@@ -176,20 +165,12 @@ class OpenNi2Source final : public RgbdSource {
   }
 
   ReadStatus Read(RgbdFrame& frame, double timeout_s) override {
-    if (is_file_ && file_frames_ >= 0 && read_ >= static_cast<uint64_t>(file_frames_))
-      return ReadStatus::kEnd;
-    const double wait_s = is_file_ ? opt_.file_timeout_s : timeout_s;
     openni::VideoStream* streams[] = {&depth_};
     int ready = -1;
     if (openni::OpenNI::waitForAnyStream(streams, 1, &ready,
-                                         std::max(1, static_cast<int>(wait_s * 1000))) !=
-        openni::STATUS_OK) {
-      if (!is_file_) return ReadStatus::kTimeout;
-      if (read_ > 0) return ReadStatus::kEnd;
-      throw std::runtime_error("the recording " + uri_ + " delivered no frame in " +
-                               std::to_string(opt_.file_timeout_s) + " s (its index lists " +
-                               std::to_string(file_frames_) + " frames)");
-    }
+                                         std::max(1, static_cast<int>(timeout_s * 1000))) !=
+        openni::STATUS_OK)
+      return ReadStatus::kTimeout;
     if (depth_.readFrame(&dframe_) != openni::STATUS_OK || !dframe_.isValid())
       return ReadStatus::kTimeout;
     CopyDepth(frame);
@@ -209,8 +190,8 @@ class OpenNi2Source final : public RgbdSource {
   Intrinsics intrinsics() const override { return k_; }
 
   std::string description() const override {
-    std::string d = (is_file_ ? "OpenNI2 recording " : "OpenNI2 device ") + uri_ + ", " +
-                    std::to_string(k_.width) + "x" + std::to_string(k_.height) + " depth";
+    std::string d = "OpenNI2 device " + uri_ + ", " + std::to_string(k_.width) + "x" +
+                    std::to_string(k_.height) + " depth";
     if (has_color_) d += registered_ ? " + colour (registered)" : " + colour (not registered)";
     if (fov_assumed_) d += ", field of view not reported: Kinect v1 assumed";
     return d;
@@ -279,7 +260,7 @@ class OpenNi2Source final : public RgbdSource {
 
   OpenNi2Options opt_;
   std::string uri_;
-  bool is_file_ = false, has_color_ = false, registered_ = false, fov_assumed_ = false;
+  bool has_color_ = false, registered_ = false, fov_assumed_ = false;
   bool recording_ = false;
   std::string record_tmp_;
   openni::Device device_;
@@ -287,7 +268,6 @@ class OpenNi2Source final : public RgbdSource {
   openni::VideoFrameRef dframe_, cframe_;
   openni::Recorder recorder_;
   Intrinsics k_;
-  int file_frames_ = -1;
   uint64_t read_ = 0;
   uint64_t first_ts_ = 0;
   bool have_first_ = false;

@@ -29,8 +29,6 @@ struct OpenNi2Options {
   int width = 640, height = 480, fps = 30;  // preferred depth mode (the closest is chosen)
   /// When not empty, an .oni recording of the streams is written there while reading.
   std::string record_oni;
-  /// A recording that delivers no frame for this long is reported as broken.
-  double file_timeout_s = 2.0;
 };
 
 /// True when this build has the OpenNI2 backend.
