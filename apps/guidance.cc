@@ -671,9 +671,6 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
   return out;
 }
 
-namespace {
-
-// The walker's pose sample nearest time t (trajectory in time order, not empty).
 const PoseSample& PoseAt(const std::vector<PoseSample>& tr, double t) {
   auto it = std::lower_bound(tr.begin(), tr.end(), t,
                              [](const PoseSample& p, double v) { return p.t < v; });
@@ -682,13 +679,10 @@ const PoseSample& PoseAt(const std::vector<PoseSample>& tr, double t) {
   return *it;
 }
 
-// Speed over the 0.3 s about t (along the ground, climb included).
 double SpeedAt(const std::vector<PoseSample>& tr, double t) {
   const PoseSample &a = PoseAt(tr, t - 0.15), &b = PoseAt(tr, t + 0.15);
   return b.t > a.t ? (b.position_W - a.position_W).norm() / (b.t - a.t) : 0.0;
 }
-
-}  // namespace
 
 WheelchairScore ScoreWheelchair(const scenes::Scene& scene, const LoopResult& walk,
                                 const feedback::WheelchairParams& advisor) {

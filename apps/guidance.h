@@ -117,6 +117,11 @@ WheelchairScore ScoreWheelchair(const scenes::Scene& scene, const LoopResult& wa
                                 const feedback::WheelchairParams& advisor = {});
 nlohmann::json WheelchairJson(const WheelchairScore& w);
 
+/// The walk's pose sample nearest time t (trajectory in time order, not empty).
+const PoseSample& PoseAt(const std::vector<PoseSample>& trajectory, double t);
+/// The walker's speed over the 0.3 s about t (m/s, along the ground, climb included).
+double SpeedAt(const std::vector<PoseSample>& trajectory, double t);
+
 /// Each hazard of the scene's truth as drawn on a map: its kind ("stairs", "ramp",
 /// "dropoff", "obstacle", "bump"), a description and its footprint in W (a person walking:
 /// where it starts).

@@ -74,14 +74,6 @@ struct View {
   double Y(double y) const { return pad + (y1 - y) * scale; }
 };
 
-// The message's place in the walk: the trajectory sample at its time.
-const PoseSample* SampleAt(const std::vector<PoseSample>& tr, double t) {
-  if (tr.empty()) return nullptr;
-  auto it = std::lower_bound(tr.begin(), tr.end(), t,
-                             [](const PoseSample& p, double v) { return p.t < v; });
-  return it == tr.end() ? &tr.back() : &*it;
-}
-
 }  // namespace
 
 std::string EscapeHtml(const std::string& in) {
@@ -211,12 +203,11 @@ std::string MapSvg(const ReportInput& in) {
   // The wheelchair's stops where each began.
   bool stopped = false;
   for (const auto& c : walk.commands) {
-    if (c.stop && !stopped) {
-      if (const PoseSample* ps = SampleAt(walk.trajectory, c.t)) {
-        o << "<rect x=\"" << v.X(ps->position_W.x()) - 4 << "\" y=\"" << v.Y(ps->position_W.y()) - 4
-          << "\" width=\"8\" height=\"8\" fill=\"#d62020\"><title>" << Fixed(c.t, 2) << " s: STOP, "
-          << EscapeHtml(c.reason) << "</title></rect>\n";
-      }
+    if (c.stop && !stopped && !walk.trajectory.empty()) {
+      const PoseSample& ps = PoseAt(walk.trajectory, c.t);
+      o << "<rect x=\"" << v.X(ps.position_W.x()) - 4 << "\" y=\"" << v.Y(ps.position_W.y()) - 4
+        << "\" width=\"8\" height=\"8\" fill=\"#d62020\"><title>" << Fixed(c.t, 2) << " s: STOP, "
+        << EscapeHtml(c.reason) << "</title></rect>\n";
     }
     stopped = c.stop;
   }
@@ -233,13 +224,9 @@ std::string TimelineSvg(const ReportInput& in) {
                 kStatusY = 175, kAxisY = 200, kH = 215;
   double vmax = 0.5;
   std::vector<std::pair<double, double>> speed;  // t, m/s over 0.3 s
-  const auto& tr = walk.trajectory;
-  for (size_t i = 0, j = 0; i < tr.size(); ++i) {
-    while (j + 1 < tr.size() && tr[j + 1].t < tr[i].t + 0.3) ++j;
-    if (j <= i) continue;
-    const double s = (tr[j].position_W - tr[i].position_W).norm() / (tr[j].t - tr[i].t);
-    speed.emplace_back((tr[i].t + tr[j].t) / 2, s);
-    vmax = std::max(vmax, s);
+  for (const auto& p : walk.trajectory) {
+    speed.emplace_back(p.t, SpeedAt(walk.trajectory, p.t));
+    vmax = std::max(vmax, speed.back().second);
   }
   vmax = std::ceil(vmax * 2) / 2;
   auto X = [&](double t) { return kLeft + (kW - kLeft - kRight) * t / t1; };
