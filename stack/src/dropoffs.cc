@@ -29,13 +29,15 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   }
   // Ground below the floor's level beyond where the floor ends (`edge`).
   below_z_.clear();
-  double edge = 0;
+  double edge = 0;  // right here when the floor underfoot is out of view
   if (!floor_x_.empty()) {
     const size_t k = floor_x_.size() * 98 / 100;
     std::nth_element(floor_x_.begin(), floor_x_.begin() + k, floor_x_.end());
     edge = floor_x_[k];
-    // A ramp going down from where the floor ends leads to the lower ground: no drop.
-    if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < edge + 0.5) return;
+  }
+  // A ramp going down from where the floor ends leads to the lower ground: no drop.
+  if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < edge + 0.5) return;
+  if (!floor_x_.empty()) {
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m ||
@@ -47,8 +49,6 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   } else if (r.floor_assumed) {
     // The floor one stands on is out of view, yet ground far below it is in view: the edge
     // may be anywhere up to the floor's first visible point, so it is reported right here.
-    // Unless a ramp goes down from here: the lower ground is where it leads (as above).
-    if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < 0.5) return;
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m || q.x() <= 0 ||
