@@ -33,6 +33,7 @@ struct LiveArgs {
   bool no_color = false;
   std::string belt;
   int belt_baud = 115200;
+  std::string audio = "default";
   StackArgs stack;
 };
 
@@ -85,12 +86,18 @@ int Run(const LiveArgs& a, bool record_only) {
       return 3;
     }
   }
+  if (a.user != "guide" && a.audio != "default" && a.audio != "none") {
+    std::cerr << "error: --audio is for the pedestrian guide (--user guide)\n";
+    return 2;
+  }
   if (!a.belt.empty() && a.user != "guide") {
     std::cerr << "error: --belt is for the pedestrian guide (--user guide)\n";
     return 2;
   }
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, a.belt_baud, belt)) return 3;
+  std::unique_ptr<feedback::AudioOut> audio;
+  if (!record_only && a.user == "guide" && !OpenAudio(a.audio, audio)) return 3;
   std::cout << "camera: " << camera->description() << "\n"
             << "attitude: " << (imu ? imu->description() : "none (tilt from the floor plane)")
             << "\n";
@@ -114,6 +121,7 @@ int Run(const LiveArgs& a, bool record_only) {
   o.max_duration_s = a.duration;
   o.record = writer.get();
   o.belt = belt.get();
+  o.audio = audio.get();
   o.stop = &g_stop;
   o.print = [](const std::string& s) { std::cout << s << std::endl; };
   g_stop = false;
@@ -130,6 +138,14 @@ int Run(const LiveArgs& a, bool record_only) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   camera.reset();  // finishes an .oni recording
+  if (audio) {
+    try {
+      audio->Close();  // lets the last sentence end
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      code = 3;
+    }
+  }
   if (writer) {
     try {
       writer->Close();
@@ -177,6 +193,7 @@ void RegisterLive(CLI::App& app) {
   cmd->add_option("--user", live.user, "guide or wheelchair")->capture_default_str();
   cmd->add_option("--record", live.record, "Also write what was seen to this folder");
   AddBeltOption(cmd, live.belt);
+  AddAudioOption(cmd, live.audio, " (the pedestrian guide; the wheelchair has none)");
   cmd->add_option("--belt-baud", live.belt_baud, "Serial baud rate of the belt")
       ->capture_default_str();
   cmd->add_option("--camera-height", live.camera_height,

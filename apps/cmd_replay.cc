@@ -1,8 +1,10 @@
 // wayfind replay: the stack and the feedback on a recorded sequence (TUM layout: ours from
 // `wayfind dataset` / `record`, or a public TUM sequence), printing the feedback as it happens.
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "commands.h"
 #include "eval.h"
@@ -23,6 +25,7 @@ struct ReplayArgs {
   double camera_height = 0;
   bool no_imu = false;
   std::string belt;
+  std::string audio = "none";
   StackArgs stack;
   std::string depth_format = "depth";
 };
@@ -44,6 +47,17 @@ int Run(const ReplayArgs& a) {
   }
   std::unique_ptr<feedback::BeltLink> belt;
   if (!OpenBelt(a.belt, 115200, belt)) return 3;
+  if (a.user != "guide" && a.audio != "none") {
+    std::cerr << "error: --audio is for the pedestrian guide (--user guide)\n";
+    return 2;
+  }
+  std::unique_ptr<feedback::AudioOut> audio;
+  if (!OpenAudio(a.audio, audio)) return 3;
+  // A sound device hears the sequence at its recorded pace; a file takes every sound at
+  // its recorded time, so it needs no waiting.
+  const bool paced = audio && !feedback::IsAudioFile(a.audio);
+  const auto wall0 = std::chrono::steady_clock::now();
+  double first_t = -1;
   SessionOptions so;
   if (!LoadStackArgs(a.stack, so.stack)) return 1;
   // A recorded scenario knows the camera's height (as eval uses it); otherwise the stack
@@ -69,6 +83,8 @@ int Run(const ReplayArgs& a) {
     }
     FeedAttitude(imu, f.stamp_ns, ii, session);
     const double t = f.stamp_ns * 1e-9;
+    if (first_t < 0) first_t = t;
+    if (paced) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(t - first_t));
     const Session::Output& out = session.Frame(t, f);
     ++frames;
     valid += out.report->valid;
@@ -77,10 +93,20 @@ int Run(const ReplayArgs& a) {
     } else {
       feedback::GuideOutput g = out.guide;
       if (belt) belt->Deliver(t, g);
+      if (audio) audio->Deliver(t, g);
       for (const auto& m : g.speech) std::cout << feedback::ConsoleLine(m) << "\n";
     }
   }
   if (belt) belt->Off(static_cast<double>(f.stamp_ns) * 1e-9);
+  if (audio) {
+    try {
+      audio->Close();
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 3;
+    }
+    if (!audio->ok()) std::cout << "audio: " << audio->status() << "\n";
+  }
   std::cout << "replayed " << frames << " frames of " << a.dir << " (" << valid
             << " the stack could see)\n";
   return frames > 0 ? 0 : 1;
@@ -101,6 +127,9 @@ void RegisterReplay(CLI::App& app) {
   AddStackOptions(cmd, args.stack);
   AddDepthFormatOption(cmd, args.depth_format);
   AddBeltOption(cmd, args.belt);
+  AddAudioOption(cmd, args.audio,
+                 "; a device plays the sequence at its recorded pace, a file takes each sound "
+                 "at its recorded time");
   cmd->callback([] { SetExitCode(Run(args)); });
 }
 

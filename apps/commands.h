@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "wayfind/feedback/audio_out.h"
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/sensors/frames.h"
 #include "wayfind/stack/params.h"
@@ -30,6 +31,13 @@ void AddBeltOption(CLI::App* cmd, std::string& path);
 /// Opens the belt at `path` into `belt` (nothing when `path` is empty). On failure prints
 /// "error: <why>" and returns false; the caller exits 3.
 bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltLink>& belt);
+
+/// --audio TARGET on `cmd` (audio_out.h); `what` ends the help text.
+void AddAudioOption(CLI::App* cmd, std::string& target, const std::string& what);
+/// Opens `target` into `audio` and prints what plays where. A sound device that cannot be
+/// opened is said once and leaves `audio` empty (the session goes on without sound). A
+/// file that cannot be written prints "error: <why>" and returns false; the caller exits 3.
+bool OpenAudio(const std::string& target, std::unique_ptr<feedback::AudioOut>& audio);
 
 /// The stack's parameters as run, live, replay, eval, detect and sweep take them.
 struct StackArgs {

@@ -25,6 +25,7 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
   so.imu_max_age_s = o.imu_max_age_s;
   Session session(so);
   bool imu_reported_lost = false;
+  bool audio_lost = false;
   std::vector<double> stack_ms;
   sensors::RgbdFrame frame;
   // What the session says: the guide's messages, or each change of the wheelchair's command.
@@ -38,6 +39,13 @@ LiveResult RunLive(sensors::RgbdSource& camera, sensors::ImuSource* imu, const L
     }
     feedback::GuideOutput g = out.guide;
     if (o.belt) o.belt->Deliver(now_s(), g);
+    if (o.audio) {
+      o.audio->Deliver(t, g);
+      if (!audio_lost && !o.audio->ok()) {
+        audio_lost = true;
+        print("audio: " + o.audio->status() + "; going on without sound");
+      }
+    }
     for (const auto& m : g.speech) {
       res.messages.push_back(m);
       print(feedback::ConsoleLine(m));

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "session.h"
+#include "wayfind/feedback/audio_out.h"
 #include "wayfind/feedback/guide.h"
 #include "wayfind/feedback/sinks.h"
 #include "wayfind/feedback/wheelchair.h"
@@ -29,6 +30,7 @@ struct LiveOptions {
   double max_duration_s = -1;            // stop after this long (-1 = no limit)
   sensors::TumWriter* record = nullptr;  // where to write what was seen, if anywhere
   feedback::BeltLink* belt = nullptr;    // the guide's belt patterns go here, if anywhere
+  feedback::AudioOut* audio = nullptr;   // the guide's speech and beeps go here, if anywhere
   const std::atomic<bool>* stop = nullptr;        // set from a signal handler to end the session
   std::function<void(const std::string&)> print;  // console lines as they happen
 };

@@ -163,6 +163,32 @@ bool OpenBelt(const std::string& path, int baud, std::unique_ptr<feedback::BeltL
   return true;
 }
 
+void AddAudioOption(CLI::App* cmd, std::string& target, const std::string& what) {
+  cmd->add_option("--audio", target,
+                  "Where the guide's speech and beeps go: default (the machine's sound), none, "
+                  "an ALSA device (hw:1,0, plughw:CARD=Headset, null) or FILE.wav" +
+                      what)
+      ->capture_default_str();
+}
+
+bool OpenAudio(const std::string& target, std::unique_ptr<feedback::AudioOut>& audio) {
+  if (target.empty() || target == "none") return true;
+  try {
+    audio = std::make_unique<feedback::AudioOut>(target);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  if (audio->ok()) {
+    std::cout << "audio: " << audio->status() << "\n";
+  } else {
+    std::cout << "audio: " << audio->status()
+              << "; going on without sound (the console and the belt still work)\n";
+    audio.reset();
+  }
+  return true;
+}
+
 void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
                    double fps) {
   static const bool tty = isatty(2);

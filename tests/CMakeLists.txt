@@ -44,7 +44,8 @@ wayfind_unit_test(stack_stages_test stack_stages_test.cc)
 target_link_libraries(stack_stages_test PRIVATE wayfind::stack)
 target_include_directories(stack_stages_test PRIVATE ${PROJECT_SOURCE_DIR}/stack/src)
 
-wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc feedback_belt_test.cc)
+wayfind_unit_test(feedback_test feedback_test.cc feedback_guide_test.cc feedback_belt_test.cc
+                  feedback_audio_test.cc)
 target_link_libraries(feedback_test PRIVATE wayfind::feedback)
 
 wayfind_unit_test(sim_test sim_renderer_test.cc sim_noise_test.cc sim_imu_test.cc sim_world_test.cc

@@ -16,6 +16,11 @@ echo "$out" | grep -q "replayed 10 frames" || { echo "replay: $out" >&2; exit 1;
 out=$("$wf" live --camera "$work/session" --user wheelchair)
 echo "$out" | grep -q "wheelchair: STOP" || { echo "live: $out" >&2; exit 1; }
 echo "$out" | grep -q "10 frames" || { echo "live frames: $out" >&2; exit 1; }
+# No such sound device: said once, and the session goes on.
+out=$("$wf" live --camera "$work/session" --audio wayfind_no_such_device)
+[ "$(echo "$out" | grep -c "no sound: ALSA device 'wayfind_no_such_device'")" = 1 ] ||
+  { echo "live --audio: $out" >&2; exit 1; }
+echo "$out" | grep -q "10 frames" || { echo "live --audio frames: $out" >&2; exit 1; }
 # An .oni recording of the Dummy, played back at its pace by wayfind's own reader.
 out=$("$wf" live --camera Dummy --frames 10 --record-oni "$work/dummy.oni")
 test -f "$work/dummy.oni" || { echo "no .oni written: $out" >&2; exit 1; }

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "wayfind/feedback/audio_out.h"
 #include "wayfind/sensors/image_io.h"
 #include "wayfind/sensors/serial_port.h"
 
@@ -36,30 +37,6 @@ std::string JsonEscape(const std::string& s) {
     o += c;
   }
   return o;
-}
-
-// Mono 16-bit PCM from a WAV byte stream (espeak-ng --stdout writes a plain RIFF header).
-std::vector<float> DecodeWav(const std::string& bytes) {
-  std::vector<float> out;
-  if (bytes.size() < 44 || bytes.compare(0, 4, "RIFF") != 0) return out;
-  size_t pos = 12;
-  while (pos + 8 <= bytes.size()) {
-    const std::string id = bytes.substr(pos, 4);
-    uint32_t len;
-    std::memcpy(&len, bytes.data() + pos + 4, 4);
-    pos += 8;
-    if (id == "data") {
-      const size_t end = std::min(bytes.size(), pos + (len == 0xffffffffu ? bytes.size() : len));
-      for (size_t i = pos; i + 1 < end; i += 2) {
-        int16_t s;
-        std::memcpy(&s, bytes.data() + i, 2);
-        out.push_back(s / 32768.0f);
-      }
-      break;
-    }
-    pos += len;
-  }
-  return out;
 }
 
 }  // namespace
@@ -143,99 +120,57 @@ void BeltLink::Write(const std::string& line) {
   }
 }
 
-void AudioTrack::Ensure(size_t n) {
-  if (left_.size() < n) {
-    left_.resize(n, 0.0f);
-    right_.resize(n, 0.0f);
-  }
-}
-
 void AudioTrack::AddBeep(double t, const Beep& b) {
-  const size_t start = static_cast<size_t>(std::max(0.0, t) * kRate);
-  const size_t n = static_cast<size_t>(0.12 * kRate);
-  Ensure(start + n);
-  for (size_t i = 0; i < n; ++i) {
-    const double env = std::sin(M_PI * i / n);  // no clicks
-    const float s = static_cast<float>(0.3 * env * std::sin(2 * M_PI * b.frequency_hz * i / kRate));
-    if (b.ear != Ear::kRight) left_[start + i] += s;
-    if (b.ear != Ear::kLeft) right_[start + i] += s;
-  }
+  beeps_.push_back({static_cast<int64_t>(std::max(0.0, t) * kRate), b});
 }
 
-bool AudioTrack::espeak_found() {
-  static const bool found = std::system("command -v espeak-ng > /dev/null 2>&1") == 0;
-  return found;
-}
+bool AudioTrack::espeak_found() { return EspeakFound(); }
 
 bool AudioTrack::AddSpeech(double t, const std::string& text) {
-  if (!espeak_found()) return false;
-  std::string safe;
-  for (char c : text) {
-    if (std::isalnum(static_cast<unsigned char>(c)) || std::strchr(" ,.'-", c)) safe += c;
-  }
-  const std::string cmd = "espeak-ng --stdout -s " +
-                          std::to_string(static_cast<int>(kSpeechWordsPerMin)) + " \"" + safe +
-                          "\" 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return false;
-  std::string bytes;
-  char buf[4096];
-  size_t got;
-  while ((got = std::fread(buf, 1, sizeof buf, p)) > 0) bytes.append(buf, got);
-  if (pclose(p) != 0) return false;
-  const std::vector<float> pcm = DecodeWav(bytes);
+  std::vector<float> pcm = SpeechSamples(text);
   if (pcm.empty()) return false;
-  speech_.push_back({static_cast<size_t>(std::max(0.0, t) * kRate), pcm});
+  speech_.push_back({static_cast<int64_t>(std::max(0.0, t) * kRate), std::move(pcm)});
   return true;
 }
 
 void AudioTrack::CutSpeech(double t) {
-  const size_t at = static_cast<size_t>(std::max(0.0, t) * kRate);
+  const auto at = static_cast<int64_t>(std::max(0.0, t) * kRate);
   for (auto& s : speech_) {
-    if (s.start < at && s.start + s.pcm.size() > at) s.pcm.resize(at - s.start);
+    if (s.start < at && s.start + static_cast<int64_t>(s.pcm.size()) > at)
+      s.pcm.resize(at - s.start);
   }
 }
 
 double AudioTrack::duration_s() const {
-  size_t n = left_.size();
-  for (const auto& s : speech_) n = std::max(n, s.start + s.pcm.size());
+  int64_t n = 0;
+  for (const auto& b : beeps_)
+    n = std::max(n, b.first + static_cast<int64_t>(kBeepSeconds * kRate));
+  for (const auto& s : speech_) n = std::max(n, s.start + static_cast<int64_t>(s.pcm.size()));
   return static_cast<double>(n) / kRate;
 }
 
 void AudioTrack::Write(const std::string& path) const {
-  std::vector<float> left = left_, right = right_;
-  for (const auto& s : speech_) {
-    if (left.size() < s.start + s.pcm.size()) {
-      left.resize(s.start + s.pcm.size(), 0.0f);
-      right.resize(s.start + s.pcm.size(), 0.0f);
-    }
-    for (size_t i = 0; i < s.pcm.size(); ++i) {
-      left[s.start + i] += 0.8f * s.pcm[i];
-      right[s.start + i] += 0.8f * s.pcm[i];
+  // Through the live output's mixer and limiter, sound by sound in time order, so the track
+  // never clips and the mixer holds only what is sounding.
+  const auto n = static_cast<int64_t>(std::ceil(duration_s() * kRate));
+  std::string data = WavHeader(static_cast<uint32_t>(n));
+  data.resize(44 + static_cast<size_t>(n) * 4);
+  auto* out = reinterpret_cast<int16_t*>(&data[44]);
+  std::vector<std::pair<int64_t, int>> order;  // (start, index: beeps >= 0, speech < 0)
+  for (size_t i = 0; i < beeps_.size(); ++i) order.push_back({beeps_[i].first, int(i)});
+  for (size_t i = 0; i < speech_.size(); ++i) order.push_back({speech_[i].start, -1 - int(i)});
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  StreamMixer mix;
+  for (const auto& [start, i] : order) {
+    mix.Render(start - mix.position(), out + 2 * mix.position());
+    if (i >= 0) {
+      mix.AddBeep(start, beeps_[i].second);
+    } else {
+      mix.AddSpeech(start, speech_[-1 - i].pcm);
     }
   }
-  const uint32_t n = static_cast<uint32_t>(left.size());
-  std::string data(44 + static_cast<size_t>(n) * 4, '\0');
-  auto put32 = [&](size_t at, uint32_t v) { std::memcpy(&data[at], &v, 4); };
-  auto put16 = [&](size_t at, uint16_t v) { std::memcpy(&data[at], &v, 2); };
-  std::memcpy(&data[0], "RIFF", 4);
-  put32(4, 36 + n * 4);
-  std::memcpy(&data[8], "WAVEfmt ", 8);
-  put32(16, 16);
-  put16(20, 1);
-  put16(22, 2);
-  put32(24, kRate);
-  put32(28, kRate * 4);
-  put16(32, 4);
-  put16(34, 16);
-  std::memcpy(&data[36], "data", 4);
-  put32(40, n * 4);
-  for (uint32_t i = 0; i < n; ++i) {
-    const auto l = static_cast<int16_t>(std::clamp(left[i], -1.0f, 1.0f) * 32767);
-    const auto r = static_cast<int16_t>(std::clamp(right[i], -1.0f, 1.0f) * 32767);
-    put16(44 + 4 * i, static_cast<uint16_t>(l));
-    put16(46 + 4 * i, static_cast<uint16_t>(r));
-  }
+  mix.Render(n - mix.position(), out + 2 * mix.position());
   sensors::WriteFileAtomic(path, data);
 }
 

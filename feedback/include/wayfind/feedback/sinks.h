@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "wayfind/feedback/guide.h"
+#include "wayfind/feedback/sound_map.h"
 
 namespace wayfind::feedback {
 
@@ -56,7 +57,9 @@ class BeltLink {
   bool failure_said_ = false;
 };
 
-/// A stereo 16-bit audio track at 22050 Hz (espeak-ng's rate), mixed as events come.
+/// A stereo 16-bit audio track at 22050 Hz (espeak-ng's rate), for a whole simulated run:
+/// the sounds are kept and mixed at Write through StreamMixer (audio_out.h), so the file
+/// never clips.
 class AudioTrack {
  public:
   static constexpr int kRate = 22050;
@@ -73,13 +76,12 @@ class AudioTrack {
   double duration_s() const;
 
  private:
-  void Ensure(size_t n);
-  std::vector<float> left_, right_;  // the beeps
+  std::vector<std::pair<int64_t, Beep>> beeps_;  // (start sample, beep)
   struct Sentence {
-    size_t start;
+    int64_t start;
     std::vector<float> pcm;
   };
-  std::vector<Sentence> speech_;  // mixed in at Write, after any cut
+  std::vector<Sentence> speech_;
 };
 
 }  // namespace wayfind::feedback
