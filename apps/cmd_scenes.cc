@@ -20,11 +20,28 @@ void RegisterScenes(CLI::App& app) {
   scenes->require_subcommand(1);
 
   auto* list = scenes->add_subcommand("list", "List the bundled scenes and scenarios");
+  static bool only_scenarios = false, only_scenes = false;
+  list->add_flag(
+      "--scenarios", only_scenarios,
+      "Only the bundled scenarios' names, one a line (what run, dataset and sweep take)");
+  list->add_flag("--scenes", only_scenes, "Only the bundled scenes' names, one a line");
   list->callback([] {
+    if (only_scenarios || only_scenes) {
+      for (const auto& name :
+           only_scenarios ? sim::ListBundledScenarios() : scenes::ListBundledScenes())
+        std::cout << name << "\n";
+      return;
+    }
     const std::string dir = scenes::BundledSceneDir();
     if (dir.empty()) {
       std::cerr << "error: bundled scene directory not found (set WAYFIND_SCENE_DIR)\n";
       SetExitCode(3);
+      return;
+    }
+    if (only_scenarios || only_scenes) {
+      for (const auto& name :
+           only_scenarios ? sim::ListBundledScenarios() : scenes::ListBundledScenes())
+        std::cout << name << "\n";
       return;
     }
     std::cout << "bundled scenes in " << dir << ":\n";

@@ -403,17 +403,36 @@ std::string RunReportHtml(const ReportInput& in) {
     h << "</ul>\n";
   }
   if (!walk.messages.empty()) {
+    // A sentence said again and again (the same words and verdict, nothing else between) is
+    // one line with its count; at most 300 lines.
+    const GuidanceScore* g = in.guidance;
+    auto verdict = [&](size_t i) -> std::string {
+      if (!g || i >= g->verdicts.size() || g->verdicts[i].verdict == "not_scored") return "";
+      const auto& v = g->verdicts[i];
+      return " &mdash; " +
+             (v.verdict == "true" ? std::string("true") : "<b>" + v.verdict + "</b>") +
+             (v.why.empty() ? "" : ": " + EscapeHtml(v.why));
+    };
     h << "<h2>Feedback</h2>\n<ul>\n";
-    for (size_t i = 0; i < walk.messages.size(); ++i) {
-      h << "<li>" << EscapeHtml(feedback::ConsoleLine(walk.messages[i]));
-      const GuidanceScore* g = in.guidance;
-      if (g && i < g->verdicts.size() && g->verdicts[i].verdict != "not_scored") {
-        const auto& v = g->verdicts[i];
-        h << " &mdash; " << (v.verdict == "true" ? "true" : "<b>" + v.verdict + "</b>")
-          << (v.why.empty() ? "" : ": " + EscapeHtml(v.why));
+    int lines = 0, hidden = 0;
+    for (size_t i = 0; i < walk.messages.size();) {
+      const std::string v = verdict(i);
+      size_t j = i + 1;
+      while (j < walk.messages.size() && walk.messages[j].text == walk.messages[i].text &&
+             walk.messages[j].priority == walk.messages[i].priority && verdict(j) == v)
+        ++j;
+      if (++lines > 300) {
+        hidden += static_cast<int>(j - i);
+      } else {
+        h << "<li>" << EscapeHtml(feedback::ConsoleLine(walk.messages[i]));
+        if (j - i > 1)
+          h << " (said " << j - i << " times, the last at " << Fixed(walk.messages[j - 1].t, 2)
+            << " s)";
+        h << v << "</li>\n";
       }
-      h << "</li>\n";
+      i = j;
     }
+    if (hidden) h << "<li>... and " << hidden << " more messages</li>\n";
     h << "</ul>\n";
   }
   h << "<h2>Key moments</h2>\n<p>The start, every warning and danger, stairs near, a stop "

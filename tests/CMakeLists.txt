@@ -70,6 +70,9 @@ set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "scenes.*render
 add_test(NAME cli_help_word COMMAND ${WF} help)
 set_tests_properties(cli_help_word PROPERTIES PASS_REGULAR_EXPRESSION "scenes.*render")
 add_test(NAME cli_scenes_list COMMAND ${WF} scenes list)
+add_test(NAME cli_scenes_list_scenarios COMMAND ${WF} scenes list --scenarios)
+set_tests_properties(cli_scenes_list_scenarios PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^walk_corridor\nwalk_corridor_lino\n.*wheelchair_ramps\n$")
 set_tests_properties(cli_scenes_list PROPERTIES PASS_REGULAR_EXPRESSION "stairs_down")
 add_test(NAME cli_scenes_check_all COMMAND ${WF} scenes check all)
 set_tests_properties(cli_scenes_check_all PROPERTIES PASS_REGULAR_EXPRESSION "stairs #[0-9]+: 5 steps down")
@@ -139,6 +142,15 @@ add_test(NAME cli_dataset_camera
 set_tests_properties(cli_dataset_camera PROPERTIES PASS_REGULAR_EXPRESSION "OK")
 add_test(NAME cli_run_tour COMMAND ${WF} run walk_tour --out ${CMAKE_CURRENT_BINARY_DIR}/run_tour)
 set_tests_properties(cli_run_tour PROPERTIES PASS_REGULAR_EXPRESSION "0 collisions, 0 falls, goal reached")
+# run's report in headless Chromium (skipped, exit 77, where no Chromium is installed).
+add_test(NAME cli_report_in_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh ${WF}
+                 ${CMAKE_CURRENT_BINARY_DIR}/report_browser walk_t_junction)
+add_test(NAME cli_wheelchair_report_in_browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.sh ${WF}
+                 ${CMAKE_CURRENT_BINARY_DIR}/report_browser_chair wheelchair_obstacles)
+set_tests_properties(cli_report_in_browser cli_wheelchair_report_in_browser
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 wayfind_unit_test(live_test live_test.cc)
 target_link_libraries(live_test PRIVATE wayfind_live)

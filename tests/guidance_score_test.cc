@@ -350,5 +350,33 @@ TEST(RunReport, MapTimelineAndPicturesAreDescribedAndComplete) {
   EXPECT_NE(html.find("class=legend"), std::string::npos);
 }
 
+TEST(RunReport, ASentenceSaidAgainAndAgainIsOneLineWithItsCount) {
+  scenes::Scene scene;
+  scene.name = "analytic";
+  Wall(scene, 1.0, 0, 8);
+  LoopResult r = StraightWalk(6);
+  r.frames = 60;
+  for (int i = 0; i < 4; ++i) Say(r, 1.0 + i, MessageKind::kSensor, "Sensor lost.", {});
+  Say(r, 5.0, MessageKind::kSensor, "Sensor back.", {});
+  Say(r, 5.5, MessageKind::kSensor, "Sensor lost.", {});
+  ReportInput in;
+  in.title = "repeats";
+  in.scene = &scene;
+  in.walk = &r;
+  in.out_dir = ::testing::TempDir();
+  const std::string html = RunReportHtml(in);
+  const size_t list = html.find("<h2>Feedback</h2>");
+  ASSERT_NE(list, std::string::npos);
+  const size_t end = html.find("</ul>", list);
+  std::vector<std::string> items;
+  for (size_t at = list; (at = html.find("<li>", at)) != std::string::npos && at < end; ++at)
+    items.push_back(html.substr(at + 4, html.find("</li>", at) - at - 4));
+  ASSERT_EQ(items.size(), 3u) << html.substr(list, end - list);
+  EXPECT_NE(items[0].find("Sensor lost. (said 4 times, the last at 4.00 s)"), std::string::npos)
+      << items[0];
+  EXPECT_EQ(items[1].find("said"), std::string::npos) << items[1];
+  EXPECT_EQ(items[2].find("said"), std::string::npos) << items[2];  // not run on with the first
+}
+
 }  // namespace
 }  // namespace wayfind::apps
