@@ -1,5 +1,4 @@
 // wayfind dataset: benchmark sequences from scenarios (TUM RGB-D layout, see sim/dataset.h).
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -80,11 +79,12 @@ int Run(const DatasetArgs& a) {
         continue;
       }
       total_rendered += r.frames_rendered;
-      std::cerr << (isatty(2) ? "\n" : "");
+      ClearProgress();
       std::cout << sc.name << ": " << r.frames << " frames (" << r.frames_rendered
                 << " rendered now), " << r.events.size() << " events\n";
     } catch (const std::exception& e) {
-      std::cerr << "\nerror: " << sc.name << ": " << e.what() << "\n";
+      ClearProgress();
+      std::cerr << "error: " << sc.name << ": " << e.what() << "\n";
       return 3;
     }
   }

@@ -158,6 +158,7 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
       PrintProgress(f.name, seq_index + 1, seq_count, fi, seq->size(), s > 0 ? fi / s : 0);
     }
   }
+  ClearProgress();
   return {{"sequence", f.name},
           {"frames", fi},
           {"stair_frames", seq_stairs.total},

@@ -78,9 +78,16 @@ int Run(const ReplayArgs& a) {
     try {
       if (!seq->Next(f)) break;
     } catch (const std::exception& e) {
+      ClearProgress();
       std::cerr << "error: " << e.what() << "\n";
       return 1;
     }
+    PrintProgress(
+        a.dir, 1, 1, frames + 1, seq->size(),
+        frames /
+            std::max(
+                1e-9,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count()));
     FeedAttitude(imu, f.stamp_ns, ii, session);
     const double t = f.stamp_ns * 1e-9;
     if (first_t < 0) first_t = t;
@@ -89,14 +96,21 @@ int Run(const ReplayArgs& a) {
     ++frames;
     valid += out.report->valid;
     if (so.wheelchair) {
-      if (out.command_changed) std::cout << feedback::CommandLine(t, out.command) << "\n";
+      if (out.command_changed) {
+        ClearProgress();
+        std::cout << feedback::CommandLine(t, out.command) << "\n";
+      }
     } else {
       feedback::GuideOutput g = out.guide;
       if (belt) belt->Deliver(t, g);
       if (audio) audio->Deliver(t, g);
-      for (const auto& m : g.speech) std::cout << feedback::ConsoleLine(m) << "\n";
+      for (const auto& m : g.speech) {
+        ClearProgress();
+        std::cout << feedback::ConsoleLine(m) << "\n";
+      }
     }
   }
+  ClearProgress();
   if (belt) belt->Off(static_cast<double>(f.stamp_ns) * 1e-9);
   if (audio) {
     try {

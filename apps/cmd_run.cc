@@ -1,5 +1,6 @@
 // wayfind run: a scenario with simulator, stack and feedback in the loop; prints the feedback
 // as it happens, then a summary, and writes a report folder.
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -127,6 +128,7 @@ int Run(const RunArgs& a) {
   std::string pending;
   bool chair_stopped = false;
   opt.on_command = [&](double t, const feedback::WheelchairCommand& c) {
+    ClearProgress();
     std::cout << feedback::CommandLine(t, c) << "\n";
     if (c.stop && !chair_stopped) pending = "wheelchair STOP: " + c.reason;
     chair_stopped = c.stop;
@@ -140,6 +142,7 @@ int Run(const RunArgs& a) {
     events << j.dump() << "\n";
   };
   opt.on_message = [&](const feedback::Message& m) {
+    ClearProgress();
     std::cout << feedback::ConsoleLine(m) << "\n";
     if (m.priority != feedback::Priority::kInfo) pending = "\"" + m.text + "\"";
     events << feedback::JsonLine(m) << "\n";
@@ -153,10 +156,17 @@ int Run(const RunArgs& a) {
   bool was_valid = true;
   const double every_s = std::max(3.0, sc.duration_s / 40);
   LoopResult res;
+  const auto expected_frames =
+      static_cast<uint64_t>(std::llround(sc.duration_s * sc.camera_rate_hz));
+  const auto started = std::chrono::steady_clock::now();
   opt.on_frame = [&](const sensors::RgbdFrame& f, const stack::SceneReport& r,
                      sim::ScenarioRun& run) {
     const double t = run.time_s();
     status.push_back({t, r.valid});
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    PrintProgress(sc.name, 1, 1, status.size(), std::max<uint64_t>(expected_frames, status.size()),
+                  wall > 0 ? status.size() / wall : 0);
     std::string why;
     if (t - last_image_t >= every_s) why = "now and then";
     if (r.stairs.found && r.stairs.distance_m < 2.0 && t - last_image_t > 1.0) why = "stairs near";
@@ -187,7 +197,9 @@ int Run(const RunArgs& a) {
             << " s, user " << (opt.user == User::kGuide ? "guide" : "wheelchair") << ")\n";
   try {
     res = RunClosedLoop(sc, opt);
+    ClearProgress();
   } catch (const std::exception& e) {
+    ClearProgress();
     std::cerr << "error: " << e.what() << "\n";
     return 3;
   }

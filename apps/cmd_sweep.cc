@@ -2,6 +2,7 @@
 // whether the goal was reached, collisions, falls, and the danger messages checked against
 // the scene's truth (a drop-off or stairs-down danger with none of either near is false),
 // and for pedestrian walks the guidance score (guidance.h).
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -104,10 +105,22 @@ int Sweep(const SweepArgs& a) {
     opt.stack = params;
     opt.user =
         sc.walker.type == sim::WalkerParams::Type::kWheelchair ? User::kWheelchair : User::kGuide;
+    const auto expected = static_cast<uint64_t>(std::llround(sc.duration_s * sc.camera_rate_hz));
+    const auto started = std::chrono::steady_clock::now();
+    uint64_t seen = 0;
+    opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport&, sim::ScenarioRun&) {
+      ++seen;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      PrintProgress(sc.name, k + 1, names.size(), seen, std::max(expected, seen),
+                    wall > 0 ? seen / wall : 0);
+    };
     LoopResult res;
     try {
       res = RunClosedLoop(sc, opt);
+      ClearProgress();
     } catch (const std::exception& e) {
+      ClearProgress();
       std::cerr << "error: " << sc.name << ": " << e.what() << "\n";
       return 3;
     }

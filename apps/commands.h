@@ -77,10 +77,12 @@ void AddCameraOverrideOptions(CLI::App* cmd, std::string& camera, std::string& n
 /// Throws std::exception with the reason.
 sensors::RgbdFrame ReadDepthFile(const DepthFileArgs& a, const std::string& color = "");
 
-/// "[seq/nseq] name [=====     ] done/total frames, fps" on stderr: redrawn in place on a
-/// terminal, else a line every 30 frames and at the end.
+/// "[seq/nseq] name [=====     ] done/total frames, fps" on stderr, redrawn in place at most
+/// every 0.1 s, on a terminal only (nothing goes to a log or a pipe).
 void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
                    double fps);
+/// Erases the progress line (before a line of output, and at the end of the work).
+void ClearProgress();
 
 /// Keeps shard "i/N" of `names` (sim::ShardOf); an empty `shard` keeps all. A malformed one
 /// is named on stderr and false returned (the caller exits 2).

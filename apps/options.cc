@@ -1,5 +1,6 @@
 // Options and openings shared by several subcommands.
 #include <unistd.h>
+#include <chrono>
 
 #include <algorithm>
 #include <cmath>
@@ -189,16 +190,31 @@ bool OpenAudio(const std::string& target, std::unique_ptr<feedback::AudioOut>& a
   return true;
 }
 
+namespace {
+bool g_progress_shown = false;
+std::chrono::steady_clock::time_point g_progress_last;
+}  // namespace
+
 void PrintProgress(const std::string& name, size_t seq, size_t nseq, uint64_t done, uint64_t total,
                    double fps) {
   static const bool tty = isatty(2);
-  if (!tty && done != total && done % 30 != 0) return;
+  if (!tty) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (g_progress_shown && done < total && now - g_progress_last < std::chrono::milliseconds(100))
+    return;
+  g_progress_last = now;
+  g_progress_shown = true;
   const int width = 30;
-  const int fill = total ? static_cast<int>(width * done / total) : width;
-  std::cerr << (tty ? "\r" : "") << "[" << seq << "/" << nseq << "] " << name << " ["
-            << std::string(fill, '=') << std::string(width - fill, ' ') << "] " << done << "/"
-            << total << " frames, " << static_cast<int>(fps) << " fps" << (tty ? "   " : "\n")
-            << std::flush;
+  const int fill = total ? static_cast<int>(width * std::min(done, total) / total) : width;
+  std::cerr << "\r[" << seq << "/" << nseq << "] " << name << " [" << std::string(fill, '=')
+            << std::string(width - fill, ' ') << "] " << done << "/" << total << " frames, "
+            << static_cast<int>(fps) << " fps\033[K" << std::flush;
+}
+
+void ClearProgress() {
+  if (!g_progress_shown) return;
+  g_progress_shown = false;
+  std::cerr << "\r\033[K" << std::flush;
 }
 
 bool ApplyShard(const std::string& shard, std::vector<std::string>& names) {
