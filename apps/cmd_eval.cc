@@ -107,7 +107,8 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
   f.frame = &frame;
   f.truth = &truth;
   f.downsample = params.preprocess.downsample;
-  f.name = fs::path(dir).filename().string();
+  f.name = fs::path(dir).lexically_normal().parent_path().filename().string();
+  if (fs::path(dir).has_filename()) f.name = fs::path(dir).filename().string();
   std::ostream* verbose = a.verbose ? &std::cout : nullptr;
   eval::Counter seq_stairs;
   const auto started = std::chrono::steady_clock::now();

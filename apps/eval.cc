@@ -227,6 +227,10 @@ Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
         T.stairs_direction.hit += r.stairs.up == st.up;
         T.stairs_count_visible.total++;
         T.stairs_count_visible.hit += r.stairs.steps == visible;
+        if (r.stairs.complete) {
+          T.stairs_whole.total++;
+          T.stairs_whole.hit += r.stairs.steps == st.steps;
+        }
         T.riser_err.Add(std::abs(r.stairs.riser_m - st.riser_m));
         if (r.stairs.tread_m > 0) T.tread_err.Add(std::abs(r.stairs.tread_m - st.tread_m));
         T.stair_dist_err.Add(std::abs(r.stairs.distance_m - truth_dist));
@@ -239,7 +243,7 @@ Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                << (st.up ? "up" : "down") << " at " << truth_dist << " m; found " << r.stairs.found
                << " " << r.stairs.steps << " " << (r.stairs.up ? "up" : "down") << " riser "
                << r.stairs.riser_m << " tread " << r.stairs.tread_m << " at " << r.stairs.distance_m
-               << " m\n";
+               << " m" << (r.stairs.complete ? " whole" : "") << "\n";
     }
   }
   return seq;
@@ -467,6 +471,8 @@ json Metrics(const Totals& T, bool color_floor) {
   out["stairs"] = {{"frames_with_2_steps_within_3m", T.stairs_detect.total},
                    {"detection_rate", T.stairs_detect.Rate()},
                    {"step_count_exact_rate", T.stairs_count_visible.Rate()},
+                   {"frames_count_whole", T.stairs_whole.total},
+                   {"whole_count_exact_rate", T.stairs_whole.Rate()},
                    {"direction_right_rate", T.stairs_direction.Rate()},
                    {"riser_error_m_mean", T.riser_err.Mean()},
                    {"riser_error_m_p95", T.riser_err.Quantile(0.95)},
@@ -584,10 +590,13 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
     o << none;
   } else {
     o << " detected " << T.stairs_detect.Rate() << " of " << T.stairs_detect.total
-      << " frames, count exact " << T.stairs_count_visible.Rate() << ", direction "
-      << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean() << " m (p95 "
-      << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean() << " m, distance err "
-      << T.stair_dist_err.Mean() << " m\n";
+      << " frames, count exact " << T.stairs_count_visible.Rate() << " (called whole in "
+      << T.stairs_whole.total << " frames"
+      << (T.stairs_whole.total ? ", the true total in " + std::to_string(T.stairs_whole.Rate())
+                               : std::string())
+      << "), direction " << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean()
+      << " m (p95 " << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean()
+      << " m, distance err " << T.stair_dist_err.Mean() << " m\n";
   }
   o << "ramps     ";
   if (T.ramps_detect.total == 0) {

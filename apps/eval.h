@@ -38,6 +38,9 @@ struct Totals {
       frames_valid;
   // Frames with no ramp (no drop-off) within 4 m ahead: `hit` counts those reporting one.
   Counter ramps_false, dropoffs_false;
+  // Frames whose stairs report calls its count whole (StairReport::complete, the count the
+  // guide says aloud): `hit` counts those where it is the stair's true number of steps.
+  Counter stairs_whole;
   // Rough ground on the smoothness map's cells within 3.5 m: precision (hit: true rough among
   // the cells called rough) and recall (hit: called rough among the truly rough).
   Counter rough_precision, rough_recall;

@@ -565,7 +565,9 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
       if (m.kind == MessageKind::kStairs) {
         if (m.claim.vertical != seen)
           o << "direction: said " << (m.claim.vertical > 0 ? "up" : "down") << "; ";
-        if (m.claim.steps != h.steps) o << "count: said " << m.claim.steps << "; ";
+        // A sentence without a count ("Stairs going down, 2 metres ahead.") claims none.
+        if (m.claim.steps > 0 && m.claim.steps != h.steps)
+          o << "count: said " << m.claim.steps << "; ";
       } else if (m.kind == MessageKind::kRamp) {
         if (m.claim.vertical != seen)
           o << "direction: said " << (m.claim.vertical > 0 ? "up" : "down") << "; ";

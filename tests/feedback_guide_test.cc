@@ -107,10 +107,40 @@ TEST(Guide, AnObstacleIsPassedOnTheSideWithRoom) {
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
   Guide g;
   auto r = Clear();
-  r.stairs = {true, false, 5, 0.17, 0.29, 2.0, 0.0};
+  r.stairs = {true, false, 5, 0.17, 0.29, 2.0, 0.0, /*complete=*/true};
   const auto out = g.Update(0.0, r);
   ASSERT_FALSE(out.speech.empty());
   EXPECT_EQ(out.speech.front().text, "Stairs going down, 5 steps, 2 metres ahead.");
+}
+
+TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
+  GuideParams gp;
+  gp.one_voice = false;
+  Guide g(gp);
+  auto r = Clear();
+  auto says = [&](double t) {
+    const auto out = g.Update(t, r);
+    return out.speech.empty() ? std::string() : out.speech.front().text;
+  };
+  // Far: two steps in view, the rest hidden below the nosings. No count is said.
+  r.stairs = {true, false, 2, 0.17, 0.29, 2.6, 0.0, /*complete=*/false};
+  EXPECT_EQ(says(0.0), "Stairs going down, 2.5 metres ahead.");
+  EXPECT_EQ(g.Update(0.1, r).speech.size(), 0u);
+  // The landing at the bottom comes into view: the whole count, said now.
+  r.stairs = {true, false, 5, 0.17, 0.29, 2.1, 0.0, true};
+  EXPECT_EQ(says(0.5), "Stairs going down, 5 steps, 2 metres ahead.");
+  // The landing drops out of view again: the count told stands, nothing new is said.
+  r.stairs = {true, false, 3, 0.17, 0.29, 1.9, 0.0, false};
+  EXPECT_EQ(g.Update(0.6, r).speech.size(), 0u);
+  // On the stairs two are left ahead, the landing in view: the count told stands.
+  r.stairs = {true, false, 2, 0.17, 0.29, 0.3, 0.0, true};
+  const std::string near = says(0.7);
+  EXPECT_EQ(near.find("2 steps"), std::string::npos) << near;
+  // Another flight (none seen for seconds), going up, its top in view: counted anew.
+  r.stairs = {};
+  for (double t = 1.0; t < 4.0; t += 0.5) g.Update(t, r);
+  r.stairs = {true, true, 3, 0.17, 0.29, 0.8, 0.0, true};
+  EXPECT_EQ(says(4.0), "Stairs going up, 3 steps, 1 metre ahead.");
 }
 
 TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {

@@ -244,6 +244,46 @@ TEST_F(StackOnScenes, StairsGoingUpWithRiserAndTread) {
   EXPECT_TRUE(r.obstacles.empty()) << "the stair itself is not an obstacle";
 }
 
+// A stair's count is called whole (the one the guide says aloud) only when it is: walking
+// towards 6 steps down of 15 cm and 32 cm treads, and towards the same stair ending in a wall
+// 0.3 m after its last step (its end never looks like a landing, so it is never whole).
+TEST_F(StackOnScenes, AStairsCountIsCalledWholeOnlyWhenItIs) {
+  constexpr int kSteps = 6;
+  auto scene = [](double landing) {
+    const double drop = kSteps * 0.15;
+    std::ostringstream y;
+    y << "name: eight_down\nelements:\n"
+      << "  - {type: corridor, position: [0, 0, 0], length: 4, width: 1.8, height: 2.6, "
+         "ceiling: false}\n"
+      << "  - {type: stairs, position: [4, 0, 0], count: " << kSteps
+      << ", riser: 0.15, tread: 0.32, width: 1.8, "
+         "direction: down, landing: "
+      << landing << "}\n"
+      << "  - {type: corridor, position: [4, 0, " << -drop
+      << "], length: " << (kSteps - 1) * 0.32 + landing
+      << ", width: 1.8, height: 3.8, floor: false, ceiling: false, closed_end: true}\n"
+      << "poses:\n  start: {position: [0.5, 0, 0], yaw_deg: 0}\n";
+    return y.str();
+  };
+  int whole = 0, found = 0;
+  for (double d = 3.0; d > 0.9; d -= 0.3) {
+    const auto& r = See(scene(2.5), 4.0 - d, 0);
+    ASSERT_TRUE(r.valid) << r.status;
+    found += r.stairs.found;
+    if (!r.stairs.found || !r.stairs.complete) continue;
+    ++whole;
+    EXPECT_EQ(r.stairs.steps, kSteps) << d << " m before the stairs";
+    EXPECT_FALSE(r.stairs.up);
+  }
+  EXPECT_GE(found, 5);
+  EXPECT_GE(whole, 2) << "the landing is in view from some of these places";
+  for (double d = 3.0; d > 0.9; d -= 0.3) {
+    const auto& r = See(scene(0.3), 4.0 - d, 0);
+    EXPECT_FALSE(r.stairs.found && r.stairs.complete && r.stairs.steps != kSteps)
+        << d << " m before: " << r.stairs.steps << " steps called whole";
+  }
+}
+
 TEST_F(StackOnScenes, StairsGoingUpFromTheirFootAndFromTheFirstTread) {
   // 0.4 m before the first riser the floor and the first two treads are below the image;
   // standing on the first tread (x = 4.15, 0.17 m up) the next ones are ahead. Both times the

@@ -296,18 +296,32 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   std::vector<std::pair<double, double>> belt;
   bool danger = false;
   if (r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m) {
+    // The count is told once it is whole (the flight's end in view); until then the stairs
+    // are told without one. The first whole count stays for this flight (on the stairs,
+    // fewer are left ahead).
+    // A count first seen once at the stairs is of the steps left, not of the flight.
+    if (t - stairs_seen_t_ > 2.0 || r.stairs.up != stairs_up_) {
+      stairs_count_ = 0;
+      stairs_reached_ = false;
+    }
+    stairs_seen_t_ = t;
+    stairs_up_ = r.stairs.up;
+    if (r.stairs.complete && stairs_count_ == 0 && !stairs_reached_) stairs_count_ = r.stairs.steps;
+    stairs_reached_ = stairs_reached_ || r.stairs.distance_m < 0.5;
     std::ostringstream o;
-    o << "Stairs going " << (r.stairs.up ? "up" : "down") << ", " << r.stairs.steps << " steps, "
-      << Metres(r.stairs.distance_m) << " ahead.";
+    o << "Stairs going " << (r.stairs.up ? "up" : "down") << ", ";
+    if (stairs_count_ > 0) o << stairs_count_ << " steps, ";
+    o << Metres(r.stairs.distance_m) << " ahead.";
     // Danger under 1.5 m, with hysteresis so that distance jitter does not repeat it.
     const bool near_down =
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
     danger = danger || near_down;
     Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
-        std::string(r.stairs.up ? "up" : "down") + (near_down ? " near" : ""),
+        std::string(r.stairs.up ? "up" : "down") + (stairs_count_ > 0 ? " counted" : "") +
+            (near_down ? " near" : ""),
         r.stairs.up ? Action::kStairsUp : Action::kStairsDown,
-        Claim{r.stairs.distance_m, r.stairs.steps, r.stairs.up ? 1 : -1, 0.0});
+        Claim{r.stairs.distance_m, stairs_count_, r.stairs.up ? 1 : -1, 0.0});
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     danger = true;

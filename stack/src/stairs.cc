@@ -18,6 +18,10 @@ constexpr int kHalf = 160;  // the histogram spans +-1.6 m around the floor
 // up), the first levels may be hidden below the image too: the walk may then begin up to
 // kMaxHidden + 1 risers up.
 constexpr int kMaxHidden = 3;
+// A level this deep (along the way) is a landing or the floor at another level, not a tread.
+constexpr double kLandingM = 0.6;
+// ... and this much deeper than the stair's treads measured the same way.
+constexpr double kLandingMargin = 0.3;
 
 // What the stages of the stair search hand each other.
 struct StairSearch {
@@ -266,13 +270,25 @@ void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
                                 : static_cast<uint8_t>(Label::kStairRiser);
   }
   for (size_t k = 0; k < st.supported; ++k) {
-    if (st.ls[k].xmax - st.ls[k].xmin < 0.6 || (st.up && k + 1 < st.supported)) continue;
+    if (st.ls[k].xmax - st.ls[k].xmin < kLandingM || (st.up && k + 1 < st.supported)) continue;
     for (size_t i = 0; i < N; ++i) {
       if (s.stair_pixel[i] != static_cast<uint8_t>(Label::kStairTread)) continue;
       if (std::abs(s.pts_G[i].z() - s.floor_z - st.lv[k]) < 0.025)
         s.stair_pixel[i] = static_cast<uint8_t>(Label::kFloor);
     }
   }
+}
+
+// Whether the last level walked is where the flight ends: a landing (or the floor at the
+// other level), deeper along the way than a landing's minimum and clearly deeper than the
+// treads before it (an approach at an angle stretches every level alike).
+bool EndsInLanding(const StairSearch& st) {
+  auto depth = [&](size_t k) { return st.ls[k].xmax - st.ls[k].xmin; };
+  std::vector<double> treads;
+  for (size_t k = 0; k + 1 < st.supported; ++k) treads.push_back(depth(k));
+  std::nth_element(treads.begin(), treads.begin() + treads.size() / 2, treads.end());
+  const double last = depth(st.supported - 1);
+  return last >= kLandingM && last >= treads[treads.size() / 2] + kLandingMargin;
 }
 
 }  // namespace
@@ -297,6 +313,7 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       r.stairs.up = st.up;
       r.stairs.steps = static_cast<int>(st.supported) + st.skipped;
       MeasureLevels(p, cam.range_m, s, st);
+      r.stairs.complete = EndsInLanding(st);
       MeasureEdges(cam.range_m, s, st);
       StairPixels(p, s, st);
     }

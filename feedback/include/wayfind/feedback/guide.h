@@ -168,6 +168,10 @@ class Guide {
   bool sensor_lost_ = false;
   BeltPattern belt_;  // the last frame's, kept by Tick
   bool stairs_near_ = false;
+  int stairs_count_ = 0;  // the count told for the flight in view (0: not yet whole)
+  bool stairs_up_ = true;
+  bool stairs_reached_ = false;  // the flight in view has come within 0.5 m
+  double stairs_seen_t_ = -1e9;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
   int bump_streak_ = 0;   // consecutive reports with a bump in the way

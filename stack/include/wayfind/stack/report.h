@@ -40,6 +40,10 @@ struct StairReport {
   double tread_m = 0.0;     // 0 when it could not be measured
   double distance_m = 0.0;  // to the first edge
   double bearing_rad = 0.0;
+  // The flight's end is in view: its last level is a landing (0.6 m deep or more), so
+  // `steps` is the whole count; otherwise it is the count so far (far steps hidden by the
+  // nosings, out of range or above the view).
+  bool complete = false;
 };
 
 struct RampReport {
