@@ -51,7 +51,8 @@ std::string DescribeReport(const stack::SceneReport& r) {
   o << "planes " << r.planes.size() << ", walls " << walls << "\n";
   if (r.stairs.found) {
     o << "stairs going " << (r.stairs.up ? "up" : "down") << ", " << r.stairs.steps
-      << " steps, riser " << r.stairs.riser_m << " m, tread " << r.stairs.tread_m << " m, "
+      << (r.stairs.complete ? " steps (the whole flight)" : " steps (so far: its end not in view)")
+      << ", riser " << r.stairs.riser_m << " m, tread " << r.stairs.tread_m << " m, "
       << r.stairs.distance_m << " m ahead, bearing " << Deg(r.stairs.bearing_rad) << " deg\n";
   }
   if (r.ramp.found) {
