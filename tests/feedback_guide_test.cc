@@ -143,6 +143,30 @@ TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
   EXPECT_EQ(says(4.0), "Stairs going up, 3 steps, 1 metre ahead.");
 }
 
+TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
+  GuideParams gp;
+  gp.one_voice = false;
+  Guide g(gp);
+  auto r = Clear();
+  auto dropoff_said = [&](double t) {
+    for (const auto& m : g.Update(t, r).speech)
+      if (m.kind == MessageKind::kDropoff) return true;
+    return false;
+  };
+  r.stairs = {true, false, 5, 0.17, 0.29, 1.2, 0.0, true};  // near the top of the flight
+  EXPECT_FALSE(dropoff_said(0.0));
+  r.stairs = {};
+  r.dropoff = {true, 0.3, 0.85, 0.0};  // on the flight: the floor ends, the bottom 0.85 m down
+  for (double t = 0.1; t < 3.0; t += 0.1) EXPECT_FALSE(dropoff_said(t)) << t;
+  r.dropoff = {true, 0.8, 1.6, 0.0};  // a platform edge right after the flight is told
+  EXPECT_TRUE(dropoff_said(3.0));
+  // Off the flight, on level floor for seconds: a drop no deeper than the flight is told too.
+  r.dropoff = {};
+  for (double t = 3.1; t < 9.0; t += 0.1) g.Update(t, r);
+  r.dropoff = {true, 0.8, 0.17, 0.0};
+  EXPECT_TRUE(dropoff_said(9.0));
+}
+
 TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {
   GuideParams gp;
   gp.one_voice = false;  // repetition alone, not the one voice

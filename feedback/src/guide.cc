@@ -316,6 +316,12 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     const bool near_down =
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
+    if (near_down) {  // a drop-off from here on, no deeper than this flight, is the flight
+      if (!descending_) descending_drop_m_ = 0;
+      descending_ = true;
+      descending_seen_t_ = t;
+      descending_drop_m_ = std::max(descending_drop_m_, r.stairs.steps * r.stairs.riser_m);
+    }
     danger = danger || near_down;
     Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
         std::string(r.stairs.up ? "up" : "down") + (stairs_count_ > 0 ? " counted" : "") +
@@ -324,12 +330,23 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         Claim{r.stairs.distance_m, stairs_count_, r.stairs.up ? 1 : -1, 0.0});
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
-    danger = true;
-    Say(t, Priority::kDanger, MessageKind::kDropoff,
-        "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", "dropoff",
-        Action::kStop, Claim{r.dropoff.distance_m, 0, -1, 0.0});
+    // At or on a flight going down, the floor ends where its steps begin: that is the
+    // stairs already told, not a new drop-off. A drop deeper than the flight is told.
+    const bool next_step = descending_ && r.dropoff.distance_m < 1.5 &&
+                           r.dropoff.drop_m < descending_drop_m_ + p_.step_drop_margin_m;
+    if (next_step) {
+      descending_seen_t_ = t;
+    } else {
+      danger = true;
+      Say(t, Priority::kDanger, MessageKind::kDropoff,
+          "Danger, drop-off " + Metres(r.dropoff.distance_m) + " ahead. Stop.", "dropoff",
+          Action::kStop, Claim{r.dropoff.distance_m, 0, -1, 0.0});
+    }
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
+  // Off the flight: nothing stair-like seen for a while, or stairs going up.
+  if (descending_ && (t - descending_seen_t_ > p_.off_stairs_s || (r.stairs.found && r.stairs.up)))
+    descending_ = false;
   // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
   const bool ramp_now = r.ramp.found && r.ramp.distance_m < 3.0;
   ramp_streak_ = ramp_now ? (ramp_streak_ > 0 && ramp_up_ == r.ramp.up ? ramp_streak_ + 1 : 1) : 0;

@@ -97,6 +97,12 @@ struct GuideParams {
   double sensor_timeout_s = 0.5;  // "Sensor lost" after this long without a valid report
   double stairs_warn_m = 3.0;     // announce stairs within this distance
   double dropoff_warn_m = 2.5;
+  // At or on a flight going down (stairs down told near), a drop-off within 1.5 m no deeper
+  // than the flight (its steps times its riser, plus this margin; or unseen) is the flight,
+  // not told; off_stairs_s after the last of these or of the stairs the walker is taken to be
+  // off the flight.
+  double step_drop_margin_m = 0.15;
+  double off_stairs_s = 2.0;
   double obstacle_warn_m = 2.0;  // NAVI safety distance
   // Room a walker needs beside an obstacle to step past it (shoulder width and a margin).
   double pass_gap_m = 0.6;
@@ -171,6 +177,9 @@ class Guide {
   int stairs_count_ = 0;  // the count told for the flight in view (0: not yet whole)
   bool stairs_up_ = true;
   bool stairs_reached_ = false;  // the flight in view has come within 0.5 m
+  bool descending_ = false;      // at or on a flight going down (near, and steps seen since)
+  double descending_seen_t_ = -1e9;
+  double descending_drop_m_ = 0;  // the flight's height: its steps times its riser
   double stairs_seen_t_ = -1e9;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
