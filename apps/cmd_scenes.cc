@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
 #include "wayfind/scenes/families.h"
@@ -78,7 +79,8 @@ void RegisterScenes(CLI::App& app) {
         const auto s = scenes::LoadScene(scenes::ResolveScene(f));
         std::cout << scenes::Summarize(s);
       } catch (const scenes::SceneError& e) {
-        std::cerr << "error: " << e.what() << "\n";
+        std::istringstream lines(e.what());  // one error a line
+        for (std::string l; std::getline(lines, l);) std::cerr << "error: " << l << "\n";
         SetExitCode(1);
       }
     }

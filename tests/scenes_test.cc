@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -325,6 +327,22 @@ TEST(TruthJson, PeopleRoundTrip) {
     }
   }
   std::filesystem::remove(path);
+}
+
+TEST(SceneLoader, EveryErrorInAFileIsNamedOneALine) {
+  try {
+    FromText(
+        "name: two_errors\nelements:\n  - type: corridor\n    length: -3\n"
+        "  - type: box\n    position: [1, 0, 0]\n    size: [0.5, 0.5, 0.5]\n"
+        "  - type: stairs\n    count: abc\nposes:\n  start: {position: [0, 0], yaw_deg: 0}\n");
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("test.yaml:4: field 'elements[0].length'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("\ntest.yaml:9: field 'elements[2].count'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("\ntest.yaml:11: field 'poses.start"), std::string::npos) << msg;
+    EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 2) << msg;
+  }
 }
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};

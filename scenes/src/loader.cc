@@ -14,6 +14,8 @@
 namespace wayfind::scenes {
 namespace {
 
+constexpr size_t kMaxErrors = 50;  // errors named from one scene file
+
 using Eigen::Vector3d;
 using Eigen::Vector3f;
 using internal::Fields;
@@ -82,17 +84,35 @@ class Builder {
       top.Fail("elements", std::to_string(elements.size()) + " elements: at most " +
                                std::to_string(kMaxTriangles));
     }
+    // Every element, the poses and the lights are checked even after an error in one, so
+    // that one run names every error found (one a line, at most kMaxErrors).
+    std::vector<std::string> errors;
+    auto checked = [&](auto&& part) {
+      try {
+        part();
+      } catch (const SceneError& e) {
+        if (errors.size() < kMaxErrors) errors.push_back(e.what());
+      }
+    };
     for (size_t i = 0; i < elements.size(); ++i) {
       const std::string where = "elements[" + std::to_string(i) + "]";
-      Element(elements[i], where);
+      checked([&] { Element(elements[i], where); });
       if (scene_.triangles.size() > kMaxTriangles) {
-        top.Fail("elements",
-                 "more than " + std::to_string(kMaxTriangles) + " triangles by " + where);
+        checked([&] {
+          top.Fail("elements",
+                   "more than " + std::to_string(kMaxTriangles) + " triangles by " + where);
+        });
+        break;
       }
     }
-    if (top.Has("poses")) Poses(top.Take("poses"));
-    if (top.Has("lights")) Lights(top, top.Take("lights"));
-    top.Finish();
+    if (top.Has("poses")) checked([&] { Poses(top.Take("poses")); });
+    if (top.Has("lights")) checked([&] { Lights(top, top.Take("lights")); });
+    checked([&] { top.Finish(); });
+    if (!errors.empty()) {
+      std::string all = errors.front();
+      for (size_t i = 1; i < errors.size(); ++i) all += "\n" + errors[i];
+      throw SceneError(all);
+    }
     if (scene_.triangles.empty()) top.Fail("elements", "the scene has no triangles");
     return std::move(scene_);
   }
