@@ -196,6 +196,7 @@ AudioOut::AudioOut(const std::string& target) : target_(target) {
   }
   if (err < 0) {
     error_ = "no sound: ALSA device '" + target + "': " + snd_strerror(err);
+    snd_config_update_free_global();  // ALSA's parsed configuration, kept for later opens
     return;
   }
   pcm_ = h;
@@ -351,6 +352,7 @@ void AudioOut::Close() {
     if (ok()) snd_pcm_drain(h);
     snd_pcm_close(h);
     pcm_ = nullptr;
+    snd_config_update_free_global();
   }
   if (file_) {
     std::string err;
