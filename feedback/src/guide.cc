@@ -317,10 +317,12 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
     if (near_down) {  // a drop-off from here on, no deeper than this flight, is the flight
-      if (!descending_) descending_drop_m_ = 0;
+      if (!descending_) descending_drop_m_ = descending_len_m_ = 0;
       descending_ = true;
       descending_seen_t_ = t;
       descending_drop_m_ = std::max(descending_drop_m_, r.stairs.steps * r.stairs.riser_m);
+      descending_len_m_ = std::max(descending_len_m_,
+                                   r.stairs.distance_m + r.stairs.steps * r.stairs.tread_m + 0.5);
     }
     danger = danger || near_down;
     Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
@@ -332,7 +334,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     // At or on a flight going down, the floor ends where its steps begin: that is the
     // stairs already told, not a new drop-off. A drop deeper than the flight is told.
-    const bool next_step = descending_ && r.dropoff.distance_m < 1.5 &&
+    const bool next_step = descending_ && r.dropoff.distance_m < std::max(1.5, descending_len_m_) &&
                            r.dropoff.drop_m < descending_drop_m_ + p_.step_drop_margin_m;
     if (next_step) {
       descending_seen_t_ = t;

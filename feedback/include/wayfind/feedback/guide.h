@@ -180,6 +180,7 @@ class Guide {
   bool descending_ = false;      // at or on a flight going down (near, and steps seen since)
   double descending_seen_t_ = -1e9;
   double descending_drop_m_ = 0;  // the flight's height: its steps times its riser
+  double descending_len_m_ = 0;   // how far ahead it ends, when told near, plus 0.5 m
   double stairs_seen_t_ = -1e9;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
