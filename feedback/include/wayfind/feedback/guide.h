@@ -97,10 +97,10 @@ struct GuideParams {
   double sensor_timeout_s = 0.5;  // "Sensor lost" after this long without a valid report
   double stairs_warn_m = 3.0;     // announce stairs within this distance
   double dropoff_warn_m = 2.5;
-  // At or on a flight going down (stairs down told near), a drop-off within 1.5 m no deeper
-  // than the flight (its steps times its riser, plus this margin; or unseen) is the flight,
-  // not told; off_stairs_s after the last of these or of the stairs the walker is taken to be
-  // off the flight.
+  // At or on a flight going down (stairs down told near), a drop-off no deeper than the
+  // flight (its steps times its riser, plus this margin; or unseen), within 1.5 m or short of
+  // where the flight was told to end (plus 0.5 m), is the flight, not told; off_stairs_s after
+  // the last of these or of the stairs the walker is taken to be off the flight.
   double step_drop_margin_m = 0.15;
   double off_stairs_s = 2.0;
   double obstacle_warn_m = 2.0;  // NAVI safety distance
