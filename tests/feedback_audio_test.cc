@@ -223,17 +223,19 @@ TEST(AudioOut, NoSuchDeviceIsSaidAndTheSessionGoesOn) {
 }
 
 // The device path end to end: ALSA's file plugin (alsa.conf's pcm.file) writes what the
-// device is sent to a WAV file.
+// device is sent to a WAV file. Its null slave is not paced by a clock, so only what reaches
+// each ear is checked, not when.
 TEST(AudioOut, ADeviceGetsTheBeepsInTheirEars) {
   const std::string path = TempPath("device.wav");
   {
     AudioOut out("file:'" + path + "',wav");
     if (!out.ok()) GTEST_SKIP() << "ALSA's file plugin is not available: " << out.status();
     out.Deliver(0.0, Beeps({{1000, Ear::kRight}}));
-    // The second beep once the device has taken 0.3 s (however slow the machine).
-    for (int i = 0; i < 500 && out.frames_written() < 0.3 * 22050; ++i)
+    // The second beep once the device has taken 0.3 s more (however fast or slow it goes).
+    const int64_t w0 = out.frames_written();
+    for (int i = 0; i < 500 && out.frames_written() < w0 + 0.3 * 22050; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    out.Deliver(0.2, Beeps({{500, Ear::kBoth}}));
+    out.Deliver(0.2, Beeps({{500, Ear::kLeft}}));
     out.Close();
     EXPECT_TRUE(out.ok()) << out.status();
     EXPECT_GT(out.frames_written(), 0);
@@ -241,10 +243,14 @@ TEST(AudioOut, ADeviceGetsTheBeepsInTheirEars) {
   const Wav w = ReadWav(path);
   ASSERT_EQ(w.channels, 2);
   EXPECT_EQ(w.rate, 22050);
-  const int64_t right = Onset(w, 1, 0), left = Onset(w, 0, 0);
-  ASSERT_GE(right, 0);
-  ASSERT_GE(left, 0);
-  EXPECT_GT(left, right + std::llround(0.1 * 22050));  // the left ear waits for the second beep
+  int64_t right_alone = 0, left_alone = 0;
+  for (int64_t i = 0; i < w.frames(); ++i) {
+    const int l = std::abs(int(w.pcm[2 * i])), r = std::abs(int(w.pcm[2 * i + 1]));
+    right_alone += r > 300 && l == 0;
+    left_alone += l > 300 && r == 0;
+  }
+  EXPECT_GT(right_alone, 1000) << "the right-ear beep";
+  EXPECT_GT(left_alone, 1000) << "the left-ear beep";
   EXPECT_LE(std::max(Peak(w, 0, 0, 1e9), Peak(w, 1, 0, 1e9)), kCeil);
   fs::remove(path);
 }
