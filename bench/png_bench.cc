@@ -99,6 +99,9 @@ int main(int argc, char** argv) {
       {"paeth, level 1", PNG_FILTER_PAETH, 1, -1},
       {"none, level 1, RLE (labels)", PNG_FILTER_NONE, 1, 3},
       {"up, level 1, RLE", PNG_FILTER_UP, 1, 3},
+      {"none, level 1, Huffman only", PNG_FILTER_NONE, 1, 2},
+      {"up, level 1, Huffman only", PNG_FILTER_UP, 1, 2},
+      {"sub, level 1, Huffman only", PNG_FILTER_SUB, 1, 2},
   };
   for (int a = 1; a < argc; ++a) {
     std::vector<std::string> names;

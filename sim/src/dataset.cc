@@ -3,10 +3,12 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -94,6 +96,77 @@ std::string FrameStamp(const Scenario& sc, uint64_t index) {
       static_cast<double>((index + 1) * std::llround(sc.physics_rate_hz / sc.camera_rate_hz)) *
       1e9 / sc.physics_rate_hz)));
 }
+
+// Syncs a sequence's folder on a thread of its own, so the frames go on being made while the
+// disk takes those before (on one core too: the wait is the disk's, not the CPU's). After
+// Request(n), once the sync that follows it has returned, `synced_file` says n: every file
+// closed before the call is on disk. Requests made while a sync runs are merged into the
+// next one. An error is thrown by the next Request or by Finish.
+class BackgroundSync {
+ public:
+  BackgroundSync(fs::path dir, fs::path synced_file)
+      : dir_(std::move(dir)), synced_file_(std::move(synced_file)), thread_([this] { Loop(); }) {}
+  ~BackgroundSync() { Stop(); }
+  BackgroundSync(const BackgroundSync&) = delete;
+  BackgroundSync& operator=(const BackgroundSync&) = delete;
+
+  void Request(uint64_t frames) {
+    std::lock_guard<std::mutex> lock(mu_);
+    Rethrow();
+    pending_ = frames;
+    cv_.notify_all();
+  }
+  // Waits for what was requested, then syncs `frames` on this thread.
+  void Finish(uint64_t frames) {
+    Stop();
+    Rethrow();
+    Sync(frames);
+  }
+
+ private:
+  void Sync(uint64_t frames) {
+    sensors::SyncFileSystem(dir_.string());
+    sensors::WriteFileAtomic(synced_file_.string(), std::to_string(frames) + "\n");
+  }
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      cv_.wait(lock, [&] { return pending_ > 0 || stop_; });
+      if (pending_ == 0) return;
+      const uint64_t frames = pending_;
+      pending_ = 0;
+      lock.unlock();
+      std::string error;
+      try {
+        Sync(frames);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      lock.lock();
+      if (!error.empty() && error_.empty()) error_ = error;
+    }
+  }
+  // Lets the thread do what is pending, then joins it.
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+      cv_.notify_all();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  void Rethrow() {
+    if (!error_.empty()) throw std::runtime_error(error_);
+  }
+
+  const fs::path dir_, synced_file_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  uint64_t pending_ = 0;  // frames to be said synced; 0: none
+  bool stop_ = false;
+  std::string error_;
+  std::thread thread_;  // last: starts once the rest is set
+};
 
 // Whether frame `index` is made (again): it is missing, or past the last sync, so it may not
 // have reached the disk whole.
@@ -210,11 +283,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
   if (fs::exists(synced_file))
     synced = std::strtoull(ReadSmallFile(synced_file).c_str(), nullptr, 10);
   int unsynced = 0;
-  auto sync = [&](uint64_t frames) {
-    sensors::SyncFileSystem(dir.string());
-    sensors::WriteFileAtomic(synced_file.string(), std::to_string(frames) + "\n");
-    unsynced = 0;
-  };
+  BackgroundSync syncer(dir, synced_file);
   // With jobs, helper threads render every jobs-th frame (each its own run and OSMesa
   // context); this one renders the rest and writes every text file. Each frame's noise has
   // its own seed, so the bytes are those of one job.
@@ -257,7 +326,10 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     if (make) {
       WriteFrame(run, dir, stamp, tum_depth);
       // With helpers the sync waits for them (below).
-      if (jobs == 1 && ++unsynced >= kSyncFrames) sync(result.frames + 1);
+      if (jobs == 1 && ++unsynced >= kSyncFrames) {
+        syncer.Request(result.frames + 1);
+        unsynced = 0;
+      }
       ++result.frames_rendered;
     }
     rgb_txt.out() << stamp << " " << rgb_name << "\n";
@@ -276,7 +348,7 @@ SequenceResult WriteSequence(const Scenario& sc, const std::string& dir_str,
     if (!helper_error[k].empty()) throw std::runtime_error(helper_error[k]);
     result.frames_rendered += helped[k];
   }
-  if (unsynced > 0 || jobs > 1) sync(result.frames);
+  syncer.Finish(result.frames);
   for (auto* f : {&rgb_txt, &depth_txt, &assoc, &gt, &acc, &imu_csv, &att_csv}) f->Close();
   result.events = run.events();
   nlohmann::json ev = nlohmann::json::array();
