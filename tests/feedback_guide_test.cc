@@ -105,7 +105,9 @@ TEST(Guide, AnObstacleIsPassedOnTheSideWithRoom) {
 }
 
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
-  Guide g;
+  GuideParams gp;
+  gp.stairs_confirm_frames = 1;
+  Guide g(gp);
   auto r = Clear();
   r.stairs = {true, false, 5, 0.17, 0.29, 2.0, 0.0, /*complete=*/true};
   const auto out = g.Update(0.0, r);
@@ -116,6 +118,7 @@ TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
 TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
   GuideParams gp;
   gp.one_voice = false;
+  gp.stairs_confirm_frames = 1;
   Guide g(gp);
   auto r = Clear();
   auto says = [&](double t) {
@@ -146,6 +149,7 @@ TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
 TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
   GuideParams gp;
   gp.one_voice = false;
+  gp.stairs_confirm_frames = 1;
   Guide g(gp);
   auto r = Clear();
   auto dropoff_said = [&](double t) {
@@ -165,6 +169,68 @@ TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
   for (double t = 3.1; t < 9.0; t += 0.1) g.Update(t, r);
   r.dropoff = {true, 0.8, 0.17, 0.0};
   EXPECT_TRUE(dropoff_said(9.0));
+}
+
+TEST(Guide, OneFrameOfStairsIsNotToldTwoRunningAre) {
+  GuideParams gp;
+  gp.one_voice = false;
+  Guide g(gp);
+  auto r = Clear();
+  auto stairs_said = [&](double t) {
+    for (const auto& m : g.Update(t, r).speech)
+      if (m.kind == MessageKind::kStairs) return true;
+    return false;
+  };
+  const stack::StairReport up{true, true, 4, 0.17, 0.29, 0.3, 0.0, false};
+  r.stairs = up;  // a wall's foot or a person's legs, for one frame
+  EXPECT_FALSE(stairs_said(0.0));
+  r.stairs = {};
+  EXPECT_FALSE(stairs_said(0.1));
+  r.stairs = up;
+  EXPECT_FALSE(stairs_said(0.2));
+  r.stairs.up = false;  // the other way: a new run
+  EXPECT_FALSE(stairs_said(0.3));
+  EXPECT_TRUE(stairs_said(0.4));
+}
+
+TEST(Guide, AFlightToldFarWhoseEdgeComesNearUnseenIsToldAsStairsNearOnce) {
+  GuideParams gp;
+  gp.one_voice = false;
+  Guide g(gp);
+  auto r = Clear();
+  std::vector<Message> said;
+  auto update = [&](double t) {  // what is said of stairs and drop-offs
+    for (const auto& m : g.Update(t, r).speech)
+      if (m.kind == MessageKind::kStairs || m.kind == MessageKind::kDropoff) said.push_back(m);
+  };
+  r.stairs = {true, false, 5, 0.17, 0.29, 2.6, 0.0, true};  // told far: a warning
+  update(0.0);
+  update(0.1);
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0].text, "Stairs going down, 5 steps, 2.5 metres ahead.");
+  // People on the flight hide its steps; the stack sees only where the floor ends.
+  r.stairs = {};
+  r.dropoff = {true, 2.0, 0.6, 0.0};
+  update(0.5);  // within the flight's reach, no deeper: the stairs, told already
+  r.dropoff = {true, 1.2, 0.7, 0.0};
+  update(1.0);  // near: a danger, as the stairs
+  r.dropoff = {true, 0.9, 0.7, 0.0};
+  for (double t = 1.1; t < 2.0; t += 0.1) update(t);
+  // Stairs going up seen for a moment on the way down do not end the flight.
+  r.dropoff = {};
+  r.stairs = {true, true, 3, 0.17, 0.29, 1.7, 0.0, false};
+  update(2.0);
+  update(2.05);
+  r.stairs = {};
+  r.dropoff = {true, 0.4, 0.5, 0.0};
+  update(2.2);
+  ASSERT_GE(said.size(), 2u);
+  EXPECT_EQ(said[1].text, "Stairs going down, 5 steps, 1 metre ahead.");
+  EXPECT_EQ(said[1].kind, MessageKind::kStairs);
+  EXPECT_EQ(said[1].priority, Priority::kDanger);
+  for (const auto& m : said) EXPECT_NE(m.kind, MessageKind::kDropoff) << m.text;
+  for (size_t i = 2; i < said.size(); ++i)  // the stairs going up, and no flight down again
+    EXPECT_EQ(said[i].text.find("down"), std::string::npos) << said[i].text;
 }
 
 TEST(Guide, RepeatsOnlyWhenTheSituationChangesOrAfterTheHold) {

@@ -295,7 +295,12 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   last_valid_t_ = t;
   std::vector<std::pair<double, double>> belt;
   bool danger = false;
-  if (r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m) {
+  const bool stairs_now = r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m;
+  stairs_streak_ =
+      stairs_now ? (stairs_streak_ > 0 && stairs_streak_up_ == r.stairs.up ? stairs_streak_ + 1 : 1)
+                 : 0;
+  stairs_streak_up_ = r.stairs.up;
+  if (stairs_now && stairs_streak_ >= p_.stairs_confirm_frames) {
     // The count is told once it is whole (the flight's end in view); until then the stairs
     // are told without one. The first whole count stays for this flight (on the stairs,
     // fewer are left ahead).
@@ -316,9 +321,13 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     const bool near_down =
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
     stairs_near_ = near_down;
-    if (near_down) {  // a drop-off from here on, no deeper than this flight, is the flight
-      if (!descending_) descending_drop_m_ = descending_len_m_ = 0;
+    if (!r.stairs.up) {  // a drop-off from here on, no deeper than this flight, is the flight
+      if (!descending_) {
+        descending_drop_m_ = descending_len_m_ = 0;
+        descending_near_ = false;
+      }
       descending_ = true;
+      descending_near_ = descending_near_ || near_down;
       descending_seen_t_ = t;
       descending_drop_m_ = std::max(descending_drop_m_, r.stairs.steps * r.stairs.riser_m);
       descending_len_m_ = std::max(descending_len_m_,
@@ -332,12 +341,25 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         Claim{r.stairs.distance_m, stairs_count_, r.stairs.up ? 1 : -1, 0.0});
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
-    // At or on a flight going down, the floor ends where its steps begin: that is the
-    // stairs already told, not a new drop-off. A drop deeper than the flight is told.
+    // Towards or on a flight going down, the floor ends where its steps begin: that is the
+    // stairs already told, not a new drop-off. A drop deeper than the flight is told. The
+    // flight's edge come near while the stairs themselves are not in view is told as the
+    // stairs, near (a danger), once.
     const bool next_step = descending_ && r.dropoff.distance_m < std::max(1.5, descending_len_m_) &&
                            r.dropoff.drop_m < descending_drop_m_ + p_.step_drop_margin_m;
     if (next_step) {
       descending_seen_t_ = t;
+      if (!descending_near_ && r.dropoff.distance_m < 1.5) {
+        descending_near_ = true;
+        danger = true;
+        std::ostringstream o;
+        o << "Stairs going down, ";
+        if (stairs_count_ > 0) o << stairs_count_ << " steps, ";
+        o << Metres(r.dropoff.distance_m) << " ahead.";
+        Say(t, Priority::kDanger, MessageKind::kStairs, o.str(),
+            std::string("down") + (stairs_count_ > 0 ? " counted" : "") + " near",
+            Action::kStairsDown, Claim{r.dropoff.distance_m, stairs_count_, -1, 0.0});
+      }
     } else {
       danger = true;
       Say(t, Priority::kDanger, MessageKind::kDropoff,
@@ -346,9 +368,9 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     }
     belt.emplace_back(r.dropoff.bearing_rad, r.dropoff.distance_m);
   }
-  // Off the flight: nothing stair-like seen for a while, or stairs going up.
-  if (descending_ && (t - descending_seen_t_ > p_.off_stairs_s || (r.stairs.found && r.stairs.up)))
-    descending_ = false;
+  // Off the flight: nothing stair-like seen for a while. (Stairs going up seen on the way down
+  // do not end it: one frame of them is often a flight's lower steps seen from above.)
+  if (descending_ && t - descending_seen_t_ > p_.off_stairs_s) descending_ = false;
   // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
   const bool ramp_now = r.ramp.found && r.ramp.distance_m < 3.0;
   ramp_streak_ = ramp_now ? (ramp_streak_ > 0 && ramp_up_ == r.ramp.up ? ramp_streak_ + 1 : 1) : 0;

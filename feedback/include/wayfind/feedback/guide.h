@@ -109,6 +109,9 @@ struct GuideParams {
   // The way (Table I) is told once the same sentence comes this many reports running: the
   // advice does not swap with one noisy frame.
   int path_confirm_frames = 3;
+  // Stairs are told once seen this many reports running, one way: one frame of stairs is
+  // now and then a person's legs or a wall's foot.
+  int stairs_confirm_frames = 2;
   int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
   double bump_warn_m = 2.5;      // a bump (a cable, a threshold) in the way is told within this
   int bump_confirm_frames = 3;   // ... once seen this many reports running
@@ -176,12 +179,15 @@ class Guide {
   bool stairs_near_ = false;
   int stairs_count_ = 0;  // the count told for the flight in view (0: not yet whole)
   bool stairs_up_ = true;
-  bool stairs_reached_ = false;  // the flight in view has come within 0.5 m
-  bool descending_ = false;      // at or on a flight going down (near, and steps seen since)
+  bool stairs_reached_ = false;   // the flight in view has come within 0.5 m
+  bool descending_ = false;       // a flight going down told, and it or its steps seen since
+  bool descending_near_ = false;  // ... and told as near (a danger)
   double descending_seen_t_ = -1e9;
   double descending_drop_m_ = 0;  // the flight's height: its steps times its riser
-  double descending_len_m_ = 0;   // how far ahead it ends, when told near, plus 0.5 m
+  double descending_len_m_ = 0;   // how far ahead it ends, when first told, plus 0.5 m
   double stairs_seen_t_ = -1e9;
+  int stairs_streak_ = 0;  // consecutive reports with stairs near, going the same way
+  bool stairs_streak_up_ = true;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
   int bump_streak_ = 0;   // consecutive reports with a bump in the way
