@@ -452,6 +452,37 @@ TEST(Guide, OneVoiceDangerFirstTheRestAfterItAndSensorLossIsSaid) {
   EXPECT_EQ(Guide().Update(0, bad).speech.at(0).text, "Cannot see: frame empty. Stop.");
 }
 
+TEST(Guide, AnObstacleCutsASentenceAboutABumpShortButABumpWaits) {
+  GuideParams gp;
+  gp.bump_confirm_frames = 1;
+  gp.path_confirm_frames = 1;
+  Guide g(gp);
+  stack::ObstacleReport cable;  // a cable across the way, 1.5 m ahead
+  cable.min_G = {1.5, -1.0, 0.0};
+  cable.max_G = {1.52, 1.0, 0.02};
+  cable.center_G = (cable.min_G + cable.max_G) / 2;
+  cable.distance_m = 1.5;
+  cable.width_m = 2.0;
+  cable.height_m = 0.02;
+  auto r = Clear();
+  r.bumps = {cable};
+  const auto bump = g.Update(0.0, r);
+  ASSERT_EQ(bump.speech.size(), 1u);
+  EXPECT_EQ(bump.speech[0].kind, MessageKind::kBump);
+  // A box 1.5 m ahead while the bump is being said: said now, the bump cut short.
+  r = BoxBetweenWalls(-0.2, 0.2, 1.0, -1.6);
+  const auto box = g.Update(0.3, r);
+  ASSERT_EQ(box.speech.size(), 1u);
+  EXPECT_EQ(box.speech[0].kind, MessageKind::kObstacle);
+  EXPECT_TRUE(box.cut_speech);
+  // A bump while the obstacle is being said waits for the voice.
+  r.bumps = {cable};
+  r.bumps[0].distance_m = 1.0;
+  const auto waits = g.Update(0.6, r);
+  for (const auto& m : waits.speech) EXPECT_NE(m.kind, MessageKind::kBump) << m.text;
+  EXPECT_FALSE(waits.cut_speech);
+}
+
 TEST(Guide, ADangerCutsNewsShortAndStaleNewsIsDropped) {
   GuideParams gp;
   gp.ramp_confirm_frames = 1;

@@ -18,11 +18,12 @@ constexpr const char* kActionNames[] = {"none",      "stop",       "no_way",    
 
 int KindIndex(MessageKind k) { return static_cast<int>(k); }
 
-// What may cut what short: a danger, then a warning, then news of a hazard (a ramp), then
-// routine news (the way, the sensor back).
+// What may cut what short: a danger, then a warning, then a bump (a trip one steps over
+// yields to a collision: an obstacle 2 m ahead cannot wait for a 2 s sentence about a
+// cable), then news of a hazard (a ramp), then routine news (the way, the sensor back).
 int Urgency(const Message& m) {
-  if (m.priority == Priority::kDanger) return 3;
-  if (m.priority == Priority::kWarning) return 2;
+  if (m.priority == Priority::kDanger) return 4;
+  if (m.priority == Priority::kWarning) return m.kind == MessageKind::kBump ? 2 : 3;
   return m.kind == MessageKind::kPath || m.kind == MessageKind::kSensor ? 0 : 1;
 }
 
