@@ -330,6 +330,22 @@ TEST_F(StackOnScenes, OneInTwelveRampUpWithItsSlope) {
   EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.2);
 }
 
+TEST_F(StackOnScenes, AtARampsCrestTheLandingIsGroundNotAnObstacle) {
+  // At the top of the 1:12 ramp, the landing before the 1:8 ramp down (8.5 m on) in view only
+  // 0.3-0.5 m deep, the lower floor beyond. (From 7.2 m on the ramp down, too short in view
+  // to be told as a ramp, is still taken for an obstacle.)
+  for (const double x : {6.75, 6.8, 6.85, 6.9, 7.0, 7.1}) {
+    const auto& r = See("ramps", x, 0, 0.25);
+    ASSERT_TRUE(r.valid) << r.status;
+    for (const auto& ob : r.obstacles) {
+      const bool in_lane = ob.min_G.y() < 0.5 && ob.max_G.y() > -0.5;
+      EXPECT_FALSE(in_lane && ob.distance_m < 2.5)
+          << "at x " << x << ": an obstacle " << ob.distance_m << " m ahead, " << ob.height_m
+          << " m high, " << ob.width_m << " m wide";
+    }
+  }
+}
+
 TEST_F(StackOnScenes, BoxIsAnObstacleAtItsDistance) {
   const auto& r = See("obstacles", 0.8, -0.1);
   ASSERT_TRUE(r.valid) << r.status;

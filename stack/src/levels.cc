@@ -2,11 +2,32 @@
 // above a ramp, the corridor beyond it) or below it (the floor at the foot of stairs, the
 // track below a platform) are floor too, at another level; it is ground one can reach only
 // within kNearLevel (terrain and drop-offs keep to that).
+#include <algorithm>
 #include <cmath>
 
 #include "stages.h"
 
 namespace wayfind::stack::internal {
+
+namespace {
+
+// Whether a ramp ends on `level`: one of its ends (in x) lies at the level's extent and the
+// ramp's plane is there at the level's height, within 3 cm. A crest's landing or the floor
+// at a ramp's top, however little of it is in view, is then ground, not an obstacle.
+bool ARampEndsOn(const SceneReport& r, const Plane& level) {
+  for (const Plane& q : r.planes) {
+    if (q.cls != Label::kRamp || std::abs(q.normal_G.z()) < 0.5) continue;
+    for (const double x : {q.min_G.x(), q.max_G.x()}) {
+      if (x < level.min_G.x() - 0.15 || x > level.max_G.x() + 0.15) continue;
+      const double y = std::clamp(level.centroid_G.y(), q.min_G.y(), q.max_G.y());
+      const double z = -(q.normal_G.x() * x + q.normal_G.y() * y + q.d) / q.normal_G.z();
+      if (std::abs(z - level.centroid_G.z()) < 0.03) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
 
 void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& memory) {
   const SceneReport& r = s.report;
@@ -20,6 +41,10 @@ void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& mem
     const Eigen::Vector3d ext = pl.max_G - pl.min_G;
     if (pl.height_m < kNearLevel && pl.height_m > -p.max_below_m && ext.x() > p.min_extent_m &&
         ext.y() > p.min_extent_m) {
+      s.level_floor[i] = 1;
+      continue;
+    }
+    if (std::abs(pl.height_m) < kNearLevel && ARampEndsOn(r, pl)) {
       s.level_floor[i] = 1;
       continue;
     }
