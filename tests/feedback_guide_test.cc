@@ -21,6 +21,20 @@ stack::SceneReport Clear() {
   return r;
 }
 
+// Every sentence said as it is offered (no one-voice queue): what is told, not when.
+GuideParams AllSaid() {
+  GuideParams gp;
+  gp.one_voice = false;
+  return gp;
+}
+
+// Whether the guide says something of `kind` on report `r` at `t`.
+bool Says(Guide& g, double t, const stack::SceneReport& r, MessageKind kind) {
+  for (const auto& m : g.Update(t, r).speech)
+    if (m.kind == kind) return true;
+  return false;
+}
+
 TEST(TableOne, SentencesOfTheNaviPaper) {
   EXPECT_EQ(TableOneInstruction(true, false, false, false, false, false).text,
             "Attention, obstacle in front of you. You should turn left.");
@@ -116,8 +130,7 @@ TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
 }
 
 TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
-  GuideParams gp;
-  gp.one_voice = false;
+  GuideParams gp = AllSaid();
   gp.stairs_confirm_frames = 1;
   Guide g(gp);
   auto r = Clear();
@@ -147,16 +160,11 @@ TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
 }
 
 TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
-  GuideParams gp;
-  gp.one_voice = false;
+  GuideParams gp = AllSaid();
   gp.stairs_confirm_frames = 1;
   Guide g(gp);
   auto r = Clear();
-  auto dropoff_said = [&](double t) {
-    for (const auto& m : g.Update(t, r).speech)
-      if (m.kind == MessageKind::kDropoff) return true;
-    return false;
-  };
+  auto dropoff_said = [&](double t) { return Says(g, t, r, MessageKind::kDropoff); };
   r.stairs = {true, false, 5, 0.17, 0.29, 1.2, 0.0, true};  // near the top of the flight
   EXPECT_FALSE(dropoff_said(0.0));
   r.stairs = {};
@@ -172,15 +180,9 @@ TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
 }
 
 TEST(Guide, OneFrameOfStairsIsNotToldTwoRunningAre) {
-  GuideParams gp;
-  gp.one_voice = false;
-  Guide g(gp);
+  Guide g(AllSaid());
   auto r = Clear();
-  auto stairs_said = [&](double t) {
-    for (const auto& m : g.Update(t, r).speech)
-      if (m.kind == MessageKind::kStairs) return true;
-    return false;
-  };
+  auto stairs_said = [&](double t) { return Says(g, t, r, MessageKind::kStairs); };
   const stack::StairReport up{true, true, 4, 0.17, 0.29, 0.3, 0.0, false};
   r.stairs = up;  // a wall's foot or a person's legs, for one frame
   EXPECT_FALSE(stairs_said(0.0));
@@ -194,9 +196,7 @@ TEST(Guide, OneFrameOfStairsIsNotToldTwoRunningAre) {
 }
 
 TEST(Guide, AFlightToldFarWhoseEdgeComesNearUnseenIsToldAsStairsNearOnce) {
-  GuideParams gp;
-  gp.one_voice = false;
-  Guide g(gp);
+  Guide g(AllSaid());
   auto r = Clear();
   std::vector<Message> said;
   auto update = [&](double t) {  // what is said of stairs and drop-offs
