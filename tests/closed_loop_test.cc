@@ -244,10 +244,15 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
   }
   if (opt.user != User::kGuide) return;
   // The guidance score: no hazard in the path goes untold, and stairs and drop-offs are told
-  // at least 1.5 s before they are reached. (Wrong sides, false alarms, contradictions and
-  // overlapping speech are measured by `wayfind sweep`; they do not yet meet the bars.)
+  // at least 1.5 s before they are reached; nothing said has a wrong count, direction,
+  // distance or side, nothing told contradicts what was told before, and no two sentences
+  // overlap. (False alarms are measured by `wayfind sweep`; they do not yet meet the bar.)
   const GuidanceScore g = ScoreGuidance(sc.scene, r);
   EXPECT_EQ(g.missed_hazards, 0) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.wrong_details, 0) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.wrong_side, 0) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.contradictions, 0) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.overlapping_speech_s, 0.0);
   for (const auto& h : g.hazards) {
     if ((h.kind == "stairs" || h.kind == "dropoff") && h.reached) {
       EXPECT_GE(h.lead_s, 1.5) << h.what << " told at " << h.t_announced << " s, reached at "

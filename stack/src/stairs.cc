@@ -216,9 +216,14 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
     for (size_t k = 0; k < st.supported; ++k) edges.push_back(st.ls[k].xmin);
     sr.distance_m = edges.front();
   } else {
+    // The floor's own points (of a plane classed floor): a person on the flight has points
+    // at the floor's height too (their legs), farther than its edge.
     double fmax = -1e9;
-    for (const Eigen::Vector3f& q : s.pts_G) {
+    for (size_t i = 0; i < s.pts_G.size(); ++i) {
+      const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > range_m) continue;
+      const int reg = s.seg.pixel_region[i];
+      if (reg < 0 || s.report.planes[reg].cls != Label::kFloor) continue;
       if (std::abs(q.z() - s.floor_z) < 0.025) fmax = std::max<double>(fmax, q.x());
     }
     edges.push_back(fmax);
