@@ -27,6 +27,11 @@ int Urgency(const Message& m) {
   return m.kind == MessageKind::kPath || m.kind == MessageKind::kSensor ? 0 : 1;
 }
 
+// Reports running with a finding going one way: 0 without it, 1 when it starts or turns.
+int Streak(int streak, bool now, bool same_way) {
+  return now ? (streak > 0 && same_way ? streak + 1 : 1) : 0;
+}
+
 // Half metres are what a listener can use; SpokenInterval inverts this rounding.
 double HalfMetres(double d) { return std::round(d * 2) / 2; }
 
@@ -249,6 +254,18 @@ void Guide::Speak(double t, GuideOutput& out) {
   out.speech.push_back(m);
 }
 
+void Guide::SayStairs(double t, bool up, double distance_m, bool near) {
+  std::ostringstream o;
+  o << "Stairs going " << (up ? "up" : "down") << ", ";
+  if (stairs_count_ > 0) o << stairs_count_ << " steps, ";
+  o << Metres(distance_m) << " ahead.";
+  Say(t, near ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
+      std::string(up ? "up" : "down") + (stairs_count_ > 0 ? " counted" : "") +
+          (near ? " near" : ""),
+      up ? Action::kStairsUp : Action::kStairsDown,
+      Claim{distance_m, stairs_count_, up ? 1 : -1, 0.0});
+}
+
 GuideOutput Guide::Tick(double t) {
   GuideOutput out;
   if (!started_) {
@@ -297,9 +314,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   std::vector<std::pair<double, double>> belt;
   bool danger = false;
   const bool stairs_now = r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m;
-  stairs_streak_ =
-      stairs_now ? (stairs_streak_ > 0 && stairs_streak_up_ == r.stairs.up ? stairs_streak_ + 1 : 1)
-                 : 0;
+  stairs_streak_ = Streak(stairs_streak_, stairs_now, stairs_streak_up_ == r.stairs.up);
   stairs_streak_up_ = r.stairs.up;
   if (stairs_now && stairs_streak_ >= p_.stairs_confirm_frames) {
     // The count is told once it is whole (the flight's end in view); until then the stairs
@@ -314,10 +329,6 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     stairs_up_ = r.stairs.up;
     if (r.stairs.complete && stairs_count_ == 0 && !stairs_reached_) stairs_count_ = r.stairs.steps;
     stairs_reached_ = stairs_reached_ || r.stairs.distance_m < 0.5;
-    std::ostringstream o;
-    o << "Stairs going " << (r.stairs.up ? "up" : "down") << ", ";
-    if (stairs_count_ > 0) o << stairs_count_ << " steps, ";
-    o << Metres(r.stairs.distance_m) << " ahead.";
     // Danger under 1.5 m, with hysteresis so that distance jitter does not repeat it.
     const bool near_down =
         !r.stairs.up && (r.stairs.distance_m < 1.5 || (stairs_near_ && r.stairs.distance_m < 1.9));
@@ -335,11 +346,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
                                    r.stairs.distance_m + r.stairs.steps * r.stairs.tread_m + 0.5);
     }
     danger = danger || near_down;
-    Say(t, near_down ? Priority::kDanger : Priority::kWarning, MessageKind::kStairs, o.str(),
-        std::string(r.stairs.up ? "up" : "down") + (stairs_count_ > 0 ? " counted" : "") +
-            (near_down ? " near" : ""),
-        r.stairs.up ? Action::kStairsUp : Action::kStairsDown,
-        Claim{r.stairs.distance_m, stairs_count_, r.stairs.up ? 1 : -1, 0.0});
+    SayStairs(t, r.stairs.up, r.stairs.distance_m, near_down);
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
   } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
     // Towards or on a flight going down, the floor ends where its steps begin: that is the
@@ -353,13 +360,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
       if (!descending_near_ && r.dropoff.distance_m < 1.5) {
         descending_near_ = true;
         danger = true;
-        std::ostringstream o;
-        o << "Stairs going down, ";
-        if (stairs_count_ > 0) o << stairs_count_ << " steps, ";
-        o << Metres(r.dropoff.distance_m) << " ahead.";
-        Say(t, Priority::kDanger, MessageKind::kStairs, o.str(),
-            std::string("down") + (stairs_count_ > 0 ? " counted" : "") + " near",
-            Action::kStairsDown, Claim{r.dropoff.distance_m, stairs_count_, -1, 0.0});
+        SayStairs(t, false, r.dropoff.distance_m, true);
       }
     } else {
       danger = true;
@@ -374,7 +375,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   if (descending_ && t - descending_seen_t_ > p_.off_stairs_s) descending_ = false;
   // A ramp must persist: a rough floor shows tilted facets that flip up and down frame by frame.
   const bool ramp_now = r.ramp.found && r.ramp.distance_m < 3.0;
-  ramp_streak_ = ramp_now ? (ramp_streak_ > 0 && ramp_up_ == r.ramp.up ? ramp_streak_ + 1 : 1) : 0;
+  ramp_streak_ = Streak(ramp_streak_, ramp_now, ramp_up_ == r.ramp.up);
   ramp_up_ = r.ramp.up;
   if (ramp_now && ramp_streak_ >= p_.ramp_confirm_frames) {
     std::ostringstream o;

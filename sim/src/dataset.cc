@@ -113,14 +113,15 @@ class BackgroundSync {
   void Request(uint64_t frames) {
     std::lock_guard<std::mutex> lock(mu_);
     Rethrow();
-    pending_ = frames;
+    pending_ = requested_ = frames;
     cv_.notify_all();
   }
-  // Waits for what was requested, then syncs `frames` on this thread.
+  // Waits for what was requested, then syncs `frames` on this thread unless that was the
+  // last request (done already).
   void Finish(uint64_t frames) {
     Stop();
     Rethrow();
-    Sync(frames);
+    if (frames != requested_) Sync(frames);
   }
 
  private:
@@ -162,7 +163,8 @@ class BackgroundSync {
   const fs::path dir_, synced_file_;
   std::mutex mu_;
   std::condition_variable cv_;
-  uint64_t pending_ = 0;  // frames to be said synced; 0: none
+  uint64_t pending_ = 0;    // frames to be said synced; 0: none
+  uint64_t requested_ = 0;  // the last request's frames
   bool stop_ = false;
   std::string error_;
   std::thread thread_;  // last: starts once the rest is set

@@ -157,6 +157,9 @@ class Guide {
  private:
   void Say(double t, Priority pr, MessageKind kind, const std::string& text,
            const std::string& key = "", Action action = Action::kNone, const Claim& claim = {});
+  // "Stairs going up/down, [N steps, ]D ahead.", with the count told for this flight; near
+  // (going down): a danger.
+  void SayStairs(double t, bool up, double distance_m, bool near);
   // Starts the next waiting sentence when the voice is free (or a danger pre-empts).
   void Speak(double t, GuideOutput& out);
 
