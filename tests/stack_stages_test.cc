@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <random>
 
 #include "stages.h"
 #include "wayfind/stack/stack.h"
@@ -163,6 +164,41 @@ int PlanesOf(const SceneReport& r, Label l) {
   return n;
 }
 
+// A cell's fit without trigonometry agrees with the eigen solver: on noisy planar patches
+// of many orientations, ranges and spreads; above the planarity bound it stops, at or above
+// it; on points along a line (normal undefined) it falls back to the solver.
+TEST(StagePlanes, TheCellFitAgreesWithTheEigenSolver) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 1);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d n = Eigen::Vector3d(uni(rng), uni(rng), uni(rng)).normalized();
+    const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
+    const Eigen::Vector3d centre(uni(rng), uni(rng), 0.5 + 4 * (1 + uni(rng)));
+    const double spread = 0.01 + 0.05 * (1 + uni(rng)), sigma = 0.0005 + 0.004 * (1 + uni(rng));
+    Sums s;
+    for (int k = 0; k < 64; ++k) {
+      s.Add(centre + spread * (uni(rng) * u + uni(rng) * v) + sigma * noise(rng) * n);
+    }
+    const PlaneFit want = Fit(s);
+    const PlaneFit got = FitCell(s, std::numeric_limits<double>::infinity());
+    EXPECT_NEAR(got.mse, want.mse, 1e-6 * want.mse + 1e-12) << trial;
+    EXPECT_NEAR(got.second, want.second, 1e-6 * want.second) << trial;
+    EXPECT_GT(std::abs(got.normal.dot(want.normal)), 1 - 1e-9) << trial;
+    EXPECT_NEAR(got.d, want.d, 1e-6) << trial;
+    // Told the bound is below its error, it stops at the bound or above, below the truth.
+    const PlaneFit stopped = FitCell(s, 0.5 * want.mse);
+    EXPECT_GE(stopped.mse, 0.5 * want.mse) << trial;
+    EXPECT_LE(stopped.mse, want.mse * (1 + 1e-9)) << trial;
+  }
+  Sums line;
+  for (int k = 0; k < 64; ++k) line.Add(Eigen::Vector3d(0.01 * k, 0.2, 2.0));
+  const PlaneFit f = FitCell(line, 1.0);
+  EXPECT_NEAR(f.normal.norm(), 1, 1e-9);
+  EXPECT_NEAR(f.normal.x(), 0, 1e-6);  // any normal across the line
+  EXPECT_NEAR(f.mse, 0, 1e-12);
+}
+
 TEST(StageLevel, AttitudeAndFloorPlaneGiveTheSameGravity) {
   const auto f = Render({Floor()}, 1.3, 30);
   Pipeline with_imu, without;
@@ -219,6 +255,24 @@ TEST(StageRamps, ACreaseIntoAOneInTwelveRampIsARampGoingUp) {
   EXPECT_NEAR(r.ramp.slope_deg, std::atan(slope) / kDeg, 0.3);
   EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.15);
   EXPECT_FALSE(r.stairs.found);
+}
+
+// Cells whose side is not a multiple of 4 take the scalar path of the pixel tests and sums
+// (the others take the SSE2 one): the same ramp, slope and distance either way.
+TEST(StageRamps, TheRampIsTheSameWithCellsOfSixPixelsAsOfEight) {
+  const double slope = 1.0 / 12;
+  const auto f = Render({Floor(-1, 1.5), {{1.5, -1, -1}, {4.5, 1, 0}, slope}}, 1.3, 25);
+  for (int cell : {6, 8}) {
+    Pipeline p;
+    p.P.planes.cell_px = cell;
+    p.planes = MakePlaneSegmenter(p.P.planes, p.P.camera);
+    const SceneReport& r = p.Run(f, 25, true, Upto::kLabels);
+    ASSERT_TRUE(r.ramp.found) << cell;
+    EXPECT_TRUE(r.ramp.up) << cell;
+    EXPECT_NEAR(r.ramp.slope_deg, std::atan(slope) / kDeg, 0.3) << cell;
+    EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.15) << cell;
+    EXPECT_EQ(PlanesOf(r, Label::kFloor), 1) << cell;
+  }
 }
 
 TEST(StageTerrain, TheRampIsRampCellsWithTheMaskGrownEitherWay) {

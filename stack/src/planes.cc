@@ -8,6 +8,10 @@
 
 #include <stdexcept>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "stages.h"
 
 namespace wayfind::stack::internal {
@@ -36,10 +40,200 @@ PlaneFit FitIn(const Sums& s) {
 
 PlaneFit Fit(const Sums& s) { return FitIn<double>(s); }
 
+PlaneFit FitCell(const Sums& s, double mse_max) {
+  PlaneFit f;
+  if (s.n < 3) return f;
+  f.mean = s.s / s.n;
+  const Eigen::Matrix3d C = s.ss / s.n - f.mean * f.mean.transpose();
+  // det(C - l I) = -l^3 + t l^2 - m l + D; Newton from l = 0 rises monotonically to the
+  // smallest root (all roots are real and >= 0).
+  const double t = C.trace();
+  const double m = C(0, 0) * C(1, 1) - C(0, 1) * C(0, 1) + C(0, 0) * C(2, 2) - C(0, 2) * C(0, 2) +
+                   C(1, 1) * C(2, 2) - C(1, 2) * C(1, 2);
+  const double D = C.determinant();
+  if (!(m > 1e-30) || !(t > 0)) return FitIn<float>(s);
+  double l = 0;
+  for (int it = 0; it < 30; ++it) {
+    const double p = ((-l + t) * l - m) * l + D, dp = (-3 * l + 2 * t) * l - m;
+    if (!(dp < 0)) break;
+    const double step = -p / dp;
+    l += step;
+    if (l >= mse_max || step <= 1e-7 * l) break;
+  }
+  // The normal: the largest cross product of two rows of C - l I.
+  Eigen::Matrix3d A = C;
+  A.diagonal().array() -= l;
+  const Eigen::Vector3d c01 = A.row(0).cross(A.row(1)), c02 = A.row(0).cross(A.row(2)),
+                        c12 = A.row(1).cross(A.row(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  const Eigen::Vector3d& c = n01 >= n02 ? (n01 >= n12 ? c01 : c12) : (n02 >= n12 ? c02 : c12);
+  const double nc = std::max({n01, n02, n12});
+  // Two eigenvalues alike (points along a line): the rows are nearly parallel.
+  if (!(nc > 1e-12 * t * t * t * t)) return FitIn<float>(s);
+  f.normal = c / std::sqrt(nc);
+  f.mse = std::max(0.0, l);
+  // The middle eigenvalue: the smaller root of l^2 - (t - l0) l + (m - l0 (t - l0)).
+  const double sum = t - l, prod = m - l * sum;
+  f.second = std::max(0.0, 0.5 * (sum - std::sqrt(std::max(0.0, sum * sum - 4 * prod))));
+  if (f.normal.dot(f.mean) > 0) f.normal = -f.normal;
+  f.d = -f.normal.dot(f.mean);
+  return f;
+}
+
 namespace {
 
 // Pixels farther than this from a plane may still be on it (model error, edges).
 constexpr double kMinPixelTol = 0.012;
+
+// A pixel's distance tolerance to a plane at depth z: 3 sigma of the sensor noise, at least
+// kMinPixelTol.
+inline float PixelTolerance(float z) {
+  const float t = 3.0f * SensorSigma(z), min_tol = static_cast<float>(kMinPixelTol);
+  return t > min_tol ? t : min_tol;
+}
+
+#ifdef __SSE2__
+// Four points (xyz interleaved) as columns x, y, z.
+struct Xyz4 {
+  __m128 x, y, z;
+};
+inline Xyz4 Load4(const Eigen::Vector3f* q) {
+  const float* f = q->data();
+  const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4), c = _mm_loadu_ps(f + 8);
+  return {_mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(0, 1, 0, 2)), _MM_SHUFFLE(2, 0, 3, 0)),
+          _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 0, 1)),
+                         _mm_shuffle_ps(b, c, _MM_SHUFFLE(0, 2, 0, 3)), _MM_SHUFFLE(2, 0, 2, 0)),
+          _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 1, 0, 2)),
+                         _mm_shuffle_ps(c, c, _MM_SHUFFLE(0, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0))};
+}
+inline float HorizontalSum(__m128 v) {
+  alignas(16) float f[4];
+  _mm_store_ps(f, v);
+  return (f[0] + f[1]) + (f[2] + f[3]);
+}
+#endif
+
+// The sums of the valid pixels of cell (cx, cy), only those `labels` gives to region `r`
+// when `labels` is given, about the cell's first valid pixel.
+LocalSums SumCell(const OrganizedCloud& cloud, int cell, int cx, int cy, const int* labels, int r) {
+  LocalSums l;
+  const size_t first_row = static_cast<size_t>(cy) * cell * cloud.width + cx * cell;
+#ifdef __SSE2__
+  if (cell % 4 == 0) {
+    const Eigen::Vector3f* o = nullptr;
+    for (int v = 0; v < cell && !o; ++v) {
+      const Eigen::Vector3f* row =
+          &cloud.points_C[first_row + static_cast<size_t>(v) * cloud.width];
+      for (int u = 0; u < cell; ++u) {
+        if (!std::isnan(row[u].z())) {
+          o = &row[u];
+          break;
+        }
+      }
+    }
+    if (!o) return l;
+    const __m128 ox = _mm_set1_ps(o->x()), oy = _mm_set1_ps(o->y()), oz = _mm_set1_ps(o->z()),
+                 one = _mm_set1_ps(1.0f);
+    const __m128i rv = _mm_set1_epi32(r);
+    __m128 n = _mm_setzero_ps(), x = n, y = n, z = n, xx = n, xy = n, xz = n, yy = n, yz = n,
+           zz = n;
+    for (int v = 0; v < cell; ++v) {
+      const size_t row = first_row + static_cast<size_t>(v) * cloud.width;
+      for (int u = 0; u < cell; u += 4) {
+        const Xyz4 p = Load4(&cloud.points_C[row + u]);
+        __m128 m = _mm_cmpord_ps(p.z, p.z);
+        if (labels) {
+          const __m128i lab = _mm_loadu_si128(reinterpret_cast<const __m128i*>(&labels[row + u]));
+          m = _mm_and_ps(m, _mm_castsi128_ps(_mm_cmpeq_epi32(lab, rv)));
+        }
+        const __m128 a = _mm_and_ps(m, _mm_sub_ps(p.x, ox)), b = _mm_and_ps(m, _mm_sub_ps(p.y, oy)),
+                     c = _mm_and_ps(m, _mm_sub_ps(p.z, oz));
+        n = _mm_add_ps(n, _mm_and_ps(m, one));
+        x = _mm_add_ps(x, a);
+        y = _mm_add_ps(y, b);
+        z = _mm_add_ps(z, c);
+        xx = _mm_add_ps(xx, _mm_mul_ps(a, a));
+        xy = _mm_add_ps(xy, _mm_mul_ps(a, b));
+        xz = _mm_add_ps(xz, _mm_mul_ps(a, c));
+        yy = _mm_add_ps(yy, _mm_mul_ps(b, b));
+        yz = _mm_add_ps(yz, _mm_mul_ps(b, c));
+        zz = _mm_add_ps(zz, _mm_mul_ps(c, c));
+      }
+    }
+    l.n = static_cast<int>(HorizontalSum(n));
+    if (l.n == 0) return l;
+    l.o = *o;
+    l.x = HorizontalSum(x);
+    l.y = HorizontalSum(y);
+    l.z = HorizontalSum(z);
+    l.xx = HorizontalSum(xx);
+    l.xy = HorizontalSum(xy);
+    l.xz = HorizontalSum(xz);
+    l.yy = HorizontalSum(yy);
+    l.yz = HorizontalSum(yz);
+    l.zz = HorizontalSum(zz);
+    return l;
+  }
+#endif
+  for (int v = 0; v < cell; ++v) {
+    const size_t row = first_row + static_cast<size_t>(v) * cloud.width;
+    for (int u = 0; u < cell; ++u) {
+      const Eigen::Vector3f& q = cloud.points_C[row + u];
+      if (std::isfinite(q.z()) && (!labels || labels[row + u] == r)) l.Add(q);
+    }
+  }
+  return l;
+}
+
+// Labels the pixels of cell (cx, cy) that `plane` (n . p + d) fits within their tolerance as
+// `r`, the others -1 (an invalid pixel fails); returns how many fit.
+int TestCell(const OrganizedCloud& cloud, int cell, int cx, int cy, const Eigen::Vector4f& plane,
+             int r, int* labels) {
+  const size_t first_row = static_cast<size_t>(cy) * cell * cloud.width + cx * cell;
+  const float nx = plane[0], ny = plane[1], nz = plane[2], d = plane[3];
+  int fit = 0;
+#ifdef __SSE2__
+  if (cell % 4 == 0) {
+    const __m128 vnx = _mm_set1_ps(nx), vny = _mm_set1_ps(ny), vnz = _mm_set1_ps(nz),
+                 vd = _mm_set1_ps(d), sign = _mm_set1_ps(-0.0f), c04 = _mm_set1_ps(0.4f),
+                 c0012 = _mm_set1_ps(0.0012f), c0019 = _mm_set1_ps(0.0019f), c3 = _mm_set1_ps(3.0f),
+                 cmin = _mm_set1_ps(static_cast<float>(kMinPixelTol));
+    const __m128i rv = _mm_set1_epi32(r), none = _mm_set1_epi32(-1);
+    for (int v = 0; v < cell; ++v) {
+      const size_t row = first_row + static_cast<size_t>(v) * cloud.width;
+      for (int u = 0; u < cell; u += 4) {
+        const Xyz4 p = Load4(&cloud.points_C[row + u]);
+        // The same operations, in the same order, as the scalar code below.
+        const __m128 s =
+            _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vnx, p.x), _mm_mul_ps(vny, p.y)),
+                                  _mm_mul_ps(vnz, p.z)),
+                       vd);
+        const __m128 dist = _mm_andnot_ps(sign, s);
+        const __m128 dz = _mm_sub_ps(p.z, c04);
+        const __m128 tol = _mm_max_ps(
+            _mm_mul_ps(c3, _mm_add_ps(c0012, _mm_mul_ps(_mm_mul_ps(c0019, dz), dz))), cmin);
+        const __m128 ok = _mm_cmple_ps(dist, tol);  // false for NaN
+        const __m128i oki = _mm_castps_si128(ok);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(&labels[row + u]),
+                         _mm_or_si128(_mm_and_si128(oki, rv), _mm_andnot_si128(oki, none)));
+        fit += __builtin_popcount(_mm_movemask_ps(ok));
+      }
+    }
+    return fit;
+  }
+#endif
+  for (int v = 0; v < cell; ++v) {
+    const size_t row = first_row + static_cast<size_t>(v) * cloud.width;
+    for (int u = 0; u < cell; ++u) {
+      const float* q = cloud.points_C[row + u].data();
+      const float dist = std::abs(nx * q[0] + ny * q[1] + nz * q[2] + d);
+      const bool ok = dist <= PixelTolerance(q[2]);
+      labels[row + u] = ok ? r : -1;
+      fit += ok;
+    }
+  }
+  return fit;
+}
 
 // A nearly level region that a level plane fits about as well as its own fit takes the
 // level plane (gravity from the attitude sensor): a floor fitted across a shallow crease
@@ -64,7 +258,9 @@ void LevelIfLevel(const Sums& s, const Eigen::Vector3d& up, double cos_level, Pl
 void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
                   const std::vector<int>& cell_region, const std::vector<Sums>& cell_sums,
                   const std::vector<char>& planar, const Eigen::Vector3d* up_C, double cos_level,
-                  bool first, std::vector<int>& whole, Segmentation& seg) {
+                  bool first, CellScratch& cells, Segmentation& seg) {
+  std::vector<int>& whole = cells.whole;
+  const int cc = cell * cell;
   const size_t R = seg.regions.size();
   std::vector<PlaneFit> fits(R);
   // The planes in float for the pixel tests: n . p + d with |d| of metres keeps ~1e-6 m.
@@ -78,8 +274,8 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
   if (first) {
     seg.pixel_region.assign(cloud.points_C.size(), -1);
     whole.assign(static_cast<size_t>(cw) * ch, -1);
+    cells.most.assign(whole.size(), -1);
   }
-  const float min_tol = static_cast<float>(kMinPixelTol);
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
       int cand[9];
@@ -109,52 +305,40 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
         }
       }
       whole[c] = -1;
+      cells.most[c] = -1;
       if (nc == 0) continue;
       if (nc == 1 && !unclaimed && planar[c]) {
         // Inside a region, a cell that is planar by itself: its pixels are tested against the
         // region's plane, and when all fit the cell's sums go to the region whole (CAPE
         // refines only at region borders).
-        // Branch-free: an invalid (NaN) pixel fails the comparison.
-        const float nx = plane[cand[0]][0], ny = plane[cand[0]][1], nz = plane[cand[0]][2],
-                    d = plane[cand[0]][3];
         const int r = cand[0];
-        int fit = 0;
-        for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
-          const size_t row = static_cast<size_t>(v) * cloud.width + cx * cell;
-          const float* q = cloud.points_C[row].data();
-          int* out = &seg.pixel_region[row];
-          for (int u = 0; u < cell; ++u, q += 3) {
-            const float dist = std::abs(nx * q[0] + ny * q[1] + nz * q[2] + d);
-            const float thr = std::max(min_tol, 3.0f * SensorSigma(q[2]));
-            const bool ok = dist <= thr;
-            out[u] = ok ? r : -1;
-            fit += ok;
-          }
-        }
+        const int fit = TestCell(cloud, cell, cx, cy, plane[r], r, seg.pixel_region.data());
         if (fit == static_cast<int>(cell_sums[c].n)) {
-          refit[cand[0]].Add(cell_sums[c]);
-          whole[c] = cand[0];
+          refit[r].Add(cell_sums[c]);
+          whole[c] = r;
         } else {
-          LocalSums local;
-          for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
-            const size_t row = static_cast<size_t>(v) * cloud.width;
-            for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
-              if (seg.pixel_region[row + u] == cand[0]) local.Add(cloud.points_C[row + u]);
-            }
-          }
-          local.AddTo(refit[cand[0]]);
+          SumCell(cloud, cell, cx, cy, seg.pixel_region.data(), r).AddTo(refit[r]);
+          cells.most[c] = fit > cc / 4 ? r : -1;
         }
         continue;
       }
       LocalSums local[9];
       Eigen::Vector4f pl[9];
       for (int k = 0; k < nc; ++k) pl[k] = plane[cand[k]];
+      // The plane through the crease of candidates a and b (where both are equally far) and
+      // the sides of it their centroids lie on, made when a pixel first needs them.
+      struct Crease {
+        Eigen::Vector3d n;
+        double da, db, sa, sb;
+      };
+      Crease crease[9][9];
+      uint16_t made[9] = {0};  // bit b of made[a]: crease[a][b] is made
       for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
         for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
           const size_t i = static_cast<size_t>(v) * cloud.width + u;
           const Eigen::Vector3f& q = cloud.points_C[i];
           if (!std::isfinite(q.z())) continue;
-          const float thr = std::max(min_tol, 3.0f * SensorSigma(q.z()));
+          const float thr = PixelTolerance(q.z());
           if (nc == 1) {  // inside a region: one plane to test
             if (std::abs(pl[0].head<3>().dot(q) + pl[0][3]) <= thr) {
               seg.pixel_region[i] = cand[0];
@@ -180,23 +364,39 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
           if (bk < 0) continue;
           int k = bk;
           if (sk >= 0) {
-            const PlaneFit& a = fits[cand[bk]];
-            const PlaneFit& b = fits[cand[sk]];
-            Eigen::Vector3d nb = b.normal;
-            double db = b.d;
-            if (a.normal.dot(nb) < 0) {
-              nb = -nb;
-              db = -db;
+            Crease& e = crease[bk][sk];
+            if (!(made[bk] >> sk & 1)) {
+              const PlaneFit& a = fits[cand[bk]];
+              const PlaneFit& b = fits[cand[sk]];
+              Eigen::Vector3d nb = b.normal;
+              double db = b.d;
+              if (a.normal.dot(nb) < 0) {
+                nb = -nb;
+                db = -db;
+              }
+              e.n = a.normal - nb;
+              e.da = a.d;
+              e.db = db;
+              e.sa = e.n.dot(a.mean) + e.da - e.db;
+              e.sb = e.n.dot(b.mean) + e.da - e.db;
+              made[bk] |= static_cast<uint16_t>(1u << sk);
             }
-            auto side = [&](const Eigen::Vector3d& x) { return (a.normal - nb).dot(x) + a.d - db; };
-            const double sq = side(q.cast<double>()), sa = side(a.mean), sb = side(b.mean);
-            if (sq * sb > 0 && sq * sa < 0) k = sk;
+            const double sq = e.n.dot(q.cast<double>()) + e.da - e.db;
+            if (sq * e.sb > 0 && sq * e.sa < 0) k = sk;
           }
           seg.pixel_region[i] = cand[k];
           local[k].Add(q);
         }
       }
-      for (int k = 0; k < nc; ++k) local[k].AddTo(refit[cand[k]]);
+      int most = -1, most_n = cc / 4;  // a quarter of the cell at least
+      for (int k = 0; k < nc; ++k) {
+        local[k].AddTo(refit[cand[k]]);
+        if (local[k].n > most_n) {
+          most_n = local[k].n;
+          most = cand[k];
+        }
+      }
+      cells.most[c] = most;
     }
   }
   for (size_t r = 0; r < refit.size(); ++r) {
@@ -204,42 +404,16 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
   }
 }
 
-// Each cell takes the region most of its pixels went to (none when none did), so that a
-// region whose cells were claimed by a neighbour across a shallow crease gets them back.
-void CellsFromPixels(const OrganizedCloud& cloud, int cell, int cw, int ch, const Segmentation& seg,
-                     const std::vector<Sums>& cell_sums, const std::vector<int>& whole,
+// Each cell takes the region most of its pixels went to (none when none did, or when that
+// is a quarter of the cell or less), so that a region whose cells were claimed by a
+// neighbour across a shallow crease gets them back.
+void CellsFromPixels(int cell, const std::vector<Sums>& cell_sums, const CellScratch& cells,
                      std::vector<int>& cell_region) {
-  for (int cy = 0; cy < ch; ++cy) {
-    for (int cx = 0; cx < cw; ++cx) {
-      const int c = cy * cw + cx;
-      if (whole[c] >= 0) {  // every valid pixel went to one region
-        cell_region[c] = cell_sums[c].n > cell * cell / 4 ? whole[c] : -1;
-        continue;
-      }
-      int ids[10], counts[10];
-      int nc = 0;
-      for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
-        for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
-          const int r = seg.pixel_region[static_cast<size_t>(v) * cloud.width + u];
-          if (r < 0) continue;
-          int k = 0;
-          while (k < nc && ids[k] != r) ++k;
-          if (k == nc) {
-            if (nc == 10) continue;
-            ids[nc] = r;
-            counts[nc++] = 0;
-          }
-          ++counts[k];
-        }
-      }
-      int best = -1, best_n = cell * cell / 4;  // a quarter of the cell at least
-      for (int k = 0; k < nc; ++k) {
-        if (counts[k] > best_n) {
-          best_n = counts[k];
-          best = ids[k];
-        }
-      }
-      cell_region[c] = best;
+  for (size_t c = 0; c < cell_region.size(); ++c) {
+    if (cells.whole[c] >= 0) {  // every valid pixel went to one region
+      cell_region[c] = cell_sums[c].n > cell * cell / 4 ? cells.whole[c] : -1;
+    } else {
+      cell_region[c] = cells.most[c];
     }
   }
 }
@@ -250,7 +424,6 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
                   const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells) {
   std::vector<Sums>& cell_sums = cells.sums;
   std::vector<int>& cell_region = cells.region;
-  std::vector<int>& whole = cells.whole;
   // Level candidates up to twice the horizontal tolerance: a floor fitted across a crease leans
   // more; the fit test, not the angle, tells a true slope.
   const double cos_level = std::cos(2 * p.level_fit_deg * M_PI / 180);
@@ -259,17 +432,10 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   cell_sums.assign(static_cast<size_t>(cw) * ch, Sums{});
   cell_region.assign(static_cast<size_t>(cw) * ch, -1);
   seg.regions.clear();
-  // 1. Per-cell sums, in float about each cell's first point.
+  // 1. Per-cell sums, in float about each cell's first valid point.
   for (int cy = 0; cy < ch; ++cy) {
     for (int cx = 0; cx < cw; ++cx) {
-      LocalSums local;
-      for (int v = cy * cell; v < (cy + 1) * cell; ++v) {
-        const Eigen::Vector3f* row = &cloud.points_C[static_cast<size_t>(v) * cloud.width];
-        for (int u = cx * cell; u < (cx + 1) * cell; ++u) {
-          if (std::isfinite(row[u].z())) local.Add(row[u]);
-        }
-      }
-      local.AddTo(cell_sums[cy * cw + cx]);
+      SumCell(cloud, cell, cx, cy, nullptr, -1).AddTo(cell_sums[cy * cw + cx]);
     }
   }
   // 2. Per-cell plane fits; a cell is planar when its fit error is within the sensor noise.
@@ -282,14 +448,20 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   const double min_points = 0.6 * cell * cell;
   for (size_t c = 0; c < cell_sums.size(); ++c) {
     if (cell_sums[c].n < min_points) continue;
-    fits[c] = FitIn<float>(cell_sums[c]);  // cells in float
-    const double sig = std::max(0.002, 1.5 * SensorSigma(fits[c].mean.z()));
+    const double z = cell_sums[c].s.z() / cell_sums[c].n;
+    const double sig = std::max(0.002, 1.5 * SensorSigma(z));
+    fits[c] = FitCell(cell_sums[c], sig * sig);
     if (fits[c].mse < sig * sig) {
       planar[c] = 1;
       order.push_back(static_cast<int>(c));
     }
   }
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return fits[a].mse < fits[b].mse; });
+  // Best fit first (ties by cell index), sorted on a copy of the keys.
+  std::vector<std::pair<double, int>>& by_mse = cells.by_mse;
+  by_mse.clear();
+  for (int c : order) by_mse.emplace_back(fits[c].mse, c);
+  std::sort(by_mse.begin(), by_mse.end());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = by_mse[k].second;
   // 3. Region growing over 4-neighbour cells.
   const double cos_merge = std::cos(p.merge_angle_deg * M_PI / 180.0);
   std::deque<int> queue;
@@ -319,7 +491,7 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
         sums.Add(cell_sums[n]);
         // The plane is refined while the region is small, then held: a region that kept
         // refitting would creep across a shallow crease (floor into a 1:12 ramp).
-        if (members.size() <= 24) rf = Fit(sums);
+        if (members.size() <= 24) rf = FitCell(sums, std::numeric_limits<double>::infinity());
         queue.push_back(n);
       }
     }
@@ -333,16 +505,20 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   // 4. Merge coplanar regions (a floor cut in two by an obstacle).
   std::vector<int> remap(seg.regions.size());
   for (size_t i = 0; i < remap.size(); ++i) remap[i] = static_cast<int>(i);
+  std::vector<PlaneFit> region_fit(seg.regions.size());
+  for (size_t i = 0; i < seg.regions.size(); ++i) region_fit[i] = Fit(seg.regions[i]);
   for (size_t i = 0; i < seg.regions.size(); ++i) {
     if (remap[i] != static_cast<int>(i)) continue;
     for (size_t j = i + 1; j < seg.regions.size(); ++j) {
       if (remap[j] != static_cast<int>(j)) continue;
-      const PlaneFit a = Fit(seg.regions[i]), b = Fit(seg.regions[j]);
+      const PlaneFit& a = region_fit[i];
+      const PlaneFit& b = region_fit[j];
       if (std::abs(a.normal.dot(b.normal)) < std::cos(5 * M_PI / 180)) continue;
       const double tol = CentroidTolerance(std::max(a.mean.z(), b.mean.z()), 16, quant_m_per_m2);
       if (std::abs(a.normal.dot(b.mean) + a.d) > tol || std::abs(b.normal.dot(a.mean) + b.d) > tol)
         continue;
       seg.regions[i].Add(seg.regions[j]);
+      region_fit[i] = Fit(seg.regions[i]);
       remap[j] = static_cast<int>(i);
     }
   }
@@ -362,11 +538,11 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   // 5. Pixel-level refinement at the boundaries, repeated with the cells relabelled from
   // their pixels so that a boundary can move by more than one cell.
   // A cell inside one region whose pixels all fitted it is not tested again.
-  RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, true, whole,
+  RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, true, cells,
                seg);
   for (int pass = 1; pass < p.refine_passes; ++pass) {
-    CellsFromPixels(cloud, cell, cw, ch, seg, cell_sums, whole, cell_region);
-    RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, false, whole,
+    CellsFromPixels(cell, cell_sums, cells, cell_region);
+    RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, false, cells,
                  seg);
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "wayfind/stack/params.h"
@@ -70,6 +71,9 @@ struct PlaneFit {
   double second = 0;  // middle eigenvalue (spread)
 };
 PlaneFit Fit(const Sums& s);
+/// Fit without trigonometry, for cells: exact when the smallest eigenvalue is below
+/// `mse_max`; above it, mse is only known to be >= mse_max and the normal is approximate.
+PlaneFit FitCell(const Sums& s, double mse_max);
 
 /// Floor within this height of the floor one stands on is ground one may reach (a landing
 /// above or below a ramp); other floors are levels seen across an edge.
@@ -115,12 +119,14 @@ struct Segmentation {
 /// null; with it, nearly level regions that a level plane fits as well take the level plane.
 /// `cells` is its scratch, reused frame to frame.
 struct CellScratch {
-  std::vector<Sums> sums;      // each cell's points
-  std::vector<PlaneFit> fits;  // each cell's plane
-  std::vector<char> planar;    // fit within the sensor noise
-  std::vector<int> order;      // planar cells, best fit first
-  std::vector<int> region;     // each cell's region, -1 none
-  std::vector<int> whole;      // the region that took all the cell's pixels last pass, or -1
+  std::vector<Sums> sums;                      // each cell's points
+  std::vector<PlaneFit> fits;                  // each cell's plane
+  std::vector<char> planar;                    // fit within the sensor noise
+  std::vector<int> order;                      // planar cells, best fit first
+  std::vector<std::pair<double, int>> by_mse;  // (mse, cell) of the planar cells
+  std::vector<int> region;                     // each cell's region, -1 none
+  std::vector<int> whole;  // the region that took all the cell's pixels last pass, or -1
+  std::vector<int> most;   // else the region that took most, over a quarter, or -1
 };
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
                   const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells);
