@@ -27,7 +27,5 @@ target_link_libraries(wayfind_stack PUBLIC wayfind::sensors Eigen3::Eigen
                                     PRIVATE yaml-cpp opencv_core opencv_imgproc)
 set(WAYFIND_STACK_HOT ${WAYFIND_STACK_STAGES})
 list(REMOVE_ITEM WAYFIND_STACK_HOT src/preprocess.cc src/color_floor.cc)
-# -fopenmp-simd: `#pragma omp simd` loops only (no OpenMP runtime).
-set_source_files_properties(${WAYFIND_STACK_HOT} src/stack.cc PROPERTIES COMPILE_OPTIONS
-                                                                 "-O3;-fopenmp-simd")
+set_source_files_properties(${WAYFIND_STACK_HOT} src/stack.cc PROPERTIES COMPILE_OPTIONS "-O3")
 wayfind_warnings(wayfind_stack)

@@ -195,8 +195,10 @@ int TestCell(const OrganizedCloud& cloud, int cell, int cx, int cy, const Eigen:
 #ifdef __SSE2__
   if (cell % 4 == 0) {
     const __m128 vnx = _mm_set1_ps(nx), vny = _mm_set1_ps(ny), vnz = _mm_set1_ps(nz),
-                 vd = _mm_set1_ps(d), sign = _mm_set1_ps(-0.0f), c04 = _mm_set1_ps(0.4f),
-                 c0012 = _mm_set1_ps(0.0012f), c0019 = _mm_set1_ps(0.0019f), c3 = _mm_set1_ps(3.0f),
+                 vd = _mm_set1_ps(d), sign = _mm_set1_ps(-0.0f),
+                 z0 = _mm_set1_ps(static_cast<float>(kSigmaZ0)),
+                 s0 = _mm_set1_ps(static_cast<float>(kSigma0)),
+                 s2 = _mm_set1_ps(static_cast<float>(kSigma2)), c3 = _mm_set1_ps(3.0f),
                  cmin = _mm_set1_ps(static_cast<float>(kMinPixelTol));
     const __m128i rv = _mm_set1_epi32(r), none = _mm_set1_epi32(-1);
     for (int v = 0; v < cell; ++v) {
@@ -209,9 +211,9 @@ int TestCell(const OrganizedCloud& cloud, int cell, int cx, int cy, const Eigen:
                                   _mm_mul_ps(vnz, p.z)),
                        vd);
         const __m128 dist = _mm_andnot_ps(sign, s);
-        const __m128 dz = _mm_sub_ps(p.z, c04);
-        const __m128 tol = _mm_max_ps(
-            _mm_mul_ps(c3, _mm_add_ps(c0012, _mm_mul_ps(_mm_mul_ps(c0019, dz), dz))), cmin);
+        const __m128 dz = _mm_sub_ps(p.z, z0);  // PixelTolerance
+        const __m128 tol =
+            _mm_max_ps(_mm_mul_ps(c3, _mm_add_ps(s0, _mm_mul_ps(_mm_mul_ps(s2, dz), dz))), cmin);
         const __m128 ok = _mm_cmple_ps(dist, tol);  // false for NaN
         const __m128i oki = _mm_castps_si128(ok);
         _mm_storeu_si128(reinterpret_cast<__m128i*>(&labels[row + u]),
@@ -313,12 +315,12 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
         // refines only at region borders).
         const int r = cand[0];
         const int fit = TestCell(cloud, cell, cx, cy, plane[r], r, seg.pixel_region.data());
+        cells.most[c] = fit > cc / 4 ? r : -1;
         if (fit == static_cast<int>(cell_sums[c].n)) {
           refit[r].Add(cell_sums[c]);
           whole[c] = r;
         } else {
           SumCell(cloud, cell, cx, cy, seg.pixel_region.data(), r).AddTo(refit[r]);
-          cells.most[c] = fit > cc / 4 ? r : -1;
         }
         continue;
       }
@@ -404,20 +406,6 @@ void RefinePixels(const OrganizedCloud& cloud, int cell, int cw, int ch,
   }
 }
 
-// Each cell takes the region most of its pixels went to (none when none did, or when that
-// is a quarter of the cell or less), so that a region whose cells were claimed by a
-// neighbour across a shallow crease gets them back.
-void CellsFromPixels(int cell, const std::vector<Sums>& cell_sums, const CellScratch& cells,
-                     std::vector<int>& cell_region) {
-  for (size_t c = 0; c < cell_region.size(); ++c) {
-    if (cells.whole[c] >= 0) {  // every valid pixel went to one region
-      cell_region[c] = cell_sums[c].n > cell * cell / 4 ? cells.whole[c] : -1;
-    } else {
-      cell_region[c] = cells.most[c];
-    }
-  }
-}
-
 }  // namespace
 
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
@@ -441,7 +429,7 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   // 2. Per-cell plane fits; a cell is planar when its fit error is within the sensor noise.
   std::vector<PlaneFit>& fits = cells.fits;
   std::vector<char>& planar = cells.planar;
-  std::vector<int>& order = cells.order;
+  std::vector<std::pair<double, int>>& order = cells.order;
   fits.assign(cell_sums.size(), PlaneFit{});
   planar.assign(cell_sums.size(), 0);
   order.clear();
@@ -453,19 +441,14 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
     fits[c] = FitCell(cell_sums[c], sig * sig);
     if (fits[c].mse < sig * sig) {
       planar[c] = 1;
-      order.push_back(static_cast<int>(c));
+      order.emplace_back(fits[c].mse, static_cast<int>(c));
     }
   }
-  // Best fit first (ties by cell index), sorted on a copy of the keys.
-  std::vector<std::pair<double, int>>& by_mse = cells.by_mse;
-  by_mse.clear();
-  for (int c : order) by_mse.emplace_back(fits[c].mse, c);
-  std::sort(by_mse.begin(), by_mse.end());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = by_mse[k].second;
+  std::sort(order.begin(), order.end());  // best fit first, ties by cell index
   // 3. Region growing over 4-neighbour cells.
   const double cos_merge = std::cos(p.merge_angle_deg * M_PI / 180.0);
   std::deque<int> queue;
-  for (int seed : order) {
+  for (const auto& [mse, seed] : order) {
     if (cell_region[seed] >= 0) continue;
     const int id = static_cast<int>(seg.regions.size());
     Sums sums = cell_sums[seed];
@@ -541,7 +524,10 @@ void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quan
   RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, true, cells,
                seg);
   for (int pass = 1; pass < p.refine_passes; ++pass) {
-    CellsFromPixels(cell, cell_sums, cells, cell_region);
+    // Each cell takes the region most of its pixels went to (none when none did, or when that
+    // is a quarter of the cell or less), so that a region whose cells were claimed by a
+    // neighbour across a shallow crease gets them back.
+    cell_region = cells.most;
     RefinePixels(cloud, cell, cw, ch, cell_region, cell_sums, planar, up_C, cos_level, false, cells,
                  seg);
   }

@@ -81,10 +81,12 @@ constexpr double kNearLevel = 0.5;
 /// A level plane within this height of the floor is the floor one stands on.
 constexpr double kFloorLevelTol = 0.04;
 
-/// Nguyen's axial noise at depth z (metres), the stack's model of the sensor.
+/// Nguyen's axial noise at depth z (metres), the stack's model of the sensor:
+/// kSigma0 + kSigma2 (z - kSigmaZ0)^2 (planes.cc evaluates it in SSE2 too, from these).
+constexpr double kSigma0 = 0.0012, kSigma2 = 0.0019, kSigmaZ0 = 0.4;
 template <typename T>
 inline T SensorSigma(T z) {
-  return T(0.0012) + T(0.0019) * (z - T(0.4)) * (z - T(0.4));
+  return T(kSigma0) + T(kSigma2) * (z - T(kSigmaZ0)) * (z - T(kSigmaZ0));
 }
 /// The depth noise (one sigma) and quantisation step at `range` (m from the camera) as
 /// heights, for a point `drop` below or above the camera: both run along the ray, and their
@@ -119,14 +121,13 @@ struct Segmentation {
 /// null; with it, nearly level regions that a level plane fits as well take the level plane.
 /// `cells` is its scratch, reused frame to frame.
 struct CellScratch {
-  std::vector<Sums> sums;                      // each cell's points
-  std::vector<PlaneFit> fits;                  // each cell's plane
-  std::vector<char> planar;                    // fit within the sensor noise
-  std::vector<int> order;                      // planar cells, best fit first
-  std::vector<std::pair<double, int>> by_mse;  // (mse, cell) of the planar cells
-  std::vector<int> region;                     // each cell's region, -1 none
+  std::vector<Sums> sums;                     // each cell's points
+  std::vector<PlaneFit> fits;                 // each cell's plane
+  std::vector<char> planar;                   // fit within the sensor noise
+  std::vector<std::pair<double, int>> order;  // (mse, cell) of the planar cells, best first
+  std::vector<int> region;                    // each cell's region, -1 none
   std::vector<int> whole;  // the region that took all the cell's pixels last pass, or -1
-  std::vector<int> most;   // else the region that took most, over a quarter, or -1
+  std::vector<int> most;   // the region that took most of them, over a quarter, or -1
 };
 void SegmentCells(const OrganizedCloud& cloud, const PlaneParams& p, double quant_m_per_m2,
                   const Eigen::Vector3d* up_C, Segmentation& seg, CellScratch& cells);
