@@ -71,7 +71,8 @@ std::string DescribeReport(const stack::SceneReport& r) {
       << g.area_m2 << " m^2" << (g.in_path ? ", in the path" : "") << "\n";
   }
   if (r.dropoff.found)
-    o << "drop-off " << r.dropoff.distance_m << " m ahead, " << r.dropoff.drop_m << " m down\n";
+    o << "drop-off " << r.dropoff.distance_m << " m ahead, " << r.dropoff.drop_m << " m down"
+      << (r.dropoff.level_below ? " onto level ground" : "") << "\n";
   o << "free: left " << (r.free.left ? "yes" : "no") << ", ahead " << (r.free.ahead ? "yes" : "no")
     << ", right " << (r.free.right ? "yes" : "no") << "\n";
   o << "smoothness: UPD " << r.smoothness.upd << ", VAR " << r.smoothness.var * 1e6 << " mm^2, DNV "

@@ -28,6 +28,7 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   double user_stop_until = -1;          // the simulated pedestrian waits after a danger message
   bool user_halted = false;             // stopped for good (a drop-off ahead)
   double stairs_down_known_until = -1;  // the drop-off ahead is known to be stairs
+  double step_down_until = -1;          // ... or a step down (a kerb)
   auto fault_at = [&](double t, Fault::Kind k) {
     return std::any_of(opt.faults.begin(), opt.faults.end(),
                        [&](const Fault& f) { return f.kind == k && t >= f.from_s && t < f.to_s; });
@@ -51,7 +52,10 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
         // free way ahead.
         // A drop-off halts the user until it is known for stairs going down, which are then
         // taken carefully.
-        if (m.kind == feedback::MessageKind::kDropoff && t > stairs_down_known_until)
+        // A step down (a kerb) is taken carefully, like stairs.
+        if (m.kind == feedback::MessageKind::kDropoff && m.action == feedback::Action::kStairsDown)
+          step_down_until = t + 10.0;
+        else if (m.kind == feedback::MessageKind::kDropoff && t > stairs_down_known_until)
           user_halted = true;
         if (m.kind == feedback::MessageKind::kStairs && m.action == feedback::Action::kStairsDown) {
           user_halted = false;
@@ -120,6 +124,8 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
       if (user_halted) limit = r.valid && r.dropoff.found && r.dropoff.distance_m > 1.2 ? 0.3 : 0.0;
       if (r.stairs.found && !r.stairs.up && r.stairs.distance_m < 1.5 && !user_halted)
         limit = 0.3;  // carefully
+      if (t < step_down_until && r.dropoff.found && r.dropoff.distance_m < 1.5 && !user_halted)
+        limit = 0.3;
       run.walker().SetSpeedLimit(limit);
     }
   }

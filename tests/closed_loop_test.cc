@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <ostream>
 #include <string>
 
@@ -120,6 +121,43 @@ TEST(ClosedLoop, ARampWalkedLongerThanTheFloorBeforeItDoesNotTiltTheLandingAfter
   EXPECT_GE(level, landing * 9 / 10) << level << " of " << landing << " landing frames level";
   EXPECT_EQ(ramp_underfoot, 0);
   EXPECT_EQ(r.falls, 0);
+}
+
+// A 15 cm kerb down to where the goal is: told as a step down at least 1.5 s before it is
+// reached, never as a danger to stop at, and walked down.
+TEST(ClosedLoop, PedestrianIsToldTheKerbAsAStepDownAndWalksDownIt) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream scene(dir + "/kerb_scene.yaml");
+    scene << "name: kerb\n"
+             "elements:\n"
+             "  - {type: corridor, position: [0, 0, 0], length: 5, width: 2, height: 2.5, "
+             "ceiling: false}\n"
+             "  - {type: dropoff, kind: edge, position: [5, 0, 0], width: 2, drop: 0.15, "
+             "lower_length: 5}\n";
+  }
+  const std::string yaml =
+      "name: kerb_walk\n"
+      "scene: kerb_scene.yaml\n"
+      "walker: {type: pedestrian, start: {position: [0.5, 0, 0]}, goal: {position: [7.5, 0, "
+      "-0.15]}, speed: 1.1, camera_height: 1.3, camera_pitch_deg: 30}\n"
+      "sensors: {camera: kinect1, noise: kinect1}\n"
+      "duration: 14\n"
+      "seed: 4\n";
+  const sim::Scenario sc = sim::LoadScenarioFromString(yaml, dir + "/kerb_walk.yaml", dir);
+  LoopOptions opt;
+  opt.user = User::kGuide;
+  const LoopResult r = RunClosedLoop(sc, opt);
+  EXPECT_TRUE(r.goal_reached) << "ended at " << r.final_position_W.transpose();
+  EXPECT_EQ(r.falls, 0);
+  EXPECT_NE(FirstWith(r, "Step down"), nullptr);
+  EXPECT_EQ(FirstWith(r, "Danger"), nullptr) << FirstWith(r, "Danger")->text;
+  const GuidanceScore g = ScoreGuidance(sc.scene, r);
+  ASSERT_EQ(g.hazards.size(), 1u) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.hazards[0].kind, "dropoff");
+  EXPECT_TRUE(g.hazards[0].reached);
+  EXPECT_GE(g.hazards[0].lead_s, 1.5) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.false_alarms, 0) << GuidanceJson(g, r, true).dump(1);
 }
 
 TEST(ClosedLoop, PedestrianStopsAtThePlatformEdge) {

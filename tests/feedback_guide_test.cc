@@ -179,6 +179,34 @@ TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {
   EXPECT_TRUE(dropoff_said(9.0));
 }
 
+// A kerb (15 cm onto level ground) is a step down: a warning to take it with care, once it
+// holds. As deep onto ground not seen level (the top of a face), or deeper, is a danger.
+TEST(Guide, AKerbIsAStepDownToTakeWithCareADeepDropIsADanger) {
+  auto first = [](const stack::DropoffReport& d) {
+    Guide g(AllSaid());
+    auto r = Clear();
+    r.dropoff = d;
+    for (double t = 0; t < 1.0; t += 0.1) {
+      for (const auto& m : g.Update(t, r).speech)
+        if (m.kind == MessageKind::kDropoff) return m;
+    }
+    return Message{};
+  };
+  const Message kerb = first({true, 2.0, 0.15, 0.0, true});
+  EXPECT_EQ(kerb.text, "Step down, 2 metres ahead.");
+  EXPECT_EQ(kerb.priority, Priority::kWarning);
+  EXPECT_EQ(kerb.action, Action::kStairsDown);
+  EXPECT_NEAR(kerb.t, 0.2, 1e-9);  // the third report running
+  for (const auto& d : {stack::DropoffReport{true, 2.0, 0.15, 0.0, false},
+                        stack::DropoffReport{true, 2.0, 0.45, 0.0, true},
+                        stack::DropoffReport{true, 2.0, 0.0, 0.0, false}}) {
+    const Message m = first(d);
+    EXPECT_EQ(m.text, "Danger, drop-off 2 metres ahead. Stop.") << d.drop_m << " " << d.level_below;
+    EXPECT_EQ(m.priority, Priority::kDanger);
+    EXPECT_NEAR(m.t, 0.0, 1e-9);  // at once
+  }
+}
+
 TEST(Guide, OneFrameOfStairsIsNotToldTwoRunningAre) {
   Guide g(AllSaid());
   auto r = Clear();

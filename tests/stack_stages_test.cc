@@ -377,6 +377,30 @@ TEST(StageDropoffs, AFloorEndingSixtyCentimetresAboveTheGroundIsADropOffAtItsEdg
   EXPECT_TRUE(r.obstacles.empty());
 }
 
+// A kerb: the floor beyond lies 12 cm lower and is floor too (at another level), but one
+// steps down to it. The edge is where the upper floor ends, not where the lower one does.
+TEST(StageDropoffs, AKerbIsADropOffAtItsEdgeOntoLevelGround) {
+  const auto f = Render({Floor(-1, 2.2), Floor(2.2, 10, -0.12)}, 1.3, 35);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 35, true, Upto::kDropoffs);
+  ASSERT_TRUE(r.dropoff.found);
+  EXPECT_NEAR(r.dropoff.distance_m, 2.2, 0.1);
+  EXPECT_NEAR(r.dropoff.drop_m, 0.12, 0.03);
+  EXPECT_TRUE(r.dropoff.level_below);
+}
+
+// A platform edge 2.3 m ahead with the ground below out of the sensor's reach: the floor ends
+// where more of it would be seen well in range, so it is a drop-off there, of unseen depth.
+TEST(StageDropoffs, AnEdgeOverGroundOutOfReachIsADropOffAtItsEdge) {
+  const auto f = Render({Floor(-1, 2.3), Floor(2.3, 10, -4.0)}, 1.3, 20);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 20, true, Upto::kDropoffs);
+  ASSERT_TRUE(r.dropoff.found);
+  EXPECT_NEAR(r.dropoff.distance_m, 2.3, 0.1);
+  EXPECT_EQ(r.dropoff.drop_m, 0.0);
+  EXPECT_FALSE(r.dropoff.level_below);
+}
+
 TEST(StageDropoffs, AFlatFloorHasNoDropOff) {
   const auto f = Render({Floor()}, 1.3, 35);
   Pipeline p(1.3);

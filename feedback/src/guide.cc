@@ -316,7 +316,8 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   const bool stairs_now = r.stairs.found && r.stairs.distance_m < p_.stairs_warn_m;
   stairs_streak_ = Streak(stairs_streak_, stairs_now, stairs_streak_up_ == r.stairs.up);
   stairs_streak_up_ = r.stairs.up;
-  if (stairs_now && stairs_streak_ >= p_.stairs_confirm_frames) {
+  const bool stairs_told = stairs_now && stairs_streak_ >= p_.stairs_confirm_frames;
+  if (stairs_told) {
     // The count is told once it is whole (the flight's end in view); until then the stairs
     // are told without one. The first whole count stays for this flight (on the stairs,
     // fewer are left ahead).
@@ -348,7 +349,13 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     danger = danger || near_down;
     SayStairs(t, r.stairs.up, r.stairs.distance_m, near_down);
     belt.emplace_back(r.stairs.bearing_rad, r.stairs.distance_m);
-  } else if (r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m) {
+  }
+  const bool dropoff_now =
+      !stairs_told && r.dropoff.found && r.dropoff.distance_m < p_.dropoff_warn_m;
+  const bool step_down = dropoff_now && r.dropoff.level_below && r.dropoff.drop_m > 0 &&
+                         r.dropoff.drop_m <= p_.step_down_max_m;
+  step_streak_ = step_down ? step_streak_ + 1 : 0;
+  if (dropoff_now) {
     // Towards or on a flight going down, the floor ends where its steps begin: that is the
     // stairs already told, not a new drop-off. A drop deeper than the flight is told. The
     // flight's edge come near while the stairs themselves are not in view is told as the
@@ -362,6 +369,13 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
         danger = true;
         SayStairs(t, false, r.dropoff.distance_m, true);
       }
+    } else if (step_down) {
+      // A kerb: taken with care, not a stop. Said once it holds (one frame of level ground
+      // below may be the top of a deeper face).
+      if (step_streak_ >= p_.step_down_confirm_frames)
+        Say(t, Priority::kWarning, MessageKind::kDropoff,
+            "Step down, " + Metres(r.dropoff.distance_m) + " ahead.", "step", Action::kStairsDown,
+            Claim{r.dropoff.distance_m, 0, -1, 0.0});
     } else {
       danger = true;
       Say(t, Priority::kDanger, MessageKind::kDropoff,

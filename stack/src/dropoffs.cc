@@ -11,8 +11,15 @@
 namespace wayfind::stack::internal {
 
 namespace {
-// Where floor is looked for beyond its end (m past it), and how far ahead that may lie.
-constexpr double kVoidNear = 0.2, kVoidFar = 1.2, kVoidReach = 3.0;
+// Where floor is looked for beyond its end (m past it, and no farther ahead than kVoidReach,
+// where the sensor still sees a floor reliably), and how much of that must be in reach.
+constexpr double kVoidNear = 0.2, kVoidFar = 1.2, kVoidReach = 3.5, kVoidMinSpan = 0.6;
+constexpr double kVoidBefore = 1.0;  // the floor's last metre must return depth
+// The floor's edge: its farthest point with this many more within this distance nearer.
+constexpr size_t kDenseCount = 10;
+constexpr float kDenseGap = 0.05f;
+// Ground below whose middle half spans less than this in height is one level surface.
+constexpr double kLevelSpread = 0.04;
 }  // namespace
 
 void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameState& s) {
@@ -20,9 +27,17 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   if (!r.floor_found) return;
   const size_t N = s.pts_G.size();
   const double floor_z = s.floor_z;
+  // Lower ground: lower by more than min_drop_m, or than three times the sensor's noise there.
+  const auto drop_tol = [&](size_t i) {
+    return std::max(p.min_drop_m, 3.0 * SensorSigma(double(s.cloud.points_C[i].z())));
+  };
+  // The floor one can walk on: floor points not of a level below (a kerb's foot is floor at
+  // another level, but one steps down to it).
   floor_x_.clear();
   for (size_t i = 0; i < N; ++i) {
     if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
+    const int reg = s.seg.pixel_region[i];
+    if (reg >= 0 && r.planes[static_cast<size_t>(reg)].height_m < -p.min_drop_m) continue;
     const Eigen::Vector3f& q = s.pts_G[i];
     if (std::abs(q.y()) < p.lane_m && q.x() > 0 && q.z() - floor_z > -kNearLevel)
       floor_x_.push_back(q.x());
@@ -31,19 +46,33 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   below_z_.clear();
   double edge = 0;  // right here when the floor underfoot is out of view
   if (!floor_x_.empty()) {
-    const size_t k = floor_x_.size() * 98 / 100;
-    std::nth_element(floor_x_.begin(), floor_x_.begin() + k, floor_x_.end());
+    // The farthest floor point with kDenseCount more within kDenseGap nearer (a stray point
+    // beyond the edge has none), among the farthest 2%. A percentile alone falls short of
+    // the edge: floor seen from above thins out with distance, so the farthest 2% of its
+    // points span the last 0.2-0.4 m.
+    const size_t n = floor_x_.size();
+    const size_t k = n * 98 / 100;
+    std::nth_element(floor_x_.begin(), floor_x_.begin() + static_cast<std::ptrdiff_t>(k),
+                     floor_x_.end());
+    std::sort(floor_x_.begin() + static_cast<std::ptrdiff_t>(k), floor_x_.end());
     edge = floor_x_[k];
+    for (size_t j = n - 1; j >= k + kDenseCount; --j) {
+      if (floor_x_[j] - floor_x_[j - kDenseCount] < kDenseGap) {
+        edge = floor_x_[j];
+        break;
+      }
+    }
   }
-  // A ramp going down from where the floor ends leads to the lower ground: no drop.
-  if (r.ramp.found && !r.ramp.up && r.ramp.distance_m < edge + 0.5) return;
+  // A ramp going down from where the floor ends leads to the lower ground: no drop. With the
+  // floor underfoot out of view, one going down in view leads there.
+  if (r.ramp.found && !r.ramp.up && (floor_x_.empty() || r.ramp.distance_m < edge + 0.5)) return;
   if (!floor_x_.empty()) {
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m ||
           r.labels[i] == static_cast<uint8_t>(Label::kRamp))
         continue;
-      if (q.x() > edge - 0.05 && q.x() < edge + 2.0 && q.z() < floor_z - p.min_drop_m)
+      if (q.x() > edge - 0.05 && q.x() < edge + 2.0 && q.z() < floor_z - drop_tol(i))
         below_z_.push_back(q.z());
     }
   } else if (r.floor_assumed) {
@@ -61,14 +90,17 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   // The floor ends at `edge` although a floor going on would be in view and well in range
   // beyond it, and the rays that would meet it there return nothing or ground farther (lower)
   // down: the ground beyond is out of the sensor's reach, as below a platform edge higher
-  // than the camera. Within 3 m only, where the sensor sees a floor reliably.
+  // than the camera.
   bool void_beyond = false;
+  const double void_far = std::min(edge + kVoidFar, kVoidReach);
   if (!floor_x_.empty() && static_cast<int>(below_z_.size()) <= p.min_points &&
-      edge + kVoidFar < kVoidReach) {
+      void_far - (edge + kVoidNear) >= kVoidMinSpan) {
     const sensors::Intrinsics& k = s.cloud.intrinsics;
     const Eigen::Matrix3f R = r.R_GC.cast<float>();
     const float fz = static_cast<float>(floor_z);
-    int expected = 0, missing = 0;
+    // The floor's last metre before the edge, where rays should meet it too: a sensor that
+    // returns little of this floor (stereo on a plain floor) says nothing by its silence.
+    int expected = 0, missing = 0, before = 0, returned = 0;
     for (int v = 0; v < s.cloud.height; v += 2) {
       for (int u = 0; u < s.cloud.width; u += 2) {
         const Eigen::Vector3f ray = R * Eigen::Vector3f(static_cast<float>((u - k.cx) / k.fx),
@@ -76,21 +108,34 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
         if (ray.z() > -1e-3f) continue;
         const float t = fz / ray.z();  // depth (z in C) where the ray meets the floor's plane
         const Eigen::Vector3f f = t * ray;
-        if (std::abs(f.y()) > p.lane_m || f.x() < edge + kVoidNear || f.x() > edge + kVoidFar)
-          continue;
-        ++expected;
+        if (std::abs(f.y()) > p.lane_m || f.x() < edge - kVoidBefore || f.x() > void_far) continue;
         const Eigen::Vector3f& q = s.cloud.points_C[static_cast<size_t>(v) * s.cloud.width + u];
-        missing += !std::isfinite(q.z()) || q.z() > t + 0.3f;
+        if (f.x() < edge - kVoidNear) {
+          ++before;
+          returned += std::isfinite(q.z());
+        } else if (f.x() >= edge + kVoidNear) {
+          ++expected;
+          missing += !std::isfinite(q.z()) || q.z() > t + 0.3f;
+        }
       }
     }
-    void_beyond = expected > p.min_points && missing >= 0.9 * expected;
+    void_beyond = expected > p.min_points && missing >= 0.9 * expected && before > p.min_points &&
+                  returned >= 0.9 * before;
   }
   if (static_cast<int>(below_z_.size()) > p.min_points || void_beyond) {
-    std::nth_element(below_z_.begin(), below_z_.begin() + below_z_.size() / 2, below_z_.end());
     r.dropoff.found = true;
     r.dropoff.distance_m = edge;
-    r.dropoff.drop_m = below_z_.empty() ? 0.0 : floor_z - below_z_[below_z_.size() / 2];
     r.dropoff.bearing_rad = 0;
+    if (!below_z_.empty()) {
+      // The median depth, and the quartiles' spread: within the noise for level ground.
+      const size_t n = below_z_.size();
+      const auto at = [&](size_t k) { return below_z_.begin() + static_cast<std::ptrdiff_t>(k); };
+      std::nth_element(at(0), at(n / 2), at(n));
+      std::nth_element(at(0), at(n / 4), at(n / 2));
+      std::nth_element(at(n / 2), at(3 * n / 4), at(n));
+      r.dropoff.drop_m = floor_z - below_z_[n / 2];
+      r.dropoff.level_below = below_z_[3 * n / 4] - below_z_[n / 4] < kLevelSpread;
+    }
   }
 }
 

@@ -97,6 +97,11 @@ struct GuideParams {
   double sensor_timeout_s = 0.5;  // "Sensor lost" after this long without a valid report
   double stairs_warn_m = 3.0;     // announce stairs within this distance
   double dropoff_warn_m = 2.5;
+  // A drop-off onto level ground no deeper than this (a kerb; ADA's tallest riser is
+  // 0.178 m) is a step down: told as a warning once seen this many reports running, not as a
+  // danger. Deeper, or onto ground not seen level, is a danger.
+  double step_down_max_m = 0.2;
+  int step_down_confirm_frames = 3;
   // At or on a flight going down (stairs down told near), a drop-off no deeper than the
   // flight (its steps times its riser, plus this margin; or unseen), within 1.5 m or short of
   // where the flight was told to end (plus 0.5 m), is the flight, not told; off_stairs_s after
@@ -194,6 +199,7 @@ class Guide {
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
   int bump_streak_ = 0;   // consecutive reports with a bump in the way
+  int step_streak_ = 0;   // consecutive reports with a step down ahead
   int rough_streak_ = 0;  // consecutive reports with rough ground near
   // The layout: reports running with a junction on the same sides (and its distance then),
   // and with the floor going on; what was told and when.

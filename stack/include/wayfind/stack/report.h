@@ -69,6 +69,9 @@ struct DropoffReport {
   double distance_m = 0.0;  // to where the floor ends; 0 when the floor is out of view
   double drop_m = 0.0;      // how far the ground below lies under the floor (0 if unseen)
   double bearing_rad = 0.0;
+  // The ground below is one level surface (a kerb's foot, a pit's floor; not a face seen in
+  // part): drop_m is its depth, not a part of one.
+  bool level_below = false;
 };
 
 /// The wheelchair paper's five classes.
