@@ -367,6 +367,26 @@ TEST(StageObstacles, ATwoCentimetreCableIsABumpNeverAnObstacle) {
   EXPECT_LT(r.bumps[0].height_m, 0.05);
 }
 
+// Depth noise correlated over many cells (a stereo sensor's smoothed disparity: the floor
+// undulates by 1-2 cm over 10-20 cm) is the floor's noise, measured as such: no bumps. On a
+// floor without it, the 2 cm cable above is one.
+TEST(StageObstacles, NoiseCorrelatedOverManyCellsIsNoBump) {
+  auto f = Render({Floor()}, 1.3, 30);
+  for (int v = 0; v < f.depth.height; ++v) {
+    for (int u = 0; u < f.depth.width; ++u) {
+      uint16_t& d = f.depth.at(u, v);
+      if (d == 0) continue;
+      const double w = 0.012 * d * std::sin(2 * M_PI * u / 48.0) * std::sin(2 * M_PI * v / 36.0);
+      d = static_cast<uint16_t>(std::lround(d + w));
+    }
+  }
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kTerrain);
+  for (const auto& b : r.bumps)
+    EXPECT_GT(b.distance_m, 3.0) << "a bump " << b.distance_m << " m ahead, " << b.height_m
+                                 << " m high";
+}
+
 TEST(StageDropoffs, AFloorEndingSixtyCentimetresAboveTheGroundIsADropOffAtItsEdge) {
   const auto f = Render({Floor(-1, 2.0), Floor(2.0, 10, -0.6)}, 1.3, 35);
   Pipeline p(1.3);

@@ -80,6 +80,9 @@ PlaneFit FitCell(const Sums& s, double mse_max);
 constexpr double kNearLevel = 0.5;
 /// A level plane within this height of the floor is the floor one stands on.
 constexpr double kFloorLevelTol = 0.04;
+/// The floor's measured height noise (FrameState::floor_noise_m): range bins of this size.
+constexpr int kFloorNoiseBins = 10;
+constexpr double kFloorNoiseBinM = 0.5;
 
 /// Nguyen's axial noise at depth z (metres), the stack's model of the sensor:
 /// kSigma0 + kSigma2 (z - kSigmaZ0)^2 (planes.cc evaluates it in SSE2 too, from these).

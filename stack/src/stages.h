@@ -63,8 +63,8 @@ void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& mem
 void AssignLabels(FrameState& s);
 
 /// obstacles.cc. Voxel grid, pass-through, floor removal, Euclidean clusters, boxes. Reads
-/// pts_G, floor_z, report.planes, report.stairs, report.labels. Writes report.obstacles,
-/// report.bumps (sorted by distance) and their pixels in report.labels.
+/// pts_G, floor_z, report.planes, report.stairs, report.labels. Writes floor_noise_m,
+/// report.obstacles, report.bumps (sorted by distance) and their pixels in report.labels.
 class ObstacleStage {
  public:
   void Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
@@ -89,7 +89,7 @@ class DropoffStage {
 
 /// terrain.cc. The wheelchair paper's grid: height map, gradients, the connected averaging
 /// mask, five classes; then the bumps only the grid's averaged heights show (a 2 cm cable).
-/// Reads pts_G, floor_z, report.labels, report.bumps. Writes report.grid, adds to
+/// Reads pts_G, floor_z, floor_noise_m, report.labels, report.bumps. Writes report.grid, adds to
 /// report.bumps.
 class TerrainStage {
  public:
@@ -109,6 +109,8 @@ class TerrainStage {
   std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_, stamp_;
   std::vector<double> sat_h_;
   std::vector<uint8_t> hard_, ground_, ramp_cell_;
+  std::array<float, kFloorNoiseBins> cell_noise_{};  // floor cells' height noise per range bin
+  std::array<std::vector<float>, kFloorNoiseBins> cell_scratch_;
 };
 
 /// free_directions.cc. Left, ahead and right free within the safety distance (NAVI). Reads

@@ -88,6 +88,23 @@ void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
       }
     }
     g.height_m.swap(filled_);
+    // The floor cells' height noise per range bin, measured (cell means: what averaging
+    // leaves of the sensor's noise, correlated or not).
+    cell_noise_.fill(0);
+    for (auto& v : cell_scratch_) v.clear();
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const size_t c = static_cast<size_t>(j) * g.nx + i;
+        if (n_[c] < 3 || !ground_[c] || hard_[c] || ramp_cell_[c]) continue;
+        const float h = g.height_m[c];
+        if (!(std::abs(h) < 0.05f)) continue;
+        const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
+        const int b =
+            static_cast<int>(std::sqrt(x * x + y * y + s.floor_z * s.floor_z) / kFloorNoiseBinM);
+        if (b < kFloorNoiseBins) cell_scratch_[b].push_back(h);
+      }
+    }
+    for (int b = 0; b < kFloorNoiseBins; ++b) cell_noise_[b] = RobustSigma(cell_scratch_[b]);
     Classes(p, bumps, s);
     Smooth(p, classify.ramp_min_deg, s);
   }
@@ -312,7 +329,11 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
                                 s.floor_z);
       const double range = std::max(0.3, mid.norm());
       const HeightNoise n = HeightNoiseAt(range, s.floor_z, cam.quant_m_per_m2);
-      if (top < std::max(bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m)) continue;
+      // Four times the floor cells' noise as measured at this range, too: another sensor's,
+      // or one whose noise is correlated over more than a cell.
+      if (top < std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m,
+                          4.0 * NoiseAt(cell_noise_, range)}))
+        continue;
       b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
       b.center_G = (b.min_G + b.max_G) / 2;
