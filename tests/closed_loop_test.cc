@@ -281,8 +281,9 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
     }
   }
   if (opt.user != User::kGuide) return;
-  // The guidance score: no hazard in the path goes untold, and stairs and drop-offs are told
-  // at least 1.5 s before they are reached; nothing said has a wrong count, direction,
+  // The guidance score: no hazard in the path goes untold, and stairs, drop-offs and
+  // obstacles of 10 cm or more (not those in view from the start) are told at least 1.5 s
+  // before they are reached; nothing said has a wrong count, direction,
   // distance or side, nothing told contradicts what was told before, and no two sentences
   // overlap. (False alarms are measured by `wayfind sweep`; they do not yet meet the bar.)
   const GuidanceScore g = ScoreGuidance(sc.scene, r);
@@ -292,7 +293,8 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
   EXPECT_EQ(g.contradictions, 0) << GuidanceJson(g, r, true).dump(1);
   EXPECT_EQ(g.overlapping_speech_s, 0.0);
   for (const auto& h : g.hazards) {
-    if ((h.kind == "stairs" || h.kind == "dropoff") && h.reached) {
+    if ((h.kind == "stairs" || h.kind == "dropoff" || h.kind == "obstacle") && h.reached &&
+        !h.at_start) {
       EXPECT_GE(h.lead_s, 1.5) << h.what << " told at " << h.t_announced << " s, reached at "
                                << h.t_reached << " s";
     }

@@ -108,7 +108,9 @@ struct GuideParams {
   // the last of these or of the stairs the walker is taken to be off the flight.
   double step_drop_margin_m = 0.15;
   double off_stairs_s = 2.0;
-  double obstacle_warn_m = 2.0;  // NAVI safety distance
+  // An obstacle in the way is told within this: NAVI's 2 m safety distance leaves a walker
+  // at 1.4 m/s 1.0 s before it is beside it (0.6 m); 2.8 m leaves 1.5 s.
+  double obstacle_warn_m = 2.8;
   // Room a walker needs beside an obstacle to step past it (shoulder width and a margin).
   double pass_gap_m = 0.6;
   // The way (Table I) is told once the same sentence comes this many reports running: the
