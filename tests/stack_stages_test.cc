@@ -387,38 +387,28 @@ TEST(StageObstacles, NoiseCorrelatedOverManyCellsIsNoBump) {
                                  << " m high";
 }
 
-TEST(StageDropoffs, AFloorEndingSixtyCentimetresAboveTheGroundIsADropOffAtItsEdge) {
-  const auto f = Render({Floor(-1, 2.0), Floor(2.0, 10, -0.6)}, 1.3, 35);
-  Pipeline p(1.3);
-  const SceneReport& r = p.Run(f, 35, true, Upto::kDropoffs);
-  ASSERT_TRUE(r.dropoff.found);
-  EXPECT_NEAR(r.dropoff.distance_m, 2.0, 0.1);
-  EXPECT_NEAR(r.dropoff.drop_m, 0.6, 0.05);
-  EXPECT_TRUE(r.obstacles.empty());
-}
-
-// A kerb: the floor beyond lies 12 cm lower and is floor too (at another level), but one
-// steps down to it. The edge is where the upper floor ends, not where the lower one does.
-TEST(StageDropoffs, AKerbIsADropOffAtItsEdgeOntoLevelGround) {
-  const auto f = Render({Floor(-1, 2.2), Floor(2.2, 10, -0.12)}, 1.3, 35);
-  Pipeline p(1.3);
-  const SceneReport& r = p.Run(f, 35, true, Upto::kDropoffs);
-  ASSERT_TRUE(r.dropoff.found);
-  EXPECT_NEAR(r.dropoff.distance_m, 2.2, 0.1);
-  EXPECT_NEAR(r.dropoff.drop_m, 0.12, 0.03);
-  EXPECT_TRUE(r.dropoff.level_below);
-}
-
-// A platform edge 2.3 m ahead with the ground below out of the sensor's reach: the floor ends
-// where more of it would be seen well in range, so it is a drop-off there, of unseen depth.
-TEST(StageDropoffs, AnEdgeOverGroundOutOfReachIsADropOffAtItsEdge) {
-  const auto f = Render({Floor(-1, 2.3), Floor(2.3, 10, -4.0)}, 1.3, 20);
-  Pipeline p(1.3);
-  const SceneReport& r = p.Run(f, 20, true, Upto::kDropoffs);
-  ASSERT_TRUE(r.dropoff.found);
-  EXPECT_NEAR(r.dropoff.distance_m, 2.3, 0.1);
-  EXPECT_EQ(r.dropoff.drop_m, 0.0);
-  EXPECT_FALSE(r.dropoff.level_below);
+// A floor ending above lower ground is a drop-off at its edge: a platform 60 cm above the
+// ground; a kerb, whose foot 12 cm lower is floor too (at another level) but one steps down
+// to it, onto level ground; an edge 2.3 m ahead over ground out of the sensor's reach, where
+// more floor would be seen well in range, of unseen depth.
+TEST(StageDropoffs, AFloorEndingAboveLowerGroundIsADropOffAtItsEdge) {
+  struct Case {
+    const char* what;
+    double edge, lower_z, pitch_deg, drop, drop_tol;
+    bool level_below;
+  };
+  for (const Case& c : {Case{"platform", 2.0, -0.6, 35, 0.6, 0.05, true},
+                        Case{"kerb", 2.2, -0.12, 35, 0.12, 0.03, true},
+                        Case{"out of reach", 2.3, -4.0, 20, 0.0, 0.0, false}}) {
+    const auto f = Render({Floor(-1, c.edge), Floor(c.edge, 10, c.lower_z)}, 1.3, c.pitch_deg);
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(f, c.pitch_deg, true, Upto::kDropoffs);
+    ASSERT_TRUE(r.dropoff.found) << c.what;
+    EXPECT_NEAR(r.dropoff.distance_m, c.edge, 0.1) << c.what;
+    EXPECT_NEAR(r.dropoff.drop_m, c.drop, c.drop_tol) << c.what;
+    EXPECT_EQ(r.dropoff.level_below, c.level_below) << c.what;
+    EXPECT_TRUE(r.obstacles.empty()) << c.what;
+  }
 }
 
 TEST(StageDropoffs, AFlatFloorHasNoDropOff) {
