@@ -1,8 +1,8 @@
-// Stage: drop-offs. Where the floor one can reach ends in a lane ahead (the 98th percentile
-// of its distance), and whether ground lies lower beyond it (not a ramp, and not beyond a
-// ramp going down from that edge), or nothing within the sensor's reach where more floor
-// would be seen; with the floor underfoot out of view and lower ground in view, a drop-off
-// right here.
+// Stage: drop-offs. Where the floor one walks on (not a level below it, such as a kerb's
+// foot) ends in a lane ahead (its farthest dense point), and whether ground lies lower beyond
+// it (not a ramp, and not beyond a ramp going down from that edge; its depth, and whether it
+// is level), or nothing within the sensor's reach where more floor would be seen; with the
+// floor underfoot out of view and lower ground in view, a drop-off right here.
 #include <algorithm>
 #include <cmath>
 
