@@ -121,7 +121,8 @@ struct GuideParams {
   int stairs_confirm_frames = 2;
   int ramp_confirm_frames = 3;   // a ramp is told once seen this many reports running, one way
   double bump_warn_m = 2.5;      // a bump (a cable, a threshold) in the way is told within this
-  int bump_confirm_frames = 3;   // ... once seen this many reports running
+  int bump_confirm_frames = 5;   // ... once seen this many reports running (3 let through 10
+                                 // more false bumps on 24 generated walks)
   double rough_warn_m = 3.0;     // rough ground (stack::RoughReport) is told within this
   int rough_confirm_frames = 5;  // ... once seen this many reports running
   // The way with nothing in front ("available way is ...") is routine: the same sentence is
