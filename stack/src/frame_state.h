@@ -8,8 +8,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <algorithm>
-#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -58,11 +56,6 @@ struct FrameState {
   std::vector<uint8_t> stair_pixel;
   // levels -> labels: per plane, 1 when it is floor at another level.
   std::vector<char> level_floor;
-  // obstacles -> obstacles, terrain: the floor's height noise as measured in this frame, per
-  // kFloorNoiseBinM of range from the camera (1.4826 MAD of the floor points' heights; 0 with
-  // too few). Any sensor's noise, not only the one the model was fitted to.
-  std::array<float, kFloorNoiseBins> floor_noise_m{};
-  std::array<std::vector<float>, kFloorNoiseBins> floor_noise_scratch;
 
   // The report, the stack's output. Written by: stamp_ns, status, valid - Process;
   // R_GC, tilt_from_imu - level; camera_height_m, floor_found, floor_assumed, planes (their
@@ -72,32 +65,6 @@ struct FrameState {
   // smoothness; colour fields - colour floor; times - Process.
   SceneReport report;
 };
-
-/// 1.4826 times the median absolute deviation from the median of `v` (reordered), 0 with
-/// fewer than 50 values: a standard deviation that outliers do not move.
-inline float RobustSigma(std::vector<float>& v) {
-  if (v.size() < 50) return 0.0f;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  const float m = *mid;
-  for (float& h : v) h = std::abs(h - m);
-  std::nth_element(v.begin(), mid, v.end());
-  return 1.4826f * *mid;
-}
-
-/// A height noise measured per range bin (FrameState::floor_noise_m, the terrain's cells),
-/// at `range` (m from the camera): its bin's, else the nearest measured bin's scaled to this
-/// range by the noise model; 0 when no bin was measured.
-inline double NoiseAt(const std::array<float, kFloorNoiseBins>& bins, double range) {
-  const int b = std::clamp(static_cast<int>(range / kFloorNoiseBinM), 0, kFloorNoiseBins - 1);
-  for (int d = 0; d < kFloorNoiseBins; ++d) {
-    for (const int k : {b - d, b + d}) {
-      if (k >= 0 && k < kFloorNoiseBins && bins[k] > 0)
-        return bins[k] * SensorSigma(range) / SensorSigma((k + 0.5) * kFloorNoiseBinM);
-    }
-  }
-  return 0.0;
-}
 
 /// Kept across frames. Written by stairs (stairs going up: their riser and when they were
 /// seen), read by levels (from on the stairs, a landing a whole number of risers up is floor).

@@ -130,32 +130,23 @@ void Cluster(const VoxelGrid& g, const std::vector<long>& occupied,
   }
 }
 
-// The floor's height noise per range bin, measured on its points (every third, within
-// 0.1 m of its height).
-void MeasureFloorNoise(FrameState& s) {
-  for (auto& b : s.floor_noise_scratch) b.clear();
-  const size_t N = s.pts_G.size();
-  const float fz = static_cast<float>(s.floor_z);
-  for (size_t i = 0; i < N; i += 3) {
-    if (s.report.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
-    const Eigen::Vector3f& q = s.pts_G[i];
-    const float h = q.z() - fz;
-    if (!(std::abs(h) < 0.1f)) continue;
-    const int b = static_cast<int>(q.norm() / kFloorNoiseBinM);
-    if (b < kFloorNoiseBins) s.floor_noise_scratch[b].push_back(h);
-  }
-  for (int b = 0; b < kFloorNoiseBins; ++b)
-    s.floor_noise_m[b] = RobustSigma(s.floor_noise_scratch[b]);
-}
-
 }  // namespace
 
 void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
                         FrameState& s) {
   SceneReport& r = s.report;
-  s.floor_noise_m.fill(0);
+  floor_noise_.Clear();
   if (!r.floor_found) return;
-  MeasureFloorNoise(s);
+  // The floor's height noise, measured on its points (every third, within 0.1 m of its
+  // height).
+  const float fz = static_cast<float>(s.floor_z);
+  for (size_t i = 0; i < s.pts_G.size(); i += 3) {
+    if (r.labels[i] != static_cast<uint8_t>(Label::kFloor)) continue;
+    const Eigen::Vector3f& q = s.pts_G[i];
+    const float h = q.z() - fz;
+    if (std::abs(h) < 0.1f) floor_noise_.Add(q.norm(), h);
+  }
+  floor_noise_.Measure();
   VoxelGrid g;
   g.vs = p.voxel_m;
   g.floor_z = s.floor_z;
@@ -235,8 +226,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       // The noise model's, or four times the floor's as measured at this range (another
       // sensor's noise).
       const HeightNoise n = HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2);
-      if (ob.height_m <
-          std::max(4.0 * n.sigma_m + n.step_m, 4.0 * NoiseAt(s.floor_noise_m, range))) {
+      if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * floor_noise_.At(range))) {
         kind[c] = 0;
         continue;
       }

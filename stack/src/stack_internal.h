@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -80,9 +81,6 @@ PlaneFit FitCell(const Sums& s, double mse_max);
 constexpr double kNearLevel = 0.5;
 /// A level plane within this height of the floor is the floor one stands on.
 constexpr double kFloorLevelTol = 0.04;
-/// The floor's measured height noise (FrameState::floor_noise_m): range bins of this size.
-constexpr int kFloorNoiseBins = 10;
-constexpr double kFloorNoiseBinM = 0.5;
 
 /// Nguyen's axial noise at depth z (metres), the stack's model of the sensor:
 /// kSigma0 + kSigma2 (z - kSigmaZ0)^2 (planes.cc evaluates it in SSE2 too, from these).
@@ -91,6 +89,53 @@ template <typename T>
 inline T SensorSigma(T z) {
   return T(kSigma0) + T(kSigma2) * (z - T(kSigmaZ0)) * (z - T(kSigmaZ0));
 }
+/// A height noise measured in one frame, per 0.5 m of range from the camera: heights are
+/// added by range, then each bin's robust sigma (1.4826 times the median absolute deviation
+/// from its median; 0 with fewer than 50 heights). Any sensor's noise, not only the one the
+/// model was fitted to. Reused frame to frame.
+class NoiseByRange {
+ public:
+  static constexpr int kBins = 10;
+  static constexpr double kBinM = 0.5;
+  void Clear() {
+    for (auto& v : heights_) v.clear();
+    sigma_.fill(0);
+  }
+  void Add(double range, float h) {
+    const int b = static_cast<int>(range / kBinM);
+    if (b >= 0 && b < kBins) heights_[b].push_back(h);
+  }
+  void Measure() {
+    for (int b = 0; b < kBins; ++b) {
+      std::vector<float>& v = heights_[b];
+      sigma_[b] = 0;
+      if (v.size() < 50) continue;
+      const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      const float m = *mid;
+      for (float& h : v) h = std::abs(h - m);
+      std::nth_element(v.begin(), mid, v.end());
+      sigma_[b] = 1.4826f * *mid;
+    }
+  }
+  /// At `range`: its bin's, else the nearest measured bin's scaled to this range by the noise
+  /// model; 0 when no bin was measured.
+  double At(double range) const {
+    const int b = std::clamp(static_cast<int>(range / kBinM), 0, kBins - 1);
+    for (int d = 0; d < kBins; ++d) {
+      for (const int k : {b - d, b + d}) {
+        if (k >= 0 && k < kBins && sigma_[k] > 0)
+          return sigma_[k] * SensorSigma(range) / SensorSigma((k + 0.5) * kBinM);
+      }
+    }
+    return 0.0;
+  }
+
+ private:
+  std::array<std::vector<float>, kBins> heights_;
+  std::array<float, kBins> sigma_{};
+};
+
 /// The depth noise (one sigma) and quantisation step at `range` (m from the camera) as
 /// heights, for a point `drop` below or above the camera: both run along the ray, and their
 /// share in height is |drop| / range.

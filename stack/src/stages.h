@@ -63,8 +63,8 @@ void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& mem
 void AssignLabels(FrameState& s);
 
 /// obstacles.cc. Voxel grid, pass-through, floor removal, Euclidean clusters, boxes. Reads
-/// pts_G, floor_z, report.planes, report.stairs, report.labels. Writes floor_noise_m,
-/// report.obstacles, report.bumps (sorted by distance) and their pixels in report.labels.
+/// pts_G, floor_z, report.planes, report.stairs, report.labels. Writes report.obstacles,
+/// report.bumps (sorted by distance) and their pixels in report.labels.
 class ObstacleStage {
  public:
   void Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
@@ -75,6 +75,7 @@ class ObstacleStage {
   std::vector<int> voxel_label_;
   std::vector<long> occupied_;     // voxels holding points this frame
   std::vector<long> point_voxel_;  // each point's voxel, -1 when not a candidate
+  NoiseByRange floor_noise_;       // the floor points' heights
 };
 
 /// dropoffs.cc. Where the floor ends ahead and the ground beyond lies lower. Reads pts_G,
@@ -89,7 +90,7 @@ class DropoffStage {
 
 /// terrain.cc. The wheelchair paper's grid: height map, gradients, the connected averaging
 /// mask, five classes; then the bumps only the grid's averaged heights show (a 2 cm cable).
-/// Reads pts_G, floor_z, floor_noise_m, report.labels, report.bumps. Writes report.grid, adds to
+/// Reads pts_G, floor_z, report.labels, report.bumps. Writes report.grid, adds to
 /// report.bumps.
 class TerrainStage {
  public:
@@ -109,8 +110,7 @@ class TerrainStage {
   std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_, stamp_;
   std::vector<double> sat_h_;
   std::vector<uint8_t> hard_, ground_, ramp_cell_;
-  std::array<float, kFloorNoiseBins> cell_noise_{};  // floor cells' height noise per range bin
-  std::array<std::vector<float>, kFloorNoiseBins> cell_scratch_;
+  NoiseByRange cell_noise_;  // the floor cells' mean heights: what averaging leaves of noise
 };
 
 /// free_directions.cc. Left, ahead and right free within the safety distance (NAVI). Reads

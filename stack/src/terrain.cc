@@ -90,8 +90,7 @@ void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
     g.height_m.swap(filled_);
     // The floor cells' height noise per range bin, measured (cell means: what averaging
     // leaves of the sensor's noise, correlated or not).
-    cell_noise_.fill(0);
-    for (auto& v : cell_scratch_) v.clear();
+    cell_noise_.Clear();
     for (int j = 0; j < g.ny; ++j) {
       for (int i = 0; i < g.nx; ++i) {
         const size_t c = static_cast<size_t>(j) * g.nx + i;
@@ -99,12 +98,10 @@ void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
         const float h = g.height_m[c];
         if (!(std::abs(h) < 0.05f)) continue;
         const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
-        const int b =
-            static_cast<int>(std::sqrt(x * x + y * y + s.floor_z * s.floor_z) / kFloorNoiseBinM);
-        if (b < kFloorNoiseBins) cell_scratch_[b].push_back(h);
+        cell_noise_.Add(std::sqrt(x * x + y * y + s.floor_z * s.floor_z), h);
       }
     }
-    for (int b = 0; b < kFloorNoiseBins; ++b) cell_noise_[b] = RobustSigma(cell_scratch_[b]);
+    cell_noise_.Measure();
     Classes(p, bumps, s);
     Smooth(p, classify.ramp_min_deg, s);
   }
@@ -331,8 +328,8 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       const HeightNoise n = HeightNoiseAt(range, s.floor_z, cam.quant_m_per_m2);
       // Four times the floor cells' noise as measured at this range, too: another sensor's,
       // or one whose noise is correlated over more than a cell.
-      if (top < std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m,
-                          4.0 * NoiseAt(cell_noise_, range)}))
+      if (top <
+          std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m, 4.0 * cell_noise_.At(range)}))
         continue;
       b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
