@@ -284,10 +284,11 @@ TEST_P(EveryScenario, ReachesTheGoalWithoutHarmAndWithItsWarning) {
   // The guidance score: no hazard in the path goes untold, and stairs, drop-offs and
   // obstacles of 10 cm or more (not those in view from the start) are told at least 1.5 s
   // before they are reached; nothing said has a wrong count, direction,
-  // distance or side, nothing told contradicts what was told before, and no two sentences
-  // overlap. (False alarms are measured by `wayfind sweep`; they do not yet meet the bar.)
+  // distance or side, nothing told contradicts what was told before, nothing is told that is
+  // not there, and no two sentences overlap.
   const GuidanceScore g = ScoreGuidance(sc.scene, r);
   EXPECT_EQ(g.missed_hazards, 0) << GuidanceJson(g, r, true).dump(1);
+  EXPECT_EQ(g.false_alarms, 0) << GuidanceJson(g, r, true).dump(1);
   EXPECT_EQ(g.wrong_details, 0) << GuidanceJson(g, r, true).dump(1);
   EXPECT_EQ(g.wrong_side, 0) << GuidanceJson(g, r, true).dump(1);
   EXPECT_EQ(g.contradictions, 0) << GuidanceJson(g, r, true).dump(1);

@@ -332,9 +332,10 @@ TEST_F(StackOnScenes, OneInTwelveRampUpWithItsSlope) {
 
 TEST_F(StackOnScenes, AtARampsCrestTheLandingIsGroundNotAnObstacle) {
   // At the top of the 1:12 ramp, the landing before the 1:8 ramp down (8.5 m on) in view only
-  // 0.3-0.5 m deep, the lower floor beyond. (From 7.2 m on the ramp down, too short in view
-  // to be told as a ramp, is still taken for an obstacle.)
-  for (const double x : {6.75, 6.8, 6.85, 6.9, 7.0, 7.1}) {
+  // 0.3-0.5 m deep, the lower floor beyond. From 7.05 m the landing is out of view and the
+  // ramp down runs out of the image's bottom, 0.25-0.45 m of it in view: a ramp going down,
+  // not an obstacle 5-7 cm high.
+  for (const double x : {6.75, 6.8, 6.85, 6.9, 7.0, 7.1, 7.15, 7.2}) {
     const auto& r = See("ramps", x, 0, 0.25);
     ASSERT_TRUE(r.valid) << r.status;
     for (const auto& ob : r.obstacles) {
@@ -342,6 +343,11 @@ TEST_F(StackOnScenes, AtARampsCrestTheLandingIsGroundNotAnObstacle) {
       EXPECT_FALSE(in_lane && ob.distance_m < 2.5)
           << "at x " << x << ": an obstacle " << ob.distance_m << " m ahead, " << ob.height_m
           << " m high, " << ob.width_m << " m wide";
+    }
+    if (x >= 7.1) {
+      EXPECT_TRUE(r.ramp.found) << "at x " << x;
+      EXPECT_FALSE(r.ramp.up) << "at x " << x;
+      EXPECT_NEAR(r.ramp.slope_deg, std::atan(1.0 / 8) / kDeg, 1.5) << "at x " << x;
     }
   }
 }
@@ -355,6 +361,20 @@ TEST_F(StackOnScenes, BoxIsAnObstacleAtItsDistance) {
   EXPECT_NEAR(ob.distance_m, 2.75 - 0.8, 0.1);
   EXPECT_NEAR(ob.height_m, 0.8, 0.08);
   EXPECT_GT(ob.bearing_rad, 0);
+}
+
+TEST_F(StackOnScenes, ALowBoxIsAnObstacleNotRoughGround) {
+  // The 10 cm box (front face at x 8.85, y 0.15 .. 0.45): the floor just behind its top edge
+  // is seen beside the top in the smoothness windows, a step, not uneven ground.
+  for (double d : {1.5, 1.8, 2.0, 2.3, 2.6, 3.0}) {
+    const auto& r = See("obstacles", 8.85 - d, 0);
+    ASSERT_TRUE(r.valid) << r.status;
+    for (const auto& g : r.rough) {
+      EXPECT_FALSE(g.distance_m < d + 0.6 && g.max_y_m > 0.0 && g.min_y_m < 0.6)
+          << "rough ground " << g.distance_m << " m ahead, " << g.area_m2 << " m2, seen from " << d
+          << " m";
+    }
+  }
 }
 
 TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {

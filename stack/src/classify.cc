@@ -28,6 +28,7 @@ void PlaneStatistics(FrameState& s) {
     pl.max_G = Eigen::Vector3d::Constant(-1e9);
   }
   s.at_edge.assign(R, 0);
+  s.at_bottom.assign(R, 0);
   for (size_t i = 0; i < N; ++i) {
     const int reg = s.seg.pixel_region[i];
     if (reg < 0) continue;
@@ -39,6 +40,7 @@ void PlaneStatistics(FrameState& s) {
     const size_t u = i % width;
     if (i < 3 * static_cast<size_t>(width) || u < 3 || u + 3 >= static_cast<size_t>(width))
       s.at_edge[reg] = 1;
+    if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
   }
 }
 
@@ -70,6 +72,13 @@ void FindFloor(const CameraParams& cam, FrameState& s) {
   }
 }
 
+// Whether a tilted region runs out of the image's bottom along its slope (the slope runs
+// towards the camera, within 30 deg): more of it lies nearer, out of view.
+bool CutAlongItsSlope(const FrameState& s, size_t i) {
+  const Eigen::Vector3d& n = s.report.planes[i].normal_G;
+  return s.at_bottom[i] && std::abs(n.x()) > std::cos(M_PI / 6) * n.head<2>().norm();
+}
+
 Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   const SceneReport& r = s.report;
   const Plane& pl = r.planes[i];
@@ -92,10 +101,11 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   }
   // A ramp is a surface one can use: wide enough across and long enough along; tilted strips
   // where the floor meets a wall or an object are not.
+  const double min_along = CutAlongItsSlope(s, i) ? p.ramp_min_along_cut_m : p.ramp_min_along_m;
   if (tilt_deg >= p.ramp_min_deg && tilt_deg <= p.ramp_max_deg && r.floor_found &&
       pl.min_G.z() - s.floor_z < 0.3 && pl.max_G.z() - s.floor_z > -0.3 &&
       std::max(ext_xy.x(), ext_xy.y()) > p.ramp_min_across_m &&
-      std::min(ext_xy.x(), ext_xy.y()) > p.ramp_min_along_m)
+      std::min(ext_xy.x(), ext_xy.y()) > min_along)
     return Label::kRamp;
   return Label::kOther;
 }
@@ -136,6 +146,10 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
   const double h_lo = pct(h, 0.02), h_hi = pct(h, 0.98);
   const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
   const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);
+  // Cut by the view's bottom, a shorter ramp will do if it rises clear of the noise.
+  if (CutAlongItsSlope(s, i) && along < p.ramp_min_along_m)
+    return along >= p.ramp_min_along_cut_m && across >= p.ramp_min_across_m && rises &&
+           h_hi - h_lo >= p.ramp_min_rise_cut_m;
   return along >= p.ramp_min_along_m && across >= p.ramp_min_across_m && rises;
 }
 

@@ -89,6 +89,8 @@ std::string ClassifyParams::Validate() const {
   WAYFIND_CHECK_RANGE(min_wall_span_m, 0, 10);
   WAYFIND_CHECK_RANGE(ramp_min_across_m, 0, 10);
   WAYFIND_CHECK_RANGE(ramp_min_along_m, 0, 10);
+  WAYFIND_CHECK_RANGE(ramp_min_along_cut_m, 0, ramp_min_along_m);
+  WAYFIND_CHECK_RANGE(ramp_min_rise_cut_m, 0, 1);
   return {};
 }
 
@@ -245,7 +247,9 @@ std::vector<Section> Sections(StackParams& p) {
        {F("horizontal_deg", c.horizontal_deg), F("vertical_deg", c.vertical_deg),
         F("ramp_min_deg", c.ramp_min_deg), F("ramp_max_deg", c.ramp_max_deg),
         F("min_wall_span_m", c.min_wall_span_m), F("ramp_min_across_m", c.ramp_min_across_m),
-        F("ramp_min_along_m", c.ramp_min_along_m)}},
+        F("ramp_min_along_m", c.ramp_min_along_m),
+        F("ramp_min_along_cut_m", c.ramp_min_along_cut_m),
+        F("ramp_min_rise_cut_m", c.ramp_min_rise_cut_m)}},
       {"stairs",
        {F("riser_min_m", st.riser_min_m), F("riser_max_m", st.riser_max_m),
         F("lane_m", st.lane_m)}},

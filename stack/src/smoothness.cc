@@ -20,12 +20,34 @@ constexpr double kMinUpCos = 0.82;       // the r2 normal within 35 deg of up
 constexpr double kLowObjectM = 0.10;     // objects lower than this in a patch are its own
 constexpr double kPathHalfWidthM = 0.3;  // the walker's lane
 constexpr double kPathAheadM = 3.0;
+constexpr double kStepGapM = 0.05;  // a window's heights this far apart are two surfaces
 
 // Labels the ground may carry: rough ground is often cut into small planes, bumps and low
 // objects.
 bool Ground(Label l) {
   return l != Label::kWall && l != Label::kCeiling && l != Label::kStairTread &&
          l != Label::kStairRiser;
+}
+
+// Whether a window's heights fall into two groups, each a tenth or more of them, whose means
+// lie kStepGapM or more apart, each as smooth as ground that is not rough (spread at most
+// `smooth_m`): a step's two sides, such as a low box's top and the floor behind it.
+bool TwoSurfaces(std::vector<float>& h, double smooth_m) {
+  const size_t n = h.size();
+  if (n < 10) return false;
+  std::sort(h.begin(), h.end());
+  double s1 = 0, s2 = 0;
+  for (float v : h) s1 += v, s2 += double(v) * v;
+  double l1 = 0, l2 = 0;
+  for (size_t k = 1; k < n; ++k) {
+    l1 += h[k - 1], l2 += double(h[k - 1]) * h[k - 1];
+    if (k < n / 10 || n - k < n / 10) continue;
+    const double nl = static_cast<double>(k), nu = static_cast<double>(n - k);
+    const double ml = l1 / nl, mu = (s1 - l1) / nu;
+    const double vl = l2 / nl - ml * ml, vu = (s2 - l2) / nu - mu * mu;
+    if (mu - ml >= kStepGapM && std::max(vl, vu) <= smooth_m * smooth_m) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -115,6 +137,7 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       // points, robustly (trimmed at 2.5 sigma): a wall's or a box's foot in the window is
       // not spread.
       resid_.clear();
+      heights_.clear();
       int other = 0;  // window points off the ground
       for (int dv = -k2; dv <= k2; dv += st2) {
         for (int du = -k2; du <= k2; du += st2) {
@@ -130,6 +153,7 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
             continue;
           }
           resid_.push_back(static_cast<float>(n2->dot(g.cast<double>() - q.cast<double>())));
+          heights_.push_back(static_cast<float>(hj));
         }
       }
       double spread = 0;
@@ -165,8 +189,12 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       const double step = cam.quant_m_per_m2 * range * range * along;
       m.noise_m[cy * m.width + cx] =
           static_cast<float>(std::sqrt(sigma * sigma + step * step / 12.0));
-      // A window reaching a wall, a stair or a box is an edge, not ground to judge.
-      if (spread > 0 && other * 10 <= static_cast<int>(resid_.size()) + other)
+      // A window reaching a wall, a stair or a box is an edge, not ground to judge; so is one
+      // holding two surfaces a step apart (a low box's top and the floor behind it).
+      const double smooth =
+          std::hypot(p.rough_sigma_m, p.rough_noise_margin * m.noise_m[cy * m.width + cx]);
+      if (spread > 0 && other * 10 <= static_cast<int>(resid_.size()) + other &&
+          !TwoSurfaces(heights_, smooth))
         m.spread_m[cy * m.width + cx] = static_cast<float>(spread);
       const double px = z / fx;
       cell_area_[cy * m.width + cx] = kCell * kCell * px * px / std::max(0.3, along);

@@ -133,7 +133,7 @@ class SmoothnessStage {
   std::vector<uint8_t> visited_;   // cells already in a patch (or in one too small)
   std::vector<int> queue_;
   std::vector<int> plane_rough_, plane_px_;
-  std::vector<float> resid_;
+  std::vector<float> resid_, heights_;
 };
 
 }  // namespace wayfind::stack::internal

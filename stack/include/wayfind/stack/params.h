@@ -75,6 +75,10 @@ struct ClassifyParams {
   double min_wall_span_m = 0.8;    // a narrower vertical plane is an object's face
   double ramp_min_across_m = 0.5;  // ADA: 36 in wide
   double ramp_min_along_m = 0.5;   // along its slope: a 1:12 ramp of 40 mm runs 0.5 m
+  // A ramp running out of the image's bottom (one's near end below the view, as at a crest)
+  // is longer than seen: this much along, rising at least ramp_min_rise_cut_m, will do.
+  double ramp_min_along_cut_m = 0.25;
+  double ramp_min_rise_cut_m = 0.03;
   std::string Validate() const;
 };
 
