@@ -94,7 +94,8 @@ TEST(ClosedLoop, PeopleWalkingAreSeenWhereTheyAreAndToldInTime) {
 
 // Walking up the 1:12 ramp (3 s) for longer than the level floor was underfoot before it
 // (2 s), with the attitude sensor mounted 3 deg off: the sensor's offset is learnt from the
-// level floor, not from the ramp, so the level landing at the top is the floor, not a ramp.
+// level floor, not from the ramp, so the level landing at the top is the floor, not a ramp;
+// on the ramp, the ramp is underfoot.
 TEST(ClosedLoop, ARampWalkedLongerThanTheFloorBeforeItDoesNotTiltTheLandingAfterIt) {
   const std::string yaml =
       "name: ramp_then_landing\n"
@@ -107,10 +108,16 @@ TEST(ClosedLoop, ARampWalkedLongerThanTheFloorBeforeItDoesNotTiltTheLandingAfter
   const sim::Scenario sc = sim::LoadScenarioFromString(yaml, "ramp_then_landing.yaml", "");
   LoopOptions opt;
   opt.user = User::kGuide;
-  int landing = 0, level = 0, ramp_underfoot = 0;
+  int landing = 0, level = 0, ramp_underfoot = 0, on_ramp = 0, ramp_at_feet = 0;
   opt.on_frame = [&](const sensors::RgbdFrame&, const stack::SceneReport& r,
                      sim::ScenarioRun& run) {
     const double x = run.walker().BodyPose().translation().x();
+    // On the ramp, its top 1 m or more ahead: the ramp is where one stands, not where the
+    // view's bottom cuts it.
+    if (x > 4.6 && x < 6.0 && r.ramp.found && r.ramp.up) {
+      ++on_ramp;
+      ramp_at_feet += r.ramp.distance_m == 0.0;
+    }
     if (x < 7.4 || x > 8.2) return;  // on the landing, the down ramp still 0.3 m or more ahead
     ++landing;
     level += r.floor_found && !r.floor_assumed && std::abs(r.camera_height_m - 1.3) < 0.1;
@@ -120,6 +127,8 @@ TEST(ClosedLoop, ARampWalkedLongerThanTheFloorBeforeItDoesNotTiltTheLandingAfter
   ASSERT_GT(landing, 10);
   EXPECT_GE(level, landing * 9 / 10) << level << " of " << landing << " landing frames level";
   EXPECT_EQ(ramp_underfoot, 0);
+  ASSERT_GT(on_ramp, 10);
+  EXPECT_GE(ramp_at_feet, on_ramp * 8 / 10) << ramp_at_feet << " of " << on_ramp;
   EXPECT_EQ(r.falls, 0);
 }
 

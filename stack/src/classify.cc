@@ -72,13 +72,6 @@ void FindFloor(const CameraParams& cam, FrameState& s) {
   }
 }
 
-// Whether a tilted region runs out of the image's bottom along its slope (the slope runs
-// towards the camera, within 30 deg): more of it lies nearer, out of view.
-bool CutAlongItsSlope(const FrameState& s, size_t i) {
-  const Eigen::Vector3d& n = s.report.planes[i].normal_G;
-  return s.at_bottom[i] && std::abs(n.x()) > std::cos(M_PI / 6) * n.head<2>().norm();
-}
-
 Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   const SceneReport& r = s.report;
   const Plane& pl = r.planes[i];
@@ -154,6 +147,11 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
 }
 
 }  // namespace
+
+bool CutAlongItsSlope(const FrameState& s, size_t i) {
+  const Eigen::Vector3d& n = s.report.planes[i].normal_G;
+  return s.at_bottom[i] && std::abs(n.x()) > std::cos(M_PI / 6) * n.head<2>().norm();
+}
 
 void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
   SceneReport& r = s.report;

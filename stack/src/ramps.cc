@@ -1,11 +1,16 @@
 // Stage: ramps. The largest plane classed as ramp gives the ramp report: its slope, whether
-// it rises away from the camera, how far its near edge is and its bearing (G).
+// it rises away from the camera, how far its near edge is (0 when one stands on it) and its
+// bearing (G).
 #include <algorithm>
 #include <cmath>
 
 #include "stages.h"
 
 namespace wayfind::stack::internal {
+
+namespace {
+constexpr double kUnderfootTolM = 0.08;  // the camera's height above a ramp one stands on
+}  // namespace
 
 void ReportRamp(const RampParams& p, FrameState& s) {
   SceneReport& r = s.report;
@@ -26,7 +31,12 @@ void ReportRamp(const RampParams& p, FrameState& s) {
   // Height rises along -n's horizontal part; up when that points away from the camera.
   const Eigen::Vector2d rise(-n.x(), -n.y());
   rp.up = rise.dot(pl.centroid_G.head<2>()) > 0;
-  rp.distance_m = std::max(0.0, pl.min_G.x());
+  // Running out of the view's bottom with the camera at its height above the plane (G
+  // shares C's origin): one stands on it.
+  const bool underfoot = CutAlongItsSlope(s, static_cast<size_t>(best)) && r.camera_height_m > 0 &&
+                         std::abs(std::abs(pl.d) / std::max(0.5, std::abs(pl.normal_G.z())) -
+                                  r.camera_height_m) < kUnderfootTolM;
+  rp.distance_m = underfoot ? 0.0 : std::max(0.0, pl.min_G.x());
   rp.bearing_rad = std::atan2(pl.centroid_G.y(), pl.centroid_G.x());
 }
 

@@ -42,6 +42,10 @@ void SegmentPlanes(PlaneSegmenter& method, FrameState& s);
 /// camera_height_m, and the "no floor found" status.
 void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s);
 
+/// classify.cc. Whether region i runs out of the image's bottom along its slope (the slope
+/// towards the camera within 30 deg): more of it lies nearer, out of view. Reads at_bottom.
+bool CutAlongItsSlope(const FrameState& s, size_t i);
+
 /// stairs.cc. The height histogram of level surfaces in a lane ahead, walked in riser steps
 /// from the floor and checked against the step planes. Reads pts_G, seg, report.planes,
 /// floor_z, cos_level, sin_vertical. Writes report.stairs, stair_class, stair_pixel, and
@@ -49,7 +53,8 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s);
 void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
                   StackMemory& memory);
 
-/// ramps.cc. The largest ramp plane. Reads report.planes; writes report.ramp.
+/// ramps.cc. The largest ramp plane. Reads report.planes, camera_height_m, at_bottom; writes
+/// report.ramp.
 void ReportRamp(const RampParams& p, FrameState& s);
 
 /// levels.cc. Floor at other levels: large level planes near the floor's height (a landing)

@@ -50,7 +50,7 @@ struct RampReport {
   bool found = false;
   bool up = true;
   double slope_deg = 0.0;
-  double distance_m = 0.0;
+  double distance_m = 0.0;  // to its near edge; 0 when one stands on it
   double bearing_rad = 0.0;
 };
 
