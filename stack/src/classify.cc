@@ -140,10 +140,9 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
   const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
   const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);
   // Cut by the view's bottom, a shorter ramp will do if it rises clear of the noise.
-  if (CutAlongItsSlope(s, i) && along < p.ramp_min_along_m)
-    return along >= p.ramp_min_along_cut_m && across >= p.ramp_min_across_m && rises &&
-           h_hi - h_lo >= p.ramp_min_rise_cut_m;
-  return along >= p.ramp_min_along_m && across >= p.ramp_min_across_m && rises;
+  const bool cut = CutAlongItsSlope(s, i) && along < p.ramp_min_along_m;
+  return along >= (cut ? p.ramp_min_along_cut_m : p.ramp_min_along_m) &&
+         across >= p.ramp_min_across_m && rises && (!cut || h_hi - h_lo >= p.ramp_min_rise_cut_m);
 }
 
 }  // namespace

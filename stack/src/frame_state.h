@@ -47,8 +47,8 @@ struct FrameState {
   // classify: a ramp candidate's pixels along and across its slope, and their heights.
   std::vector<float> ramp_along, ramp_across, ramp_height;
   double cos_level = 1, sin_vertical = 0;
-  // classify's own scratch: per region, within the noise of a plane; reaches the image's top
-  // or side; reaches its bottom (the part nearer the camera is out of view).
+  // classify: per region, within the noise of a plane; reaches the image's top or side;
+  // reaches its bottom (the part nearer the camera is out of view; ramps reads it too).
   std::vector<char> planar, at_edge, at_bottom;
   // stairs -> levels, labels: per plane, the class the stair gives it (kStairTread,
   // kStairRiser) or kUnknown where it gives none; per pixel, the stair's label by height

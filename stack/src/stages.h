@@ -38,8 +38,8 @@ std::unique_ptr<PlaneSegmenter> MakePlaneSegmenter(const PlaneParams& p, const C
 void SegmentPlanes(PlaneSegmenter& method, FrameState& s);
 
 /// classify.cc. Reads seg, fits, pts_G, report.R_GC. Writes report.planes (statistics in G,
-/// first class), floor_z, cos_level, sin_vertical, report.floor_found, floor_assumed,
-/// camera_height_m, and the "no floor found" status.
+/// first class), floor_z, cos_level, sin_vertical, at_bottom, report.floor_found,
+/// floor_assumed, camera_height_m, and the "no floor found" status.
 void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s);
 
 /// classify.cc. Whether region i runs out of the image's bottom along its slope (the slope
