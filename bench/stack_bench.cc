@@ -141,9 +141,12 @@ int main(int argc, char** argv) {
   setenv("LP_NUM_THREADS", "1", 0);
   CLI::App app{"wayfind-bench: the stack per frame against a PCL baseline on the same frames"};
   std::string scenario = "walk_tour", json_out;
-  int frames = 60;
+  int frames = 60, stack_only = 0;
   app.add_option("--scenario", scenario, "Scenario whose frames are used")->capture_default_str();
   app.add_option("--frames", frames, "Number of frames")->capture_default_str();
+  app.add_option("--stack-only", stack_only,
+                 "Run only the stack, this many times over the frames (warm; for profiling), "
+                 "and print its stage medians");
   app.add_option("--json", json_out, "Write the figures as JSON");
   CLI11_PARSE(app, argc, argv);
   using namespace wayfind;
@@ -182,6 +185,23 @@ int main(int argc, char** argv) {
   full.downsample = 1;
   const int ds = p.preprocess.downsample;
   std::map<std::string, std::vector<double>> stage;  // the stack's own stage times
+  if (stack_only > 0) {
+    for (int k = 0; k < stack_only; ++k) {
+      for (size_t i = 0; i < fs.size(); ++i) {
+        for (const auto& e : st.Process(fs[i], att[i]).times.Entries())
+          stage[e.name].push_back(e.ms);
+      }
+    }
+    std::cout << "the stack alone, " << stack_only << " x " << fs.size() << " frames of " << sc.name
+              << ", thread CPU time, median ms: range stack " << Quantile(stage["total"], 0.5)
+              << "\n  stages:";
+    for (const auto& e : st.Process(fs[0], att[0]).times.Entries()) {
+      if (e.name == std::string("total") || e.name == std::string("color_floor")) continue;
+      std::cout << " " << e.name << " " << Quantile(stage[e.name], 0.5);
+    }
+    std::cout << "\n";
+    return 0;
+  }
   std::vector<double> color, pcl_planes_eq, pcl_obst_eq, pcl_eq, pcl_planes_full, pcl_obst_full,
       pcl_full;
   size_t planes_eq = 0, planes_full = 0, clusters_eq = 0, clusters_full = 0, stack_planes = 0;

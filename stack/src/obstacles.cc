@@ -167,11 +167,11 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   occupied_.clear();
   const Candidates candidate(bumps, p.pass_near_m, far_m, s);
   const size_t N = s.pts_G.size();
-  point_voxel_.resize(N);
+  candidates_.clear();
   for (size_t i = 0; i < N; ++i) {
     const long v = candidate(i) ? g.Of(s.pts_G[i]) : -1;
-    point_voxel_[i] = v;
     if (v < 0) continue;
+    candidates_.emplace_back(static_cast<uint32_t>(i), v);
     if (voxel_count_[v] == 0) occupied_.push_back(v);
     if (voxel_count_[v] < 65535) ++voxel_count_[v];
   }
@@ -182,9 +182,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   // Boxes from the cluster's points (tighter than voxel bounds), then labels.
   std::vector<Eigen::Vector3d> lo(clusters.size(), Eigen::Vector3d::Constant(1e9)),
       hi(clusters.size(), Eigen::Vector3d::Constant(-1e9));
-  for (size_t i = 0; i < N; ++i) {
-    const long v = point_voxel_[i];
-    if (v < 0 || voxel_label_[v] < 0) continue;
+  for (const auto& [i, v] : candidates_) {
+    if (voxel_label_[v] < 0) continue;
     const int c = voxel_label_[v];
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
     hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
@@ -233,9 +232,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     }
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
-  for (size_t i = 0; i < N; ++i) {
-    const long v = point_voxel_[i];
-    if (v < 0 || voxel_label_[v] < 0) continue;
+  for (const auto& [i, v] : candidates_) {
+    if (voxel_label_[v] < 0) continue;
     const int k = kind[voxel_label_[v]];
     if (k == 1) r.labels[i] = static_cast<uint8_t>(Label::kBump);
     if (k == 2) r.labels[i] = static_cast<uint8_t>(Label::kObstacle);

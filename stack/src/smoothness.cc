@@ -35,6 +35,8 @@ bool Ground(Label l) {
 bool TwoSurfaces(std::vector<float>& h, double smooth_m) {
   const size_t n = h.size();
   if (n < 10) return false;
+  const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+  if (*hi - *lo < kStepGapM) return false;  // no two means can lie that far apart
   std::sort(h.begin(), h.end());
   double s1 = 0, s2 = 0;
   for (float v : h) s1 += v, s2 += double(v) * v;

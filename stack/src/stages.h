@@ -4,7 +4,9 @@
 // frame to frame are small classes owning them; the others are functions.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <utility>
 
 #include "frame_state.h"
 #include "wayfind/stack/params.h"
@@ -78,9 +80,10 @@ class ObstacleStage {
  private:
   std::vector<uint16_t> voxel_count_;  // dense grid, cleared where occupied_ says
   std::vector<int> voxel_label_;
-  std::vector<long> occupied_;     // voxels holding points this frame
-  std::vector<long> point_voxel_;  // each point's voxel, -1 when not a candidate
-  NoiseByRange floor_noise_;       // the floor points' heights
+  std::vector<long> occupied_;  // voxels holding points this frame
+  // The candidate points, in order, and each one's voxel.
+  std::vector<std::pair<uint32_t, long>> candidates_;
+  NoiseByRange floor_noise_;  // the floor points' heights
 };
 
 /// dropoffs.cc. Where the floor ends ahead and the ground beyond lies lower. Reads pts_G,

@@ -44,14 +44,18 @@ void TerrainStage::Run(const TerrainParams& p, const BumpParams& bumps,
     hard_.assign(nc, 0);    // cells holding obstacle, wall or stair (2) or bump (1) points
     ground_.assign(nc, 0);  // cells holding floor or ramp points
     ramp_cell_.assign(nc, 0);
+    // A product, not a quotient: for cells of 0.05 and 0.1 m it gives every float point
+    // within 8 m the cell the quotient does (checked over all of them); for other sizes a
+    // point on a cell's border may fall on its other side.
+    const double inv_cell = 1.0 / g.cell_m;
     for (size_t i = 0; i < s.pts_G.size(); ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z())) continue;
-      const int ix = static_cast<int>((q.x() - g.x0) / g.cell_m),
-                iy = static_cast<int>((q.y() - g.y0) / g.cell_m);
-      if (q.x() < g.x0 || ix >= g.nx || iy < 0 || iy >= g.ny) continue;
       const Label l = static_cast<Label>(r.labels[i]);
       if (l == Label::kCeiling) continue;
+      const int ix = static_cast<int>((q.x() - g.x0) * inv_cell),
+                iy = static_cast<int>((q.y() - g.y0) * inv_cell);
+      if (q.x() < g.x0 || ix >= g.nx || iy < 0 || iy >= g.ny) continue;
       const size_t c = static_cast<size_t>(iy) * g.nx + ix;
       sum_[c] += static_cast<float>(q.z() - s.floor_z);
       ++n_[c];
