@@ -89,6 +89,13 @@ Poly Rect(const Vector2d& a, const Vector2d& along, const Vector2d& across, doub
 }
 
 // The rectangle x in [x0, x1], |y| <= half of the body frame, in W.
+// Whether a wall or door triangle stands in the way of a walker on ground at height z: a
+// doorway's head 2 m up or higher does not (ADA 307.4 asks for 80 in of headroom).
+bool Blocks(const scenes::Triangle& tri, double z) {
+  if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor) return false;
+  return std::min({tri.v[0].z(), tri.v[1].z(), tri.v[2].z()}) < z + 2.0;
+}
+
 Poly LaneW(const Body& b, double x0, double x1, double half) {
   const Vector2d f = b.Heading(), l(-f.y(), f.x());
   return {b.p + f * x0 - l * half, b.p + f * x1 - l * half, b.p + f * x1 + l * half,
@@ -529,7 +536,7 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     if (m.kind == MessageKind::kObstacle && best < 0) {
       // A wall or door across the lane is something in front too.
       for (const auto& tri : scene.triangles) {
-        if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor) continue;
+        if (!Blocks(tri, walk.message_positions_W[i].z())) continue;
         const Poly p = {tri.v[0].head<2>().cast<double>(), tri.v[1].head<2>().cast<double>(),
                         tri.v[2].head<2>().cast<double>()};
         if (Overlap(p, LaneW(b, 0.0, hi, tol.body_half_width_m))) {
@@ -541,6 +548,53 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
     if (best == -2) {
       v.verdict = "true";
       v.why = "a wall in front";
+      using feedback::Action;
+      if (m.action == Action::kStepLeft || m.action == Action::kStepRight) {
+        // The side told must open a way past the wall (a doorway, a corridor's side) when the
+        // other side does: the smallest shift of the body's lane that clears the walls and
+        // doors from 0.2 m before the first one in the lane to 0.5 m beyond it.
+        auto blocked = [&](const Body& at, double x0, double x1) {
+          const Poly lane = LaneW(at, x0, x1, tol.body_half_width_m);
+          for (const auto& tri : scene.triangles) {
+            if (!Blocks(tri, walk.message_positions_W[i].z())) continue;
+            const Poly p = {tri.v[0].head<2>().cast<double>(), tri.v[1].head<2>().cast<double>(),
+                            tri.v[2].head<2>().cast<double>()};
+            if (Overlap(p, lane)) return true;
+          }
+          return false;
+        };
+        double x_wall = hi;
+        for (double x = 0; x < hi; x += 0.1) {
+          if (blocked(b, x, x + 0.1)) {
+            x_wall = x;
+            break;
+          }
+        }
+        // The shift to a clear lane on `side`, or kInf: none within reach, or a wall on the
+        // way there.
+        auto way = [&](int side) {
+          const Vector2d l(-b.s, b.c);
+          const double x0 = std::max(0.0, x_wall - 0.2);
+          for (double y = 0.05; y <= tol.lateral_m + 1e-9; y += 0.05) {
+            Body at = b;
+            at.p = b.p + side * y * l;
+            if (x0 > 0 && blocked(at, 0.0, x0)) return kInf;
+            if (!blocked(at, x0, x_wall + 0.5)) return y;
+          }
+          return kInf;
+        };
+        const double way_l = way(+1), way_r = way(-1);
+        const bool told_l = m.action == Action::kStepLeft;
+        const double told = told_l ? way_l : way_r, other = told_l ? way_r : way_l;
+        if (told == kInf && other < kInf) {
+          std::ostringstream o;
+          o << "side: no way " << (told_l ? "left" : "right") << ", a way "
+            << (told_l ? "right" : "left") << " " << std::round(other * 100) / 100 << " m over";
+          v.verdict = "wrong";
+          v.why = o.str();
+          ++out.wrong_side;
+        }
+      }
     } else if (best < 0) {
       if (best_any >= 0) {
         v.verdict = "wrong";

@@ -118,6 +118,20 @@ TEST(Guide, AnObstacleIsPassedOnTheSideWithRoom) {
       << none;
 }
 
+TEST(Guide, ADoorwaysJambsBesideTheWayAreNotInFrontAPostInTheWayIs) {
+  // A doorway 0.815 m clear, 1.5 m ahead, its wall pieces seen to 0.38 m of the walker's
+  // line (a few cm in from 0.41 m, as at 3 m): the way is ahead, not "Obstacle ahead".
+  stack::SceneReport door = BoxBetweenWalls(0.38, 0.95, 1.0, -1.0);
+  stack::SceneReport right = BoxBetweenWalls(-0.95, -0.38, 1.0, -1.0);
+  door.obstacles.push_back(right.obstacles[0]);
+  const std::string through = PathSentence(door);
+  EXPECT_EQ(through.find("Obstacle"), std::string::npos) << through;
+  EXPECT_EQ(through.find("No way"), std::string::npos) << through;
+  // An obstacle reaching 0.3 m of the line is in the way of a body 0.6 m wide.
+  const std::string post = PathSentence(BoxBetweenWalls(0.3, 0.5, 1.5, -1.5));
+  EXPECT_NE(post.find("Obstacle ahead, step right."), std::string::npos) << post;
+}
+
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
   GuideParams gp;
   gp.stairs_confirm_frames = 1;

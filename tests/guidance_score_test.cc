@@ -158,6 +158,41 @@ TEST(GuidanceScore, TheSideWithoutRoomIsAWrongSide) {
   EXPECT_NEAR(g.hazards[0].t_reached, 2.2, 0.11);  // within 0.6 m of its near face
 }
 
+TEST(GuidanceScore, AtADoorwayTheSideToldMustLeadThroughItAndItsHeadIsNotInTheWay) {
+  // A wall across the way at x = 3 with a 0.9 m opening 0.5 m to the right (y -0.95 to
+  // -0.05) under a head from 2.0 to 2.5 m: "step left" leads into the wall.
+  scenes::Scene scene;
+  WallFromTo(scene, 3.0, 1.5, 3.0, -0.05);
+  WallFromTo(scene, 3.0, -0.95, 3.0, -1.5);
+  scenes::Triangle a, b;  // the head over the opening
+  a.cls = b.cls = sensors::LabelId::kDoor;
+  const Eigen::Vector3f p0(3, -0.05, 2.0), p1(3, -0.95, 2.0), p2(3, -0.95, 2.5), p3(3, -0.05, 2.5);
+  a.v[0] = p0, a.v[1] = p1, a.v[2] = p2;
+  b.v[0] = p0, b.v[1] = p2, b.v[2] = p3;
+  scene.triangles.push_back(a);
+  scene.triangles.push_back(b);
+  LoopResult r = StraightWalk(3);
+  Say(r, 0.5, MessageKind::kObstacle, "Obstacle ahead, step left.", Claim{2.5, 0, 0, 0},
+      Action::kStepLeft);
+  Say(r, 0.6, MessageKind::kObstacle, "Obstacle ahead, step right.", Claim{2.4, 0, 0, 0},
+      Action::kStepRight);
+  GuidanceScore g = ScoreGuidance(scene, r);
+  ASSERT_EQ(g.verdicts.size(), 2u);
+  EXPECT_EQ(g.verdicts[0].verdict, "wrong");
+  EXPECT_EQ(g.verdicts[0].why.rfind("side", 0), 0u) << g.verdicts[0].why;
+  EXPECT_EQ(g.verdicts[1].verdict, "true") << g.verdicts[1].why;
+  EXPECT_EQ(g.wrong_side, 1);
+  // Walking through the opening's middle (y = -0.5), only the head is ahead: nothing there.
+  LoopResult through;
+  for (int i = 0; i <= 30; ++i) through.trajectory.push_back({i * 0.1, {i * 0.1, -0.5, 0}, 0.0});
+  Say(through, 0.5, MessageKind::kObstacle, "Obstacle ahead, step left.", Claim{2.5, 0, 0, 0},
+      Action::kStepLeft);
+  through.message_positions_W.back() = Eigen::Vector3d(0.5, -0.5, 0);
+  g = ScoreGuidance(scene, through);
+  ASSERT_EQ(g.verdicts.size(), 1u);
+  EXPECT_EQ(g.verdicts[0].verdict, "false_alarm") << g.verdicts[0].why;
+}
+
 TEST(GuidanceScore, AnUntoldHazardIsMissedAndALateOneLate) {
   scenes::Scene scene;
   scenes::ObstacleTruth cable = Box(3.0, 0.0, 0.05, 0.02);

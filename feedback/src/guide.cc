@@ -477,7 +477,8 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
                                           : Side::kFront,
                               ob.distance_m);
     if (beep) out.beeps.push_back(*beep);
-    if (ob.distance_m < p_.obstacle_warn_m && std::abs(ob.center_G.y()) < 0.5 + ob.width_m / 2) {
+    if (ob.distance_m < p_.obstacle_warn_m && ob.min_G.y() < p_.front_half_width_m &&
+        ob.max_G.y() > -p_.front_half_width_m) {
       obstacle_front = true;
       if (!front || ob.distance_m < front->distance_m) front = &ob;
     }

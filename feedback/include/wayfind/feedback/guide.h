@@ -111,6 +111,11 @@ struct GuideParams {
   // An obstacle in the way is told within this: NAVI's 2 m safety distance leaves a walker
   // at 1.4 m/s 1.0 s before it is beside it (0.6 m); 2.8 m leaves 1.5 s.
   double obstacle_warn_m = 2.8;
+  // ... and is in the way when it reaches within this of the walker's line: half a body
+  // (0.3 m) and 5 cm to spare. The jambs of an ADA doorway (0.815 m clear, 0.41 m from its
+  // middle), measured 2-4 cm in by the depth noise at 3 m, are not in the way of one walking
+  // through its middle.
+  double front_half_width_m = 0.35;
   // Room a walker needs beside an obstacle to step past it (shoulder width and a margin).
   double pass_gap_m = 0.6;
   // The way (Table I) is told once the same sentence comes this many reports running: the
