@@ -89,17 +89,23 @@ Poly Rect(const Vector2d& a, const Vector2d& along, const Vector2d& across, doub
 }
 
 // The rectangle x in [x0, x1], |y| <= half of the body frame, in W.
-// Whether a wall or door triangle stands in the way of a walker on ground at height z: a
-// doorway's head 2 m up or higher does not (ADA 307.4 asks for 80 in of headroom).
-bool Blocks(const scenes::Triangle& tri, double z) {
-  if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor) return false;
-  return std::min({tri.v[0].z(), tri.v[1].z(), tri.v[2].z()}) < z + 2.0;
-}
-
 Poly LaneW(const Body& b, double x0, double x1, double half) {
   const Vector2d f = b.Heading(), l(-f.y(), f.x());
   return {b.p + f * x0 - l * half, b.p + f * x1 - l * half, b.p + f * x1 + l * half,
           b.p + f * x0 + l * half};
+}
+
+// Whether a wall or door stands in `lane` (W) for a walker on ground at height z: a
+// doorway's head 2 m up or higher does not (ADA 307.4 asks for 80 in of headroom).
+bool WallIn(const scenes::Scene& scene, const Poly& lane, double z) {
+  for (const auto& tri : scene.triangles) {
+    if (tri.cls != sensors::LabelId::kWall && tri.cls != sensors::LabelId::kDoor) continue;
+    if (std::min({tri.v[0].z(), tri.v[1].z(), tri.v[2].z()}) >= z + 2.0) continue;
+    const Poly p = {tri.v[0].head<2>().cast<double>(), tri.v[1].head<2>().cast<double>(),
+                    tri.v[2].head<2>().cast<double>()};
+    if (Overlap(p, lane)) return true;
+  }
+  return false;
 }
 
 struct Hazard {
@@ -533,18 +539,11 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
         best_any_d = d, best_any = static_cast<int>(k);
       if (d >= lo && d <= hi && d < best_d) best_d = d, best = static_cast<int>(k);
     }
-    if (m.kind == MessageKind::kObstacle && best < 0) {
-      // A wall or door across the lane is something in front too.
-      for (const auto& tri : scene.triangles) {
-        if (!Blocks(tri, walk.message_positions_W[i].z())) continue;
-        const Poly p = {tri.v[0].head<2>().cast<double>(), tri.v[1].head<2>().cast<double>(),
-                        tri.v[2].head<2>().cast<double>()};
-        if (Overlap(p, LaneW(b, 0.0, hi, tol.body_half_width_m))) {
-          best = -2;
-          break;
-        }
-      }
-    }
+    const double ground_z = walk.message_positions_W[i].z();
+    // A wall or door across the lane is something in front too.
+    if (m.kind == MessageKind::kObstacle && best < 0 &&
+        WallIn(scene, LaneW(b, 0.0, hi, tol.body_half_width_m), ground_z))
+      best = -2;
     if (best == -2) {
       v.verdict = "true";
       v.why = "a wall in front";
@@ -554,14 +553,7 @@ GuidanceScore ScoreGuidance(const scenes::Scene& scene, const LoopResult& walk,
         // other side does: the smallest shift of the body's lane that clears the walls and
         // doors from 0.2 m before the first one in the lane to 0.5 m beyond it.
         auto blocked = [&](const Body& at, double x0, double x1) {
-          const Poly lane = LaneW(at, x0, x1, tol.body_half_width_m);
-          for (const auto& tri : scene.triangles) {
-            if (!Blocks(tri, walk.message_positions_W[i].z())) continue;
-            const Poly p = {tri.v[0].head<2>().cast<double>(), tri.v[1].head<2>().cast<double>(),
-                            tri.v[2].head<2>().cast<double>()};
-            if (Overlap(p, lane)) return true;
-          }
-          return false;
+          return WallIn(scene, LaneW(at, x0, x1, tol.body_half_width_m), ground_z);
         };
         double x_wall = hi;
         for (double x = 0; x < hi; x += 0.1) {

@@ -185,6 +185,14 @@ int main(int argc, char** argv) {
   full.downsample = 1;
   const int ds = p.preprocess.downsample;
   std::map<std::string, std::vector<double>> stage;  // the stack's own stage times
+  // Each stage's median, in the stack's order, the total and the colour floor apart.
+  auto print_stages = [&] {
+    for (const auto& e : st.Process(fs[0], att[0]).times.Entries()) {
+      const std::string n = e.name;
+      if (n == "total" || n == "color_floor") continue;
+      std::cout << " " << n << " " << Quantile(stage[n], 0.5);
+    }
+  };
   if (stack_only > 0) {
     for (int k = 0; k < stack_only; ++k) {
       for (size_t i = 0; i < fs.size(); ++i) {
@@ -195,10 +203,7 @@ int main(int argc, char** argv) {
     std::cout << "the stack alone, " << stack_only << " x " << fs.size() << " frames of " << sc.name
               << ", thread CPU time, median ms: range stack " << Quantile(stage["total"], 0.5)
               << "\n  stages:";
-    for (const auto& e : st.Process(fs[0], att[0]).times.Entries()) {
-      if (e.name == std::string("total") || e.name == std::string("color_floor")) continue;
-      std::cout << " " << e.name << " " << Quantile(stage[e.name], 0.5);
-    }
+    print_stages();
     std::cout << "\n";
     return 0;
   }
@@ -234,11 +239,7 @@ int main(int argc, char** argv) {
   std::cout << "wayfind stack   " << total << " (" << Quantile(stage["total"], 0.95)
             << ") range stack; colour floor apart " << Quantile(color, 0.5) << " (in "
             << color.size() << " frames)\n  stages:";
-  for (const auto& e : st.Process(fs[0], att[0]).times.Entries()) {
-    const std::string n = e.name;
-    if (n == "total" || n == "color_floor") continue;
-    std::cout << " " << n << " " << Quantile(stage[n], 0.5);
-  }
+  print_stages();
   std::cout << "\n"
             << "PCL, equal input: planes " << med_planes_eq << ", obstacles " << med_obst_eq
             << ", both " << med_eq << " (" << Quantile(pcl_eq, 0.95) << ")\n"
