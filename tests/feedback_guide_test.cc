@@ -132,6 +132,22 @@ TEST(Guide, ADoorwaysJambsBesideTheWayAreNotInFrontAPostInTheWayIs) {
   EXPECT_NE(post.find("Obstacle ahead, step right."), std::string::npos) << post;
 }
 
+TEST(Guide, NoRoomIsClaimedWhereTheCameraDoesNotSee) {
+  // mixed_s7_000 at 0.10 s: a doorway's left jamb across the way, running out of the view on
+  // its left (no wall seen beyond it), the opening 0.96 m wide on its right.
+  stack::SceneReport r = BoxBetweenWalls(0.17, 0.81, 3.0, -0.79);
+  r.obstacles[0].seen_left_m = 0.0;
+  const std::string jamb = PathSentence(r);
+  EXPECT_NE(jamb.find("step right."), std::string::npos) << jamb;
+  EXPECT_EQ(jamb.find("step left."), std::string::npos) << jamb;
+  // Seen 0.3 m beyond its edge and no more: too little to offer the side it opens on.
+  stack::SceneReport post = BoxBetweenWalls(-0.2, 0.2, 3.0, -3.0);
+  post.obstacles[0].seen_left_m = 0.3;
+  post.obstacles[0].seen_right_m = 0.3;
+  const std::string unseen = PathSentence(post);
+  EXPECT_EQ(unseen.find("step "), std::string::npos) << unseen;
+}
+
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {
   GuideParams gp;
   gp.stairs_confirm_frames = 1;

@@ -357,6 +357,25 @@ TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
   EXPECT_EQ(near.Run(f, 30, true, Upto::kObstacles).obstacles.size(), 1u) << "its front face";
 }
 
+TEST(StageObstacles, TheRoomSeenBesideAnObstacleEndsAtTheViewsEdge) {
+  // A box left of the way, 2 m ahead: the view reaches farther beyond it on the right.
+  const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);
+  Pipeline p(1.3);
+  const SceneReport& r = p.Run(f, 30, true, Upto::kObstacles);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  // Kinect v1 sees about 1.1 m either side of its axis at 2 m.
+  EXPECT_GT(r.obstacles[0].seen_left_m, 0.3);
+  EXPECT_LT(r.obstacles[0].seen_left_m, 0.9);
+  EXPECT_NEAR(r.obstacles[0].seen_right_m - r.obstacles[0].seen_left_m, 0.6, 0.15);
+  // A long low box (a bench) running out of the view on the left: no room is seen there.
+  const auto g = Render({Floor(), {{2.0, 0.3, 0}, {2.3, 3.0, 0.5}}}, 1.3, 30);
+  Pipeline q(1.3);
+  const SceneReport& s = q.Run(g, 30, true, Upto::kObstacles);
+  ASSERT_FALSE(s.obstacles.empty());
+  EXPECT_EQ(s.obstacles[0].seen_left_m, 0.0);
+  EXPECT_GT(s.obstacles[0].seen_right_m, 0.8);
+}
+
 TEST(StageObstacles, ATwoCentimetreCableIsABumpNeverAnObstacle) {
   const auto f = Render({Floor(), {{1.6, -1.5, 0}, {1.62, 1.5, 0.02}}}, 1.3, 30);
   Pipeline p(1.3);

@@ -142,11 +142,17 @@ Instruction TableOneInstruction(bool obstacle, bool left, bool ahead, bool right
 }
 
 SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r, double open_m) {
-  SideGaps g{open_m, open_m};
+  // No room is claimed where the camera does not see.
+  SideGaps g{std::min(open_m, ob.seen_left_m), std::min(open_m, ob.seen_right_m)};
   const double x0 = ob.min_G.x() - 0.5, x1 = ob.max_G.x() + 0.5;
+  // What begins beside it, or within 5 cm inside its edge (a wall whose end it is), bounds
+  // the room on that side.
+  constexpr double kTouch = 0.05;
   auto limit = [&](double lo_y, double hi_y) {
-    if (lo_y >= ob.max_G.y()) g.left_m = std::min(g.left_m, lo_y - ob.max_G.y());
-    if (hi_y <= ob.min_G.y()) g.right_m = std::min(g.right_m, ob.min_G.y() - hi_y);
+    if (lo_y >= ob.max_G.y() - kTouch)
+      g.left_m = std::min(g.left_m, std::max(0.0, lo_y - ob.max_G.y()));
+    if (hi_y <= ob.min_G.y() + kTouch)
+      g.right_m = std::min(g.right_m, std::max(0.0, ob.min_G.y() - hi_y));
   };
   for (const auto& o : r.obstacles) {
     if (&o == &ob || o.max_G.x() < x0 || o.min_G.x() > x1) continue;

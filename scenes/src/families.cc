@@ -190,6 +190,14 @@ class Chain {
   // A wall across the corridor at the front with an opening `cw` wide, `off` left of the
   // axis; the walker goes through its middle.
   void Doorway(double cw, double off) {
+    // The walker lines up with the opening from 1.2 m before it; that point lies 0.6 m or
+    // more past the last waypoint (or the start, 0.5 m in), or a corridor makes the room.
+    const double last = waypoints_.empty() ? 0.5 : waypoints_.back().x;
+    if (x - 1.2 < last + 0.6) {
+      const double extra = last + 0.6 - (x - 1.2);
+      Corridor(extra, true, false);
+      x += extra;
+    }
     Add(El("doorway")
             .F("position", Vec(x, 0, z))
             .F("span", W)

@@ -182,12 +182,28 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   // Boxes from the cluster's points (tighter than voxel bounds), then labels.
   std::vector<Eigen::Vector3d> lo(clusters.size(), Eigen::Vector3d::Constant(1e9)),
       hi(clusters.size(), Eigen::Vector3d::Constant(-1e9));
+  // And the image columns and mean row of its pixels, for how far the view reaches beside it.
+  const int W = s.cloud.width;
+  std::vector<int> col_lo(clusters.size(), W), col_hi(clusters.size(), -1);
+  std::vector<double> row_sum(clusters.size(), 0.0);
+  std::vector<int> pixels(clusters.size(), 0);
   for (const auto& [i, v] : candidates_) {
     if (voxel_label_[v] < 0) continue;
     const int c = voxel_label_[v];
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
     hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
+    const int u = static_cast<int>(i % W);
+    col_lo[c] = std::min(col_lo[c], u);
+    col_hi[c] = std::max(col_hi[c], u);
+    row_sum[c] += static_cast<double>(i / W);
+    ++pixels[c];
   }
+  const sensors::Intrinsics& k = s.cloud.intrinsics;
+  // The lateral slope (y / x in G) of the image's border column u at row v.
+  auto border_slope = [&](int u, double v) {
+    const Eigen::Vector3d ray = r.R_GC * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+    return ray.x() > 1e-6 ? ray.y() / ray.x() : (u < k.cx ? 1e9 : -1e9);
+  };
   // The stairs' own footprint: what lies there is part of the stair.
   Eigen::Vector3d stair_lo = Eigen::Vector3d::Constant(1e9),
                   stair_hi = Eigen::Vector3d::Constant(-1e9);
@@ -216,6 +232,13 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     ob.width_m = hi[c].y() - lo[c].y();
     ob.distance_m = std::max(0.0, lo[c].x());
     ob.bearing_rad = std::atan2(ob.center_G.y(), ob.center_G.x());
+    // Within a pixel of the image's border, it goes on out of view.
+    const double row = row_sum[c] / std::max(1, pixels[c]);
+    const double near_x = std::max(lo[c].x(), 0.1);
+    ob.seen_left_m =
+        col_lo[c] <= 1 ? 0.0 : std::max(0.0, near_x * border_slope(0, row) - hi[c].y());
+    ob.seen_right_m =
+        col_hi[c] >= W - 2 ? 0.0 : std::max(0.0, lo[c].y() - near_x * border_slope(W - 1, row));
     kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
     // A bump must stand clear of the floor's noise at its range: depth noise is correlated
     // over tens of pixels, so a patch of floor can rise a few sigma as a whole.

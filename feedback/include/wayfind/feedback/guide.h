@@ -243,8 +243,9 @@ struct Instruction {
   Action action = Action::kNone;
 };
 /// Room on each side of the obstacle `ob` (ground frame G: x forward, y left), from its edge to
-/// the nearest wall plane or other obstacle beside it within its depth (+- 0.5 m), else to
-/// `open_m` (nothing seen there).
+/// the nearest wall plane or other obstacle beside it within its depth (+- 0.5 m; one that
+/// begins within 5 cm inside its edge counts, with no room), else to `open_m` (nothing seen
+/// there), and never more than the camera sees beside it (`seen_left_m`, `seen_right_m`).
 struct SideGaps {
   double left_m = 0.0, right_m = 0.0;
 };

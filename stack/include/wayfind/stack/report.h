@@ -62,6 +62,9 @@ struct ObstacleReport {
   double width_m = 0.0;
   double height_m = 0.0;  // top above the floor
   int points = 0;
+  // How far beside it, left (+y) and right, the camera's view reaches at its nearest
+  // distance: 0 where it runs out of the image, so the room on that side is unseen.
+  double seen_left_m = 1e9, seen_right_m = 1e9;
 };
 
 struct DropoffReport {
