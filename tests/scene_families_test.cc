@@ -4,8 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "wayfind/scenes/families.h"
 #include "wayfind/scenes/scene.h"
@@ -57,6 +59,45 @@ TEST(SceneFamilies, UnknownFamilyIsRefusedWithTheList) {
 
 // Every family over many seeds: both files load, the family's hazard is in the truth, the
 // drawn ranges hold, and the walker's path keeps clear of obstacles and holes.
+struct Doorway {
+  double x = 0, clear_width = 0, offset = 0;
+};
+
+// The doorways of a generated scene file (its own layout: one field a line).
+std::vector<Doorway> Doorways(const std::string& yaml) {
+  std::vector<Doorway> out;
+  std::istringstream in(yaml);
+  std::string line;
+  bool in_door = false;
+  while (std::getline(in, line)) {
+    if (line.find("- type:") != std::string::npos) {
+      in_door = line.find("doorway") != std::string::npos;
+      if (in_door) out.emplace_back();
+      continue;
+    }
+    if (!in_door) continue;
+    auto value = [&](const char* key) {
+      const size_t at = line.find(key);
+      return at == std::string::npos ? NAN : std::stod(line.substr(at + std::strlen(key)));
+    };
+    if (line.find("position: [") != std::string::npos) out.back().x = value("position: [");
+    if (line.find("clear_width:") != std::string::npos)
+      out.back().clear_width = value("clear_width:");
+    if (line.find("offset:") != std::string::npos) out.back().offset = value("offset:");
+  }
+  return out;
+}
+
+// The path's y where it first reaches x (its last point's y beyond its end).
+double PathYAt(const std::vector<Eigen::Vector2d>& path, double x) {
+  for (size_t k = 1; k < path.size(); ++k) {
+    const Eigen::Vector2d a = path[k - 1], b = path[k];
+    if ((a.x() - x) * (b.x() - x) <= 0 && a.x() != b.x())
+      return a.y() + (b.y() - a.y()) * (x - a.x()) / (b.x() - a.x());
+  }
+  return path.back().y();
+}
+
 TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("wayfind_families_" + std::to_string(::getpid()));
@@ -122,6 +163,16 @@ TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
         }
         // The pedestrian is a 0.25 m cylinder, the wheelchair 0.35 m long from its centre.
         EXPECT_GT(nearest, 0.35) << o.kind << " at " << o.center_W.transpose();
+      }
+      // Through a doorway on the opening's line: where the body (0.25 m) meets the wall
+      // (0.12 m thick) and where it leaves it, the path lies inside the opening with 5 cm to
+      // spare (mixed_s7_000 of seed 7 once cut across a frame).
+      for (const Doorway& d : Doorways(g.scene_yaml)) {
+        for (double dx : {-0.31, 0.0, 0.31}) {
+          const double y = PathYAt(path, d.x + dx);
+          EXPECT_LE(std::abs(y - d.offset), d.clear_width / 2 - 0.3)
+              << "doorway at x " << d.x << ", path at y " << y << " " << dx << " m from it";
+        }
       }
       for (const auto& d : t.dropoffs) {
         if (d.kind != "hole") continue;
