@@ -146,6 +146,16 @@ TEST(Guide, NoRoomIsClaimedWhereTheCameraDoesNotSee) {
   post.obstacles[0].seen_right_m = 0.3;
   const std::string unseen = PathSentence(post);
   EXPECT_EQ(unseen.find("step "), std::string::npos) << unseen;
+  EXPECT_NE(unseen.find("Obstacle ahead."), std::string::npos) << unseen;
+  // Close, filling the view between the corridor's walls: not "No way through." (the room
+  // beside it is unseen, not blocked). With the room seen blocked, it is.
+  stack::SceneReport near = BoxBetweenWalls(-0.5, 0.5, 0.9, -0.9);
+  near.obstacles[0].seen_left_m = near.obstacles[0].seen_right_m = 0.0;
+  const std::string filling = PathSentence(near);
+  EXPECT_NE(filling.find("Obstacle ahead."), std::string::npos) << filling;
+  EXPECT_EQ(filling.find("No way"), std::string::npos) << filling;
+  const std::string blocked = PathSentence(BoxBetweenWalls(-0.5, 0.5, 0.9, -0.9));
+  EXPECT_NE(blocked.find("No way through."), std::string::npos) << blocked;
 }
 
 TEST(Guide, StairsAreAnnouncedWithCountDirectionAndDistance) {

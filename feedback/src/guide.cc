@@ -110,6 +110,7 @@ std::string SpokenInstruction(const std::string& table_one) {
     if (at != std::string::npos) s.replace(at, from.size(), to);
   };
   swap("Attention, obstacle in front of you. ", "Obstacle ahead, ");
+  swap("Attention, obstacle in front of you.", "Obstacle ahead.");
   swap("Step to the left.", "step left.");
   swap("Step to the right.", "step right.");
   swap("Go straight.", "go straight.");
@@ -162,7 +163,11 @@ SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r
     if (pl.cls != stack::Label::kWall || pl.max_G.x() < x0 || pl.min_G.x() > x1) continue;
     limit(pl.min_G.y(), pl.max_G.y());
   }
-  return {std::max(0.0, g.left_m), std::max(0.0, g.right_m)};
+  g.left_unseen = ob.seen_left_m < open_m && g.left_m >= ob.seen_left_m;
+  g.right_unseen = ob.seen_right_m < open_m && g.right_m >= ob.seen_right_m;
+  g.left_m = std::max(0.0, g.left_m);
+  g.right_m = std::max(0.0, g.right_m);
+  return g;
 }
 
 void Guide::Say(double t, Priority pr, MessageKind kind, const std::string& text,
@@ -492,6 +497,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   // Past an obstacle on the side with room: a side is offered only when the walker fits
   // there, and when both fit, the one with more room (never left just because it is first).
   bool left_way = r.free.left, right_way = r.free.right;
+  bool sides_unseen = false;  // no side with room, and the room on one is out of view
   if (front) {
     const SideGaps gap = GapsBeside(*front, r);
     // The side offered a moment ago stays while it nearly fits (10 cm of noise) and the other
@@ -508,6 +514,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
       pass_side_ = left_way ? 1 : 2;
       pass_side_t_ = t;
     }
+    sides_unseen = !left_way && !right_way && (gap.left_unseen || gap.right_unseen);
   }
   bool wall_left = false, wall_right = false;
   for (const auto& pl : r.planes) {
@@ -516,8 +523,11 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     if (dist > 1.5) continue;
     (pl.centroid_G.y() > 0 ? wall_left : wall_right) = true;
   }
-  const Instruction path = TableOneInstruction(
-      obstacle_front, left_way, r.free.ahead && !obstacle_front, right_way, wall_left, wall_right);
+  // Where the room beside it is out of view, neither a side nor "no way" is claimed.
+  const Instruction path =
+      sides_unseen ? Instruction{"Attention, obstacle in front of you.", Action::kNone}
+                   : TableOneInstruction(obstacle_front, left_way, r.free.ahead && !obstacle_front,
+                                         right_way, wall_left, wall_right);
   path_streak_ = path.text == path_pending_ ? path_streak_ + 1 : 1;
   path_pending_ = path.text;
   if (front) {

@@ -248,6 +248,8 @@ struct Instruction {
 /// there), and never more than the camera sees beside it (`seen_left_m`, `seen_right_m`).
 struct SideGaps {
   double left_m = 0.0, right_m = 0.0;
+  // The room on that side ends where the view does, not at a wall or an obstacle.
+  bool left_unseen = false, right_unseen = false;
 };
 SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r,
                     double open_m = 3.0);
