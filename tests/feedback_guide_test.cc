@@ -354,7 +354,7 @@ TEST(Guide, ASecondObstacleIsToldThoughItsSentenceIsTheFirstOnes) {
   EXPECT_EQ(told, 2);
 }
 
-TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
+TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickersNorAgainToOneStandingStill) {
   GuideParams gp;
   gp.one_voice = false;  // repetition alone, not the one voice
   Guide g(gp);
@@ -381,6 +381,19 @@ TEST(Guide, ARampIsToldOnceItPersistsNotWhenTheFloorFlickers) {
     said += n;
   }
   EXPECT_EQ(said, 1);
+  // Standing before it for 15 s more (mixed_s9_000's walker, halted): not said again; then
+  // walking 1.2 m nearer, it is.
+  int standing = 0, nearer = 0;
+  for (int i = 60; i < 510; ++i) {
+    r.ramp = {true, true, 4.8, 2.5, 0.0};
+    standing += ramp_messages(g.Update(i / 30.0, r));
+  }
+  EXPECT_EQ(standing, 0);
+  for (int i = 510; i < 540; ++i) {
+    r.ramp = {true, true, 4.8, 2.5 - 1.2 * (i - 510) / 29.0, 0.0};
+    nearer += ramp_messages(g.Update(i / 30.0, r));
+  }
+  EXPECT_EQ(nearer, 1);
 }
 
 TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {

@@ -212,6 +212,7 @@ void Guide::Speak(double t, GuideOutput& out) {
       last_by_kind_[KindIndex(p.m.kind)] = p.key;
       last_by_kind_t_[KindIndex(p.m.kind)] = t;
       p.m.t = t;
+      Told(p.m);
       out.speech.push_back(p.m);
     }
     pending_.clear();
@@ -244,6 +245,7 @@ void Guide::Speak(double t, GuideOutput& out) {
   }
   Message m = best->m;
   m.t = t;
+  Told(m);
   if (m.kind == MessageKind::kLayout) {  // what of the layout has been said, and when
     if (best->key == "continues") {
       continues_told_t_ = t;
@@ -263,6 +265,13 @@ void Guide::Speak(double t, GuideOutput& out) {
   voice_text_ = m.text;
   voice_kind_ = m.kind;
   out.speech.push_back(m);
+}
+
+void Guide::Told(const Message& m) {
+  if (m.kind != MessageKind::kRamp) return;
+  ramp_told_up_ = m.claim.vertical > 0;
+  ramp_told_d_ = m.claim.distance_m;
+  ramp_told_t_ = m.t;
 }
 
 void Guide::SayStairs(double t, bool up, double distance_m, bool near) {
@@ -402,7 +411,11 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   const bool ramp_now = r.ramp.found && r.ramp.distance_m < 3.0;
   ramp_streak_ = Streak(ramp_streak_, ramp_now, ramp_up_ == r.ramp.up);
   ramp_up_ = r.ramp.up;
-  if (ramp_now && ramp_streak_ >= p_.ramp_confirm_frames) {
+  // The same ramp again only once 1 m nearer, or after path_repeat_s: news that did not
+  // change is not repeated to one standing still.
+  const bool ramp_new = r.ramp.up != ramp_told_up_ || r.ramp.distance_m <= ramp_told_d_ - 1.0 ||
+                        t - ramp_told_t_ >= p_.path_repeat_s;
+  if (ramp_now && ramp_streak_ >= p_.ramp_confirm_frames && ramp_new) {
     std::ostringstream o;
     o << "Ramp going " << (r.ramp.up ? "up" : "down") << ", " << std::lround(r.ramp.slope_deg)
       << " degrees, " << Metres(r.ramp.distance_m) << " ahead.";

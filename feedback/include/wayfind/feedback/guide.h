@@ -172,6 +172,8 @@ class Guide {
            const std::string& key = "", Action action = Action::kNone, const Claim& claim = {});
   // "Stairs going up/down, [N steps, ]D ahead.", with the count told for this flight; near
   // (going down): a danger.
+  // Notes what a message delivered now tells (the ramp told).
+  void Told(const Message& m);
   void SayStairs(double t, bool up, double distance_m, bool near);
   // Starts the next waiting sentence when the voice is free (or a danger pre-empts).
   void Speak(double t, GuideOutput& out);
@@ -206,6 +208,9 @@ class Guide {
   bool stairs_streak_up_ = true;
   int ramp_streak_ = 0;  // consecutive reports with a ramp going the same way
   bool ramp_up_ = false;
+  // The ramp last told: its way, distance and when (-1e9: none).
+  bool ramp_told_up_ = false;
+  double ramp_told_d_ = 0, ramp_told_t_ = -1e9;
   int bump_streak_ = 0;   // consecutive reports with a bump in the way
   int step_streak_ = 0;   // consecutive reports with a step down ahead
   int rough_streak_ = 0;  // consecutive reports with rough ground near
