@@ -57,8 +57,6 @@ TEST(SceneFamilies, UnknownFamilyIsRefusedWithTheList) {
   }
 }
 
-// Every family over many seeds: both files load, the family's hazard is in the truth, the
-// drawn ranges hold, and the walker's path keeps clear of obstacles and holes.
 struct Doorway {
   double x = 0, clear_width = 0, offset = 0;
 };
@@ -98,6 +96,9 @@ double PathYAt(const std::vector<Eigen::Vector2d>& path, double x) {
   return path.back().y();
 }
 
+// Every family over many seeds: both files load, the family's hazard is in the truth, the
+// drawn ranges hold, and the walker's path keeps clear of obstacles and holes and goes
+// through each doorway on its line.
 TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("wayfind_families_" + std::to_string(::getpid()));

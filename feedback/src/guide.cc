@@ -103,6 +103,9 @@ BeltPattern BeltFor(const std::vector<std::pair<double, double>>& things) {
   return p;
 }
 
+// Table I's opening for an obstacle in front, alone when no way past it can be told.
+constexpr char kObstacleInFront[] = "Attention, obstacle in front of you.";
+
 std::string SpokenInstruction(const std::string& table_one) {
   std::string s = table_one;
   auto swap = [&](const std::string& from, const std::string& to) {
@@ -124,7 +127,7 @@ std::string SpokenInstruction(const std::string& table_one) {
 Instruction TableOneInstruction(bool obstacle, bool left, bool ahead, bool right, bool wall_left,
                                 bool wall_right) {
   if (obstacle) {
-    const std::string head = "Attention, obstacle in front of you. ";
+    const std::string head = std::string(kObstacleInFront) + " ";
     if (ahead) return {head + "Go straight.", Action::kGoStraight};
     if (left) return {head + "Step to the left.", Action::kStepLeft};
     if (right) return {head + "Step to the right.", Action::kStepRight};
@@ -538,7 +541,7 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
   }
   // Where the room beside it is out of view, neither a side nor "no way" is claimed.
   const Instruction path =
-      sides_unseen ? Instruction{"Attention, obstacle in front of you.", Action::kNone}
+      sides_unseen ? Instruction{kObstacleInFront, Action::kNone}
                    : TableOneInstruction(obstacle_front, left_way, r.free.ahead && !obstacle_front,
                                          right_way, wall_left, wall_right);
   path_streak_ = path.text == path_pending_ ? path_streak_ + 1 : 1;

@@ -95,6 +95,8 @@ std::string Surface(Rng& r, double lo, double hi, bool textured) {
   return s + "}";
 }
 
+constexpr double kStartX = 0.5;  // the walker starts this far into the first segment
+
 // A scene grown along +x: segments at the current front `x` and floor level `z`.
 class Chain {
  public:
@@ -191,8 +193,8 @@ class Chain {
   // axis; the walker goes through its middle.
   void Doorway(double cw, double off) {
     // The walker lines up with the opening from 1.2 m before it; that point lies 0.6 m or
-    // more past the last waypoint (or the start, 0.5 m in), or a corridor makes the room.
-    const double last = waypoints_.empty() ? 0.5 : waypoints_.back().x;
+    // more past the last waypoint (or the start), or a corridor makes the room.
+    const double last = waypoints_.empty() ? kStartX : waypoints_.back().x;
     if (x - 1.2 < last + 0.6) {
       const double extra = last + 0.6 - (x - 1.2);
       Corridor(extra, true, false);
@@ -374,7 +376,7 @@ Walker DrawWalker(Rng& r, bool wheelchair) {
 
 struct Built {
   Walker walker;
-  Point start{0.5, 0, 0}, goal{0, 0, 0};
+  Point start{kStartX, 0, 0}, goal{0, 0, 0};
   double start_yaw = 0, goal_yaw = 0;
   std::string description;
 };
@@ -388,9 +390,9 @@ void Approach(Chain& c, Rng& r, Built& b, double length) {
   if (c.W > 1.3 && r.Chance(0.5)) {
     const double side = r.Chance(0.5) ? 1 : -1;
     const double y0 = side * r.U(0.2, c.W / 2 - 0.45);
-    b.start = {0.5, y0, 0};
+    b.start = {kStartX, y0, 0};
     const double tx = std::max(1.5, c.x - 0.6);
-    b.start_yaw = std::atan2(-y0, tx - 0.5) * 180 / M_PI;
+    b.start_yaw = std::atan2(-y0, tx - kStartX) * 180 / M_PI;
     c.Waypoint(tx, 0);
   }
 }
