@@ -69,6 +69,47 @@ duration: 8
   EXPECT_NEAR(run.walker().BodyPose().translation().z(), -0.9, 1e-3);
 }
 
+// Two floors 5 cm apart (a seam, a generator's rounding) carry a walker across; a floor that ends
+// in nothing is a fall, reported once, not an endless drop.
+TEST(Pedestrian, StepsOverACrackAndWalkingOffTheSceneIsOneFall) {
+  const auto dir = std::filesystem::temp_directory_path() / "wayfind_crack";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "crack.yaml") << R"(name: crack
+elements:
+  - {type: corridor, position: [0, 0, 0], length: 3.0, width: 2, height: 2.5}
+  - {type: corridor, position: [3.05, 0, 0], length: 3.0, width: 2, height: 2.5}
+poses:
+  start: {position: [0.5, 0, 0], yaw_deg: 0}
+)";
+  const Scenario across = LoadScenarioFromString(R"(
+scene: crack.yaml
+walker: {type: pedestrian, start: start, waypoints: [[5.5, 0, 0]]}
+duration: 8
+)",
+                                                 "test.yaml", dir.string());
+  ScenarioRun run(across, false);
+  RunToEnd(run);
+  EXPECT_TRUE(run.walker().goal_reached());
+  EXPECT_FALSE(HasEvent(run.events(), SimEvent::Kind::kFall));
+  EXPECT_NEAR(run.walker().BodyPose().translation().z(), 0.0, 1e-6);
+
+  const Scenario off = LoadScenarioFromString(R"(
+scene: crack.yaml
+walker: {type: pedestrian, start: start, waypoints: [[8, 0, 0]]}
+duration: 12
+)",
+                                              "test.yaml", dir.string());
+  ScenarioRun r2(off, false);
+  RunToEnd(r2);
+  EXPECT_FALSE(r2.walker().goal_reached());
+  const long falls = std::count_if(r2.events().begin(), r2.events().end(), [](const SimEvent& e) {
+    return e.kind == SimEvent::Kind::kFall;
+  });
+  EXPECT_EQ(falls, 1);
+  EXPECT_GT(r2.walker().BodyPose().translation().z(), -12.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Wheelchair, DrivenAtThePlatformEdgeFallsAndTheRunReportsIt) {
   const Scenario sc = LoadScenario("wheelchair_platform_edge");
   ScenarioRun run(sc, false);

@@ -51,6 +51,10 @@ std::string Num(double v) {
   return s;
 }
 
+// Lengths and levels on the millimetre the files print, so that consecutive elements meet
+// without a seam.
+double Mm(double v) { return std::round(v * 1000) / 1000; }
+
 std::string Vec(double x, double y, double z) {
   return "[" + Num(x) + ", " + Num(y) + ", " + Num(z) + "]";
 }
@@ -135,12 +139,16 @@ class Chain {
   }
 
   void Flat(double length, bool closed_end = false) {
+    length = Mm(length);
     Corridor(length, true, closed_end);
     MaybeLight(x + length / 2);
-    x += length;
+    x = Mm(x + length);
   }
 
   void Stairs(bool up, int n, double riser, double tread, double nosing, bool open_sides) {
+    riser = Mm(riser);
+    tread = Mm(tread);
+    nosing = Mm(nosing);
     const double span = (n - 1) * tread + kJoin;
     El e("stairs");
     e.F("position", Vec(x, 0, z))
@@ -161,14 +169,15 @@ class Chain {
                   open_sides ? ", open sides" : "");
     Note(b);
     Waypoint(x - 0.4, 0);
-    x += span;
-    z += up ? rise : -rise;
+    x = Mm(x + span);
+    z = Mm(z + (up ? rise : -rise));
     Waypoint(x + 0.3, 0);
     y_walk = 0;
   }
 
   void Ramp(bool up, double ratio, double run) {
-    const double rise = ratio * run;
+    run = Mm(run);
+    const double rise = Mm(ratio * run);
     El e("ramp");
     e.F("position", Vec(x, 0, z))
         .F("width", W)
@@ -183,8 +192,8 @@ class Chain {
     std::snprintf(b, sizeof b, "ramp %s 1:%.1f over %.2f m", up ? "up" : "down", 1 / ratio, run);
     Note(b);
     Waypoint(x - 0.3, 0);
-    x += run + kJoin;
-    z += up ? rise : -rise;
+    x = Mm(x + run + kJoin);
+    z = Mm(z + (up ? rise : -rise));
     Waypoint(x + 0.3, 0);
     y_walk = 0;
   }
@@ -196,9 +205,9 @@ class Chain {
     // more past the last waypoint (or the start), or a corridor makes the room.
     const double last = waypoints_.empty() ? kStartX : waypoints_.back().x;
     if (x - 1.2 < last + 0.6) {
-      const double extra = last + 0.6 - (x - 1.2);
+      const double extra = Mm(last + 0.6 - (x - 1.2) + 0.0005);
       Corridor(extra, true, false);
-      x += extra;
+      x = Mm(x + extra);
     }
     Add(El("doorway")
             .F("position", Vec(x, 0, z))
@@ -214,6 +223,7 @@ class Chain {
   // A flat stretch with obstacles: each leaves a lane of at least `lane` m on one side, and
   // the walker passes through that lane.
   void Clutter(double length, double lane) {
+    length = Mm(length);
     Corridor(length, true, false);
     MaybeLight(x + length / 2);
     int placed = 0;
@@ -229,7 +239,7 @@ class Chain {
     char b[64];
     std::snprintf(b, sizeof b, "%d objects in %.1f m", placed, length);
     Note(b);
-    x += length;
+    x = Mm(x + length);
   }
 
   // An object at about x = ox, not before the walker is free at `free_x` and clear of the
@@ -467,7 +477,7 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
     GoalAtFront(c, b, r.U(1.5, 2.0));
   } else if (kind == 1) {
     c.Flat(r.U(2.5, 5.0));
-    const double drop = r.U(0.08, 0.18), lower = r.U(2.0, 4.0) + kBeyond;
+    const double drop = Mm(r.U(0.08, 0.18)), lower = Mm(r.U(2.0, 4.0) + kBeyond);
     c.Add(El("dropoff")
               .F("kind", "edge")
               .F("position", Vec(c.x, 0, c.z))
@@ -476,8 +486,8 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
               .F("lower_length", lower));
     c.Note("kerb " + Num(drop * 100) + " cm");
     c.Waypoint(c.x - 0.3, 0);
-    c.x += lower;
-    c.z -= drop;
+    c.x = Mm(c.x + lower);
+    c.z = Mm(c.z - drop);
     GoalAtFront(c, b, kBeyond);
   } else {
     // A hole beside the lane: a floor patch holding it against one wall, a strip of floor
@@ -486,7 +496,8 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
     c.W = std::max(c.W, b.walker.wheelchair ? 2.6 : 2.0);
     c.Flat(r.U(2.0, 4.0));
     const double s = r.Chance(0.5) ? 1 : -1;
-    const double m = r.U(0.35, 0.55), patch_x = r.U(1.4, 2.2);
+    // Even millimetres: the patch's centre and ends print exact.
+    const double m = r.U(0.35, 0.55), patch_x = 2 * Mm(r.U(0.7, 1.1));
     const double hole_y = 2 * (m - r.U(0.08, 0.15)), hole_x = patch_x - r.U(0.4, 0.8);
     const double yc = s * (c.W / 2 - m), xc = c.x + patch_x / 2;
     const double drop = r.U(0.2, 1.0);
@@ -502,7 +513,7 @@ void DropoffsFamily(Chain& c, Rng& r, Built& b) {
     c.Waypoint(c.x - 1.2, strip_c);
     c.Waypoint(c.x + patch_x + 0.4, strip_c);
     c.y_walk = strip_c;
-    c.x += patch_x;
+    c.x = Mm(c.x + patch_x);
     c.Note("hole " + Num(hole_x) + " x " + Num(hole_y) + " m, " + Num(drop) + " m deep");
     FlatEnd(c, r, b, 1.5, 3.0);
   }
@@ -549,14 +560,14 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
     c.W = r.U(1.2, 2.4);
     c.ceiling = false;
     c.Flat(r.U(3.0, 7.0));
-    const double w2 = r.U(1.2, 2.4), lc = r.U(6.0, 10.0);
+    const double w2 = 2 * Mm(r.U(0.6, 1.2)), lc = r.U(6.0, 10.0);  // even mm, as the patch
     const bool through = kind == 1;
     Cross(c, w2, lc, through);
     const int way = r.I(through ? -1 : 0, 1);  // -1 straight on, 0 right, 1 left
     const double xm = c.x + w2 / 2;
     c.Waypoint(xm - 0.2, 0);
     if (way < 0) {
-      c.x += w2;
+      c.x = Mm(c.x + w2);
       c.Flat(r.U(2.0, 4.0), true);
       GoalAtFront(c, b, 0.7);
     } else {

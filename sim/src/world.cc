@@ -247,10 +247,22 @@ class Pedestrian final : public Walker {
     const double v = c.forward_mps;
     speed_ = v;
     if (airborne_) {
+      if (out_of_scene_) return;
       vz_ -= 9.81 * dt;
+      const double z0 = pos_.z();
       pos_.z() += vz_ * dt;
-      const RayHit g =
-          world_.RayCast(pos_ + Eigen::Vector3d(0, 0, 0.5), pos_ - Eigen::Vector3d(0, 0, 0.01));
+      // The ray spans the whole step's fall, so a fast fall cannot pass through a floor.
+      const RayHit g = world_.RayCast(Eigen::Vector3d(pos_.x(), pos_.y(), z0 + 0.5),
+                                      pos_ - Eigen::Vector3d(0, 0, 0.01));
+      if (!g.hit && fall_start_z_ - pos_.z() > kOutOfSceneM) {
+        // Nothing below: fallen off the scene. Told once; the walker stays where it is.
+        out_of_scene_ = true;
+        std::ostringstream o;
+        o.precision(2);
+        o << std::fixed << "fell off the scene (nothing below, " << kOutOfSceneM << " m down)";
+        events.push_back({SimEvent::Kind::kFall, t, pos_, o.str()});
+        return;
+      }
       if (g.hit && g.point_W.z() >= pos_.z()) {
         pos_.z() = g.point_W.z();
         airborne_ = false;
@@ -297,12 +309,11 @@ class Pedestrian final : public Walker {
     }
     pos_ += delta;
     // Ground: step up or down by at most the step height; beyond that the walker falls.
-    const RayHit g = world_.RayCast(pos_ + Eigen::Vector3d(0, 0, params_.step_height_m + 0.01),
-                                    pos_ - Eigen::Vector3d(0, 0, 20));
-    if (!g.hit) {
-      StartFall();
-    } else if (g.point_W.z() < pos_.z() - params_.step_height_m) {
-      StartFall();
+    const RayHit g = GroundBelow(pos_);
+    if (!g.hit || g.point_W.z() < pos_.z() - params_.step_height_m) {
+      // A foot spans a crack (a seam between two floors): ground within a foot's half
+      // length around keeps the walker up.
+      if (!FootOnGround()) StartFall();
     } else {
       pos_.z() = g.point_W.z();
     }
@@ -332,6 +343,21 @@ class Pedestrian final : public Walker {
   }
 
  private:
+  RayHit GroundBelow(const Eigen::Vector3d& p) const {
+    return world_.RayCast(p + Eigen::Vector3d(0, 0, params_.step_height_m + 0.01),
+                          p - Eigen::Vector3d(0, 0, 20));
+  }
+
+  bool FootOnGround() const {
+    constexpr double kFootHalf = 0.1;
+    for (const auto& o : {Eigen::Vector3d(kFootHalf, 0, 0), Eigen::Vector3d(-kFootHalf, 0, 0),
+                          Eigen::Vector3d(0, kFootHalf, 0), Eigen::Vector3d(0, -kFootHalf, 0)}) {
+      const RayHit g = GroundBelow(pos_ + o);
+      if (g.hit && std::abs(g.point_W.z() - pos_.z()) <= params_.step_height_m) return true;
+    }
+    return false;
+  }
+
   void StartFall() {
     airborne_ = true;
     vz_ = 0;
@@ -343,7 +369,9 @@ class Pedestrian final : public Walker {
   double yaw_;
   double speed_ = 0;
   double phase_ = 0;
+  static constexpr double kOutOfSceneM = 10.0;
   bool airborne_ = false;
+  bool out_of_scene_ = false;
   double vz_ = 0;
   double fall_start_z_ = 0;
   double last_collision_t_ = -1e9;
