@@ -429,6 +429,27 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
   }
   EXPECT_EQ(said, 1);
   EXPECT_EQ(text, "Bump ahead, step over it.");
+  // The floor's noise: a bump in every report, but never twice at one place, is no bump.
+  // One approached (5 cm nearer a report) is.
+  Guide g3(gp);
+  for (int i = 0; i < 30; ++i) {
+    stack::ObstacleReport b = cable;
+    b.distance_m = i % 3 == 0 ? 1.0 : (i % 3 == 1 ? 1.7 : 2.3);
+    b.min_G.y() = i % 2 ? 0.3 : -0.5;
+    b.max_G.y() = b.min_G.y() + 0.2;
+    r.bumps = {b};
+    EXPECT_EQ(bumps_said(g3.Update(0.1 * i, r)), 0) << i;
+  }
+  said = 0;
+  for (int i = 0; i < 10; ++i) {
+    stack::ObstacleReport b = cable;
+    b.distance_m = 2.0 - 0.05 * i;  // a hose seen in pieces, nearest now left, now right
+    b.min_G.y() = i % 2 ? 0.0 : -0.4;
+    b.max_G.y() = b.min_G.y() + 0.3;
+    r.bumps = {b};
+    said += bumps_said(g3.Update(3.0 + 0.1 * i, r));
+  }
+  EXPECT_EQ(said, 1);
   // Off to the side it is not in the way.
   Guide g2;
   cable.min_G.y() = 0.7;

@@ -327,6 +327,51 @@ TEST(StageStairs, FiveStepsDownAreStepsDownWhereTheFloorEnds) {
   EXPECT_NEAR(r.stairs.distance_m, 1.6, 0.1);
 }
 
+// A camera at 1.8 m looking 59 deg down sees the floor to about 2.6 m: of a flight from 2.2 m
+// (risers 0.13 m, treads 0.33 m) only the first riser and part of its tread. That is a stair
+// going up whose count is not known yet, not an obstacle across the way. A low box as wide,
+// with the floor seen behind it, is an obstacle.
+TEST(StageStairs, OneStepUpAtTheViewsFarEndIsAStairAndABoxTopIsNot) {
+  std::vector<Solid> flight{Floor(-1, 2.2)};
+  for (int i = 1; i <= 5; ++i)
+    flight.push_back({{2.2 + (i - 1) * 0.33, -0.9, -1}, {2.2 + 10, 0.9, i * 0.13}});
+  const auto f = Render(flight, 1.8, 59);
+  Pipeline p(1.8);
+  const SceneReport& r = p.Run(f, 59, true, Upto::kObstacles);
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_TRUE(r.stairs.up);
+  EXPECT_EQ(r.stairs.steps, 1);
+  EXPECT_FALSE(r.stairs.complete) << "the steps beyond are out of view";
+  EXPECT_NEAR(r.stairs.distance_m, 2.2, 0.1);
+  EXPECT_NEAR(r.stairs.riser_m, 0.13, 0.02);
+  EXPECT_TRUE(r.obstacles.empty()) << r.obstacles[0].distance_m;
+
+  const auto g = Render({Floor(), {{1.8, -0.5, 0}, {2.1, 0.5, 0.13}}}, 1.8, 59);
+  Pipeline q(1.8);
+  const SceneReport& s = q.Run(g, 59, true, Upto::kObstacles);
+  EXPECT_FALSE(s.stairs.found);
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_NEAR(s.obstacles[0].distance_m, 1.8, 0.06);
+}
+
+// Standing 0.4 m before a flight going down, with the view's nearest floor 0.9 m out: the
+// floor is out of view, and the edge is nearer than any tread seen.
+TEST(StageStairs, StairsDownFromTheirEdgeAreNearerThanTheNearestFloorInView) {
+  std::vector<Solid> flight{Floor(-1, 0.4)};
+  for (int i = 1; i <= 8; ++i) {
+    const double x1 = i < 8 ? 0.4 + i * 0.27 : 0.4 + 10;
+    flight.push_back({{0.4 + (i - 1) * 0.27, -1.2, -3}, {x1, 1.2, -i * 0.17}});
+  }
+  const auto f = Render(flight, 1.65, 36.5);
+  Pipeline p(1.65);
+  const SceneReport& r = p.Run(f, 36.5, true, Upto::kStairs);
+  ASSERT_TRUE(r.floor_assumed);
+  ASSERT_TRUE(r.stairs.found);
+  EXPECT_FALSE(r.stairs.up);
+  EXPECT_LT(r.stairs.distance_m, 0.8);
+  EXPECT_GT(r.stairs.distance_m, 0.0);
+}
+
 TEST(StageStairs, AFlatFloorHasNoStairs) {
   const auto f = Render({Floor()}, 1.3, 30);
   Pipeline p(1.3);

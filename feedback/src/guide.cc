@@ -434,7 +434,17 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     if (in_way && b.distance_m < p_.bump_warn_m && (!bump || b.distance_m < bump->distance_m))
       bump = &b;
   }
-  bump_streak_ = bump ? bump_streak_ + 1 : 0;
+  // The streak is of one bump: each report's within 0.25 m of the last one's distance (a
+  // walker moves some 5 cm a frame) and across the way where it was (a cable seen in pieces
+  // changes pieces); the noise's bumps come and go at other places.
+  if (!bump) {
+    bump_streak_ = 0;
+  } else {
+    const bool same = bump_streak_ > 0 && std::abs(bump->distance_m - bump_at_.x()) < 0.25 &&
+                      bump->min_G.y() < bump_at_.z() + 0.2 && bump->max_G.y() > bump_at_.y() - 0.2;
+    bump_streak_ = same ? bump_streak_ + 1 : 1;
+    bump_at_ = Eigen::Vector3d(bump->distance_m, bump->min_G.y(), bump->max_G.y());
+  }
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
     Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", "bump",
         Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});

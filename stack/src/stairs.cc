@@ -33,6 +33,7 @@ struct StairSearch {
   int skipped = 0;               // hidden first levels
   std::vector<int> level_plane;  // per level, the largest level plane at it (-1 none)
   size_t supported = 0;          // levels that count, from the first
+  bool one_step = false;         // one level up, the next out of view (OneStepAtViewsEnd)
   struct LevelStats {
     double xmin = 1e9, xmax = -1e9, ysum = 0, hsum = 0;
     int n = 0;
@@ -125,7 +126,44 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
 // Which of the walked levels count: each must be a level plane in the lane or a strong peak
 // (far treads are too thin in the image to fit as planes, but their points still pile up at
 // one height); stairs going up always show a riser facing the camera.
-void Support(const StairParams& p, const FrameState& s, StairSearch& st) {
+// One level up whose next level is not in view yet: the first step of a flight (or a kerb)
+// seen at the far end of a steep view. It counts when a level plane at a riser's height, as
+// wide as a flight, has a riser below its near edge (points from near the floor to near the
+// level within 10 cm: no ramp is that steep) and runs to the end of what the lane shows (a
+// box's top ends with the floor seen behind it).
+bool OneStepAtViewsEnd(const StairParams& p, double range_m, const FrameState& s,
+                       const StairSearch& st) {
+  constexpr double kMinWidth = 0.7;  // the narrowest flight is 0.8 m wide
+  if (st.level_plane[0] < 0 || st.skipped) return false;
+  const Plane& pl = s.report.planes[st.level_plane[0]];
+  if (pl.max_G.y() - pl.min_G.y() < kMinWidth) return false;
+  const double lv = st.lv[0];
+  double lx0 = 1e9, lx1 = -1e9, far = -1e9;
+  for (size_t i = 0; i < s.pts_G.size(); ++i) {
+    const Eigen::Vector3f& q = s.pts_G[i];
+    if (!InLane(p, range_m, q)) continue;
+    far = std::max<double>(far, q.x());
+    if (s.seg.pixel_region[i] == st.level_plane[0]) {
+      lx0 = std::min<double>(lx0, q.x());
+      lx1 = std::max<double>(lx1, q.x());
+    }
+  }
+  if (lx1 < lx0 || far > lx1 + 0.15) return false;
+  double rlo = 1e9, rhi = -1e9, ry0 = 1e9, ry1 = -1e9;
+  for (size_t i = 0; i < s.pts_G.size(); ++i) {
+    const Eigen::Vector3f& q = s.pts_G[i];
+    if (!InLane(p, range_m, q) || std::abs(q.x() - lx0) > 0.1) continue;
+    const double h = q.z() - s.floor_z;
+    if (h < 0.02 || h > lv - 0.02) continue;
+    rlo = std::min(rlo, h);
+    rhi = std::max(rhi, h);
+    ry0 = std::min<double>(ry0, q.y());
+    ry1 = std::max<double>(ry1, q.y());
+  }
+  return rlo < 0.4 * lv && rhi > 0.6 * lv && ry1 - ry0 >= 0.5 * kMinWidth;
+}
+
+void Support(const StairParams& p, double range_m, const FrameState& s, StairSearch& st) {
   const SceneReport& r = s.report;
   st.level_plane.assign(st.lv.size(), -1);
   for (size_t k = 0; k < st.lv.size(); ++k) {
@@ -150,6 +188,10 @@ void Support(const StairParams& p, const FrameState& s, StairSearch& st) {
          (st.level_plane[st.supported] >= 0 ||
           peak_mass(st.lv[st.supported]) >= std::max(60.0, 0.01 * st.total))) {
     ++st.supported;
+  }
+  if (st.supported == 1 && st.up && OneStepAtViewsEnd(p, range_m, s, st)) {
+    st.one_step = true;
+    return;
   }
   if (st.supported >= 2 && st.up) {
     bool riser = false;
@@ -229,6 +271,17 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
     edges.push_back(fmax);
     for (size_t k = 0; k + 1 < st.supported; ++k) edges.push_back(st.ls[k].xmax);
     sr.distance_m = fmax > 0 ? fmax : st.ls[0].xmin;
+    if (fmax <= 0 && s.report.floor_assumed) {
+      // The floor out of view (one stands at the edge): the edge lies nearer than the nearest
+      // floor the view would show, and a tread nearer per hidden level than the first seen.
+      // (0.25 m: the shallowest tread a code allows.)
+      sr.distance_m -= st.skipped * 0.25;
+      const sensors::Intrinsics& k = s.frame->intrinsics;
+      const Eigen::Vector3d ray =
+          s.report.R_GC * Eigen::Vector3d(0, (k.height - 1 - k.cy) / k.fy, 1);
+      if (ray.z() < -1e-6) sr.distance_m = std::min(sr.distance_m, s.floor_z / ray.z() * ray.x());
+      sr.distance_m = std::max(0.0, sr.distance_m);
+    }
   }
   std::vector<double> diffs;
   for (size_t k = 1; k < edges.size(); ++k) {
@@ -288,6 +341,7 @@ void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
 // other level), deeper along the way than a landing's minimum and clearly deeper than the
 // treads before it (an approach at an angle stretches every level alike).
 bool EndsInLanding(const StairSearch& st) {
+  if (st.supported < 2) return false;  // one step seen: what follows is out of view
   auto depth = [&](size_t k) { return st.ls[k].xmax - st.ls[k].xmin; };
   std::vector<double> treads;
   for (size_t k = 0; k + 1 < st.supported; ++k) treads.push_back(depth(k));
@@ -312,8 +366,8 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
     st.up = up.size() >= down.size();
     st.lv = st.up ? std::move(up) : std::move(down);
     st.skipped = st.up ? skipped_up : skipped_down;
-    Support(p, s, st);
-    if (st.supported >= 2) {
+    Support(p, cam.range_m, s, st);
+    if (st.supported >= 2 || st.one_step) {
       r.stairs.found = true;
       r.stairs.up = st.up;
       r.stairs.steps = static_cast<int>(st.supported) + st.skipped;

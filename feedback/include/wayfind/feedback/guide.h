@@ -211,7 +211,9 @@ class Guide {
   // The ramp last told: its way, distance and when (-1e9: none).
   bool ramp_told_up_ = false;
   double ramp_told_d_ = 0, ramp_told_t_ = -1e9;
-  int bump_streak_ = 0;   // consecutive reports with a bump in the way
+  int bump_streak_ = 0;  // consecutive reports with the same bump in the way
+  // Its distance and y extent (m), last report.
+  Eigen::Vector3d bump_at_ = Eigen::Vector3d::Zero();
   int step_streak_ = 0;   // consecutive reports with a step down ahead
   int rough_streak_ = 0;  // consecutive reports with rough ground near
   // The layout: reports running with a junction on the same sides (and its distance then),
