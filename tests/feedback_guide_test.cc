@@ -450,6 +450,20 @@ TEST(Guide, ABumpInTheWayIsToldOnceItPersists) {
     said += bumps_said(g3.Update(3.0 + 0.1 * i, r));
   }
   EXPECT_EQ(said, 1);
+  // A cable with a noise bump nearer now and then is told too.
+  Guide g4(gp);
+  said = 0;
+  for (int i = 0; i < 12; ++i) {
+    stack::ObstacleReport b = cable;
+    b.distance_m = 2.0 - 0.05 * i;
+    r.bumps = {b};
+    if (i % 3 == 1) {
+      b.distance_m = 0.8;
+      r.bumps.push_back(b);
+    }
+    said += bumps_said(g4.Update(5.0 + 0.1 * i, r));
+  }
+  EXPECT_EQ(said, 1);
   // Off to the side it is not in the way.
   Guide g2;
   cable.min_G.y() = 0.7;

@@ -86,6 +86,45 @@ std::vector<Doorway> Doorways(const std::string& yaml) {
   return out;
 }
 
+// Where each corridor, stairs and ramp of a generated scene file begins and ends along x
+// (its own layout: one field a line).
+std::vector<std::pair<double, double>> Extents(const std::string& yaml) {
+  struct E {
+    std::string type;
+    double x = NAN, length = 0, tread = 0, landing = 0, run = 0;
+    int count = 0;
+  };
+  std::vector<E> es;
+  std::istringstream in(yaml);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("  - type: ", 0) == 0) {
+      es.push_back({line.substr(10)});
+      continue;
+    }
+    if (es.empty() || line.rfind("    ", 0) != 0) continue;
+    auto field = [&](const char* key, double& v) {
+      const std::string k = std::string("    ") + key + ": ";
+      if (line.rfind(k, 0) == 0) v = std::stod(line.substr(k.size() + (line[k.size()] == '[')));
+    };
+    field("position", es.back().x);
+    field("length", es.back().length);
+    field("tread", es.back().tread);
+    field("landing", es.back().landing);
+    field("run", es.back().run);
+    double c = 0;
+    field("count", c);
+    if (c > 0) es.back().count = static_cast<int>(c);
+  }
+  std::vector<std::pair<double, double>> out;
+  for (const E& e : es) {
+    if (e.type == "corridor") out.emplace_back(e.x, e.x + e.length);
+    if (e.type == "stairs") out.emplace_back(e.x, e.x + (e.count - 1) * e.tread + e.landing);
+    if (e.type == "ramp") out.emplace_back(e.x, e.x + e.run + e.landing);
+  }
+  return out;
+}
+
 // The path's y where it first reaches x (its last point's y beyond its end).
 double PathYAt(const std::vector<Eigen::Vector2d>& path, double x) {
   for (size_t k = 1; k < path.size(); ++k) {
@@ -174,6 +213,14 @@ TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
           EXPECT_LE(std::abs(y - d.offset), d.clear_width / 2 - 0.3)
               << "doorway at x " << d.x << ", path at y " << y << " " << dx << " m from it";
         }
+      }
+      // Each piece of floor begins where another ends, to the printed millimetre: a seam
+      // is a crack in the rendered floor (three walkers once fell through 1 mm ones).
+      const auto ext = Extents(g.scene_yaml);
+      for (const auto& [x0, x1] : ext) {
+        double gap = std::abs(x0);
+        for (const auto& e : ext) gap = std::min(gap, std::abs(x0 - e.second));
+        EXPECT_TRUE(gap < 1e-6 || gap > 0.02) << "a seam of " << gap << " m at x " << x0;
       }
       for (const auto& d : t.dropoffs) {
         if (d.kind != "hole") continue;

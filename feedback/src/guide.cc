@@ -427,24 +427,23 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
               static_cast<double>(std::lround(r.ramp.slope_deg))});
   }
   // A bump in the way (a cable, a threshold: traversable, but a trip for a cane user), once it
-  // persists: the floor's noise makes a lone bump now and then.
+  // persists: the floor's noise makes a lone bump now and then. The streak is of one bump: a
+  // report within 0.25 m of the last one's distance (a walker moves some 5 cm a frame) and
+  // across the way where it was (a cable seen in pieces changes pieces) goes on with it, even
+  // when a noise bump is nearer this frame; else the nearest starts a new one.
   const stack::ObstacleReport* bump = nullptr;
+  const stack::ObstacleReport* same = nullptr;
   for (const auto& b : r.bumps) {
     const bool in_way = b.min_G.y() < 0.5 && b.max_G.y() > -0.5;
-    if (in_way && b.distance_m < p_.bump_warn_m && (!bump || b.distance_m < bump->distance_m))
-      bump = &b;
+    if (!in_way || b.distance_m >= p_.bump_warn_m) continue;
+    if (!bump || b.distance_m < bump->distance_m) bump = &b;
+    const bool here = bump_streak_ > 0 && std::abs(b.distance_m - bump_at_.x()) < 0.25 &&
+                      b.min_G.y() < bump_at_.z() + 0.2 && b.max_G.y() > bump_at_.y() - 0.2;
+    if (here && (!same || b.distance_m < same->distance_m)) same = &b;
   }
-  // The streak is of one bump: each report's within 0.25 m of the last one's distance (a
-  // walker moves some 5 cm a frame) and across the way where it was (a cable seen in pieces
-  // changes pieces); the noise's bumps come and go at other places.
-  if (!bump) {
-    bump_streak_ = 0;
-  } else {
-    const bool same = bump_streak_ > 0 && std::abs(bump->distance_m - bump_at_.x()) < 0.25 &&
-                      bump->min_G.y() < bump_at_.z() + 0.2 && bump->max_G.y() > bump_at_.y() - 0.2;
-    bump_streak_ = same ? bump_streak_ + 1 : 1;
-    bump_at_ = Eigen::Vector3d(bump->distance_m, bump->min_G.y(), bump->max_G.y());
-  }
+  if (same) bump = same;
+  bump_streak_ = !bump ? 0 : (same ? bump_streak_ + 1 : 1);
+  if (bump) bump_at_ = Eigen::Vector3d(bump->distance_m, bump->min_G.y(), bump->max_G.y());
   if (bump && bump_streak_ >= p_.bump_confirm_frames) {
     Say(t, Priority::kWarning, MessageKind::kBump, "Bump ahead, step over it.", "bump",
         Action::kStepOver, Claim{bump->distance_m, 0, 0, 0.0});
