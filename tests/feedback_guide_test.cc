@@ -197,6 +197,19 @@ TEST(Guide, StairsAreCountedAloudOnlyOnceTheWholeFlightIsInView) {
   for (double t = 1.0; t < 4.0; t += 0.5) g.Update(t, r);
   r.stairs = {true, true, 3, 0.17, 0.29, 0.8, 0.0, true};
   EXPECT_EQ(says(4.0), "Stairs going up, 3 steps, 1 metre ahead.");
+  // Two levels with no tread measured between them (a ramp's heights) give no count to keep:
+  // the flight's measured count, seen next, is the one said (mixed_s42_003 said "2 steps"
+  // of its 8).
+  Guide g2(gp);
+  r.stairs = {true, false, 2, 0.12, 0.0, 1.0, 0.0, true};
+  const auto first = g2.Update(0.0, r);
+  ASSERT_FALSE(first.speech.empty());
+  EXPECT_EQ(first.speech.front().text.find("steps"), std::string::npos)
+      << first.speech.front().text;
+  r.stairs = {true, false, 8, 0.17, 0.27, 2.0, 0.0, true};
+  const auto second = g2.Update(0.5, r);
+  ASSERT_FALSE(second.speech.empty());
+  EXPECT_EQ(second.speech.front().text, "Stairs going down, 8 steps, 2 metres ahead.");
 }
 
 TEST(Guide, AtAFlightGoingDownItsEdgeIsNoDropOffButADeeperEdgeIs) {

@@ -351,7 +351,10 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     }
     stairs_seen_t_ = t;
     stairs_up_ = r.stairs.up;
-    if (r.stairs.complete && stairs_count_ == 0 && !stairs_reached_) stairs_count_ = r.stairs.steps;
+    // ... and of steps measured: levels with no tread between them (a ramp's heights, seen
+    // as two levels) are no count to keep.
+    if (r.stairs.complete && r.stairs.tread_m > 0 && stairs_count_ == 0 && !stairs_reached_)
+      stairs_count_ = r.stairs.steps;
     stairs_reached_ = stairs_reached_ || r.stairs.distance_m < 0.5;
     // Danger under 1.5 m, with hysteresis so that distance jitter does not repeat it.
     const bool near_down =
