@@ -1,8 +1,9 @@
 // Stage: stairs. The height histogram of level surfaces in a lane ahead (the guide paper's),
 // walked up and down from the floor in riser-sized steps; each level checked against a level
-// plane or a strong peak, stairs going up against a riser facing the camera. Then the
-// stair's extent, riser, tread, distance and bearing, the class of its planes and of its
-// pixels by height.
+// plane or a strong peak, stairs going up against a riser facing the camera (one step up
+// counts when the next level is out of view). Then the stair's extent, riser, tread,
+// distance (going down with the floor out of view: within the view's nearest floor) and
+// bearing, the class of its planes and of its pixels by height.
 #include <algorithm>
 #include <cmath>
 
@@ -123,9 +124,6 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
   return levels;
 }
 
-// Which of the walked levels count: each must be a level plane in the lane or a strong peak
-// (far treads are too thin in the image to fit as planes, but their points still pile up at
-// one height); stairs going up always show a riser facing the camera.
 // One level up whose next level is not in view yet: the first step of a flight (or a kerb)
 // seen at the far end of a steep view. It counts when a level plane at a riser's height, as
 // wide as a flight, has a riser below its near edge (points from near the floor to near the
@@ -163,6 +161,10 @@ bool OneStepAtViewsEnd(const StairParams& p, double range_m, const FrameState& s
   return rlo < 0.4 * lv && rhi > 0.6 * lv && ry1 - ry0 >= 0.5 * kMinWidth;
 }
 
+// Which of the walked levels count: each must be a level plane in the lane or a strong peak
+// (far treads are too thin in the image to fit as planes, but their points still pile up at
+// one height); stairs going up always show a riser facing the camera; or one step up
+// at the view's end (OneStepAtViewsEnd).
 void Support(const StairParams& p, double range_m, const FrameState& s, StairSearch& st) {
   const SceneReport& r = s.report;
   st.level_plane.assign(st.lv.size(), -1);
