@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "wayfind/scenes/families.h"
@@ -57,70 +58,57 @@ TEST(SceneFamilies, UnknownFamilyIsRefusedWithTheList) {
   }
 }
 
-struct Doorway {
-  double x = 0, clear_width = 0, offset = 0;
+// The elements of a generated scene file (its own layout: "  - type: T", then one
+// "    key: value" a line), each with its numeric fields (a vector's first number).
+struct Element {
+  std::string type;
+  std::map<std::string, double> fields;
+  double operator[](const std::string& key) const {
+    const auto it = fields.find(key);
+    return it == fields.end() ? 0.0 : it->second;
+  }
 };
 
-// The doorways of a generated scene file (its own layout: one field a line).
-std::vector<Doorway> Doorways(const std::string& yaml) {
-  std::vector<Doorway> out;
-  std::istringstream in(yaml);
-  std::string line;
-  bool in_door = false;
-  while (std::getline(in, line)) {
-    if (line.find("- type:") != std::string::npos) {
-      in_door = line.find("doorway") != std::string::npos;
-      if (in_door) out.emplace_back();
-      continue;
-    }
-    if (!in_door) continue;
-    auto value = [&](const char* key) {
-      const size_t at = line.find(key);
-      return at == std::string::npos ? NAN : std::stod(line.substr(at + std::strlen(key)));
-    };
-    if (line.find("position: [") != std::string::npos) out.back().x = value("position: [");
-    if (line.find("clear_width:") != std::string::npos)
-      out.back().clear_width = value("clear_width:");
-    if (line.find("offset:") != std::string::npos) out.back().offset = value("offset:");
-  }
-  return out;
-}
-
-// Where each corridor, stairs and ramp of a generated scene file begins and ends along x
-// (its own layout: one field a line).
-std::vector<std::pair<double, double>> Extents(const std::string& yaml) {
-  struct E {
-    std::string type;
-    double x = NAN, length = 0, tread = 0, landing = 0, run = 0;
-    int count = 0;
-  };
-  std::vector<E> es;
+std::vector<Element> Elements(const std::string& yaml) {
+  std::vector<Element> out;
   std::istringstream in(yaml);
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind("  - type: ", 0) == 0) {
-      es.push_back({line.substr(10)});
+      out.push_back({line.substr(10), {}});
       continue;
     }
-    if (es.empty() || line.rfind("    ", 0) != 0) continue;
-    auto field = [&](const char* key, double& v) {
-      const std::string k = std::string("    ") + key + ": ";
-      if (line.rfind(k, 0) == 0) v = std::stod(line.substr(k.size() + (line[k.size()] == '[')));
-    };
-    field("position", es.back().x);
-    field("length", es.back().length);
-    field("tread", es.back().tread);
-    field("landing", es.back().landing);
-    field("run", es.back().run);
-    double c = 0;
-    field("count", c);
-    if (c > 0) es.back().count = static_cast<int>(c);
+    const size_t colon = line.find(": ");
+    if (out.empty() || line.rfind("    ", 0) != 0 || colon == std::string::npos) continue;
+    const char* v = line.c_str() + colon + 2;
+    if (*v == '[') ++v;
+    char* end = nullptr;
+    const double x = std::strtod(v, &end);
+    if (end != v) out.back().fields[line.substr(4, colon - 4)] = x;
   }
+  return out;
+}
+
+struct Doorway {
+  double x = 0, clear_width = 0, offset = 0;
+};
+
+std::vector<Doorway> Doorways(const std::string& yaml) {
+  std::vector<Doorway> out;
+  for (const Element& e : Elements(yaml)) {
+    if (e.type == "doorway") out.push_back({e["position"], e["clear_width"], e["offset"]});
+  }
+  return out;
+}
+
+// Where each corridor, stairs and ramp begins and ends along x.
+std::vector<std::pair<double, double>> Extents(const std::string& yaml) {
   std::vector<std::pair<double, double>> out;
-  for (const E& e : es) {
-    if (e.type == "corridor") out.emplace_back(e.x, e.x + e.length);
-    if (e.type == "stairs") out.emplace_back(e.x, e.x + (e.count - 1) * e.tread + e.landing);
-    if (e.type == "ramp") out.emplace_back(e.x, e.x + e.run + e.landing);
+  for (const Element& e : Elements(yaml)) {
+    const double x = e["position"];
+    if (e.type == "corridor") out.emplace_back(x, x + e["length"]);
+    if (e.type == "stairs") out.emplace_back(x, x + (e["count"] - 1) * e["tread"] + e["landing"]);
+    if (e.type == "ramp") out.emplace_back(x, x + e["run"] + e["landing"]);
   }
   return out;
 }

@@ -205,7 +205,7 @@ class Chain {
     // more past the last waypoint (or the start), or a corridor makes the room.
     const double last = waypoints_.empty() ? kStartX : waypoints_.back().x;
     if (x - 1.2 < last + 0.6) {
-      const double extra = Mm(last + 0.6 - (x - 1.2) + 0.0005);
+      const double extra = Mm(last + 0.6 - (x - 1.2) + 0.0005);  // rounded up: 0.6 m or more
       Corridor(extra, true, false);
       x = Mm(x + extra);
     }
