@@ -25,8 +25,10 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
   so.wheelchair = opt.user == User::kWheelchair;
   Session session(so);
   std::vector<double> stack_ms;
-  double user_stop_until = -1;          // the simulated pedestrian waits after a danger message
-  bool user_halted = false;             // stopped for good (a drop-off ahead)
+  double user_stop_until = -1;  // the simulated pedestrian waits after a danger message
+  bool user_halted = false;     // stopped by a drop-off: probes with the cane
+  Eigen::Vector3d halted_at_W = Eigen::Vector3d::Zero();
+  double halted_for_m = 0;  // walked this far with the cane on ground, the drop-off was false
   double stairs_down_known_until = -1;  // the drop-off ahead is known to be stairs
   double step_down_until = -1;          // ... or a step down (a kerb)
   auto fault_at = [&](double t, Fault::Kind k) {
@@ -51,12 +53,15 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
         // The simulated user: stops at danger and "no way", slows at stairs, resumes on a
         // free way ahead.
         // A drop-off halts the user until it is known for stairs going down, which are then
-        // taken carefully.
+        // taken carefully, or until the cane shows it false (below).
         // A step down (a kerb) is taken carefully, like stairs.
         if (m.kind == feedback::MessageKind::kDropoff && m.action == feedback::Action::kStairsDown)
           step_down_until = t + 10.0;
-        else if (m.kind == feedback::MessageKind::kDropoff && t > stairs_down_known_until)
+        else if (m.kind == feedback::MessageKind::kDropoff && t > stairs_down_known_until) {
           user_halted = true;
+          halted_at_W = run.walker().BodyPose().translation();
+          halted_for_m = std::max(1.0, m.claim.distance_m) + 0.5;
+        }
         if (m.kind == feedback::MessageKind::kStairs && m.action == feedback::Action::kStairsDown) {
           user_halted = false;
           stairs_down_known_until = t + 10.0;
@@ -119,9 +124,15 @@ LoopResult RunClosedLoop(const sim::Scenario& sc, const LoopOptions& opt) {
       deliver(o.guide, t);
       double limit = -1;
       if (t < user_stop_until) limit = 0;
-      // Halted by a drop-off: edge closer to probe it (as a cane user would), never nearer
-      // than 1.2 m while it is not known for stairs.
-      if (user_halted) limit = r.valid && r.dropoff.found && r.dropoff.distance_m > 1.2 ? 0.3 : 0.0;
+      // Halted by a drop-off: on slowly while the cane finds ground a metre ahead (as a cane
+      // user would), until the edge is known for stairs; past where the edge was said to be
+      // with ground all the way, the warning was false and the user walks on.
+      if (user_halted) {
+        limit = run.CaneFindsDrop(1.0) ? 0.0 : 0.3;
+        if (limit > 0 &&
+            (run.walker().BodyPose().translation() - halted_at_W).norm() > halted_for_m)
+          user_halted = false;
+      }
       if (r.stairs.found && !r.stairs.up && r.stairs.distance_m < 1.5 && !user_halted)
         limit = 0.3;  // carefully
       if (t < step_down_until && r.dropoff.found && r.dropoff.distance_m < 1.5 && !user_halted)

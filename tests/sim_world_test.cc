@@ -110,6 +110,40 @@ duration: 12
   std::filesystem::remove_all(dir);
 }
 
+// The simulated user's long cane, a metre ahead: a step down or the floor's end is a drop;
+// a ramp going down, or a box's top with the floor after it, is not.
+TEST(Pedestrian, TheCaneFindsAStepDownOrAnEndAMetreAheadNotARampOrABoxTop) {
+  const auto dir = std::filesystem::temp_directory_path() / "wayfind_cane";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "cane.yaml") << R"(name: cane
+elements:
+  - {type: corridor, position: [0, 0, 0], length: 3.0, width: 2, height: 2.5}
+  - {type: stairs, position: [3.0, 0, 0], count: 3, riser: 0.15, tread: 0.3, width: 2, direction: down}
+  - {type: corridor, position: [20, 0, 0], length: 2.0, width: 2, height: 2.5}
+  - {type: ramp, position: [22, 0, 0], width: 2, rise: 0.4, run: 3.2, direction: down}
+  - {type: corridor, position: [25.2, 0, -0.4], length: 3.0, width: 2, height: 2.5, closed_end: true}
+  - {type: corridor, position: [40, 0, 0], length: 3.0, width: 2, height: 2.5}
+  - {type: box, position: [40.7, 0, 0], size: [0.4, 1.0, 0.3]}
+poses:
+  start: {position: [0.5, 0, 0], yaw_deg: 0}
+)";
+  auto cane_at = [&](double x) {
+    const Scenario s = LoadScenarioFromString(
+        "scene: cane.yaml\nwalker: {type: pedestrian, start: {position: [" + std::to_string(x) +
+            ", 0, 0]}, waypoints: [[50, 0, 0]]}\nduration: 1\n",
+        "test.yaml", dir.string());
+    ScenarioRun run(s, false);
+    return run.CaneFindsDrop(1.0);
+  };
+  EXPECT_TRUE(cane_at(2.2)) << "the first riser 0.8 m ahead";
+  EXPECT_FALSE(cane_at(1.8)) << "the first riser 1.2 m ahead";
+  EXPECT_FALSE(cane_at(21.5)) << "a 1:8 ramp going down 0.5 m ahead";
+  EXPECT_FALSE(cane_at(23.0)) << "on the ramp";
+  EXPECT_FALSE(cane_at(40.2)) << "a 30 cm box 0.3 m ahead, the floor after it";
+  EXPECT_TRUE(cane_at(42.2)) << "the floor ends 0.8 m ahead, nothing below";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Wheelchair, DrivenAtThePlatformEdgeFallsAndTheRunReportsIt) {
   const Scenario sc = LoadScenario("wheelchair_platform_edge");
   ScenarioRun run(sc, false);

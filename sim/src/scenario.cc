@@ -262,6 +262,26 @@ ScenarioRun::ScenarioRun(const Scenario& s, bool render)
 
 ScenarioRun::~ScenarioRun() = default;
 
+bool ScenarioRun::CaneFindsDrop(double reach_m) const {
+  constexpr double kStepM = 0.05, kDropM = 0.08;
+  const Eigen::Isometry3d X_WB = walker_->BodyPose();
+  const Eigen::Vector3d fwd = X_WB.linear().col(0), left = X_WB.linear().col(1);
+  for (double side : {-0.2, 0.0, 0.2}) {
+    double z_prev = X_WB.translation().z();
+    for (double s = kStepM; s <= reach_m + 1e-9; s += kStepM) {
+      const Eigen::Vector3d p = X_WB.translation() + fwd * s + left * side;
+      const RayHit g = world_->RayCast(Eigen::Vector3d(p.x(), p.y(), z_prev + 0.3),
+                                       Eigen::Vector3d(p.x(), p.y(), z_prev - 1.0));
+      if (!g.hit) return true;
+      const double z = g.point_W.z();
+      // Below the last touch and below the feet: off a box top back to the floor is no drop.
+      if (z_prev - z > kDropM && X_WB.translation().z() - z > kDropM) return true;
+      z_prev = z;
+    }
+  }
+  return false;
+}
+
 const RenderedView& ScenarioRun::view() const {
   static const RenderedView kEmpty;
   return camera_ ? camera_->view() : kEmpty;

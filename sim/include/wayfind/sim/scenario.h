@@ -92,6 +92,10 @@ class ScenarioRun {
   const std::vector<SimEvent>& events() const { return events_; }
   Walker& walker() { return *walker_; }
   const Scenario& scenario() const { return scenario_; }
+  /// A long cane swept ahead of the walker along its heading (the simulated user's probe):
+  /// whether the ground steps down by more than 8 cm, or ends, within `reach_m` of its feet
+  /// and 0.2 m either side. A ramp descends in small steps, so it is no drop. Static world.
+  bool CaneFindsDrop(double reach_m) const;
 
  private:
   void Physics();
