@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 #include "wayfind/scenes/families.h"
 #include "wayfind/scenes/scene.h"
@@ -59,7 +60,7 @@ TEST(SceneFamilies, UnknownFamilyIsRefusedWithTheList) {
 }
 
 // The elements of a generated scene file (its own layout: "  - type: T", then one
-// "    key: value" a line), each with its numeric fields (a vector's first number).
+// "    key: value" a line), each with its numeric fields (a vector's first number; true 1).
 struct Element {
   std::string type;
   std::map<std::string, double> fields;
@@ -81,6 +82,10 @@ std::vector<Element> Elements(const std::string& yaml) {
     const size_t colon = line.find(": ");
     if (out.empty() || line.rfind("    ", 0) != 0 || colon == std::string::npos) continue;
     const char* v = line.c_str() + colon + 2;
+    if (std::string_view(v) == "true") {
+      out.back().fields[line.substr(4, colon - 4)] = 1;
+      continue;
+    }
     if (*v == '[') ++v;
     char* end = nullptr;
     const double x = std::strtod(v, &end);
@@ -101,12 +106,13 @@ std::vector<Doorway> Doorways(const std::string& yaml) {
   return out;
 }
 
-// Where each corridor, stairs and ramp begins and ends along x.
+// Where each corridor, stairs, ramp and piece of floor begins and ends along x.
 std::vector<std::pair<double, double>> Extents(const std::string& yaml) {
   std::vector<std::pair<double, double>> out;
   for (const Element& e : Elements(yaml)) {
     const double x = e["position"];
     if (e.type == "corridor") out.emplace_back(x, x + e["length"]);
+    if (e.type == "floor") out.emplace_back(x - e["size"] / 2, x + e["size"] / 2);
     if (e.type == "stairs") out.emplace_back(x, x + (e["count"] - 1) * e["tread"] + e["landing"]);
     if (e.type == "ramp") out.emplace_back(x, x + e["run"] + e["landing"]);
   }
@@ -209,6 +215,22 @@ TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
         double gap = std::abs(x0);
         for (const auto& e : ext) gap = std::min(gap, std::abs(x0 - e.second));
         EXPECT_TRUE(gap < 1e-6 || gap > 0.02) << "a seam of " << gap << " m at x " << x0;
+      }
+      // A corridor open at its end, and an X-junction's floor, go on into another piece:
+      // a floor ending in a void is a drop no real place has (an X-junction turned off
+      // once had nothing straight on).
+      for (const Element& e : Elements(g.scene_yaml)) {
+        const bool x_floor = e.type == "floor" && g.summary.find("X-junction") != std::string::npos;
+        if (!(e.type == "corridor" && e["closed_end"] == 0) && !x_floor) continue;
+        const double end =
+            e.type == "floor" ? e["position"] + e["size"] / 2 : e["position"] + e["length"];
+        double gap = 1e9;
+        for (const auto& x : ext) gap = std::min(gap, std::abs(x.first - end));
+        for (const auto& d : t.dropoffs) {  // a platform edge or a kerb is meant
+          if (std::abs(d.edge_a_W.x() - end) < 0.01 && std::abs(d.edge_b_W.x() - end) < 0.01)
+            gap = 0;
+        }
+        EXPECT_LT(gap, 1e-6) << e.type << " open at x " << end;
       }
       for (const auto& d : t.dropoffs) {
         if (d.kind != "hole") continue;

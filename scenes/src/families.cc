@@ -574,6 +574,12 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
       const double side = way == 1 ? 1 : -1;
       b.goal = {xm, side * (lc / 2 - 0.8), c.z};
       b.goal_yaw = side * 90;
+      if (through) {
+        // The way straight on goes on, though the walker turns: its floor never ends in a
+        // void (which a depth camera sees as a drop).
+        c.x = Mm(c.x + w2);
+        c.Flat(kBeyond, true);
+      }
     }
     c.Note(std::string(through ? "X" : "T") + "-junction, going " +
            (way < 0    ? "straight on"
