@@ -22,17 +22,17 @@ namespace {
 constexpr double kDeg = M_PI / 180;
 
 // A solid: an axis-aligned box, or a ramp (its top face z = hi.z + (x - lo.x) * slope over
-// the box's x and y extent).
+// the box's x and y extent; slope < 0 goes down).
 struct Solid {
   Eigen::Vector3d lo, hi;
-  double slope = 0;  // ramp when > 0
+  double slope = 0;  // ramp when not 0
 };
 
 // The nearest hit of the ray o + t d (t > 0) with the solids, or infinity.
 double Cast(const std::vector<Solid>& solids, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
   double best = std::numeric_limits<double>::infinity();
   for (const Solid& s : solids) {
-    if (s.slope > 0) {
+    if (s.slope != 0) {
       // The ramp's top face: n . p = c with n = (-slope, 0, 1), through (lo.x, *, hi.z).
       const Eigen::Vector3d n(-s.slope, 0, 1);
       const double den = n.dot(d);
@@ -144,6 +144,7 @@ struct Pipeline {
     DetectStairs(P.stairs, P.camera, s, memory);
     if (last == Upto::kStairs) return r;
     ReportRamp(P.ramps, s);
+    RecallRampUnderfoot(s, memory);
     FindOtherLevels(P.levels, s, memory);
     AssignLabels(s);
     if (last == Upto::kLabels) return r;
@@ -255,6 +256,35 @@ TEST(StageRamps, ACreaseIntoAOneInTwelveRampIsARampGoingUp) {
   EXPECT_NEAR(r.ramp.slope_deg, std::atan(slope) / kDeg, 0.3);
   EXPECT_NEAR(r.ramp.distance_m, 1.5, 0.15);
   EXPECT_FALSE(r.stairs.found);
+}
+
+// Adds Kinect v1 depth noise (sigma 1.425e-3 z^2 m) to a frame, from `rng`.
+void AddKinectNoise(sensors::RgbdFrame& f, std::mt19937& rng) {
+  std::normal_distribution<double> unit(0, 1);
+  for (auto& d : f.depth.mm) {
+    if (d == 0) continue;
+    const double z = d * 1e-3;
+    d = static_cast<uint16_t>(std::lround(1000 * (z + 1.425e-3 * z * z * unit(rng))));
+  }
+}
+
+// A 14 cm kerb seen from a camera at 0.81 m, 2.4-3.6 m ahead: the floor's end and the lower
+// floor beyond its shadow fit one plane tilted 9-13 deg, with half its length empty of
+// points. That is no ramp. (Without the gap rule: a ramp in 8 of 25 frames.)
+TEST(StageRamps, AKerbSeenFromLowIsNoRamp) {
+  std::mt19937 rng(5);
+  int ramps = 0, frames = 0;
+  Pipeline p(0.81);
+  for (int i = 0; i < 25; ++i) {
+    const double edge = 3.6 - 0.05 * i;
+    auto f = Render({Floor(-1, edge), Floor(edge, 12, -0.138)}, 0.81, 37,
+                    static_cast<sensors::TimestampNs>(i) * 33'000'000);
+    AddKinectNoise(f, rng);
+    const SceneReport& r = p.Run(f, 37, true, Upto::kLabels);
+    ++frames;
+    ramps += r.ramp.found;
+  }
+  EXPECT_EQ(ramps, 0) << "of " << frames << " frames";
 }
 
 // Cells whose side is not a multiple of 4 take the scalar path of the pixel tests and sums
@@ -370,6 +400,69 @@ TEST(StageStairs, StairsDownFromTheirEdgeAreNearerThanTheNearestFloorInView) {
   EXPECT_FALSE(r.stairs.up);
   EXPECT_LT(r.stairs.distance_m, 0.8);
   EXPECT_GT(r.stairs.distance_m, 0.0);
+}
+
+// Walking down a ramp from its crest, with Kinect v1 noise: once the floor behind is out of
+// view the ramp's heights fall evenly below the floor assumed, noise piles them into peaks a
+// riser apart, and the floor at the ramp's foot is a level below. Those are no stairs going
+// down while a plane classed ramp spans them; and the ramp's foot, lower by its slope, is no
+// drop-off, also once the ramp left in view is too small to report. (Without the stairs
+// rule: 18 frames of stairs in each case; without the ramp underfoot, 22 of drop-off at 1:8.)
+TEST(StageStairs, DownARampFromItsCrestIsNoStairsGoingDownAndNoDropOff) {
+  struct Case {
+    double slope, height, pitch_deg;
+  };
+  for (const Case& c : {Case{-1.0 / 8, 1.65, 25}, Case{-1.0 / 13, 1.65, 36.5}}) {
+    std::mt19937 rng(11);
+    Pipeline p(c.height);
+    int ramps = 0, stairs = 0, drops = 0, frames = 0;
+    for (int i = 0; i < 130; ++i) {
+      const double x0 = 3.0 - 0.05 * i;  // the crest, walking at 1.5 m/s to the ramp's foot
+      const double feet = c.slope * std::clamp(-x0, 0.0, 3.4);
+      const auto ramp = std::vector<Solid>{Floor(-1, x0),
+                                           {{x0, -1, -3}, {x0 + 3.4, 1, 0}, c.slope},
+                                           Floor(x0 + 3.4, 20, c.slope * 3.4)};
+      auto f = Render(ramp, c.height + feet, c.pitch_deg,
+                      static_cast<sensors::TimestampNs>(i) * 33'000'000);
+      AddKinectNoise(f, rng);
+      const SceneReport& r = p.Run(f, c.pitch_deg, true, Upto::kDropoffs);
+      ++frames;
+      ramps += i < 90 && r.ramp.found && !r.ramp.up;  // till 1.5 m from its foot
+      stairs += r.stairs.found;
+      drops += r.dropoff.found;
+    }
+    EXPECT_EQ(stairs, 0) << "slope " << c.slope << ", of " << frames << " frames";
+    EXPECT_EQ(drops, 0) << "slope " << c.slope << ", of " << frames << " frames";
+    EXPECT_GE(ramps, 81) << "slope " << c.slope << ", of 90 frames";
+  }
+}
+
+// The same ramp (1:8) with a 0.5 m platform edge 0.6 m past its foot: walking down it, the
+// edge within 2.5 m is a drop-off where it is, though the floor one is on is out of view.
+// (Without the ramp underfoot: told right here, 0 m.)
+TEST(StageDropoffs, APlatformEdgeAfterARampIsADropOffAtItsEdge) {
+  std::mt19937 rng(11);
+  Pipeline p(1.65);
+  const double slope = -1.0 / 8;
+  int found = 0, near_truth = 0, frames = 0;
+  for (int i = 0; i < 100; ++i) {
+    const double x0 = 3.0 - 0.05 * i;
+    const double edge = x0 + 3.4 + 0.6;
+    const std::vector<Solid> scene{Floor(-1, x0),
+                                   {{x0, -1, -3}, {x0 + 3.4, 1, 0}, slope},
+                                   Floor(x0 + 3.4, edge, slope * 3.4),
+                                   Floor(edge, 20, slope * 3.4 - 0.5)};
+    auto f = Render(scene, 1.65 + slope * std::clamp(-x0, 0.0, 3.4), 25,
+                    static_cast<sensors::TimestampNs>(i) * 33'000'000);
+    AddKinectNoise(f, rng);
+    const SceneReport& r = p.Run(f, 25, true, Upto::kDropoffs);
+    if (edge > 2.5) continue;  // farther, the ramp in view is all that is told
+    ++frames;
+    found += r.dropoff.found;
+    near_truth += r.dropoff.found && std::abs(r.dropoff.distance_m - edge) < 0.2;
+  }
+  EXPECT_EQ(found, frames);
+  EXPECT_EQ(near_truth, frames);
 }
 
 TEST(StageStairs, AFlatFloorHasNoStairs) {

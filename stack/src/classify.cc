@@ -134,8 +134,25 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
     std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(k), v.end());
     return static_cast<double>(v[k]);
   };
-  const double along = pct(a, 0.98) - pct(a, 0.02);
+  const double a_lo = pct(a, 0.02), a_hi = pct(a, 0.98);
+  const double along = a_hi - a_lo;
   const double across = pct(c, 0.98) - pct(c, 0.02);
+  // A surface seen along its slope leaves no gap there (rows a few cm apart); a fit across
+  // a kerb's shadow, of the floor's end and the lower floor beyond, leaves one.
+  constexpr double kBinM = 0.05;
+  s.ramp_bins.assign(static_cast<size_t>(std::min(along, 20.0) / kBinM) + 1, 0);
+  for (float v : a) {
+    const double b = (v - a_lo) / kBinM;
+    if (b >= 0 && b < static_cast<double>(s.ramp_bins.size()))
+      s.ramp_bins[static_cast<size_t>(b)] = 1;
+  }
+  size_t run = 0, gap = 0;
+  for (uint8_t filled : s.ramp_bins) {
+    run = filled ? 0 : run + 1;
+    gap = std::max(gap, run);
+  }
+  const double gap_m = static_cast<double>(gap) * kBinM;
+  if (gap_m >= p.ramp_max_gap_m && gap_m >= 0.3 * along) return false;
   const double h_lo = pct(h, 0.02), h_hi = pct(h, 0.98);
   const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
   const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);

@@ -78,13 +78,31 @@ void DropoffStage::Run(const DropoffParams& p, const CameraParams& cam, FrameSta
   } else if (r.floor_assumed) {
     // The floor one stands on is out of view, yet ground far below it is in view: the edge
     // may be anywhere up to the floor's first visible point, so it is reported right here.
+    // Walking down a ramp, ground lower by the ramp's slope is where it leads.
+    // Walking down a ramp, ground lower by the ramp's slope is where it leads, and the edge
+    // lies where that ground in view ends, before the nearest lower ground (2nd percentile).
+    const double slope =
+        std::tan((s.ramp_underfoot_deg > 0 ? s.ramp_underfoot_deg + 1 : 0) * M_PI / 180);
+    below_x_.clear();
     for (size_t i = 0; i < N; ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > p.lane_m || q.x() <= 0 ||
-          q.x() > cam.range_m || q.z() > floor_z - p.min_drop_m ||
+          q.x() > cam.range_m || q.z() > floor_z - p.min_drop_m - slope * q.x() ||
           r.labels[i] == static_cast<uint8_t>(Label::kRamp))
         continue;
       below_z_.push_back(q.z());
+      below_x_.push_back(q.x());
+    }
+    if (slope > 0 && static_cast<int>(below_x_.size()) > p.min_points) {
+      const auto k = below_x_.begin() + static_cast<std::ptrdiff_t>(below_x_.size() / 50);
+      std::nth_element(below_x_.begin(), k, below_x_.end());
+      const double nearest_below = *k;
+      for (size_t i = 0; i < N; ++i) {
+        const Eigen::Vector3f& q = s.pts_G[i];
+        if (std::isfinite(q.z()) && std::abs(q.y()) < p.lane_m && q.x() > edge &&
+            q.x() < nearest_below && q.z() > floor_z - p.min_drop_m - slope * q.x())
+          edge = q.x();
+      }
     }
   }
   // The floor ends at `edge` although a floor going on would be in view and well in range

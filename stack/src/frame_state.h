@@ -46,6 +46,7 @@ struct FrameState {
   double floor_z = std::numeric_limits<double>::quiet_NaN();
   // classify: a ramp candidate's pixels along and across its slope, and their heights.
   std::vector<float> ramp_along, ramp_across, ramp_height;
+  std::vector<uint8_t> ramp_bins;  // RampHolds: which 5 cm bins along the slope have points
   double cos_level = 1, sin_vertical = 0;
   // classify: per region, within the noise of a plane; reaches the image's top or side;
   // reaches its bottom (the part nearer the camera is out of view; ramps reads it too).
@@ -57,6 +58,9 @@ struct FrameState {
   std::vector<uint8_t> stair_pixel;
   // levels -> labels: per plane, 1 when it is floor at another level.
   std::vector<char> level_floor;
+  // ramps -> dropoffs: the slope of a ramp going down one is on (reported underfoot within
+  // the last kRampUnderfootS), else 0; ground ahead lower by its slope is no drop.
+  double ramp_underfoot_deg = 0;
 
   // The report, the stack's output. Written by: stamp_ns, status, valid - Process;
   // R_GC, tilt_from_imu - level; camera_height_m, floor_found, floor_assumed, planes (their
@@ -69,6 +73,8 @@ struct FrameState {
 
 /// Kept across frames. Written by stairs (stairs going up: their riser and when they were
 /// seen), read by levels (from on the stairs, a landing a whole number of risers up is floor).
+/// Written by ramps (a ramp going down reported underfoot: its slope and when), read by ramps
+/// into FrameState::ramp_underfoot_deg for dropoffs.
 ///
 /// Written by level, read by GravityHint: the attitude sensor's offset against the camera (a
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
@@ -81,6 +87,8 @@ struct FrameState {
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
+  double down_ramp_deg = 0;  // ramps: a ramp going down last reported underfoot, and when
+  int64_t down_ramp_stamp_ns = -1;
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
   std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
   std::vector<int64_t> up_stamps;           // per sample: its frame's time

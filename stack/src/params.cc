@@ -91,6 +91,7 @@ std::string ClassifyParams::Validate() const {
   WAYFIND_CHECK_RANGE(ramp_min_along_m, 0, 10);
   WAYFIND_CHECK_RANGE(ramp_min_along_cut_m, 0, ramp_min_along_m);
   WAYFIND_CHECK_RANGE(ramp_min_rise_cut_m, 0, 1);
+  WAYFIND_CHECK_RANGE(ramp_max_gap_m, 0.05, 10);
   return {};
 }
 
@@ -249,7 +250,7 @@ std::vector<Section> Sections(StackParams& p) {
         F("min_wall_span_m", c.min_wall_span_m), F("ramp_min_across_m", c.ramp_min_across_m),
         F("ramp_min_along_m", c.ramp_min_along_m),
         F("ramp_min_along_cut_m", c.ramp_min_along_cut_m),
-        F("ramp_min_rise_cut_m", c.ramp_min_rise_cut_m)}},
+        F("ramp_min_rise_cut_m", c.ramp_min_rise_cut_m), F("ramp_max_gap_m", c.ramp_max_gap_m)}},
       {"stairs",
        {F("riser_min_m", st.riser_min_m), F("riser_max_m", st.riser_max_m),
         F("lane_m", st.lane_m)}},

@@ -10,7 +10,22 @@ namespace wayfind::stack::internal {
 
 namespace {
 constexpr double kUnderfootTolM = 0.08;  // the camera's height above a ramp one stands on
+// A ramp going down reported underfoot is still walked on for this long after (its part in
+// view shrinks below the plane size as one walks down it).
+constexpr int64_t kRampUnderfootNs = 3'000'000'000;
 }  // namespace
+
+void RecallRampUnderfoot(FrameState& s, StackMemory& memory) {
+  const RampReport& rp = s.report.ramp;
+  const int64_t t = s.frame->stamp_ns;
+  if (rp.found && !rp.up && rp.distance_m < 0.5) {
+    memory.down_ramp_deg = rp.slope_deg;
+    memory.down_ramp_stamp_ns = t;
+  }
+  const bool recent = memory.down_ramp_stamp_ns >= 0 && t >= memory.down_ramp_stamp_ns &&
+                      t - memory.down_ramp_stamp_ns <= kRampUnderfootNs;
+  s.ramp_underfoot_deg = recent ? memory.down_ramp_deg : 0.0;
+}
 
 void ReportRamp(const RampParams& p, FrameState& s) {
   SceneReport& r = s.report;

@@ -134,7 +134,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   }
   Timed(T.classify_ms, [&] { internal::Classify(P.classify, P.camera, s); });
   Timed(T.stairs_ms, [&] { internal::DetectStairs(P.stairs, P.camera, s, m.memory); });
-  Timed(T.ramps_ms, [&] { internal::ReportRamp(P.ramps, s); });
+  Timed(T.ramps_ms, [&] {
+    internal::ReportRamp(P.ramps, s);
+    internal::RecallRampUnderfoot(s, m.memory);
+  });
   Timed(T.levels_ms, [&] { internal::FindOtherLevels(P.levels, s, m.memory); });
   Timed(T.labels_ms, [&] { internal::AssignLabels(s); });
   Timed(T.obstacles_ms, [&] { m.obstacles.Run(P.obstacles, P.bumps, P.camera, s); });

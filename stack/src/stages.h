@@ -58,6 +58,9 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
 /// ramps.cc. The largest ramp plane. Reads report.planes, camera_height_m, at_bottom; writes
 /// report.ramp.
 void ReportRamp(const RampParams& p, FrameState& s);
+/// After ReportRamp: keeps a ramp going down reported underfoot, and sets
+/// s.ramp_underfoot_deg while it is recent (walking on down it, its near part below the view).
+void RecallRampUnderfoot(FrameState& s, StackMemory& memory);
 
 /// levels.cc. Floor at other levels: large level planes near the floor's height (a landing)
 /// or below it (the foot of stairs), and from on stairs going up a landing a whole number of
@@ -93,7 +96,7 @@ class DropoffStage {
   void Run(const DropoffParams& p, const CameraParams& cam, FrameState& s);
 
  private:
-  std::vector<float> floor_x_, below_z_;
+  std::vector<float> floor_x_, below_z_, below_x_;
 };
 
 /// terrain.cc. The wheelchair paper's grid: height map, gradients, the connected averaging

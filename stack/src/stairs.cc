@@ -352,6 +352,27 @@ bool EndsInLanding(const StairSearch& st) {
   return last >= kLandingM && last >= treads[treads.size() / 2] + kLandingMargin;
 }
 
+// Levels going down with no tread between them, spanned by a plane classed ramp across the
+// lane: a ramp's heights fall evenly and noise piles them into peaks a riser apart (most
+// often on its crest, the floor behind out of view). No level plane but the ramp is at them.
+bool RampExplains(const StairParams& p, const FrameState& s, const StairSearch& st) {
+  const SceneReport& r = s.report;
+  if (st.up || r.stairs.tread_m > 0) return false;
+  for (const Plane& pl : r.planes) {
+    if (pl.cls != Label::kRamp || pl.min_G.y() > p.lane_m || pl.max_G.y() < -p.lane_m) continue;
+    const double zlo = pl.min_G.z() - s.floor_z, zhi = pl.max_G.z() - s.floor_z;
+    bool explained = true;
+    for (size_t k = 0; k < st.supported && explained; ++k) {
+      // Within the ramp's heights; a level plane only at the last (the floor it runs down to).
+      const int lp = st.level_plane[k];
+      explained = st.lv[k] >= zlo - 0.05 && st.lv[k] <= zhi + 0.03 &&
+                  (lp < 0 || r.planes[lp].cls == Label::kRamp || k + 1 == st.supported);
+    }
+    if (explained) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
@@ -376,7 +397,12 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       MeasureLevels(p, cam.range_m, s, st);
       r.stairs.complete = EndsInLanding(st);
       MeasureEdges(cam.range_m, s, st);
-      StairPixels(p, s, st);
+      if (RampExplains(p, s, st)) {
+        r.stairs = StairReport{};
+        s.stair_class.assign(r.planes.size(), Label::kUnknown);
+      } else {
+        StairPixels(p, s, st);
+      }
     }
   }
   if (r.stairs.found && r.stairs.up && r.stairs.riser_m > 0) {

@@ -79,6 +79,9 @@ struct ClassifyParams {
   // is longer than seen: this much along, rising at least ramp_min_rise_cut_m, will do.
   double ramp_min_along_cut_m = 0.25;
   double ramp_min_rise_cut_m = 0.03;
+  // Its points may leave no gap along the slope this long (and 30% of its length): a fit
+  // across a kerb's shadow, of the floor's end and the lower floor, leaves one.
+  double ramp_max_gap_m = 0.25;
   std::string Validate() const;
 };
 
