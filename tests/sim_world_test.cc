@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "wayfind/sensors/recording.h"
 #include "wayfind/sim/dataset.h"
@@ -13,6 +14,14 @@ namespace {
 
 bool HasEvent(const std::vector<SimEvent>& ev, SimEvent::Kind k) {
   return std::any_of(ev.begin(), ev.end(), [&](const SimEvent& e) { return e.kind == k; });
+}
+
+// A temporary folder `wayfind_<name>` holding the scene file <name>.yaml.
+std::filesystem::path SceneDir(const std::string& name, const std::string& yaml) {
+  const auto dir = std::filesystem::temp_directory_path() / ("wayfind_" + name);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / (name + ".yaml")) << yaml;
+  return dir;
 }
 
 void RunToEnd(ScenarioRun& run) {
@@ -72,15 +81,13 @@ duration: 8
 // Two floors 5 cm apart (a seam, a generator's rounding) carry a walker across; a floor that ends
 // in nothing is a fall, reported once, not an endless drop.
 TEST(Pedestrian, StepsOverACrackAndWalkingOffTheSceneIsOneFall) {
-  const auto dir = std::filesystem::temp_directory_path() / "wayfind_crack";
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "crack.yaml") << R"(name: crack
+  const auto dir = SceneDir("crack", R"(name: crack
 elements:
   - {type: corridor, position: [0, 0, 0], length: 3.0, width: 2, height: 2.5}
   - {type: corridor, position: [3.05, 0, 0], length: 3.0, width: 2, height: 2.5}
 poses:
   start: {position: [0.5, 0, 0], yaw_deg: 0}
-)";
+)");
   const Scenario across = LoadScenarioFromString(R"(
 scene: crack.yaml
 walker: {type: pedestrian, start: start, waypoints: [[5.5, 0, 0]]}
@@ -113,9 +120,7 @@ duration: 12
 // The simulated user's long cane, a metre ahead: a step down or the floor's end is a drop;
 // a ramp going down, or a box's top with the floor after it, is not.
 TEST(Pedestrian, TheCaneFindsAStepDownOrAnEndAMetreAheadNotARampOrABoxTop) {
-  const auto dir = std::filesystem::temp_directory_path() / "wayfind_cane";
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "cane.yaml") << R"(name: cane
+  const auto dir = SceneDir("cane", R"(name: cane
 elements:
   - {type: corridor, position: [0, 0, 0], length: 3.0, width: 2, height: 2.5}
   - {type: stairs, position: [3.0, 0, 0], count: 3, riser: 0.15, tread: 0.3, width: 2, direction: down}
@@ -126,7 +131,7 @@ elements:
   - {type: box, position: [40.7, 0, 0], size: [0.4, 1.0, 0.3]}
 poses:
   start: {position: [0.5, 0, 0], yaw_deg: 0}
-)";
+)");
   auto cane_at = [&](double x) {
     const Scenario s = LoadScenarioFromString(
         "scene: cane.yaml\nwalker: {type: pedestrian, start: {position: [" + std::to_string(x) +

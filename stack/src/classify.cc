@@ -1,6 +1,7 @@
 // Stage: classification. Each region's statistics in G (extent, pixels, rms), whether it is
 // a plane within the sensor's noise, the floor one stands on, and a first class per plane:
 // floor, wall, ceiling, ramp, unknown (not planar) or other (stairs and levels decide later).
+// A ramp must be long and wide, rise as it is tilted, and leave no gap along its slope.
 #include <algorithm>
 #include <cmath>
 #include <limits>

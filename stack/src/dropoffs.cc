@@ -2,7 +2,8 @@
 // foot) ends in a lane ahead (its farthest dense point), and whether ground lies lower beyond
 // it (not a ramp, and not beyond a ramp going down from that edge; its depth, and whether it
 // is level), or nothing within the sensor's reach where more floor would be seen; with the
-// floor underfoot out of view and lower ground in view, a drop-off right here.
+// floor underfoot out of view and lower ground in view, a drop-off right here (walking down
+// a ramp: ground lower by its slope is no drop, and one beyond is told where it ends).
 #include <algorithm>
 #include <cmath>
 

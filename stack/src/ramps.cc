@@ -1,6 +1,6 @@
 // Stage: ramps. The largest plane classed as ramp gives the ramp report: its slope, whether
 // it rises away from the camera, how far its near edge is (0 when one stands on it) and its
-// bearing (G).
+// bearing (G). A ramp going down reported underfoot is kept for dropoffs a while.
 #include <algorithm>
 #include <cmath>
 

@@ -3,7 +3,8 @@
 // plane or a strong peak, stairs going up against a riser facing the camera (one step up
 // counts when the next level is out of view). Then the stair's extent, riser, tread,
 // distance (going down with the floor out of view: within the view's nearest floor) and
-// bearing, the class of its planes and of its pixels by height.
+// bearing, the class of its planes and of its pixels by height. Levels going down that a
+// ramp spans, with no tread between them, are that ramp's heights.
 #include <algorithm>
 #include <cmath>
 
