@@ -132,6 +132,28 @@ TEST(Guide, ADoorwaysJambsBesideTheWayAreNotInFrontAPostInTheWayIs) {
   EXPECT_NE(post.find("Obstacle ahead, step right."), std::string::npos) << post;
 }
 
+TEST(Guide, AWallSeenAtAnAngleBoundsTheRoomBesideAnObstacle) {
+  // mixed_s42_001 at 0.30 s: turning 25 deg left towards a doorway, its left jamb 1.5 m
+  // ahead against the corridor's left wall, which runs across the view to the right; the
+  // opening is on the jamb's right. The wall's box spans the jamb's side: the room left is
+  // where the wall runs beside the jamb, none.
+  stack::SceneReport r = BoxBetweenWalls(0.2, 0.38, 3.0, -1.5);
+  r.obstacles[0].max_G.x() = 1.63;
+  const double a = -25 * M_PI / 180;  // the wall's direction in G
+  stack::Plane& w = r.planes[0];
+  w.normal_G = {-std::sin(a), std::cos(a), 0};
+  w.d = -w.normal_G.dot(Eigen::Vector3d(1.5, 0.46, 0));
+  auto y_at = [&](double x) { return -(w.normal_G.x() * x + w.d) / w.normal_G.y(); };
+  w.min_G = {0.2, y_at(2.0), -1.3};
+  w.max_G = {2.0, y_at(0.2), 1.2};
+  w.centroid_G = {1.1, y_at(1.1), 0};
+  r.planes[1].normal_G = {0, 1, 0};
+  r.planes[1].d = 1.5;
+  const std::string s = PathSentence(r);
+  EXPECT_NE(s.find("step right."), std::string::npos) << s;
+  EXPECT_EQ(s.find("step left."), std::string::npos) << s;
+}
+
 TEST(Guide, NoRoomIsClaimedWhereTheCameraDoesNotSee) {
   // mixed_s7_000 at 0.10 s: a doorway's left jamb across the way, running out of the view on
   // its left (no wall seen beyond it), the opening 0.96 m wide on its right.

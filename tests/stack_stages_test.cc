@@ -544,6 +544,40 @@ TEST(StageObstacles, NoiseCorrelatedOverManyCellsIsNoBump) {
                                  << " m high";
 }
 
+// A stereo sensor's floor: depth noise of 0.42 z^2 % (a RealSense D435 at 3 m: 3.8 cm), half
+// of it shared by 6 x 6 pixel patches. Its cells' heights make bump-sized gradients over the
+// whole floor: that is no bump, nor is it an obstacle. A lone bump of a few voxels in one
+// frame may pass (the guide tells one seen 5 reports running). (With the fixed gradient
+// threshold alone: 7 bumps within 3 m in the 10 frames.)
+TEST(StageObstacles, AStereoSensorsNoisyFloorIsNoBumpAndNoObstacle) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> unit(0, 1);
+  int frames = 0, bumps = 0, obstacles = 0;
+  Pipeline p(1.37);
+  for (int i = 0; i < 10; ++i) {
+    auto f = Render({Floor()}, 1.37, 35, static_cast<sensors::TimestampNs>(i) * 33'000'000);
+    const int pw = (f.depth.width + 5) / 6;
+    std::vector<double> patch(static_cast<size_t>(pw) * ((f.depth.height + 5) / 6));
+    for (double& n : patch) n = unit(rng);
+    for (int v = 0; v < f.depth.height; ++v) {
+      for (int u = 0; u < f.depth.width; ++u) {
+        uint16_t& d = f.depth.at(u, v);
+        if (d == 0) continue;
+        const double z = d * 1e-3, sigma = 0.0042 * z * z;
+        const double n = 0.7 * patch[static_cast<size_t>(v / 6) * pw + u / 6] + 0.7 * unit(rng);
+        d = static_cast<uint16_t>(std::lround(1000 * (z + sigma * n)));
+      }
+    }
+    const SceneReport& r = p.Run(f, 35, true, Upto::kTerrain);
+    ASSERT_TRUE(r.floor_found);
+    ++frames;
+    for (const auto& b : r.bumps) bumps += b.distance_m < 3.0;
+    for (const auto& o : r.obstacles) obstacles += o.distance_m < 3.0;
+  }
+  EXPECT_LE(bumps, 1) << "bumps within 3 m in " << frames << " frames";
+  EXPECT_EQ(obstacles, 0) << "obstacles within 3 m in " << frames << " frames";
+}
+
 // A floor ending above lower ground is a drop-off at its edge: a platform 60 cm above the
 // ground; a kerb, whose foot 12 cm lower is floor too (at another level) but one steps down
 // to it, onto level ground; an edge 2.3 m ahead over ground out of the sensor's reach, where

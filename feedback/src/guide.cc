@@ -164,7 +164,20 @@ SideGaps GapsBeside(const stack::ObstacleReport& ob, const stack::SceneReport& r
   }
   for (const auto& pl : r.planes) {
     if (pl.cls != stack::Label::kWall || pl.max_G.x() < x0 || pl.min_G.x() > x1) continue;
-    limit(pl.min_G.y(), pl.max_G.y());
+    // A wall along the way bounds the room where it runs beside the obstacle (within 10 cm
+    // of its depth), not over its whole extent: seen at an angle, as one turns, its box
+    // would overlap the obstacle's and bound nothing.
+    const Eigen::Vector3d& n = pl.normal_G;
+    if (std::abs(n.y()) > 0.5) {
+      const double xa = std::clamp(ob.min_G.x() - 0.1, pl.min_G.x(), pl.max_G.x()),
+                   xb = std::clamp(ob.max_G.x() + 0.1, pl.min_G.x(), pl.max_G.x());
+      auto y_at = [&](double x) { return -(n.x() * x + n.z() * pl.centroid_G.z() + pl.d) / n.y(); };
+      const double ya = std::clamp(y_at(xa), pl.min_G.y(), pl.max_G.y()),
+                   yb = std::clamp(y_at(xb), pl.min_G.y(), pl.max_G.y());
+      limit(std::min(ya, yb), std::max(ya, yb));
+    } else {
+      limit(pl.min_G.y(), pl.max_G.y());
+    }
   }
   g.left_unseen = ob.seen_left_m < open_m && g.left_m >= ob.seen_left_m;
   g.right_unseen = ob.seen_right_m < open_m && g.right_m >= ob.seen_right_m;

@@ -29,8 +29,9 @@ struct VoxelGrid {
 // Whether point i is a candidate: ahead, above the floor, and not on a classified surface.
 class Candidates {
  public:
-  Candidates(const BumpParams& bumps, double near_m, double far_m, const FrameState& s)
-      : bumps_(bumps), near_m_(near_m), far_m_(far_m), s_(s) {
+  Candidates(const BumpParams& bumps, double near_m, double far_m, const NoiseByRange& noise,
+             const FrameState& s)
+      : bumps_(bumps), near_m_(near_m), far_m_(far_m), noise_(noise), s_(s) {
     // Points near a classified plane (within its extent) are that surface, not an obstacle.
     // The planes are tested in float: the tolerance is centimetres at metres.
     for (const auto& pl : s.report.planes) {
@@ -53,17 +54,17 @@ class Candidates {
     if (h < bumps_.min_m || h > 2.0f) return false;
     const uint8_t l = s_.report.labels[i];
     const bool floor_point = l == static_cast<uint8_t>(Label::kFloor);
-    // Floor removal; floor points clearly above the floor plane (beyond its noise) stay, so
-    // that a cable or a threshold shows up as a bump.
-    if (floor_point) {
-      // The depth noise runs along the ray: its share in height is |z| / range.
-      const float range = q.norm();
-      if (h < std::max(static_cast<float>(bumps_.min_m),
-                       2.5f * SensorSigma(range) * std::abs(q.z()) / range))
-        return false;
-    } else if (l != 0 && l != static_cast<uint8_t>(Label::kOther)) {
+    if (!floor_point && l != 0 && l != static_cast<uint8_t>(Label::kOther)) return false;
+    // Floor removal; points clearly above the floor plane (beyond its noise: the model's, and
+    // as measured on the floor at this range, for a noisier sensor) stay, so that a cable or
+    // a threshold shows up as a bump. A floor point's own noise runs along the ray: its share
+    // in height is |z| / range.
+    const float range = q.norm();
+    const float measured = 2.5f * static_cast<float>(noise_.At(range));
+    if (h < measured) return false;
+    if (floor_point && h < std::max(static_cast<float>(bumps_.min_m),
+                                    2.5f * SensorSigma(range) * std::abs(q.z()) / range))
       return false;
-    }
     const float tol = std::max(0.03f, 3 * SensorSigma(q.x()));
     for (const Surface& w : surfaces_) {
       if (floor_point && w.skip_floor_points) continue;
@@ -82,6 +83,7 @@ class Candidates {
   };
   const BumpParams& bumps_;
   float near_m_, far_m_;
+  const NoiseByRange& noise_;
   const FrameState& s_;
   std::vector<Surface> surfaces_;
 };
@@ -165,7 +167,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     voxel_label_[v] = -1;
   }
   occupied_.clear();
-  const Candidates candidate(bumps, p.pass_near_m, far_m, s);
+  const Candidates candidate(bumps, p.pass_near_m, far_m, floor_noise_, s);
   const size_t N = s.pts_G.size();
   candidates_.clear();
   for (size_t i = 0; i < N; ++i) {
@@ -239,20 +241,18 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
         col_lo[c] <= 1 ? 0.0 : std::max(0.0, near_x * border_slope(0, row) - hi[c].y());
     ob.seen_right_m =
         col_hi[c] >= W - 2 ? 0.0 : std::max(0.0, lo[c].y() - near_x * border_slope(W - 1, row));
-    kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
-    // A bump must stand clear of the floor's noise at its range: depth noise is correlated
-    // over tens of pixels, so a patch of floor can rise a few sigma as a whole.
+    // A bump or an obstacle must stand clear of the floor's noise at its range: depth noise
+    // is correlated over tens of pixels, so a patch of floor can rise a few sigma as a whole.
     // The depth quantisation step (a whole patch can sit one step off) counts too.
-    if (kind[c] == 1) {
+    {
       const double range = std::max(0.3, ob.center_G.norm());
       // The noise model's, or four times the floor's as measured at this range (another
       // sensor's noise).
       const HeightNoise n = HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2);
-      if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * floor_noise_.At(range))) {
-        kind[c] = 0;
+      if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * floor_noise_.At(range)))
         continue;
-      }
     }
+    kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (const auto& [i, v] : candidates_) {

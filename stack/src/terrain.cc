@@ -122,11 +122,17 @@ void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, Fram
       const size_t c = static_cast<size_t>(j) * g.nx + i;
       if (!std::isfinite(g.height_m[c])) continue;
       const float gr = Gradient(g, g.height_m, c, i, j);
+      // A noisier sensor's floor makes bump-sized gradients of its own: the gradient of cells
+      // of noise sigma is some 3 sigma, so a bump's stands above 6 sigma as measured here.
+      const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
+      const double bump_gradient =
+          std::max(p.bump_gradient_m,
+                   6.0 * cell_noise_.At(std::sqrt(x * x + y * y + s.floor_z * s.floor_z)));
       Drivability dv = Drivability::kFloor;
       if (gr >= p.obstacle_gradient_m || hard_[c] == 2 ||
           (g.height_m[c] < -bumps.max_m && !ground_[c])) {
         dv = Drivability::kObstacle;
-      } else if (gr >= p.bump_gradient_m || hard_[c] == 1) {
+      } else if (gr >= bump_gradient || hard_[c] == 1) {
         dv = Drivability::kBump;
       }
       g.cells[c] = dv;
