@@ -546,9 +546,9 @@ TEST(StageObstacles, NoiseCorrelatedOverManyCellsIsNoBump) {
 
 // A stereo sensor's floor: depth noise of 0.42 z^2 % (a RealSense D435 at 3 m: 3.8 cm), half
 // of it shared by 6 x 6 pixel patches. Its cells' heights make bump-sized gradients over the
-// whole floor: that is no bump, nor is it an obstacle. A lone bump of a few voxels in one
-// frame may pass (the guide tells one seen 5 reports running). (With the fixed gradient
-// threshold alone: 7 bumps within 3 m in the 10 frames.)
+// whole floor: that is no bump, nor is it an obstacle. A lone bump of a few voxels or cells
+// in a frame may pass (the guide tells one seen 5 reports running). (With the fixed gradient
+// threshold alone: 7 bumps within 3 m in the 10 frames, most 2-3 m wide.)
 TEST(StageObstacles, AStereoSensorsNoisyFloorIsNoBumpAndNoObstacle) {
   std::mt19937 rng(11);
   std::normal_distribution<double> unit(0, 1);
@@ -574,7 +574,7 @@ TEST(StageObstacles, AStereoSensorsNoisyFloorIsNoBumpAndNoObstacle) {
     for (const auto& b : r.bumps) bumps += b.distance_m < 3.0;
     for (const auto& o : r.obstacles) obstacles += o.distance_m < 3.0;
   }
-  EXPECT_LE(bumps, 1) << "bumps within 3 m in " << frames << " frames";
+  EXPECT_LE(bumps, 2) << "bumps within 3 m in " << frames << " frames";
   EXPECT_EQ(obstacles, 0) << "obstacles within 3 m in " << frames << " frames";
 }
 

@@ -189,8 +189,11 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   std::vector<int> col_lo(clusters.size(), W), col_hi(clusters.size(), -1);
   std::vector<double> row_sum(clusters.size(), 0.0);
   std::vector<int> pixels(clusters.size(), 0);
+  // And the fit of its heights.
+  std::vector<HeightFit> fit(clusters.size());
   for (const auto& [i, v] : candidates_) {
     if (voxel_label_[v] < 0) continue;
+    fit[voxel_label_[v]].Add(s.pts_G[i].x(), s.pts_G[i].y(), s.pts_G[i].z());
     const int c = voxel_label_[v];
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
     hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
@@ -253,6 +256,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
         continue;
     }
     kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
+    // Low and sloped along the way: a ramp's foot, not a bump (HeightFit).
+    if (kind[c] == 1 && fit[c].Sloped(hi[c].x() - lo[c].x(), ob.width_m)) continue;
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (const auto& [i, v] : candidates_) {

@@ -117,7 +117,7 @@ class TerrainStage {
   void AverageInWindow(int half, const DrivabilityGrid& g);
   void AverageOverStretches(int half, int mask_cells, const DrivabilityGrid& g);
   void GridBumps(const BumpParams& bumps, const CameraParams& cam, FrameState& s);
-  std::vector<float> sum_, filled_, smooth_h_;
+  std::vector<float> sum_, filled_, smooth_h_, comp_heights_;
   std::vector<int> n_, comp_, seen_, stack_, members_, comp_start_, sat_n_, stamp_;
   std::vector<double> sat_h_;
   std::vector<uint8_t> hard_, ground_, ramp_cell_;

@@ -123,11 +123,12 @@ void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, Fram
       if (!std::isfinite(g.height_m[c])) continue;
       const float gr = Gradient(g, g.height_m, c, i, j);
       // A noisier sensor's floor makes bump-sized gradients of its own: the gradient of cells
-      // of noise sigma is some 3 sigma, so a bump's stands above 6 sigma as measured here.
+      // of noise sigma is some 3 sigma (5.5 in one cell of ten), so a bump's stands above 4
+      // sigma as measured here (at 5, a rendered 2 cm cable 2.4 m ahead is lost).
       const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
       const double bump_gradient =
           std::max(p.bump_gradient_m,
-                   6.0 * cell_noise_.At(std::sqrt(x * x + y * y + s.floor_z * s.floor_z)));
+                   4.0 * cell_noise_.At(std::sqrt(x * x + y * y + s.floor_z * s.floor_z)));
       Drivability dv = Drivability::kFloor;
       if (gr >= p.obstacle_gradient_m || hard_[c] == 2 ||
           (g.height_m[c] < -bumps.max_m && !ground_[c])) {
@@ -322,12 +323,24 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       b.min_G = Eigen::Vector3d::Constant(1e9);
       b.max_G = Eigen::Vector3d::Constant(-1e9);
       double top = 0;
+      std::vector<float>& heights = comp_heights_;
+      heights.clear();
+      HeightFit fit;
       for (int e : comp) {
+        heights.push_back(g.height_m[e]);
         const double x = g.x0 + (e % g.nx + 0.5) * g.cell_m, y = g.y0 + (e / g.nx + 0.5) * g.cell_m;
         b.min_G = b.min_G.cwiseMin(Eigen::Vector3d(x, y, s.floor_z));
         b.max_G = b.max_G.cwiseMax(Eigen::Vector3d(x, y, s.floor_z));
         top = std::max<double>(top, g.height_m[e]);
+        fit.Add(x, y, g.height_m[e]);
       }
+      if (fit.Sloped(b.max_G.x() - b.min_G.x() + g.cell_m, b.max_G.y() - b.min_G.y() + g.cell_m))
+        continue;  // a ramp's foot
+      // Cells higher than any bump, most of them, are no bump: the top of something, or a
+      // ceiling or a person above the floor where the grid's cells mix them with it.
+      const auto mid_h = heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 2);
+      std::nth_element(heights.begin(), mid_h, heights.end());
+      if (*mid_h > bumps.max_m) continue;
       // Averaged heights at a few centimetres' quantisation steps make low gradients of
       // their own, and depth noise is correlated over tens of pixels, so a patch of floor
       // rises as a whole: a bump stands clear of both at its range (cell averages halve the
