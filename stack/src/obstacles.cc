@@ -1,7 +1,9 @@
-// Stage: obstacles and bumps (the obstacle paper's chain). Points above the floor that no
-// classified surface explains go into a voxel grid in G (pass-through ahead); connected
-// voxels (26-neighbourhood) are clusters; their points' boxes are reported as bumps (lower
-// than bumps.max_m) or obstacles, except what lies on the stair's own footprint.
+// Stage: obstacles and bumps (the obstacle paper's chain). Points above the floor (beyond
+// its noise, the model's and as measured) that no classified surface explains go into a
+// voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters;
+// their points' boxes, clear of the floor's noise, are reported as bumps (lower than
+// bumps.max_m, and not sloped ground) or obstacles, except what lies on the stair's own
+// footprint.
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -55,13 +57,13 @@ class Candidates {
     const uint8_t l = s_.report.labels[i];
     const bool floor_point = l == static_cast<uint8_t>(Label::kFloor);
     if (!floor_point && l != 0 && l != static_cast<uint8_t>(Label::kOther)) return false;
-    // Floor removal; points clearly above the floor plane (beyond its noise: the model's, and
-    // as measured on the floor at this range, for a noisier sensor) stay, so that a cable or
-    // a threshold shows up as a bump. A floor point's own noise runs along the ray: its share
-    // in height is |z| / range.
+    // Floor removal; points clearly above the floor plane (beyond its noise) stay, so that a
+    // cable or a threshold shows up as a bump. A floor point's noise is the model's: its
+    // depth noise runs along the ray, and its share in height is |z| / range. A point of no
+    // plane must clear the floor's noise as measured at its range (another sensor's): a
+    // RealSense floor's strays at 3 m joined a doorway's jambs into one obstacle.
     const float range = q.norm();
-    const float measured = 2.5f * static_cast<float>(noise_.At(range));
-    if (h < measured) return false;
+    if (!floor_point && h < 2.5f * static_cast<float>(noise_.At(range))) return false;
     if (floor_point && h < std::max(static_cast<float>(bumps_.min_m),
                                     2.5f * SensorSigma(range) * std::abs(q.z()) / range))
       return false;

@@ -1,8 +1,9 @@
 // Stage: terrain (the wheelchair paper). A height map over the floor in G, small gaps
 // filled; the first gradient map against bump and obstacle thresholds (Cockrell et al.,
-// formula 1); the connected averaging mask and the second gradient map for ramps; then the
-// bumps the voxel stage cannot see (a 2 cm cable is within the noise of single points) from
-// the grid's averaged heights.
+// formula 1; the bump one raised to 4 times the floor cells' noise as measured, for a
+// noisier sensor); the connected averaging mask and the second gradient map for ramps; then
+// the bumps the voxel stage cannot see (a 2 cm cable is within the noise of single points)
+// from the grid's averaged heights, unless higher than a bump or sloped ground (HeightFit).
 #include <algorithm>
 #include <cmath>
 #include <limits>
