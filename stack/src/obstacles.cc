@@ -63,10 +63,10 @@ class Candidates {
     // plane must clear the floor's noise as measured at its range (another sensor's): a
     // RealSense floor's strays at 3 m joined a doorway's jambs into one obstacle.
     const float range = q.norm();
-    if (!floor_point && h < 2.5f * static_cast<float>(noise_.At(range))) return false;
-    if (floor_point && h < std::max(static_cast<float>(bumps_.min_m),
-                                    2.5f * SensorSigma(range) * std::abs(q.z()) / range))
-      return false;
+    const float clear = floor_point ? std::max(static_cast<float>(bumps_.min_m),
+                                               2.5f * SensorSigma(range) * std::abs(q.z()) / range)
+                                    : 2.5f * static_cast<float>(noise_.At(range));
+    if (h < clear) return false;
     const float tol = std::max(0.03f, 3 * SensorSigma(q.x()));
     for (const Surface& w : surfaces_) {
       if (floor_point && w.skip_floor_points) continue;
@@ -191,12 +191,12 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   std::vector<int> col_lo(clusters.size(), W), col_hi(clusters.size(), -1);
   std::vector<double> row_sum(clusters.size(), 0.0);
   std::vector<int> pixels(clusters.size(), 0);
-  // And the fit of its heights.
-  std::vector<HeightFit> fit(clusters.size());
+  // And the sums of its points, for the plane they fit.
+  std::vector<Sums> sums(clusters.size());
   for (const auto& [i, v] : candidates_) {
     if (voxel_label_[v] < 0) continue;
-    fit[voxel_label_[v]].Add(s.pts_G[i].x(), s.pts_G[i].y(), s.pts_G[i].z());
     const int c = voxel_label_[v];
+    sums[c].Add(s.pts_G[i].cast<double>());
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
     hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
     const int u = static_cast<int>(i % W);
@@ -258,8 +258,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
         continue;
     }
     kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
-    // Low and sloped along the way: a ramp's foot, not a bump (HeightFit).
-    if (kind[c] == 1 && fit[c].Sloped(hi[c].x() - lo[c].x(), ob.width_m)) continue;
+    // Low and sloped along the way: a ramp's foot, not a bump.
+    if (kind[c] == 1 && SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m)) continue;
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (const auto& [i, v] : candidates_) {

@@ -136,31 +136,19 @@ class NoiseByRange {
   std::array<float, kBins> sigma_{};
 };
 
-/// A least-squares fit of heights over ground, z = a + b x + c y (G), accumulated point by
-/// point: whether a low patch is sloped ground (a ramp's foot that no ramp plane took) rather
-/// than a bump. A patch 0.1 m deep and 0.5 m wide or more rising 1.5-12 deg along the way
-/// (more than across it) within 5 mm rms is; a cable or a threshold is level, or no plane.
-struct HeightFit {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double zz = 0;
-  int n = 0;
-  void Add(double x, double y, double z) {
-    const Eigen::Vector3d a(1.0, x, y);
-    A += a * a.transpose();
-    b += a * z;
-    zz += z * z;
-    ++n;
-  }
-  bool Sloped(double depth_m, double width_m) const {
-    if (depth_m < 0.1 || width_m < 0.5 || n < 20) return false;
-    const Eigen::Vector3d beta = A.ldlt().solve(b);
-    const double rms = std::sqrt(std::max(0.0, (zz - beta.dot(b)) / n));
-    const double rise = std::abs(beta[1]);
-    return rise > std::tan(1.5 * M_PI / 180) && rise < std::tan(12 * M_PI / 180) &&
-           std::abs(beta[2]) < rise && rms < 0.005;
-  }
-};
+/// Whether a low patch of ground points (G) is sloped ground, a ramp's foot that no ramp
+/// plane took, rather than a bump: 0.1 m deep and 0.5 m wide or more, its plane (Fit) rising
+/// 1.5-12 deg along the way (more than across it) within 5 mm rms in height. A cable or a
+/// threshold is level, or fits no plane.
+inline bool SlopedGround(const Sums& pts, double depth_m, double width_m) {
+  if (depth_m < 0.1 || width_m < 0.5 || pts.n < 20) return false;
+  const PlaneFit f = Fit(pts);
+  const double up = std::abs(f.normal.z());
+  if (up < 1e-6) return false;
+  const double rise = std::abs(f.normal.x()) / up, across = std::abs(f.normal.y()) / up;
+  return rise > std::tan(1.5 * M_PI / 180) && rise < std::tan(12 * M_PI / 180) && across < rise &&
+         std::sqrt(f.mse) / up < 0.005;
+}
 
 /// The depth noise (one sigma) and quantisation step at `range` (m from the camera) as
 /// heights, for a point `drop` below or above the camera: both run along the ray, and their

@@ -3,7 +3,8 @@
 // formula 1; the bump one raised to 4 times the floor cells' noise as measured, for a
 // noisier sensor); the connected averaging mask and the second gradient map for ramps; then
 // the bumps the voxel stage cannot see (a 2 cm cable is within the noise of single points)
-// from the grid's averaged heights, unless higher than a bump or sloped ground (HeightFit).
+// from the grid's averaged heights, unless higher than a bump or sloped ground
+// (SlopedGround).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -126,15 +127,16 @@ void TerrainStage::Classes(const TerrainParams& p, const BumpParams& bumps, Fram
       // A noisier sensor's floor makes bump-sized gradients of its own: the gradient of cells
       // of noise sigma is some 3 sigma (5.5 in one cell of ten), so a bump's stands above 4
       // sigma as measured here (at 5, a rendered 2 cm cable 2.4 m ahead is lost).
-      const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
-      const double bump_gradient =
-          std::max(p.bump_gradient_m,
-                   4.0 * cell_noise_.At(std::sqrt(x * x + y * y + s.floor_z * s.floor_z)));
+      auto bump_sized = [&] {
+        if (gr < p.bump_gradient_m) return false;
+        const double x = g.x0 + (i + 0.5) * g.cell_m, y = g.y0 + (j + 0.5) * g.cell_m;
+        return gr >= 4.0 * cell_noise_.At(std::sqrt(x * x + y * y + s.floor_z * s.floor_z));
+      };
       Drivability dv = Drivability::kFloor;
       if (gr >= p.obstacle_gradient_m || hard_[c] == 2 ||
           (g.height_m[c] < -bumps.max_m && !ground_[c])) {
         dv = Drivability::kObstacle;
-      } else if (gr >= bump_gradient || hard_[c] == 1) {
+      } else if (hard_[c] == 1 || bump_sized()) {
         dv = Drivability::kBump;
       }
       g.cells[c] = dv;
@@ -326,16 +328,17 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       double top = 0;
       std::vector<float>& heights = comp_heights_;
       heights.clear();
-      HeightFit fit;
+      Sums pts;
       for (int e : comp) {
         heights.push_back(g.height_m[e]);
         const double x = g.x0 + (e % g.nx + 0.5) * g.cell_m, y = g.y0 + (e / g.nx + 0.5) * g.cell_m;
         b.min_G = b.min_G.cwiseMin(Eigen::Vector3d(x, y, s.floor_z));
         b.max_G = b.max_G.cwiseMax(Eigen::Vector3d(x, y, s.floor_z));
         top = std::max<double>(top, g.height_m[e]);
-        fit.Add(x, y, g.height_m[e]);
+        pts.Add(Eigen::Vector3d(x, y, g.height_m[e]));
       }
-      if (fit.Sloped(b.max_G.x() - b.min_G.x() + g.cell_m, b.max_G.y() - b.min_G.y() + g.cell_m))
+      if (SlopedGround(pts, b.max_G.x() - b.min_G.x() + g.cell_m,
+                       b.max_G.y() - b.min_G.y() + g.cell_m))
         continue;  // a ramp's foot
       // Cells higher than any bump, most of them, are no bump: the top of something, or a
       // ceiling or a person above the floor where the grid's cells mix them with it.
