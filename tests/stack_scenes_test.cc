@@ -400,6 +400,29 @@ TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
   }
 }
 
+// A 3.3 cm cable lying askew 1-3.2 m ahead, seen pitched 34 deg down: past 2.4 m the depth
+// noise raises its highest points to 5-6 cm. It is never an obstacle, and the windows across
+// it (the floor and the cable's top, two tight groups of heights) are no rough ground. (Before:
+// an obstacle in 1 of the 17 frames from 2.4 m on; rough ground in 10 of the 45, at 1-1.5 m.)
+TEST_F(StackOnScenes, ACableFarAheadIsNoObstacleAndNoRoughGround) {
+  const std::string scene =
+      "name: far_cable\nseed: 3\nelements:\n"
+      "  - {type: floor, position: [5, 0, 0], size: [10, 4, 0]}\n"
+      "  - {type: bump, shape: cable, position: [5, 0, 0], yaw_deg: -11.6, length: 2.8, "
+      "height: 0.033}\n";
+  int obstacles = 0, rough = 0, frames = 0;
+  for (double d = 1.0; d <= 3.21; d += 0.05) {
+    const auto& r = See(scene, 5.0 - d, 0.0, 0, 34);
+    ASSERT_TRUE(r.valid) << r.status;
+    ++frames;
+    for (const auto& ob : r.obstacles)
+      obstacles += ob.distance_m > d - 0.6 && ob.distance_m < d + 0.6;
+    rough += !r.rough.empty();
+  }
+  EXPECT_EQ(obstacles, 0) << "of " << frames << " frames";
+  EXPECT_EQ(rough, 0) << "of " << frames << " frames";
+}
+
 TEST_F(StackOnScenes, FloorMeetsTheRampAtItsCrease) {
   // The 1:12 ramp starts 2 m ahead: floor pixels stop there and ramp pixels start there,
   // within a few centimetres, though both planes fit either side within the noise for 20 cm.

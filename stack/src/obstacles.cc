@@ -254,10 +254,13 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       // The noise model's, or four times the floor's as measured at this range (another
       // sensor's noise).
       const HeightNoise n = HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2);
+      const double sigma = std::max(n.sigma_m, floor_noise_.At(range));
       if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * floor_noise_.At(range)))
         continue;
+      // Its top is its highest point, raised by the noise (about two sigma over a cluster's
+      // points): a 3 cm cable at 3 m stands 6 cm. Bump or obstacle is judged without that.
+      kind[c] = ob.height_m - 2.0 * sigma < bumps.max_m ? 1 : 2;
     }
-    kind[c] = ob.height_m < bumps.max_m ? 1 : 2;
     // Low and sloped along the way: a ramp's foot, not a bump.
     if (kind[c] == 1 && SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m)) continue;
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);

@@ -21,6 +21,7 @@ constexpr double kLowObjectM = 0.10;     // objects lower than this in a patch a
 constexpr double kPathHalfWidthM = 0.3;  // the walker's lane
 constexpr double kPathAheadM = 3.0;
 constexpr double kStepGapM = 0.05;  // a window's heights this far apart are two surfaces
+constexpr double kMinGapM = 0.015;  // and never closer than this (a 1 cm cable is none)
 
 // Labels the ground may carry: rough ground is often cut into small planes, bumps and low
 // objects.
@@ -30,13 +31,14 @@ bool Ground(Label l) {
 }
 
 // Whether a window's heights fall into two groups, each a tenth or more of them, whose means
-// lie kStepGapM or more apart, each as smooth as ground that is not rough (spread at most
-// `smooth_m`): a step's two sides, such as a low box's top and the floor behind it.
+// lie kStepGapM or more apart, or four times the larger group's spread, each as smooth as
+// ground that is not rough (spread at most `smooth_m`): a step's two sides, such as a low
+// box's top and the floor behind it, or a cable on the floor.
 bool TwoSurfaces(std::vector<float>& h, double smooth_m) {
   const size_t n = h.size();
   if (n < 10) return false;
   const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
-  if (*hi - *lo < kStepGapM) return false;  // no two means can lie that far apart
+  if (*hi - *lo < kMinGapM) return false;  // no two means can lie that far apart
   std::sort(h.begin(), h.end());
   double s1 = 0, s2 = 0;
   for (float v : h) s1 += v, s2 += double(v) * v;
@@ -47,7 +49,12 @@ bool TwoSurfaces(std::vector<float>& h, double smooth_m) {
     const double nl = static_cast<double>(k), nu = static_cast<double>(n - k);
     const double ml = l1 / nl, mu = (s1 - l1) / nu;
     const double vl = l2 / nl - ml * ml, vu = (s2 - l2) / nu - mu * mu;
-    if (mu - ml >= kStepGapM && std::max(vl, vu) <= smooth_m * smooth_m) return true;
+    // Apart by the step, or by four times the larger spread: two tight groups, as a
+    // cable's top and the floor are (one ground's heights split anywhere give 2.6-3.5).
+    const double v = std::max(vl, vu);
+    if (v <= smooth_m * smooth_m && mu - ml >= kMinGapM &&
+        (mu - ml >= kStepGapM || (mu - ml) * (mu - ml) >= 16 * v))
+      return true;
   }
   return false;
 }
