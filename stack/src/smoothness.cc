@@ -199,11 +199,12 @@ void SmoothnessStage::Run(const SmoothnessParams& p, const RampParams& ramps,
       m.noise_m[cy * m.width + cx] =
           static_cast<float>(std::sqrt(sigma * sigma + step * step / 12.0));
       // A window reaching a wall, a stair or a box is an edge, not ground to judge; so is one
-      // holding two surfaces a step apart (a low box's top and the floor behind it).
+      // spread beyond smooth ground's that holds two surfaces (a low box's top and the floor
+      // behind it, a cable).
       const double smooth =
           std::hypot(p.rough_sigma_m, p.rough_noise_margin * m.noise_m[cy * m.width + cx]);
       if (spread > 0 && other * 10 <= static_cast<int>(resid_.size()) + other &&
-          !TwoSurfaces(heights_, smooth))
+          (spread <= smooth || !TwoSurfaces(heights_, smooth)))
         m.spread_m[cy * m.width + cx] = static_cast<float>(spread);
       const double px = z / fx;
       cell_area_[cy * m.width + cx] = kCell * kCell * px * px / std::max(0.3, along);
