@@ -232,6 +232,20 @@ TEST(SceneFamilies, EverySequenceLoadsWithItsTruthAndAClearPath) {
         }
         EXPECT_LT(gap, 1e-6) << e.type << " open at x " << end;
       }
+      // A wheelchair's goal lies 1.2 m short of a wall across its corridor: its advisor
+      // stops the camera 0.8 m short, 0.3 m ahead of the chair's origin, and a goal 0.7 m
+      // short (a pedestrian's) was never reached.
+      if (s.walker.type == sim::WalkerParams::Type::kWheelchair) {
+        const Eigen::Vector3d goal = s.waypoints_W.back();
+        for (const Element& e : Elements(g.scene_yaml)) {
+          if (e.type != "corridor" || e["closed_end"] == 0) continue;
+          const double end = e["position"] + e["length"];
+          if (goal.x() > e["position"] && goal.x() < end) {
+            EXPECT_GE(end - goal.x(), 1.2 - 1e-3)
+                << "goal " << end - goal.x() << " m short of a wall";
+          }
+        }
+      }
       for (const auto& d : t.dropoffs) {
         if (d.kind != "hole") continue;
         const Eigen::Vector2d a = d.edge_a_W.head<2>(), b = d.edge_b_W.head<2>();

@@ -225,6 +225,35 @@ TEST(StageLevel, WithoutAttitudeOrAnUpwardPlaneGravityIsUnknown) {
   EXPECT_EQ(r.status.rfind("tilt unknown", 0), 0u) << r.status;
 }
 
+// A wheelchair's camera (0.92 m, pitched 49 deg) on level floor for 2 s, then on a 1:18 ramp
+// down for 15 s (a 4.4 m ramp at the advisor's 0.4 m/s with a stop), at 30 frames a second.
+// The attitude sensor is exact. The ramp under the wheels stays a ramp of its slope to its
+// end: the mounting offset learnt on the floor is not left for the ramp's, although the kept
+// frames (300, 10 s) hold none of the floor's by then. (Before: from 10 s on the ramp was
+// taken for the level, and was a ramp in 269 of the 420 frames.)
+TEST(StageLevel, AMountingOffsetLearntOnTheFloorHoldsDownALongRamp) {
+  const double slope = 1.0 / 18.3, tilt = std::atan(slope) / kDeg;
+  const auto floor = Render({Floor()}, 0.918, 49);
+  const auto ramp =
+      Render({{{-1, -3, -3}, {10, 3, slope}, -slope}}, 0.918 / std::cos(tilt * kDeg), 49 + tilt);
+  Pipeline p(0.918);
+  int frame = 0;
+  auto run = [&](const sensors::RgbdFrame& f, double pitch) -> const SceneReport& {
+    sensors::RgbdFrame g = f;
+    g.stamp_ns = static_cast<sensors::TimestampNs>(frame++) * 33'333'333;
+    return p.Run(g, pitch, true, Upto::kLabels);
+  };
+  for (int i = 0; i < 60; ++i) EXPECT_FALSE(run(floor, 49).ramp.found);
+  int ramps = 0, frames = 0;
+  for (int i = 0; i < 450; ++i) {
+    const SceneReport& r = run(ramp, 49 + tilt);
+    if (i < 30) continue;
+    ++frames;
+    if (r.ramp.found && !r.ramp.up && std::abs(r.ramp.slope_deg - tilt) < 0.5) ++ramps;
+  }
+  EXPECT_EQ(ramps, frames) << "the ramp underfoot, " << tilt << " deg down";
+}
+
 TEST(StageClassify, AFlatFloorIsOneFloorPlaneAtTheCameraHeight) {
   const auto f = Render({Floor()}, 1.3, 30);
   Pipeline p;

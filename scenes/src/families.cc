@@ -394,6 +394,11 @@ struct Built {
 // Ends the chain: the goal `before` m short of its front, on the walker's lane.
 void GoalAtFront(Chain& c, Built& b, double before) { b.goal = {c.x - before, c.y_walk, c.z}; }
 
+// How far short of a wall the goal lies: 0.7 m for a pedestrian; 1.2 m for a wheelchair,
+// whose advisor stops its camera 0.8 m short of a wall (the chair's front, 0.45 m ahead of
+// the camera, and a 0.35 m margin) with the camera 0.3 m ahead of the chair's origin.
+double BeforeWall(const Built& b) { return b.walker.wheelchair ? 1.2 : 0.7; }
+
 void Approach(Chain& c, Rng& r, Built& b, double length) {
   c.Flat(length);
   // Half the time, the walker starts off the axis and heads for the corridor's centre line.
@@ -407,14 +412,14 @@ void Approach(Chain& c, Rng& r, Built& b, double length) {
   }
 }
 
-// The last stretch, the goal 0.7 m before its end: closed by a wall half the time, else
+// The last stretch, the goal short of its end (BeforeWall): closed by a wall half the time, else
 // the corridor goes on past the camera's range (no floor ending in a void, which no real
 // place has and which a depth camera sees as a drop).
 void FlatEnd(Chain& c, Rng& r, Built& b, double lo, double hi) {
   const double length = r.U(lo, hi);
   const bool closed = r.Chance(0.5);
   c.Flat(length, closed);
-  GoalAtFront(c, b, 0.7);
+  GoalAtFront(c, b, BeforeWall(b));
   if (!closed) c.Flat(kBeyond, true);
 }
 
@@ -569,10 +574,10 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
     if (way < 0) {
       c.x = Mm(c.x + w2);
       c.Flat(r.U(2.0, 4.0), true);
-      GoalAtFront(c, b, 0.7);
+      GoalAtFront(c, b, BeforeWall(b));
     } else {
       const double side = way == 1 ? 1 : -1;
-      b.goal = {xm, side * (lc / 2 - 0.8), c.z};
+      b.goal = {xm, side * (lc / 2 - 0.1 - BeforeWall(b)), c.z};
       b.goal_yaw = side * 90;
       if (through) {
         // The way straight on goes on, though the walker turns: its floor never ends in a
@@ -594,7 +599,7 @@ void JunctionsFamily(Chain& c, Rng& r, Built& b) {
     c.Doorway(cw, off);
     c.Note("doorway " + Num(cw) + " m wide");
     c.Flat(r.U(2.0, 4.0), true);
-    GoalAtFront(c, b, 0.7);
+    GoalAtFront(c, b, BeforeWall(b));
   } else {
     c.W = r.U(4.0, 8.0);
     c.ceiling = true;
@@ -642,7 +647,7 @@ void MixedFamily(Chain& c, Rng& r, Built& b) {
     }
   }
   c.Flat(r.U(1.0, 2.0), true);
-  GoalAtFront(c, b, 0.7);
+  GoalAtFront(c, b, BeforeWall(b));
   b.description = "mixed";
 }
 

@@ -80,10 +80,10 @@ struct FrameState {
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
 /// up onto the floor's normal, one per frame with a floor (a ring of at most
 /// CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
-/// the estimate is the median of one such cluster, kept until another holds twice its
-/// frames over 20 s or more. The floor under the feet is level most of the time: a ramp walked for
-/// a while forms its own cluster, and an estimate taken on one is left once the level floor has
-/// been seen for twice as long.
+/// the estimate is the median of one such cluster, kept until another has been the largest
+/// for 30 s and holds twice its frames. The floor under the feet is level most of the time: a
+/// ramp walked for a while forms its own cluster (the ring may hold nothing else by its end),
+/// and an estimate taken on one is left once the level floor has been the larger for 30 s.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
@@ -95,7 +95,10 @@ struct StackMemory {
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;
-  bool has_up_cluster = false;  // up_offset is a cluster's median
+  bool has_up_cluster = false;                         // up_offset is a cluster's median
+  Eigen::Vector3d up_rival = Eigen::Vector3d::Zero();  // another cluster, the largest
+  int64_t up_rival_since_ns = -1;                      // since then (-1: none)
+  bool up_established = false;  // the cluster in use has held kMinOffsetFrames frames
 };
 
 }  // namespace wayfind::stack::internal

@@ -67,12 +67,14 @@ double Median(std::vector<double>& v) {
 // (within the gait's bob): a ramp or stair ahead does not pass under the camera and is not
 // taken for the floor. A ramp under the feet does: the estimate is the median of a cluster
 // of the kept frames' measures (within kAgreeRad of one another), the first one until
-// another holds twice as many over kSwitchS, applied from the first such frame when the height is
-// known, else from the kMinOffsetFrames-th.
+// another has held twice as many for kSwitchS, applied from the first such frame when the
+// height is known, else from the kMinOffsetFrames-th.
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
-constexpr double kSwitchS = 20.0;
+// A ramp runs 9.1 m at most between landings (ADA 405.6); a wheelchair takes it at 0.4 m/s
+// (the advisor's limit on a ramp) in 23 s.
+constexpr double kSwitchS = 30.0;
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
@@ -126,23 +128,39 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
-  // The cluster in use stays until another holds twice its frames over kSwitchS or more: a
-  // ramp runs 9 m at most between landings (ADA), so walking one for longer than the level
-  // floor before it does not make the ramp the level.
+  // The cluster in use stays until another has been the largest for kSwitchS and holds twice
+  // its frames: walking a ramp for longer than the level floor before it (or for longer than
+  // the kept frames span) does not make the ramp the level.
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
   if (m.has_up_cluster) {
     int current = 0;
-    int64_t first = INT64_MAX, last = INT64_MIN;
-    for (size_t j = 0; j < o.size(); ++j) {
-      current += (o[j] - m.up_offset).squaredNorm() < r2;
-      if ((o[j] - o[best_i]).squaredNorm() < r2) {
-        first = std::min(first, ts[j]);
-        last = std::max(last, ts[j]);
-      }
+    for (size_t j = 0; j < o.size(); ++j) current += (o[j] - m.up_offset).squaredNorm() < r2;
+    const int64_t now = s.frame->stamp_ns;
+    if ((o[best_i] - m.up_offset).squaredNorm() < r2) {
+      m.up_rival_since_ns = -1;
+    } else {
+      if (m.up_rival_since_ns < 0 || (o[best_i] - m.up_rival).squaredNorm() >= 4 * r2 ||
+          now < m.up_rival_since_ns)
+        m.up_rival_since_ns = now;
+      m.up_rival = o[best_i];
     }
-    const bool lasting = last > first && static_cast<double>(last - first) * 1e-9 >= kSwitchS;
-    if (current > 0 && (nb[best_i] + 1 <= 2 * current || !lasting)) center = m.up_offset;
+    const bool lasting = m.up_rival_since_ns >= 0 &&
+                         static_cast<double>(now - m.up_rival_since_ns) * 1e-9 >= kSwitchS;
+    if (nb[best_i] + 1 <= 2 * current || !lasting) {
+      center = m.up_offset;
+      // Kept, once it has had a cluster's worth of frames it moves only with that many of
+      // its own: the few frames of a ramp's crease, halfway between, do not carry it off
+      // towards the ramp.
+      if (static_cast<size_t>(current) >= kMinOffsetFrames) m.up_established = true;
+      if (m.up_established && static_cast<size_t>(current) < kMinOffsetFrames) {
+        m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;
+        return;
+      }
+    } else {  // the rival takes over
+      m.up_established = static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames;
+      m.up_rival_since_ns = -1;
+    }
   }
   std::vector<double>& c = s.level_median;
   for (int k = 0; k < 3; ++k) {
