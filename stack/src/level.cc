@@ -133,6 +133,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   // the kept frames span) does not make the ramp the level.
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
+  bool move = true;  // the estimate follows its cluster's median
   if (m.has_up_cluster) {
     int current = 0;
     for (size_t j = 0; j < o.size(); ++j) current += (o[j] - m.up_offset).squaredNorm() < r2;
@@ -153,17 +154,14 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       // its own: the few frames of a ramp's crease, halfway between, do not carry it off
       // towards the ramp.
       if (static_cast<size_t>(current) >= kMinOffsetFrames) m.up_established = true;
-      if (m.up_established && static_cast<size_t>(current) < kMinOffsetFrames) {
-        m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;
-        return;
-      }
+      move = !m.up_established || static_cast<size_t>(current) >= kMinOffsetFrames;
     } else {  // the rival takes over
       m.up_established = static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames;
       m.up_rival_since_ns = -1;
     }
   }
   std::vector<double>& c = s.level_median;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; move && k < 3; ++k) {
     c.clear();
     for (const auto& x : o) {
       if ((x - center).squaredNorm() < r2) c.push_back(x[k]);

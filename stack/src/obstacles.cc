@@ -254,9 +254,9 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       // The noise model's, or four times the floor's as measured at this range (another
       // sensor's noise).
       const HeightNoise n = HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2);
-      const double sigma = std::max(n.sigma_m, floor_noise_.At(range));
-      if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * floor_noise_.At(range)))
-        continue;
+      const double measured = floor_noise_.At(range);
+      if (ob.height_m < std::max(4.0 * n.sigma_m + n.step_m, 4.0 * measured)) continue;
+      const double sigma = std::max(n.sigma_m, measured);
       // Its top is its highest point, raised by the noise (about two sigma over a cluster's
       // points): a 3 cm cable at 3 m stands 6 cm. Bump or obstacle is judged without that.
       kind[c] = ob.height_m - 2.0 * sigma < bumps.max_m ? 1 : 2;
