@@ -316,6 +316,34 @@ TEST(StageRamps, AKerbSeenFromLowIsNoRamp) {
   EXPECT_EQ(ramps, 0) << "of " << frames << " frames";
 }
 
+// Depth noise correlated over tens of pixels tilts a patch of floor about its middle: 3 m
+// ahead, 0.96 m along and 1.5 m across, from 4 cm below the floor to 4 cm above (1:12).
+// That is floor, not a ramp (without the rule, a ramp). The same slope rising from the floor
+// at its foot, 1.2 m onto a platform 10 cm up, is a ramp.
+TEST(StageRamps, AFloorPatchTiltedAboutItsMiddleIsNoRamp) {
+  const double slope = 1.0 / 12;
+  const std::vector<Solid> patch = {Floor(-1, 3.0),
+                                    {{3.0, -3, -1}, {3.96, -0.75, 0}},
+                                    {{3.0, 0.75, -1}, {3.96, 3, 0}},
+                                    Floor(3.96, 12),
+                                    {{3.0, -0.75, -1}, {3.96, 0.75, -0.04}, slope}};
+  const std::vector<Solid> ramp = {
+      Floor(-1, 3.0), {{3.0, -3, -1}, {4.2, 3, 0}, slope}, Floor(4.2, 12, 0.1)};
+  {
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(Render(patch, 1.3, 25), 25, true, Upto::kLabels);
+    EXPECT_FALSE(r.ramp.found) << r.ramp.slope_deg << " deg at " << r.ramp.distance_m << " m";
+  }
+  {
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(Render(ramp, 1.3, 25), 25, true, Upto::kLabels);
+    ASSERT_TRUE(r.ramp.found);
+    EXPECT_TRUE(r.ramp.up);
+    EXPECT_NEAR(r.ramp.slope_deg, std::atan(slope) / kDeg, 0.5);
+    EXPECT_NEAR(r.ramp.distance_m, 3.0, 0.15);
+  }
+}
+
 // Cells whose side is not a multiple of 4 take the scalar path of the pixel tests and sums
 // (the others take the SSE2 one): the same ramp, slope and distance either way.
 TEST(StageRamps, TheRampIsTheSameWithCellsOfSixPixelsAsOfEight) {

@@ -1,7 +1,8 @@
 // Stage: classification. Each region's statistics in G (extent, pixels, rms), whether it is
 // a plane within the sensor's noise, the floor one stands on, and a first class per plane:
 // floor, wall, ceiling, ramp, unknown (not planar) or other (stairs and levels decide later).
-// A ramp must be long and wide, rise as it is tilted, and leave no gap along its slope.
+// A ramp must be long and wide, rise as it is tilted, leave no gap along its slope, and meet
+// the floor at an edge, not cross its height midway.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -61,6 +62,7 @@ void FindFloor(const CameraParams& cam, FrameState& s) {
     if (floor < 0 || pl.pixels > r.planes[floor].pixels) floor = static_cast<int>(i);
   }
   s.floor_z = std::numeric_limits<double>::quiet_NaN();
+  s.floor_plane = floor;
   if (floor >= 0) {
     s.floor_z = r.planes[floor].centroid_G.z();
     r.floor_found = true;
@@ -110,11 +112,12 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
 // wall is long across and short along (the box around it in G, turned, is not). Its points
 // must rise over its length as its tilt says: a patch fit with a tilt its points do not
 // show is noise. (Whether it meets the floor one stands on is not asked: a ramp after a
-// landing or another ramp meets that level instead.)
-bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
+// landing or another ramp meets that level instead.) Its class: kRamp when it holds, kFloor
+// when it is a patch of the floor tilted by noise, else kOther.
+Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
   const Plane& pl = s.report.planes[i];
   const Eigen::Vector2d n = pl.normal_G.head<2>();
-  if (n.norm() < 1e-9) return false;
+  if (n.norm() < 1e-9) return Label::kOther;
   const Eigen::Vector2d up = -n.normalized() * (pl.normal_G.z() > 0 ? 1 : -1);
   const Eigen::Vector2d side(-up.y(), up.x());
   auto &a = s.ramp_along, &c = s.ramp_across, &h = s.ramp_height;
@@ -129,7 +132,7 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
     c.push_back(static_cast<float>(side.x() * q.x() + side.y() * q.y()));
     h.push_back(static_cast<float>(q.z() - s.floor_z));
   }
-  if (a.size() < 20) return false;
+  if (a.size() < 20) return Label::kOther;
   auto pct = [](std::vector<float>& v, double f) {
     const size_t k = static_cast<size_t>(f * static_cast<double>(v.size() - 1));
     std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(k), v.end());
@@ -153,14 +156,28 @@ bool RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
     gap = std::max(gap, run);
   }
   const double gap_m = static_cast<double>(gap) * kBinM;
-  if (gap_m >= p.ramp_max_gap_m && gap_m >= 0.3 * along) return false;
+  if (gap_m >= p.ramp_max_gap_m && gap_m >= 0.3 * along) return Label::kOther;
   const double h_lo = pct(h, 0.02), h_hi = pct(h, 0.98);
   const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
   const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);
+  // A ramp meets the floor at an edge: its foot, or its top when it goes down. A patch of a
+  // floor in view (half its size or less) whose plane crosses the floor's height between 20%
+  // and 80% of its length is that floor, tilted by correlated depth noise. (Its points are
+  // floor points, weighed as such against bumps.)
+  if (s.floor_plane >= 0 && 2 * pl.pixels <= s.report.planes[s.floor_plane].pixels) {
+    const double rise = std::tan(tilt);
+    const double a_c = up.dot(pl.centroid_G.head<2>()), h_c = pl.centroid_G.z() - s.floor_z;
+    const double foot = h_c - (a_c - a_lo) * rise, top = h_c + (a_hi - a_c) * rise;
+    const double cross = -foot / std::max(1e-6, top - foot);
+    if (cross > 0.2 && cross < 0.8) return Label::kFloor;
+  }
   // Cut by the view's bottom, a shorter ramp will do if it rises clear of the noise.
   const bool cut = CutAlongItsSlope(s, i) && along < p.ramp_min_along_m;
   return along >= (cut ? p.ramp_min_along_cut_m : p.ramp_min_along_m) &&
-         across >= p.ramp_min_across_m && rises && (!cut || h_hi - h_lo >= p.ramp_min_rise_cut_m);
+                 across >= p.ramp_min_across_m && rises &&
+                 (!cut || h_hi - h_lo >= p.ramp_min_rise_cut_m)
+             ? Label::kRamp
+             : Label::kOther;
 }
 
 }  // namespace
@@ -190,7 +207,7 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
     Plane& pl = r.planes[i];
     pl.height_m = r.floor_found ? pl.centroid_G.z() - s.floor_z : nan;
     pl.cls = ClassOf(p, s, i);
-    if (pl.cls == Label::kRamp && !RampHolds(p, s, i)) pl.cls = Label::kOther;
+    if (pl.cls == Label::kRamp) pl.cls = RampHolds(p, s, i);
   }
   if (!r.floor_found) r.status = "no floor found";
 }

@@ -44,6 +44,7 @@ struct FrameState {
   // on, as z in G (NaN when none), and the cosine / sine bounds by which planes were called
   // level (|n_z| >= cos_level) and vertical (|n_z| <= sin_vertical).
   double floor_z = std::numeric_limits<double>::quiet_NaN();
+  int floor_plane = -1;  // its plane (report.planes), -1 when none was found
   // classify: a ramp candidate's pixels along and across its slope, and their heights.
   std::vector<float> ramp_along, ramp_across, ramp_height;
   std::vector<uint8_t> ramp_bins;  // RampHolds: which 5 cm bins along the slope have points
