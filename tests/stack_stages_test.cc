@@ -552,6 +552,30 @@ TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
   EXPECT_EQ(near.Run(f, 30, true, Upto::kObstacles).obstacles.size(), 1u) << "its front face";
 }
 
+// A doorway 0.9 m wide in a wall 15 cm thick across the way, 3 m ahead: its jambs (the
+// wall's faces across its thickness) are the wall's, not obstacles. A 50 cm box against the
+// side wall 2 m ahead, narrower than a wall, is still an obstacle.
+TEST(StageObstacles, ADoorwaysJambsAreTheWallsAndABoxAgainstAWallIsAnObstacle) {
+  const std::vector<Solid> scene = {Floor(-1, 12),
+                                    {{3.0, 0.45, 0}, {3.15, 3, 2.5}},
+                                    {{3.0, -3, 0}, {3.15, -0.45, 2.5}},
+                                    {{3.0, -0.45, 2.0}, {3.15, 0.45, 2.5}},
+                                    {{-1, 1.2, 0}, {3.0, 1.4, 2.5}},
+                                    {{-1, -1.4, 0}, {3.0, -1.2, 2.5}},
+                                    {{1.8, 0.8, 0}, {2.2, 1.2, 0.5}}};
+  for (double pitch : {25.0, 40.0}) {
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(Render(scene, 1.3, pitch), pitch, true, Upto::kObstacles);
+    int jambs = 0, box = 0;
+    for (const auto& o : r.obstacles) {
+      if (o.max_G.x() > 2.9 && std::abs(o.center_G.y()) < 0.7) ++jambs;
+      if (o.min_G.x() > 1.6 && o.max_G.x() < 2.4 && o.center_G.y() > 0.6) ++box;
+    }
+    EXPECT_EQ(jambs, 0) << "at pitch " << pitch;
+    EXPECT_EQ(box, 1) << "at pitch " << pitch;
+  }
+}
+
 TEST(StageObstacles, TheRoomSeenBesideAnObstacleEndsAtTheViewsEdge) {
   // A box left of the way, 2 m ahead: the view reaches farther beyond it on the right.
   const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);

@@ -30,6 +30,7 @@ void PlaneStatistics(FrameState& s) {
     pl.max_G = Eigen::Vector3d::Constant(-1e9);
   }
   s.at_edge.assign(R, 0);
+  s.at_top.assign(R, 0);
   s.at_bottom.assign(R, 0);
   for (size_t i = 0; i < N; ++i) {
     const int reg = s.seg.pixel_region[i];
@@ -40,6 +41,7 @@ void PlaneStatistics(FrameState& s) {
     pl.max_G = pl.max_G.cwiseMax(q);
     ++pl.pixels;
     const size_t u = i % width;
+    if (i < 3 * static_cast<size_t>(width)) s.at_top[reg] = 1;
     if (i < 3 * static_cast<size_t>(width) || u < 3 || u + 3 >= static_cast<size_t>(width))
       s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
@@ -180,6 +182,82 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
              : Label::kOther;
 }
 
+// A doorway's or a corridor's wall ends in a face across its thickness: a narrow vertical
+// patch square to the wall, where the wall is, lying at or behind its surface as the camera
+// sees it. That patch is the wall's (a jamb is no obstacle in the way). A box against a
+// wall faces the camera in front of the wall's surface and stays what it is; so does a
+// box's side behind its wide front, which classification may call a wall.
+constexpr double kWallEndMaxM = 0.4;     // the patch's width: a wall's thickness and more
+constexpr double kWallThicknessM = 0.5;  // how far behind the wall's surface it may reach
+constexpr double kCornerPieceM = 0.6;    // how far a doorway's wall piece juts from a wall
+void WallEnds(const ClassifyParams& p, FrameState& s) {
+  std::vector<Plane>& planes = s.report.planes;
+  // The walls: wide (not the part of a side wall in sight, which an object's side can be),
+  // and going on above the view or standing 1.8 m (not a wide box's face); and four times
+  // the patch's size (not a few noisy pixels of a person and a wall fit as one).
+  std::vector<char>& wall = s.wall_end_ref;
+  wall.assign(planes.size(), 0);
+  for (size_t k = 0; k < planes.size(); ++k) {
+    const Plane& w = planes[k];
+    wall[k] = w.cls == Label::kWall && (w.max_G - w.min_G).head<2>().norm() >= p.min_wall_span_m &&
+              (s.at_top[k] || w.max_G.z() - s.floor_z > 1.8);
+  }
+  for (size_t i = 0; i < planes.size(); ++i) {
+    Plane& pl = planes[i];
+    if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
+      continue;
+    const bool end = (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
+    // Or a wall's piece between a wall along the way and a doorway: square to that wall,
+    // from it to at most kCornerPieceM out, rising from the floor out of the view's top.
+    const bool corner = s.at_top[i] && pl.min_G.z() - s.floor_z < 0.3;
+    if (!end && !corner) continue;
+    for (size_t k = 0; k < planes.size(); ++k) {
+      const Plane& w = planes[k];
+      if (!wall[k] || w.pixels < 4 * pl.pixels || std::abs(w.normal_G.dot(pl.normal_G)) > 0.5)
+        continue;
+      if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
+          ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
+        continue;
+      // Signed distance from the wall's plane, positive on the camera's side (G shares C's
+      // origin, where n . p + d is d): the patch's two ends.
+      const double side = w.d >= 0 ? 1.0 : -1.0;
+      auto dist = [&](const Eigen::Vector3d& q) { return side * (w.normal_G.dot(q) + w.d); };
+      const Eigen::Vector3d a(pl.min_G.x(), pl.min_G.y(), pl.centroid_G.z()),
+          b(pl.max_G.x(), pl.max_G.y(), pl.centroid_G.z()),
+          c(pl.min_G.x(), pl.max_G.y(), pl.centroid_G.z()),
+          e(pl.max_G.x(), pl.min_G.y(), pl.centroid_G.z());
+      const double hi = std::max({dist(a), dist(b), dist(c), dist(e)});
+      const double lo = std::min({dist(a), dist(b), dist(c), dist(e)});
+      if ((end && hi < 0.05 && lo > -kWallThicknessM) ||
+          (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM)) {
+        // It runs the wall's height: what the sensor left out of it above and below is
+        // wall too.
+        pl.cls = Label::kWall;
+        pl.min_G.z() = std::min(pl.min_G.z(), w.min_G.z());
+        pl.max_G.z() = std::max(pl.max_G.z(), w.max_G.z());
+        break;
+      }
+    }
+  }
+  // A fragment of a wall's end or piece (the sensor split it, above and below) is the wall's
+  // too: square to the floor, in the same plane within 5 cm and 10 deg, beside it.
+  for (size_t i = 0; i < planes.size(); ++i) {
+    Plane& pl = planes[i];
+    if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
+      continue;
+    for (size_t k = 0; k < planes.size(); ++k) {
+      const Plane& w = planes[k];
+      if (w.cls != Label::kWall || wall[k] || std::abs(w.normal_G.dot(pl.normal_G)) < 0.985 ||
+          std::abs(w.normal_G.dot(pl.centroid_G) + w.d) > 0.05 ||
+          (pl.max_G.array() < w.min_G.array() - 0.1).any() ||
+          (pl.min_G.array() > w.max_G.array() + 0.1).any())
+        continue;
+      pl.cls = Label::kWall;
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 bool CutAlongItsSlope(const FrameState& s, size_t i) {
@@ -209,6 +287,7 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
     pl.cls = ClassOf(p, s, i);
     if (pl.cls == Label::kRamp) pl.cls = RampHolds(p, s, i);
   }
+  WallEnds(p, s);
   if (!r.floor_found) r.status = "no floor found";
 }
 

@@ -49,9 +49,10 @@ struct FrameState {
   std::vector<float> ramp_along, ramp_across, ramp_height;
   std::vector<uint8_t> ramp_bins;  // RampHolds: which 5 cm bins along the slope have points
   double cos_level = 1, sin_vertical = 0;
-  // classify: per region, within the noise of a plane; reaches the image's top or side;
-  // reaches its bottom (the part nearer the camera is out of view; ramps reads it too).
-  std::vector<char> planar, at_edge, at_bottom;
+  // classify: per region, within the noise of a plane; reaches the image's top or side; its
+  // top; its bottom (the part nearer the camera is out of view; ramps reads it too).
+  std::vector<char> planar, at_edge, at_top, at_bottom;
+  std::vector<char> wall_end_ref;  // classify (WallEnds): per plane, a wall whose end it seeks
   // stairs -> levels, labels: per plane, the class the stair gives it (kStairTread,
   // kStairRiser) or kUnknown where it gives none; per pixel, the stair's label by height
   // (tread, riser, or floor on a landing), 0 elsewhere.
