@@ -239,8 +239,9 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
       }
     }
   }
-  // A fragment of a wall's end or piece (the sensor split it, above and below) is the wall's
-  // too: square to the floor, in the same plane within 5 cm and 10 deg, beside it.
+  // A vertical fragment beside a wall other than the reference ones (an end or piece just
+  // found, or a narrower wall), in its plane within 5 cm and 10 deg, is that wall's too: the
+  // sensor split it above and below.
   for (size_t i = 0; i < planes.size(); ++i) {
     Plane& pl = planes[i];
     if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
