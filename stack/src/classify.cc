@@ -41,9 +41,9 @@ void PlaneStatistics(FrameState& s) {
     pl.max_G = pl.max_G.cwiseMax(q);
     ++pl.pixels;
     const size_t u = i % width;
-    if (i < 3 * static_cast<size_t>(width)) s.at_top[reg] = 1;
-    if (i < 3 * static_cast<size_t>(width) || u < 3 || u + 3 >= static_cast<size_t>(width))
-      s.at_edge[reg] = 1;
+    const bool top = i < 3 * static_cast<size_t>(width);
+    if (top) s.at_top[reg] = 1;
+    if (top || u < 3 || u + 3 >= static_cast<size_t>(width)) s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
   }
 }

@@ -93,7 +93,6 @@ struct StackMemory {
   int64_t down_ramp_stamp_ns = -1;
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
   std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
-  std::vector<int64_t> up_stamps;           // per sample: its frame's time
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

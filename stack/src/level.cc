@@ -106,12 +106,10 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;
   const double r2 = kAgreeRad * kAgreeRad;
-  auto& ts = m.up_stamps;
   size_t slot = o.size();
   if (o.size() < cap) {
     o.push_back(w);
     nb.push_back(0);
-    ts.push_back(s.frame->stamp_ns);
   } else {  // the oldest sample leaves, with its share of its neighbours' counts
     slot = m.up_offsets_next % cap;
     for (size_t j = 0; j < o.size(); ++j) {
@@ -119,7 +117,6 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
     o[slot] = w;
     nb[slot] = 0;
-    ts[slot] = s.frame->stamp_ns;
   }
   for (size_t j = 0; j < o.size(); ++j) {
     if (j != slot && (w - o[j]).squaredNorm() < r2) {
