@@ -150,6 +150,7 @@ json EvalSequence(const EvalArgs& a, const stack::StackParams& params, const std
     seq_stairs.total += c.total;
     seq_stairs.hit += c.hit;
     eval::AddRamps(f, r, T, verbose);
+    eval::AddLevel(f, r, T, verbose);
     eval::AddObjects(f, r, T, verbose);
     eval::AddDropoffs(f, r, T, verbose);
     if (!a.images.empty() && (fi - 1) % a.images_every == 0) WriteLabelPicture(a, f, r);

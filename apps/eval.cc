@@ -299,6 +299,16 @@ void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
   }
 }
 
+void AddLevel(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose) {
+  if (!r.floor_found) return;  // not levelled, or nothing levelled against
+  // Up in C: the stack's, and the truth's (W's z seen from the camera).
+  const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d truth = f.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const double deg = std::atan2(up.cross(truth).norm(), up.dot(truth)) * 180 / M_PI;
+  T.level_err.Add(deg);
+  if (verbose) *verbose << f.name << " " << f.stamp << " level error " << deg << " deg\n";
+}
+
 namespace {
 
 // Precision of the reports within 3 m; `verbose` names the ones matching no truth.
@@ -484,6 +494,10 @@ json Metrics(const Totals& T, bool color_floor) {
                   {"slope_error_deg_p95", T.slope_err.Quantile(0.95)},
                   {"frames_without_ramp", T.ramps_false.total},
                   {"false_ramp_rate", T.ramps_false.Rate()}};
+  out["levelling"] = {{"frames", T.level_err.v.size()},
+                      {"error_deg_median", T.level_err.Quantile(0.5)},
+                      {"error_deg_p95", T.level_err.Quantile(0.95)},
+                      {"error_deg_max", T.level_err.Quantile(1.0)}};
   out["obstacles"] = {{"cases_within_3m", T.obstacles_recall.total},
                       {"recall", T.obstacles_recall.Rate()},
                       {"precision", T.obstacles_precision.Rate()},
@@ -608,6 +622,11 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
   if (T.ramps_false.total > 0) {
     o << "           false ramp in " << T.ramps_false.Rate() << " of " << T.ramps_false.total
       << " frames with none within 4 m\n";
+  }
+  if (!T.level_err.v.empty()) {
+    o << "levelling  up off the truth by " << T.level_err.Quantile(0.5) << " deg (median), "
+      << T.level_err.Quantile(0.95) << " (p95), " << T.level_err.Quantile(1.0) << " (max) over "
+      << T.level_err.v.size() << " frames\n";
   }
   o << "obstacles ";
   if (T.obstacles_recall.total == 0) {

@@ -50,6 +50,8 @@ struct Totals {
   // stack::Drivability (0 unknown .. 4).
   long grid[5][5] = {};
   Stats riser_err, tread_err, stair_dist_err, slope_err, obstacle_pos_err, dropoff_dist_err;
+  // The angle between the stack's up (its R_GC) and the true up, per levelled frame (deg).
+  Stats level_err;
   std::map<std::string, Stats> stage_ms;
   int frames = 0;
   // Floor over the whole image (no depth needed), range only vs range + colour, by the
@@ -95,6 +97,8 @@ void AddGrid(const FrameTruth& f, const stack::SceneReport& r, Totals& T);
 Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                   std::ostream* verbose);
 void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose);
+/// The levelling's error: the stack's up against the true up, when the frame was levelled.
+void AddLevel(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose);
 void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose);
 void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                  std::ostream* verbose);

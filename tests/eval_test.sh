@@ -18,8 +18,12 @@ awk_ge "$(field floor recall)" 0.9 || { echo "floor recall below 90%" >&2; exit 
 awk_ge "$(field stairs detected)" 0.8 || { echo "stairs found in under 80% of frames" >&2; exit 1; }
 [ "$(field stairs direction)" = "1.000," ] || { echo "a stair direction was wrong" >&2; exit 1; }
 echo "$out" | grep -q "^frames 90 " || { echo "not 90 frames" >&2; exit 1; }
+# The levelling against the true up: the attitude sensor's mounting offset is learnt off the
+# floor (0.1 deg median on the six bundled walks).
+lev=$(echo "$out" | awk '$1 == "levelling" { print $7 }')
+awk_ge 1.0 "$lev" || { echo "levelling off the true up by a median $lev deg" >&2; exit 1; }
 for key in '"confusion"' '"floor"' '"precision"' '"stairs"' '"step_count_exact_rate"' \
-  '"stage_times"' '"median_ms"'; do
+  '"stage_times"' '"median_ms"' '"levelling"' '"error_deg_p95"'; do
   grep -q "$key" "$work/eval.json" || { echo "JSON without $key" >&2; exit 1; }
 done
 # The drivability grid against the truth: the floor before the stair is driven on, the stair
