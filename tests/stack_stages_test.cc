@@ -441,6 +441,63 @@ TEST(StageStairs, OneStepUpAtTheViewsFarEndIsAStairAndABoxTopIsNot) {
   EXPECT_NEAR(s.obstacles[0].distance_m, 1.8, 0.06);
 }
 
+// Standing 0.8 m before 8 steps up (risers 0.18 m, treads 0.32 m), camera at 1.65 m looking
+// 35 deg down: the floor underfoot is out of view, so it is assumed 1.65 m below, and the
+// attitude sensor reads 3.5 deg off (its mounting offset not learnt yet, as no floor is in
+// view). Each level's height is then off by 3.5 deg times its distance: the first one by
+// 6 cm. They are still stairs going up, at least the 5 levels the view shows, at the first
+// edge. (Without the rule that an assumed floor's first level is no measure of the riser:
+// no stairs at either offset.)
+TEST(StageStairs, StairsUpSeenWithTheFloorOutOfViewAndTheTiltOffAreStairs) {
+  std::vector<Solid> flight{Floor(-1, 0.8)};
+  for (int i = 1; i <= 8; ++i) {
+    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
+    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
+  }
+  const auto f = Render(flight, 1.65, 35);
+  for (const double off : {-3.5, 3.5}) {
+    Pipeline p(1.65);
+    p.P.camera.attitude_offset_max_deg = 0;  // the offset stays unknown
+    const SceneReport& r = p.Run(f, 35 + off, true, Upto::kObstacles);
+    ASSERT_TRUE(r.floor_assumed) << off;
+    ASSERT_TRUE(r.stairs.found) << off;
+    EXPECT_TRUE(r.stairs.up) << off;
+    EXPECT_GE(r.stairs.steps, 5) << off;
+    EXPECT_LE(r.stairs.steps, 8) << off;
+    EXPECT_NEAR(r.stairs.distance_m, 0.8, 0.25) << off;
+    for (const auto& ob : r.obstacles)
+      EXPECT_FALSE(ob.width_m > 1.0) << off << ": a tread across the way at " << ob.distance_m;
+  }
+}
+
+// On a flight going up (risers 0.17 m), the floor underfoot out of view: the view shows the
+// fourth tread's last 0.3 m and the landing beyond, whose riser is 2 cm tall (too small to
+// fit). With the flight seen going up a moment ago, two wide levels its riser apart are
+// more of it, and not an obstacle across the way; without that memory they are no stairs.
+TEST(StageStairs, OnAFlightJustSeenGoingUpTwoLevelsItsRiserApartAreStairs) {
+  const std::vector<Solid> top{{{0.3, -0.9, 0.49}, {0.62, 0.9, 0.51}},
+                               {{0.62, -0.9, 0.66}, {3.0, 0.9, 0.68}}};
+  const auto f = Render(top, 1.3, 45, 1'000'000'000);
+  for (const bool seen : {false, true}) {
+    Pipeline p(1.3);
+    if (seen) {
+      p.memory.recent_up_riser_m = 0.17;
+      p.memory.recent_up_stamp_ns = 500'000'000;  // 0.5 s before
+    }
+    const SceneReport& r = p.Run(f, 45, true, Upto::kObstacles);
+    ASSERT_TRUE(r.floor_assumed);
+    if (!seen) {
+      EXPECT_FALSE(r.stairs.found);
+      continue;
+    }
+    ASSERT_TRUE(r.stairs.found);
+    EXPECT_TRUE(r.stairs.up);
+    EXPECT_NEAR(r.stairs.riser_m, 0.17, 0.02);
+    for (const auto& ob : r.obstacles)
+      EXPECT_FALSE(ob.width_m > 1.0) << "a level across the way at " << ob.distance_m;
+  }
+}
+
 // Standing 0.4 m before a flight going down, with the view's nearest floor 0.9 m out: the
 // floor is out of view, and the edge is nearer than any tread seen.
 TEST(StageStairs, StairsDownFromTheirEdgeAreNearerThanTheNearestFloorInView) {

@@ -49,11 +49,12 @@ void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& mem
       continue;
     }
     // On stairs going up, seen lately, with the floor underfoot out of view: a wide level
-    // plane a whole number of those risers up is the landing, not an obstacle (a table is
-    // not at a multiple of the riser the user just climbed).
+    // plane a whole number of those risers up is a tread (seen in part: 0.15 m deep) or the
+    // landing, not an obstacle (a table is not at a multiple of the riser the user just
+    // climbed).
     const double riser = memory.recent_up_riser_m;
     if (r.floor_assumed && riser > 0 && s.frame->stamp_ns - memory.recent_up_stamp_ns < memory_ns &&
-        ext.y() > 0.8 && ext.x() > 0.3 && pl.height_m > 0.5 * riser) {
+        ext.y() > 0.8 && ext.x() > 0.15 && pl.height_m > 0.5 * riser) {
       const double k = std::round(pl.height_m / riser);
       if (k >= 1 && k <= 8 && std::abs(pl.height_m - k * riser) < 0.03) s.level_floor[i] = 1;
     }

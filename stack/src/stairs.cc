@@ -4,7 +4,9 @@
 // counts when the next level is out of view). Then the stair's extent, riser, tread,
 // distance (going down with the floor out of view: within the view's nearest floor) and
 // bearing, the class of its planes and of its pixels by height. Levels going down that a
-// ramp spans, with no tread between them, are that ramp's heights.
+// ramp spans, with no tread between them, are that ramp's heights (going up too, when the
+// floor is assumed). Under an assumed floor, levels going up are measured by their spacing,
+// and on a flight just seen going up that spacing stands for the riser not in view.
 #include <algorithm>
 #include <cmath>
 
@@ -104,7 +106,10 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
       const bool gap = levels.empty() && floor_assumed && hidden >= 1 && hidden <= kMaxHidden &&
                        dz / (hidden + 1) >= p.riser_min_m;
       if ((dz >= p.riser_min_m && dz <= p.riser_max_m) || gap) {
-        if (!levels.empty()) {
+        // An assumed floor's height is off by the tilt's error times the distance (a few
+        // cm at a metre): the first level up is then no measure of the riser. (Going down,
+        // a first level a little below an assumed floor is most often the floor itself.)
+        if (!levels.empty() && (levels.size() >= 2 || !floor_assumed || sign < 0)) {
           const double prev = levels.size() >= 2
                                   ? std::abs(levels.back() - levels[levels.size() - 2])
                                   : std::abs(levels.back()) / (1 + skipped);
@@ -117,10 +122,29 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
       }
     }
     if (!found) break;
+    // Nor is any riser measured when a level lies between the first and the second: the
+    // first is then no step of this flight.
+    if (levels.size() == 1 && floor_assumed && sign > 0 &&
+        std::any_of(peaks.begin(), peaks.end(),
+                    [&](double pk) { return pk > last + 0.02 && pk < best - 0.02; }))
+      break;
     if (levels.empty() && sign * best > p.riser_max_m)
       skipped = static_cast<int>(std::ceil(sign * best / p.riser_max_m - 1e-9)) - 1;
     levels.push_back(best);
     last = best;
+  }
+  // Under an assumed floor, the levels up hidden below the view are counted in the flight's
+  // own risers (the levels' spacing), not in the first level's height above that floor.
+  // A level a riser below the first one, short of a riser itself, is the floor, seen off
+  // the height assumed: nothing is hidden.
+  if (floor_assumed && sign > 0 && levels.size() >= 2) {
+    const double spacing =
+        std::abs(levels.back() - levels.front()) / static_cast<double>(levels.size() - 1);
+    skipped = std::clamp(static_cast<int>(std::lround(std::abs(levels.front()) / spacing)) - 1, 0,
+                         kMaxHidden);
+    for (double pk : peaks) {
+      if (std::abs(levels.front() - spacing - pk) < 0.04) skipped = 0;
+    }
   }
   return levels;
 }
@@ -166,7 +190,8 @@ bool OneStepAtViewsEnd(const StairParams& p, double range_m, const FrameState& s
 // (far treads are too thin in the image to fit as planes, but their points still pile up at
 // one height); stairs going up always show a riser facing the camera; or one step up
 // at the view's end (OneStepAtViewsEnd).
-void Support(const StairParams& p, double range_m, const FrameState& s, StairSearch& st) {
+void Support(const StairParams& p, double range_m, const FrameState& s, double recent_riser_m,
+             StairSearch& st) {
   const SceneReport& r = s.report;
   st.level_plane.assign(st.lv.size(), -1);
   for (size_t k = 0; k < st.lv.size(); ++k) {
@@ -204,6 +229,12 @@ void Support(const StairParams& p, double range_m, const FrameState& s, StairSea
       riser = riser || (zlo > -0.05 && zhi < st.lv[st.supported - 1] + 0.05 &&
                         zhi - zlo < p.riser_max_m + 0.06 && zhi - zlo > 0.5 * p.riser_min_m);
     }
+    // On a flight just seen going up, with the floor out of view, levels spaced by its riser
+    // are more of it: the riser between them is too near or too small to fit.
+    const double spacing =
+        std::abs(st.lv[st.supported - 1] - st.lv[0]) / static_cast<double>(st.supported - 1);
+    riser = riser ||
+            (r.floor_assumed && recent_riser_m > 0 && std::abs(spacing - recent_riser_m) < 0.03);
     if (!riser) st.supported = 0;
   }
 }
@@ -227,15 +258,23 @@ void MeasureLevels(const StairParams& p, double range_m, FrameState& s, StairSea
       ++L.n;
     }
   }
+  auto height = [&](size_t k) {
+    return st.level_plane[k] >= 0 ? r.planes[st.level_plane[k]].height_m
+                                  : st.ls[k].hsum / std::max(1, st.ls[k].n);
+  };
   double num = 0, den = 0;
   for (size_t k = 0; k < st.supported; ++k) {
-    const double h = st.level_plane[k] >= 0 ? r.planes[st.level_plane[k]].height_m
-                                            : st.ls[k].hsum / std::max(1, st.ls[k].n);
     const double idx = static_cast<double>(k + 1 + st.skipped);
-    num += idx * std::abs(h);
+    num += idx * std::abs(height(k));
     den += idx * idx;
   }
   r.stairs.riser_m = num / den;
+  // Under an assumed floor the levels' heights are off by the tilt's error: their spacing is
+  // the riser.
+  if (r.floor_assumed && st.supported >= 2) {
+    r.stairs.riser_m =
+        std::abs(height(st.supported - 1) - height(0)) / static_cast<double>(st.supported - 1);
+  }
   for (size_t k = 0; k < st.supported; ++k) {
     if (st.level_plane[k] >= 0) s.stair_class[st.level_plane[k]] = Label::kStairTread;
   }
@@ -356,9 +395,11 @@ bool EndsInLanding(const StairSearch& st) {
 // Levels going down with no tread between them, spanned by a plane classed ramp across the
 // lane: a ramp's heights fall evenly and noise piles them into peaks a riser apart (most
 // often on its crest, the floor behind out of view). No level plane but the ramp is at them.
+// The same going up the ramp, with the floor underfoot out of view.
 bool RampExplains(const StairParams& p, const FrameState& s, const StairSearch& st) {
   const SceneReport& r = s.report;
-  if (st.up || r.stairs.tread_m > 0) return false;
+  // Going up, only under an assumed floor (the levels chained from any height).
+  if ((st.up && !r.floor_assumed) || r.stairs.tread_m > 0) return false;
   for (const Plane& pl : r.planes) {
     if (pl.cls != Label::kRamp || pl.min_G.y() > p.lane_m || pl.max_G.y() < -p.lane_m) continue;
     const double zlo = pl.min_G.z() - s.floor_z, zhi = pl.max_G.z() - s.floor_z;
@@ -390,7 +431,12 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
     st.up = up.size() >= down.size();
     st.lv = st.up ? std::move(up) : std::move(down);
     st.skipped = st.up ? skipped_up : skipped_down;
-    Support(p, cam.range_m, s, st);
+    // Stairs going up seen within kRecentUpS, and their riser.
+    constexpr double kRecentUpS = 2.0;
+    const bool recent = memory.recent_up_riser_m > 0 &&
+                        s.frame->stamp_ns - memory.recent_up_stamp_ns >= 0 &&
+                        (s.frame->stamp_ns - memory.recent_up_stamp_ns) * 1e-9 < kRecentUpS;
+    Support(p, cam.range_m, s, recent ? memory.recent_up_riser_m : 0.0, st);
     if (st.supported >= 2 || st.one_step) {
       r.stairs.found = true;
       r.stairs.up = st.up;
