@@ -254,6 +254,38 @@ TEST(StageLevel, AMountingOffsetLearntOnTheFloorHoldsDownALongRamp) {
   EXPECT_EQ(ramps, frames) << "the ramp underfoot, " << tilt << " deg down";
 }
 
+// The attitude sensor reads 3 deg off, and no floor underfoot is in view. Stair treads (8
+// steps up from 0.8 m, risers 0.18 m, treads 0.32 m) are parallel and a riser apart: level,
+// so they set the up from the first frame. A 1:10 ramp from 1.0 m up onto a landing has no
+// parallel twin at another height, and is not taken for level: the up stays the sensor's.
+// (Without the rule the stairs' up is 3 deg off.)
+TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
+  auto up_error_deg = [](const SceneReport& r, double pitch_deg) {
+    const Eigen::Matrix3d R_WC =
+        sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
+    const Eigen::Vector3d truth = R_WC.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
+    return std::atan2(up.cross(truth).norm(), up.dot(truth)) / kDeg;
+  };
+  std::vector<Solid> flight{Floor(-1, 0.8)};
+  for (int i = 1; i <= 8; ++i) {
+    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
+    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
+  }
+  const double rise = 0.18;  // 1:10 over 1.8 m, the floor before it out of view
+  const std::vector<Solid> ramp{Floor(-1, 1.0),
+                                {{1.0, -0.9, -1}, {2.8, 0.9, 0.0}, rise / 1.8},
+                                {{2.8, -0.9, -1}, {10, 0.9, rise}}};
+  for (const double off : {-3.0, 3.0}) {
+    Pipeline p(1.65);
+    const SceneReport& r = p.Run(Render(flight, 1.65, 35), 35 + off, true, Upto::kClassify);
+    EXPECT_LT(up_error_deg(r, 35), 0.5) << off;
+    Pipeline q(1.65);
+    const SceneReport& s = q.Run(Render(ramp, 1.65, 35), 35 + off, true, Upto::kClassify);
+    EXPECT_NEAR(up_error_deg(s, 35), 3.0, 0.2) << off;
+  }
+}
+
 TEST(StageClassify, AFlatFloorIsOneFloorPlaneAtTheCameraHeight) {
   const auto f = Render({Floor()}, 1.3, 30);
   Pipeline p;

@@ -80,8 +80,8 @@ struct FrameState {
 ///
 /// Written by level, read by GravityHint: the attitude sensor's offset against the camera (a
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
-/// up onto the floor's normal, one per frame with a floor (a ring of at most
-/// CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
+/// up onto the floor's normal (or two parallel levels' one), one per frame with a floor (a ring of
+/// at most CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
 /// the estimate is the median of one such cluster, kept until another has been the largest
 /// for 30 s and holds twice its frames. The floor under the feet is level most of the time: a
 /// ramp walked for a while forms its own cluster (the ring may hold nothing else by its end),

@@ -68,13 +68,43 @@ double Median(std::vector<double>& v) {
 // taken for the floor. A ramp under the feet does: the estimate is the median of a cluster
 // of the kept frames' measures (within kAgreeRad of one another), the first one until
 // another has held twice as many for kSwitchS, applied from the first such frame when the
-// height is known, else from the kMinOffsetFrames-th.
+// height is known, else from the kMinOffsetFrames-th. With no such floor in view, two
+// parallel level planes a riser or more apart are the measure (LevelPair).
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 // A ramp runs 9.1 m at most between landings (ADA 405.6); a wheelchair takes it at 0.4 m/s
 // (the advisor's limit on a ramp) in 23 s.
 constexpr double kSwitchS = 30.0;
+
+// With no floor underfoot in view: two large planes facing up, parallel (within kAgreeRad)
+// and a riser or more apart in height, are level (stair treads, a landing and the floor
+// beyond, a floor and a table top): a ramp has no parallel twin at another height. Their
+// normal, weighted by pixels, is the up; false when there are none.
+bool LevelPair(const CameraParams& cam, const FrameState& s, Eigen::Vector3d& up) {
+  constexpr double kMinApartM = 0.08;  // the lowest riser a code allows, about
+  constexpr double kMinPixels = 1000;
+  const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
+  const double cos_agree = std::cos(kAgreeRad);
+  const size_t n = s.fits.size();
+  double best = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const PlaneFit& a = s.fits[i];
+    const double na = static_cast<double>(s.seg.regions[i].n);
+    if (na < kMinPixels || a.normal.dot(s.imu_up_C) < cos_max || a.d < 0.3) continue;
+    for (size_t j = i + 1; j < n; ++j) {
+      const PlaneFit& b = s.fits[j];
+      const double nb = static_cast<double>(s.seg.regions[j].n);
+      if (nb < kMinPixels || b.normal.dot(s.imu_up_C) < cos_max || b.d < 0.3) continue;
+      if (a.normal.dot(b.normal) < cos_agree || std::abs(a.d - b.d) < kMinApartM) continue;
+      if (std::min(na, nb) > best) {
+        best = std::min(na, nb);
+        up = (na * a.normal + nb * b.normal).normalized();
+      }
+    }
+  }
+  return best > 0;
+}
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
@@ -100,8 +130,13 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       fi = static_cast<int>(i);
     }
   }
-  if (fi < 0) return;
-  const Eigen::Vector3d w = Between(s.imu_up_C, s.fits[fi].normal);
+  Eigen::Vector3d up_seen = Eigen::Vector3d::UnitZ();
+  if (fi >= 0) {
+    up_seen = s.fits[fi].normal;
+  } else if (!LevelPair(cam, s, up_seen)) {
+    return;
+  }
+  const Eigen::Vector3d w = Between(s.imu_up_C, up_seen);
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;
