@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "stages.h"
@@ -77,33 +78,42 @@ constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 // (the advisor's limit on a ramp) in 23 s.
 constexpr double kSwitchS = 30.0;
 
+// A plane facing up within the allowed angle of the sensor's up (cos_max), 0.3 m or more
+// below the camera.
+bool FacesUp(const PlaneFit& f, const Eigen::Vector3d& up_C, double cos_max) {
+  return f.normal.dot(up_C) >= cos_max && f.d >= 0.3;
+}
+
 // With no floor underfoot in view: two large planes facing up, parallel (within kAgreeRad)
 // and a riser or more apart in height, are level (stair treads, a landing and the floor
 // beyond, a floor and a table top): a ramp has no parallel twin at another height. Their
-// normal, weighted by pixels, is the up; false when there are none.
-bool LevelPair(const CameraParams& cam, const FrameState& s, Eigen::Vector3d& up) {
+// normal, weighted by pixels, is the up; none when there is no such pair.
+std::optional<Eigen::Vector3d> LevelPair(const FrameState& s, double cos_max) {
   constexpr double kMinApartM = 0.08;  // the lowest riser a code allows, about
   constexpr double kMinPixels = 1000;
-  const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
   const double cos_agree = std::cos(kAgreeRad);
+  auto pixels = [&](size_t i) { return static_cast<double>(s.seg.regions[i].n); };
+  auto usable = [&](size_t i) {
+    return pixels(i) >= kMinPixels && FacesUp(s.fits[i], s.imu_up_C, cos_max);
+  };
   const size_t n = s.fits.size();
   double best = 0;
+  std::optional<Eigen::Vector3d> up;
   for (size_t i = 0; i < n; ++i) {
+    if (!usable(i)) continue;
     const PlaneFit& a = s.fits[i];
-    const double na = static_cast<double>(s.seg.regions[i].n);
-    if (na < kMinPixels || a.normal.dot(s.imu_up_C) < cos_max || a.d < 0.3) continue;
     for (size_t j = i + 1; j < n; ++j) {
       const PlaneFit& b = s.fits[j];
-      const double nb = static_cast<double>(s.seg.regions[j].n);
-      if (nb < kMinPixels || b.normal.dot(s.imu_up_C) < cos_max || b.d < 0.3) continue;
-      if (a.normal.dot(b.normal) < cos_agree || std::abs(a.d - b.d) < kMinApartM) continue;
+      if (!usable(j) || a.normal.dot(b.normal) < cos_agree || std::abs(a.d - b.d) < kMinApartM)
+        continue;
+      const double na = pixels(i), nb = pixels(j);
       if (std::min(na, nb) > best) {
         best = std::min(na, nb);
         up = (na * a.normal + nb * b.normal).normalized();
       }
     }
   }
-  return best > 0;
+  return up;
 }
 
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
@@ -123,20 +133,17 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   int fi = -1;
   for (size_t i = 0; i < nreg; ++i) {
     const PlaneFit& f = s.fits[i];
-    if (low[i] < min_low || f.normal.dot(s.imu_up_C) < cos_max || f.d < 0.3) continue;
+    if (low[i] < min_low || !FacesUp(f, s.imu_up_C, cos_max)) continue;
     if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > kHeightTol) continue;
     if (low[i] > best) {
       best = low[i];
       fi = static_cast<int>(i);
     }
   }
-  Eigen::Vector3d up_seen = Eigen::Vector3d::UnitZ();
-  if (fi >= 0) {
-    up_seen = s.fits[fi].normal;
-  } else if (!LevelPair(cam, s, up_seen)) {
-    return;
-  }
-  const Eigen::Vector3d w = Between(s.imu_up_C, up_seen);
+  const std::optional<Eigen::Vector3d> up_seen =
+      fi >= 0 ? std::optional<Eigen::Vector3d>(s.fits[fi].normal) : LevelPair(s, cos_max);
+  if (!up_seen) return;
+  const Eigen::Vector3d w = Between(s.imu_up_C, *up_seen);
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;

@@ -89,6 +89,11 @@ void Histogram(const StairParams& p, double range_m, const FrameState& s, StairS
   }
 }
 
+// The mean height step between the first n levels (n >= 2).
+double MeanSpacing(const std::vector<double>& levels, size_t n) {
+  return std::abs(levels[n - 1] - levels[0]) / static_cast<double>(n - 1);
+}
+
 // Walks the levels from the floor in riser-sized steps, up (sign +1) or down (-1);
 // `skipped` counts the hidden first levels.
 std::vector<double> Chain(const StairParams& p, bool floor_assumed,
@@ -138,8 +143,7 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
   // A level a riser below the first one, short of a riser itself, is the floor, seen off
   // the height assumed: nothing is hidden.
   if (floor_assumed && sign > 0 && levels.size() >= 2) {
-    const double spacing =
-        std::abs(levels.back() - levels.front()) / static_cast<double>(levels.size() - 1);
+    const double spacing = MeanSpacing(levels, levels.size());
     skipped = std::clamp(static_cast<int>(std::lround(std::abs(levels.front()) / spacing)) - 1, 0,
                          kMaxHidden);
     for (double pk : peaks) {
@@ -231,8 +235,7 @@ void Support(const StairParams& p, double range_m, const FrameState& s, double r
     }
     // On a flight just seen going up, with the floor out of view, levels spaced by its riser
     // are more of it: the riser between them is too near or too small to fit.
-    const double spacing =
-        std::abs(st.lv[st.supported - 1] - st.lv[0]) / static_cast<double>(st.supported - 1);
+    const double spacing = MeanSpacing(st.lv, st.supported);
     riser = riser ||
             (r.floor_assumed && recent_riser_m > 0 && std::abs(spacing - recent_riser_m) < 0.03);
     if (!riser) st.supported = 0;
