@@ -311,10 +311,22 @@ void AddLevel(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
 
 namespace {
 
-// Precision of the reports within 3 m; `verbose` names the ones matching no truth.
-void Precision(const FrameTruth& f, const std::vector<stack::ObstacleReport>& reports,
-               const std::vector<bool>& hit, Counter& counter, const char* what,
-               std::ostream* verbose) {
+// The truth label id at a point in G's image (-1 when out of view).
+int TruthAt(const FrameTruth& f, const stack::SceneReport& r, const Eigen::Vector3d& p_G) {
+  const sensors::Intrinsics& k = f.frame->intrinsics;
+  const Eigen::Vector3d p_C = r.R_GC.transpose() * p_G;  // G shares C's origin
+  if (p_C.z() <= 0) return -1;
+  const int u = static_cast<int>(k.fx * p_C.x() / p_C.z() + k.cx),
+            v = static_cast<int>(k.fy * p_C.y() / p_C.z() + k.cy);
+  if (u < 0 || v < 0 || u >= k.width || v >= k.height) return -1;
+  return f.labels->rgb[3 * (static_cast<size_t>(v) * k.width + u)];
+}
+
+// Precision of the reports within 3 m; `verbose` names the ones matching no truth, with the
+// truth label at their centre.
+void Precision(const FrameTruth& f, const stack::SceneReport& r,
+               const std::vector<stack::ObstacleReport>& reports, const std::vector<bool>& hit,
+               Counter& counter, const char* what, std::ostream* verbose) {
   for (size_t q = 0; q < reports.size(); ++q) {
     const stack::ObstacleReport& o = reports[q];
     if (o.distance_m > 3.0) continue;
@@ -323,7 +335,7 @@ void Precision(const FrameTruth& f, const std::vector<stack::ObstacleReport>& re
     if (verbose && !hit[q]) {
       *verbose << f.name << " " << f.stamp << " unmatched " << what << " at "
                << o.center_G.transpose() << " h " << o.height_m << " w " << o.width_m << " pts "
-               << o.points << "\n";
+               << o.points << " on truth " << TruthAt(f, r, o.center_G) << "\n";
     }
   }
 }
@@ -392,8 +404,8 @@ void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                << c_G.transpose() << ": obstacle " << as_obstacle << " bump " << as_bump << "\n";
     }
   }
-  Precision(f, r.obstacles, matched, T.obstacles_precision, "obstacle", verbose);
-  Precision(f, r.bumps, bump_matched, T.bumps_precision, "bump", verbose);
+  Precision(f, r, r.obstacles, matched, T.obstacles_precision, "obstacle", verbose);
+  Precision(f, r, r.bumps, bump_matched, T.bumps_precision, "bump", verbose);
 }
 
 void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
