@@ -665,6 +665,55 @@ TEST(StageObstacles, ADoorwaysJambsAreTheWallsAndABoxAgainstAWallIsAnObstacle) {
   }
 }
 
+// Things flush on a side wall, less than 10 cm deep (a skirting, a pipe, the strip of the
+// wall its plane left out), are the wall's; a box 30 cm deep against the same wall is an
+// obstacle.
+TEST(StageObstacles, AThinThingFlushOnAWallIsTheWallsAndADeeperOneIsAnObstacle) {
+  const Solid wall = {{-1, -1.0, 0}, {8, -0.8, 2.5}};
+  for (const double depth : {0.08, 0.3}) {
+    const std::vector<Solid> scene = {Floor(), wall, {{2.0, -0.8, 0}, {2.3, -0.8 + depth, 0.4}}};
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(Render(scene, 1.3, 30), 30, true, Upto::kObstacles);
+    int on_wall = 0;
+    for (const auto& o : r.obstacles)
+      on_wall += o.max_G.x() > 1.9 && o.min_G.x() < 2.6 && o.center_G.y() < -0.4;
+    EXPECT_EQ(on_wall, depth < 0.1 ? 0 : 1) << depth << " m deep";
+  }
+}
+
+// A Kinect v1 leaves its eight rightmost columns without depth. A side wall's piece beside
+// the way, seen up to that band (a junction's corner, 0.6 m of wall in view), reaches the
+// view's side: it is a wall, not an object beside the way.
+TEST(StageClassify, ASideWallReachingTheSensorsDeadBandIsAWall) {
+  const std::vector<Solid> scene = {Floor(), {{-1, -0.9, 0}, {1.2, -0.7, 2.5}}};
+  for (const bool band : {false, true}) {
+    auto f = Render(scene, 1.3, 45);
+    if (band) {
+      for (int v = 0; v < f.depth.height; ++v)
+        for (int u = f.depth.width - 8; u < f.depth.width; ++u) f.depth.at(u, v) = 0;
+    }
+    Pipeline p(1.3);
+    const SceneReport& r = p.Run(f, 45, true, Upto::kObstacles);
+    EXPECT_GE(PlanesOf(r, Label::kWall), 1) << (band ? "with" : "without") << " the band";
+    EXPECT_TRUE(r.obstacles.empty()) << (band ? "with" : "without") << " the band";
+  }
+}
+
+// Facing the end of a corridor 1.3 m ahead, the camera level at 1.78 m: the floor is out
+// of view, and the side walls rise from below the view's bottom. They are walls, not two
+// obstacles as tall as the view.
+TEST(StageClassify, SideWallsRisingFromBelowTheViewAreWalls) {
+  const std::vector<Solid> scene = {Floor(-1, 12),
+                                    {{-1, 0.6, 0}, {1.35, 0.8, 2.6}},
+                                    {{-1, -0.8, 0}, {1.35, -0.6, 2.6}},
+                                    {{1.35, -0.8, 0}, {1.5, 0.8, 2.6}}};
+  Pipeline p(1.78);
+  const SceneReport& r = p.Run(Render(scene, 1.78, 3), 3, true, Upto::kObstacles);
+  ASSERT_TRUE(r.floor_assumed);
+  EXPECT_EQ(PlanesOf(r, Label::kWall), 3);
+  EXPECT_TRUE(r.obstacles.empty());
+}
+
 TEST(StageObstacles, TheRoomSeenBesideAnObstacleEndsAtTheViewsEdge) {
   // A box left of the way, 2 m ahead: the view reaches farther beyond it on the right.
   const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);

@@ -32,6 +32,16 @@ void PlaneStatistics(FrameState& s) {
   s.at_edge.assign(R, 0);
   s.at_top.assign(R, 0);
   s.at_bottom.assign(R, 0);
+  // The image's sides are its outermost columns with depth in a twentieth of the rows or
+  // more: a sensor leaves a band at its border without depth (a Kinect v1 eight columns on
+  // its right).
+  const size_t rows = N / std::max(1, width);
+  std::vector<int>& valid = s.column_valid;
+  valid.assign(static_cast<size_t>(width), 0);
+  for (size_t i = 0; i < N; ++i) valid[i % width] += std::isfinite(s.pts_G[i].z());
+  size_t u_lo = 0, u_hi = static_cast<size_t>(width) - 1;
+  while (u_lo < u_hi && valid[u_lo] * 20 < static_cast<int>(rows)) ++u_lo;
+  while (u_hi > u_lo && valid[u_hi] * 20 < static_cast<int>(rows)) --u_hi;
   for (size_t i = 0; i < N; ++i) {
     const int reg = s.seg.pixel_region[i];
     if (reg < 0) continue;
@@ -43,7 +53,7 @@ void PlaneStatistics(FrameState& s) {
     const size_t u = i % width;
     const bool top = i < 3 * static_cast<size_t>(width);
     if (top) s.at_top[reg] = 1;
-    if (top || u < 3 || u + 3 >= static_cast<size_t>(width)) s.at_edge[reg] = 1;
+    if (top || u < u_lo + 3 || u + 3 > u_hi) s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
   }
 }
@@ -93,7 +103,9 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
     // unless it runs along the way, rising from the floor out of the view's top or side: the
     // part of a side wall in sight. (Objects in the way face the camera.)
     const double span = ext_xy.norm();
-    const bool side_wall = s.at_edge[i] && r.floor_found && pl.min_G.z() - s.floor_z < 0.3 &&
+    // (Rising from the floor, or from below the view's bottom where the floor is out of view.)
+    const bool from_floor = pl.min_G.z() - s.floor_z < 0.3 || s.at_bottom[i];
+    const bool side_wall = s.at_edge[i] && r.floor_found && from_floor &&
                            std::abs(pl.normal_G.y()) > 2 * std::abs(pl.normal_G.x());
     return span >= p.min_wall_span_m || side_wall ? Label::kWall : Label::kOther;  // risers later
   }

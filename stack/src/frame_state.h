@@ -52,6 +52,7 @@ struct FrameState {
   // classify: per region, within the noise of a plane; reaches the image's top or side; its
   // top; its bottom (the part nearer the camera is out of view; ramps reads it too).
   std::vector<char> planar, at_edge, at_top, at_bottom;
+  std::vector<int> column_valid;   // per image column, its pixels with depth
   std::vector<char> wall_end_ref;  // classify (WallEnds): per plane, a wall whose end it seeks
   // stairs -> levels, labels: per plane, the class the stair gives it (kStairTread,
   // kStairRiser) or kUnknown where it gives none; per pixel, the stair's label by height

@@ -14,6 +14,11 @@ namespace wayfind::stack::internal {
 
 namespace {
 
+constexpr double kFlushM = 0.1;      // how far in front of a wall a thing is flush on it
+constexpr double kWallReachM = 0.5;  // how far beyond a wall's seen extent it goes on
+constexpr int kMinWallPixels = 300;
+constexpr size_t kMaxWalls = 16;
+
 // The voxel grid over the ground ahead: x in [0, range), y in [-2.5, 2.5), z from the floor
 // up 2 m.
 struct VoxelGrid {
@@ -193,10 +198,27 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   std::vector<int> pixels(clusters.size(), 0);
   // And the sums of its points, for the plane they fit.
   std::vector<Sums> sums(clusters.size());
+  // And how many of its points lie flush on each wall: in front of its plane by kFlushM at
+  // most, or behind it within the noise.
+  walls_.clear();
+  for (size_t k = 0; k < r.planes.size() && walls_.size() < kMaxWalls; ++k) {
+    const Plane& pl = r.planes[k];
+    if (pl.cls == Label::kWall && pl.pixels >= kMinWallPixels && std::abs(pl.normal_G.z()) < 0.3)
+      walls_.push_back(static_cast<int>(k));
+  }
+  const size_t nw = walls_.size();
+  flush_.assign(clusters.size() * nw, 0);
   for (const auto& [i, v] : candidates_) {
     if (voxel_label_[v] < 0) continue;
     const int c = voxel_label_[v];
-    sums[c].Add(s.pts_G[i].cast<double>());
+    const Eigen::Vector3d q = s.pts_G[i].cast<double>();
+    for (size_t w = 0; w < nw; ++w) {
+      const Plane& pl = r.planes[static_cast<size_t>(walls_[w])];
+      // Signed distance, positive on the camera's side (G shares C's origin).
+      const double d = (pl.d >= 0 ? 1.0 : -1.0) * (pl.normal_G.dot(q) + pl.d);
+      flush_[c * nw + w] += d <= kFlushM && d >= -std::max(0.03, 3 * SensorSigma(q.norm()));
+    }
+    sums[c].Add(q);
     lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
     hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
     const int u = static_cast<int>(i % W);
@@ -220,7 +242,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       stair_hi = stair_hi.cwiseMax(pl.max_G);
     }
   }
-  std::vector<int> kind(clusters.size(), 0);  // 0 dropped, 1 bump, 2 obstacle
+  std::vector<int> kind(clusters.size(), 0);  // 0 dropped, 1 bump, 2 obstacle, 3 wall
   for (size_t c = 0; c < clusters.size(); ++c) {
     if (cluster_voxels[c] < p.min_cluster_voxels) continue;
     const Eigen::Vector3d mid = (lo[c] + hi[c]) / 2;
@@ -231,6 +253,20 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     if (r.stairs.found && r.stairs.up && lo[c].x() > r.stairs.distance_m - 0.1 &&
         lo[c].y() > stair_lo.y() - 0.1 && hi[c].y() < stair_hi.y() + 0.1)
       continue;
+    // A thin thing flush on a wall, within the wall's reach, is the wall's: the strips its
+    // plane left out (noise at range, a corner's rounding), a skirting, a pipe. Nothing
+    // that deep stands in the way.
+    bool on_wall = false;
+    for (size_t w = 0; w < nw && !on_wall; ++w) {
+      const Plane& pl = r.planes[static_cast<size_t>(walls_[w])];
+      on_wall = flush_[c * nw + w] >= 0.95 * pixels[c] &&
+                (lo[c].head<2>().array() > pl.min_G.head<2>().array() - kWallReachM).all() &&
+                (hi[c].head<2>().array() < pl.max_G.head<2>().array() + kWallReachM).all();
+    }
+    if (on_wall) {
+      kind[c] = 3;
+      continue;
+    }
     ObstacleReport ob = clusters[c];
     ob.min_G = lo[c];
     ob.max_G = hi[c];
@@ -270,6 +306,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     const int k = kind[voxel_label_[v]];
     if (k == 1) r.labels[i] = static_cast<uint8_t>(Label::kBump);
     if (k == 2) r.labels[i] = static_cast<uint8_t>(Label::kObstacle);
+    if (k == 3) r.labels[i] = static_cast<uint8_t>(Label::kWall);
   }
   auto by_distance = [](const ObstacleReport& a, const ObstacleReport& b) {
     return a.distance_m < b.distance_m;

@@ -87,6 +87,8 @@ class ObstacleStage {
   // The candidate points, in order, and each one's voxel.
   std::vector<std::pair<uint32_t, long>> candidates_;
   NoiseByRange floor_noise_;  // the floor points' heights
+  std::vector<int> walls_;    // the walls a cluster may lie flush on (plane indices)
+  std::vector<int> flush_;    // per cluster and wall, its points flush on the wall
 };
 
 /// dropoffs.cc. Where the floor ends ahead and the ground beyond lies lower. Reads pts_G,
