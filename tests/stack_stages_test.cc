@@ -286,6 +286,34 @@ TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
   }
 }
 
+// A low camera (0.85 m, pitched 4 deg) at the top of a flight going down: the floor
+// underfoot and the treads are out of view; the landing 0.5 m below, from 2.2 m on, is the
+// only surface facing up. The ceiling, 2.4 m up, is parallel to it: level, so the pair sets
+// the up though the attitude sensor reads 3 deg off. A ceiling sloping 1:10 is not level:
+// the up stays the sensor's. (Without the ceiling as a level, the up is 3 deg off.)
+TEST(StageLevel, ALandingBelowAndTheCeilingSetTheUpAndASlopedCeilingDoesNot) {
+  auto up_error_deg = [](const SceneReport& r, double pitch_deg) {
+    const Eigen::Matrix3d R_WC =
+        sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
+    const Eigen::Vector3d truth = R_WC.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
+    return std::atan2(up.cross(truth).norm(), up.dot(truth)) / kDeg;
+  };
+  const Solid upper = Floor(-1, 1.0), landing = Floor(2.2, 12, -0.5);
+  const Solid ceiling = {{-1, -3, 2.4}, {12, 3, 3.0}};
+  const Solid sloped = {{-1, -3, 0}, {12, 3, 2.2}, 0.1};  // its face: 2.2 m up at x = -1
+  for (const double off : {-3.0, 3.0}) {
+    Pipeline p(0.85);
+    const SceneReport& r =
+        p.Run(Render({upper, landing, ceiling}, 0.85, 4), 4 + off, true, Upto::kClassify);
+    EXPECT_LT(up_error_deg(r, 4), 0.5) << off;
+    Pipeline q(0.85);
+    const SceneReport& s =
+        q.Run(Render({upper, landing, sloped}, 0.85, 4), 4 + off, true, Upto::kClassify);
+    EXPECT_NEAR(up_error_deg(s, 4), 3.0, 0.2) << off;
+  }
+}
+
 TEST(StageClassify, AFlatFloorIsOneFloorPlaneAtTheCameraHeight) {
   const auto f = Render({Floor()}, 1.3, 30);
   Pipeline p;

@@ -84,32 +84,40 @@ bool FacesUp(const PlaneFit& f, const Eigen::Vector3d& up_C, double cos_max) {
   return f.normal.dot(up_C) >= cos_max && f.d >= 0.3;
 }
 
-// With no floor underfoot in view: two large planes facing up, parallel (within kAgreeRad)
-// and a riser or more apart in height, are level (stair treads, a landing and the floor
-// beyond, a floor and a table top): a ramp has no parallel twin at another height. Their
-// normal, weighted by pixels, is the up; none when there is no such pair.
+// With no floor underfoot in view: two large level-looking planes, parallel (within
+// kAgreeRad) and a riser or more apart in height, are level: stair treads, a landing and
+// the floor beyond, a floor and a table top, a floor and the ceiling (facing down, above
+// the camera). A ramp has no parallel twin at another height. Their normal, facing up and
+// weighted by pixels, is the up; none when there is no such pair.
 std::optional<Eigen::Vector3d> LevelPair(const FrameState& s, double cos_max) {
   constexpr double kMinApartM = 0.08;  // the lowest riser a code allows, about
   constexpr double kMinPixels = 1000;
   const double cos_agree = std::cos(kAgreeRad);
   auto pixels = [&](size_t i) { return static_cast<double>(s.seg.regions[i].n); };
-  auto usable = [&](size_t i) {
-    return pixels(i) >= kMinPixels && FacesUp(s.fits[i], s.imu_up_C, cos_max);
+  // The plane's normal facing up, and its height in C along it; none for a plane that
+  // neither faces up below the camera nor down above it.
+  auto level = [&](size_t i) -> std::optional<std::pair<Eigen::Vector3d, double>> {
+    const PlaneFit& f = s.fits[i];
+    if (pixels(i) < kMinPixels) return std::nullopt;
+    if (FacesUp(f, s.imu_up_C, cos_max)) return std::make_pair(f.normal, -f.d);
+    if (-f.normal.dot(s.imu_up_C) >= cos_max && f.d >= 0.3)
+      return std::make_pair(Eigen::Vector3d(-f.normal), f.d);
+    return std::nullopt;
   };
   const size_t n = s.fits.size();
   double best = 0;
   std::optional<Eigen::Vector3d> up;
   for (size_t i = 0; i < n; ++i) {
-    if (!usable(i)) continue;
-    const PlaneFit& a = s.fits[i];
+    const auto a = level(i);
+    if (!a) continue;
     for (size_t j = i + 1; j < n; ++j) {
-      const PlaneFit& b = s.fits[j];
-      if (!usable(j) || a.normal.dot(b.normal) < cos_agree || std::abs(a.d - b.d) < kMinApartM)
+      const auto b = level(j);
+      if (!b || a->first.dot(b->first) < cos_agree || std::abs(a->second - b->second) < kMinApartM)
         continue;
       const double na = pixels(i), nb = pixels(j);
       if (std::min(na, nb) > best) {
         best = std::min(na, nb);
-        up = (na * a.normal + nb * b.normal).normalized();
+        up = (na * a->first + nb * b->first).normalized();
       }
     }
   }
