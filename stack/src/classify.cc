@@ -38,7 +38,10 @@ void PlaneStatistics(FrameState& s) {
   const size_t rows = N / std::max(1, width);
   std::vector<int>& valid = s.column_valid;
   valid.assign(static_cast<size_t>(width), 0);
-  for (size_t i = 0; i < N; ++i) valid[i % width] += std::isfinite(s.pts_G[i].z());
+  for (size_t v = 0, i = 0; v < rows; ++v) {
+    for (size_t u = 0; u < static_cast<size_t>(width); ++u, ++i)
+      valid[u] += s.pts_G[i].z() == s.pts_G[i].z();  // not NaN
+  }
   size_t u_lo = 0, u_hi = static_cast<size_t>(width) - 1;
   while (u_lo < u_hi && valid[u_lo] * 20 < static_cast<int>(rows)) ++u_lo;
   while (u_hi > u_lo && valid[u_hi] * 20 < static_cast<int>(rows)) --u_hi;
