@@ -159,6 +159,15 @@ struct Pipeline {
   }
 };
 
+// The angle (deg) between the report's up and the true up of a camera pitched pitch_deg.
+double UpErrorDeg(const SceneReport& r, double pitch_deg) {
+  const Eigen::Matrix3d R_WC =
+      sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
+  const Eigen::Vector3d truth = R_WC.transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
+  return std::atan2(up.cross(truth).norm(), up.dot(truth)) / kDeg;
+}
+
 int PlanesOf(const SceneReport& r, Label l) {
   int n = 0;
   for (const auto& p : r.planes) n += p.cls == l;
@@ -260,13 +269,6 @@ TEST(StageLevel, AMountingOffsetLearntOnTheFloorHoldsDownALongRamp) {
 // parallel twin at another height, and is not taken for level: the up stays the sensor's.
 // (Without the rule the stairs' up is 3 deg off.)
 TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
-  auto up_error_deg = [](const SceneReport& r, double pitch_deg) {
-    const Eigen::Matrix3d R_WC =
-        sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
-    const Eigen::Vector3d truth = R_WC.transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
-    return std::atan2(up.cross(truth).norm(), up.dot(truth)) / kDeg;
-  };
   std::vector<Solid> flight{Floor(-1, 0.8)};
   for (int i = 1; i <= 8; ++i) {
     const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
@@ -279,10 +281,10 @@ TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
   for (const double off : {-3.0, 3.0}) {
     Pipeline p(1.65);
     const SceneReport& r = p.Run(Render(flight, 1.65, 35), 35 + off, true, Upto::kClassify);
-    EXPECT_LT(up_error_deg(r, 35), 0.5) << off;
+    EXPECT_LT(UpErrorDeg(r, 35), 0.5) << off;
     Pipeline q(1.65);
     const SceneReport& s = q.Run(Render(ramp, 1.65, 35), 35 + off, true, Upto::kClassify);
-    EXPECT_NEAR(up_error_deg(s, 35), 3.0, 0.2) << off;
+    EXPECT_NEAR(UpErrorDeg(s, 35), 3.0, 0.2) << off;
   }
 }
 
@@ -292,13 +294,6 @@ TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
 // the up though the attitude sensor reads 3 deg off. A ceiling sloping 1:10 is not level:
 // the up stays the sensor's. (Without the ceiling as a level, the up is 3 deg off.)
 TEST(StageLevel, ALandingBelowAndTheCeilingSetTheUpAndASlopedCeilingDoesNot) {
-  auto up_error_deg = [](const SceneReport& r, double pitch_deg) {
-    const Eigen::Matrix3d R_WC =
-        sensors::RotationFromRpy(0, pitch_deg * kDeg, 0) * sensors::OpticalFromBody();
-    const Eigen::Vector3d truth = R_WC.transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d up = r.R_GC.transpose() * Eigen::Vector3d::UnitZ();
-    return std::atan2(up.cross(truth).norm(), up.dot(truth)) / kDeg;
-  };
   const Solid upper = Floor(-1, 1.0), landing = Floor(2.2, 12, -0.5);
   const Solid ceiling = {{-1, -3, 2.4}, {12, 3, 3.0}};
   const Solid sloped = {{-1, -3, 0}, {12, 3, 2.2}, 0.1};  // its face: 2.2 m up at x = -1
@@ -306,11 +301,11 @@ TEST(StageLevel, ALandingBelowAndTheCeilingSetTheUpAndASlopedCeilingDoesNot) {
     Pipeline p(0.85);
     const SceneReport& r =
         p.Run(Render({upper, landing, ceiling}, 0.85, 4), 4 + off, true, Upto::kClassify);
-    EXPECT_LT(up_error_deg(r, 4), 0.5) << off;
+    EXPECT_LT(UpErrorDeg(r, 4), 0.5) << off;
     Pipeline q(0.85);
     const SceneReport& s =
         q.Run(Render({upper, landing, sloped}, 0.85, 4), 4 + off, true, Upto::kClassify);
-    EXPECT_NEAR(up_error_deg(s, 4), 3.0, 0.2) << off;
+    EXPECT_NEAR(UpErrorDeg(s, 4), 3.0, 0.2) << off;
   }
 }
 
