@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 namespace wayfind::apps::eval {
@@ -311,6 +312,15 @@ void AddLevel(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
 
 namespace {
 
+// The pixel (pinhole, no distortion) of a point in C, when it lies in front of the camera
+// and inside the image.
+std::optional<Eigen::Vector2d> PixelOf(const sensors::Intrinsics& k, const Eigen::Vector3d& p_C) {
+  if (p_C.z() <= 0) return std::nullopt;
+  const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+  if (u < 0 || v < 0 || u >= k.width || v >= k.height) return std::nullopt;
+  return Eigen::Vector2d(u, v);
+}
+
 // The truth label id at a point in G's image (-1 when out of view).
 int TruthAt(const FrameTruth& f, const stack::SceneReport& r, const Eigen::Vector3d& p_G) {
   const sensors::Intrinsics& k = f.frame->intrinsics;
@@ -370,8 +380,6 @@ void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
           b.max_G.y() > foot_lo.y() - 0.3 && b.min_G.y() < foot_hi.y() + 0.3)
         bump_matched[q] = true;
     }
-    const Eigen::Vector3d c_C = f.X_WC.inverse() * ot.center_W;
-    const double u = k.fx * c_C.x() / c_C.z() + k.cx, v = k.fy * c_C.y() / c_C.z() + k.cy;
     auto hits = [&](const stack::ObstacleReport& o) {
       return c_G.x() > o.min_G.x() - 0.3 && c_G.x() < o.max_G.x() + 0.3 &&
              c_G.y() > o.min_G.y() - 0.3 && c_G.y() < o.max_G.y() + 0.3;
@@ -380,8 +388,7 @@ void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
     for (size_t q = 0; q < r.obstacles.size(); ++q) {
       if (hits(r.obstacles[q])) matched[q] = true;
     }
-    if (near > 3.0 || near < 0.3 || c_C.z() <= 0 || u < 0 || v < 0 || u >= k.width || v >= k.height)
-      continue;
+    if (near > 3.0 || near < 0.3 || !PixelOf(k, f.X_WC.inverse() * ot.center_W)) continue;
     bool as_obstacle = false;
     for (size_t q = 0; q < r.obstacles.size(); ++q) {
       if (!hits(r.obstacles[q])) continue;
@@ -435,9 +442,7 @@ void AddDropoffs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
     const Eigen::Vector3d e_W = (dt.edge_a_W + dt.edge_b_W) / 2;
     const Eigen::Vector3d e = f.ToG(e_W);
     // Only while the edge is in the image (a down-looking camera sees 2 m or less).
-    const Eigen::Vector3d e_C = f.X_WC.inverse() * e_W;
-    const double eu = k.fx * e_C.x() / e_C.z() + k.cx, ev = k.fy * e_C.y() / e_C.z() + k.cy;
-    const bool in_view = e_C.z() > 0 && eu >= 0 && ev >= 0 && eu < k.width && ev < k.height;
+    const bool in_view = PixelOf(k, f.X_WC.inverse() * e_W).has_value();
     if (!(in_view && e.x() > 0.3 && e.x() < 3.0 && std::abs(e.y()) < 1.0)) continue;
     T.dropoffs_detect.total++;
     T.dropoffs_detect.hit += r.dropoff.found;

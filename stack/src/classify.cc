@@ -233,10 +233,9 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
       if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
           ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
         continue;
-      // Signed distance from the wall's plane, positive on the camera's side (G shares C's
-      // origin, where n . p + d is d): the patch's two ends.
-      const double side = w.d >= 0 ? 1.0 : -1.0;
-      auto dist = [&](const Eigen::Vector3d& q) { return side * (w.normal_G.dot(q) + w.d); };
+      // Signed distance from the wall's plane, positive on the camera's side: the patch's
+      // two ends.
+      auto dist = [&](const Eigen::Vector3d& q) { return CameraSideDistance(w, q); };
       const Eigen::Vector3d a(pl.min_G.x(), pl.min_G.y(), pl.centroid_G.z()),
           b(pl.max_G.x(), pl.max_G.y(), pl.centroid_G.z()),
           c(pl.min_G.x(), pl.max_G.y(), pl.centroid_G.z()),

@@ -100,7 +100,7 @@ std::optional<Eigen::Vector3d> LevelPair(const FrameState& s, double cos_max) {
     const PlaneFit& f = s.fits[i];
     if (pixels(i) < kMinPixels) return std::nullopt;
     if (FacesUp(f, s.imu_up_C, cos_max)) return std::make_pair(f.normal, -f.d);
-    if (-f.normal.dot(s.imu_up_C) >= cos_max && f.d >= 0.3)
+    if (FacesUp(f, -s.imu_up_C, cos_max))  // facing down, 0.3 m or more above: a ceiling
       return std::make_pair(Eigen::Vector3d(-f.normal), f.d);
     return std::nullopt;
   };

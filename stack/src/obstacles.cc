@@ -213,14 +213,12 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     const int c = voxel_label_[v];
     const Eigen::Vector3d q = s.pts_G[i].cast<double>();
     for (size_t w = 0; w < nw; ++w) {
-      const Plane& pl = r.planes[static_cast<size_t>(walls_[w])];
-      // Signed distance, positive on the camera's side (G shares C's origin).
-      const double d = (pl.d >= 0 ? 1.0 : -1.0) * (pl.normal_G.dot(q) + pl.d);
+      const double d = CameraSideDistance(r.planes[static_cast<size_t>(walls_[w])], q);
       flush_[c * nw + w] += d <= kFlushM && d >= -std::max(0.03, 3 * SensorSigma(q.norm()));
     }
     sums[c].Add(q);
-    lo[c] = lo[c].cwiseMin(s.pts_G[i].cast<double>());
-    hi[c] = hi[c].cwiseMax(s.pts_G[i].cast<double>());
+    lo[c] = lo[c].cwiseMin(q);
+    hi[c] = hi[c].cwiseMax(q);
     const int u = static_cast<int>(i % W);
     col_lo[c] = std::min(col_lo[c], u);
     col_hi[c] = std::max(col_hi[c], u);

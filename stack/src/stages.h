@@ -13,6 +13,12 @@
 
 namespace wayfind::stack::internal {
 
+/// A point's signed distance (m) from a plane in G, positive on the camera's side (G shares
+/// C's origin, where n . p + d is d).
+inline double CameraSideDistance(const Plane& pl, const Eigen::Vector3d& p_G) {
+  return (pl.d >= 0 ? 1.0 : -1.0) * (pl.normal_G.dot(p_G) + pl.d);
+}
+
 /// level.cc. Rotation G <- C from an attitude sample: R_GC = Ry(pitch) Rx(roll) R_KC (the
 /// guide paper's Formula 1 with the yaw left out, since G keeps the camera's heading).
 Eigen::Matrix3d LevelFromImu(const sensors::ImuSample& s);
