@@ -662,6 +662,36 @@ TEST(Guide, ADangerCutsNewsShortAndStaleNewsIsDropped) {
   EXPECT_EQ(later, 0u);
 }
 
+// In a corridor 2 m wide, a box 1.5 m ahead left of the way: "step right" is said. While it
+// is said, a person 2.1 m ahead on the right (another obstacle: "step left") crosses out of
+// the way. Once nothing has been in front for a few frames, "step left" is stale: it is
+// never said, and the way is.
+TEST(Guide, ASentenceAboutAnObstacleThatLeftTheWayIsNeverSaidLate) {
+  Guide g;
+  std::vector<Message> said;
+  auto update = [&](double t, const stack::SceneReport& r) {
+    for (const auto& m : g.Update(t, r).speech) said.push_back(m);
+  };
+  double t = 0;
+  for (; t < 0.3; t += 0.033) update(t, BoxBetweenWalls(0.1, 0.6, 1.0, -1.0));
+  for (; t < 1.0; t += 0.033) {
+    auto r = BoxBetweenWalls(-0.6, -0.1, 1.0, -1.0);
+    r.obstacles[0].distance_m = r.obstacles[0].min_G.x() = 2.1;
+    r.obstacles[0].max_G.x() = 2.4;
+    update(t, r);
+  }
+  for (; t < 4.0; t += 0.033) update(t, BoxBetweenWalls(-0.95, -0.75, 1.0, -1.0));
+  int obstacle = 0;
+  for (const auto& m : said) {
+    if (m.kind != MessageKind::kObstacle) continue;
+    ++obstacle;
+    EXPECT_EQ(m.action, Action::kStepRight) << m.text << " at " << m.t;
+  }
+  EXPECT_EQ(obstacle, 1);
+  ASSERT_FALSE(said.empty());
+  EXPECT_EQ(said.back().kind, MessageKind::kPath) << said.back().text;
+}
+
 TEST(Guide, CannotSeeStopsWhenTheSensorIsBack) {
   Guide g;
   stack::SceneReport bad;

@@ -363,6 +363,43 @@ TEST_F(StackOnScenes, BoxIsAnObstacleAtItsDistance) {
   EXPECT_GT(ob.bearing_rad, 0);
 }
 
+// A narrow box turned 20 deg in a corridor 1.5 m wide: its side, 0.4 m long, is seen with
+// the floor's pixels along its shadow, which lie on a line in the side's plane. The box is
+// an obstacle, and no wall stands inside the corridor to bound the room beside it.
+TEST_F(StackOnScenes, ATurnedBoxsSideWithItsShadowsEdgeIsNoWall) {
+  const std::string scene = R"(name: turned_box
+elements:
+  - type: corridor
+    position: [0, 0, 0]
+    length: 9
+    width: 1.485
+    height: 3.0
+    ceiling: true
+  - type: box
+    size: [0.225, 0.396, 1.099]
+    yaw_deg: 19.8
+    position: [5.75, -0.495, 0]
+)";
+  int walls_inside = 0, seen = 0;
+  for (int i = 0; i < 9; ++i) {
+    const double x = 2.6 + 0.1 * i;
+    const auto& r = See(scene, x, -0.25);
+    ASSERT_TRUE(r.valid) << r.status;
+    seen += !r.obstacles.empty();
+    for (const auto& p : r.planes) {
+      if (p.cls != stack::Label::kWall) continue;
+      const double y = p.centroid_G.y() - 0.25;  // in the corridor
+      if (std::abs(y) < 0.6) {
+        ++walls_inside;
+        ADD_FAILURE() << "a wall at y " << y << " from " << x << " m, x " << p.min_G.x() << ".."
+                      << p.max_G.x();
+      }
+    }
+  }
+  EXPECT_EQ(walls_inside, 0);
+  EXPECT_EQ(seen, 9);
+}
+
 TEST_F(StackOnScenes, ALowBoxIsAnObstacleNotRoughGround) {
   // The 10 cm box (front face at x 8.85, y 0.15 .. 0.45): the floor just behind its top edge
   // is seen beside the top in the smoothness windows, a step, not uneven ground.

@@ -737,6 +737,78 @@ TEST(StageClassify, SideWallsRisingFromBelowTheViewAreWalls) {
   EXPECT_TRUE(r.obstacles.empty());
 }
 
+// A table in a corridor 2.4 m wide, 1.35 m long along the way and right of its middle: its
+// two legs on a side, seen along it, lie in one vertical plane 1.35 m long, standing on the
+// floor with its top in view, 0.7 m high. That is the table's, not a wall beside it that
+// leaves no room to pass: the walls are the corridor's two, and the table is one obstacle
+// within its extent. Raised to 2.6 m, out of the view's top, the same face is a wall.
+TEST(StageClassify, AFaceStandingOnTheFloorWithItsTopInViewBelowAWallsHeightIsAnObjects) {
+  auto table = [](double x0, double x1, double y0, double y1, double h) {
+    std::vector<Solid> t = {Floor(),
+                            {{-1, 1.2, 0}, {8, 1.3, 2.6}},
+                            {{-1, -1.3, 0}, {8, -1.2, 2.6}},
+                            {{x0, y0, h - 0.04}, {x1, y1, h}}};
+    for (const double x : {x0, x1 - 0.05})
+      for (const double y : {y0, y1 - 0.05}) t.push_back({{x, y, 0}, {x + 0.05, y + 0.05, h}});
+    return t;
+  };
+  const auto f = Render(table(2.0, 3.35, -0.5, 0.12, 0.74), 1.65, 36);
+  Pipeline p(1.65);
+  const SceneReport& r = p.Run(f, 36, true, Upto::kObstacles);
+  int walls = 0;
+  for (const auto& pl : r.planes) {
+    if (pl.cls != Label::kWall) continue;
+    ++walls;
+    EXPECT_GT(std::abs(pl.centroid_G.y()), 1.1) << "a wall at y " << pl.centroid_G.y();
+  }
+  EXPECT_EQ(walls, 2);
+  ASSERT_FALSE(r.obstacles.empty());
+  const auto& ob = r.obstacles[0];
+  EXPECT_NEAR(ob.distance_m, 2.0, 0.1);
+  EXPECT_GT(ob.min_G.y(), -0.6);
+  EXPECT_LT(ob.max_G.y(), 0.2);
+  EXPECT_NEAR(ob.height_m, 0.74, 0.05);
+  // A plane 2.6 m high along the way, right of it, rising out of the view: a wall.
+  const auto g = Render({Floor(), {{2.0, -0.5, 0}, {3.35, -0.45, 2.6}}}, 1.65, 36);
+  Pipeline q(1.65);
+  const SceneReport& w = q.Run(g, 36, true, Upto::kObstacles);
+  EXPECT_GE(PlanesOf(w, Label::kWall), 1);
+  EXPECT_TRUE(w.obstacles.empty());
+}
+
+// A corridor's end 3 m ahead, between its side walls, in two pieces 3 cm apart in depth with
+// a band 10 cm high without depth between them at 0.8 m (as noise cuts a far wall): the
+// lower piece has its top in view, 0.8 m high, but the wall goes on above it. Both are
+// wall, and nothing is an obstacle.
+TEST(StageClassify, AWallsLowerPieceWithTheWallAboveItIsAWall) {
+  const double height = 1.3, pitch = 20;
+  auto f = Render({Floor(),
+                   {{-1, 0.9, 0}, {3.0, 1.0, 2.6}},
+                   {{-1, -1.0, 0}, {3.0, -0.9, 2.6}},
+                   {{2.97, -1.0, 0}, {3.1, 1.0, 0.8}},
+                   {{3.0, -1.0, 0.8}, {3.1, 1.0, 2.6}}},
+                  height, pitch);
+  const sensors::Intrinsics& k = f.intrinsics;
+  const Eigen::Matrix3d R_WC =
+      sensors::RotationFromRpy(0, pitch * kDeg, 0) * sensors::OpticalFromBody();
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      uint16_t& d = f.depth.at(u, v);
+      const Eigen::Vector3d p =
+          Eigen::Vector3d(0, 0, height) +
+          R_WC * (Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0) * d / 1000.0);
+      if (d > 0 && p.x() > 2.95 && p.z() > 0.8 && p.z() < 0.9) d = 0;
+    }
+  }
+  Pipeline p(height);
+  const SceneReport& r = p.Run(f, pitch, true, Upto::kObstacles);
+  int end_pieces = 0;
+  for (const auto& pl : r.planes)
+    end_pieces += pl.cls == Label::kWall && std::abs(pl.normal_G.x()) > 0.9;
+  EXPECT_EQ(end_pieces, 2);
+  EXPECT_TRUE(r.obstacles.empty());
+}
+
 TEST(StageObstacles, TheRoomSeenBesideAnObstacleEndsAtTheViewsEdge) {
   // A box left of the way, 2 m ahead: the view reaches farther beyond it on the right.
   const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);

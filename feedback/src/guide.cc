@@ -576,6 +576,10 @@ GuideOutput Guide::Update(double t, const stack::SceneReport& r) {
     obstacle_d_ = front->distance_m;
     obstacle_t_ = t;
   }
+  // Nothing in front for as long as it takes to confirm: a sentence about an obstacle in
+  // front still waiting for the voice (one that crossed the way) is stale.
+  if (!obstacle_front && path_streak_ >= p_.path_confirm_frames)
+    std::erase_if(pending_, [](const Pending& q) { return q.m.kind == MessageKind::kObstacle; });
   if (!danger && path_streak_ >= p_.path_confirm_frames) {
     if (obstacle_front) {
       Say(t, Priority::kWarning, MessageKind::kObstacle, SpokenInstruction(path.text),

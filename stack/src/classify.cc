@@ -32,6 +32,21 @@ void PlaneStatistics(FrameState& s) {
   s.at_edge.assign(R, 0);
   s.at_top.assign(R, 0);
   s.at_bottom.assign(R, 0);
+  // For PlaneSpans, a vertical region's points (along its plane, z): for regions of up to
+  // kSpanMaxPixels, the larger being walls by any measure.
+  constexpr double kSpanMaxPixels = 4000;
+  s.span_slot.assign(R, -1);
+  s.plane_span.assign(R, -1.0);
+  size_t slots = 0;
+  for (size_t i = 0; i < R; ++i) {
+    const Eigen::Vector3d& n = r.planes[i].normal_G;
+    if (std::abs(n.z()) > s.sin_vertical || s.seg.regions[i].n > kSpanMaxPixels ||
+        n.head<2>().norm() < 1e-9)
+      continue;
+    s.span_slot[i] = static_cast<int>(slots++);
+  }
+  if (s.span_values.size() < slots) s.span_values.resize(slots);
+  for (size_t k = 0; k < slots; ++k) s.span_values[k].clear();
   // The image's sides are its outermost columns with depth in a twentieth of the rows or
   // more: a sensor leaves a band at its border without depth (a Kinect v1 eight columns on
   // its right).
@@ -58,6 +73,30 @@ void PlaneStatistics(FrameState& s) {
     if (top) s.at_top[reg] = 1;
     if (top || u < u_lo + 3 || u + 3 > u_hi) s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
+    if (s.span_slot[reg] >= 0) {
+      const Eigen::Vector3d& n = pl.normal_G;
+      s.span_values[static_cast<size_t>(s.span_slot[reg])].emplace_back(
+          static_cast<float>(-n.y() * q.x() + n.x() * q.y()), static_cast<float>(q.z()));
+    }
+  }
+}
+
+// The widths of PlaneStatistics' vertical regions along their planes, from their points 10 cm
+// or more above the floor: the floor's pixels along an object's shadow lie on a line, which
+// any vertical plane through it fits (a box's side fit with them is as wide as a wall).
+void PlaneSpans(FrameState& s) {
+  const SceneReport& r = s.report;
+  const float above = std::isfinite(s.floor_z) ? static_cast<float>(s.floor_z + 0.1)
+                                               : -std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < r.planes.size(); ++i) {
+    if (s.span_slot[i] < 0) continue;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const auto& [a, z] : s.span_values[static_cast<size_t>(s.span_slot[i])]) {
+      if (z <= above) continue;
+      lo = std::min(lo, a);
+      hi = std::max(hi, a);
+    }
+    if (hi > lo) s.plane_span[i] = (hi - lo) / r.planes[i].normal_G.head<2>().norm();
   }
 }
 
@@ -105,7 +144,7 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
     // Walls are wide; a narrow vertical patch (a person, a post, a box face) is an object,
     // unless it runs along the way, rising from the floor out of the view's top or side: the
     // part of a side wall in sight. (Objects in the way face the camera.)
-    const double span = ext_xy.norm();
+    const double span = s.plane_span[i] >= 0 ? s.plane_span[i] : ext_xy.norm();
     // (Rising from the floor, or from below the view's bottom where the floor is out of view.)
     const bool from_floor = pl.min_G.z() - s.floor_z < 0.3 || s.at_bottom[i];
     const bool side_wall = s.at_edge[i] && r.floor_found && from_floor &&
@@ -273,6 +312,57 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   }
 }
 
+// A wall stands taller than a person. A vertical face standing on the floor whose top is in
+// view, clear of the view's edges, and lower than that is an object's (a table's legs seen
+// along it, a bench, a wide box), unless the wall goes on above it: its plane holds points
+// 0.2-0.4 m above its top (another piece, or points left unsegmented, as noise splits a far
+// wall), not just a table's top at its edge.
+// (A riser or a kerb is lower still: stairs later.)
+constexpr double kWallMinTopM = 1.5;     // a wall's top, when in view, is higher
+constexpr double kObjectFaceMinM = 0.3;  // an object's face is taller than a riser or a kerb
+constexpr double kAboveM = 0.2;          // above its top by more than a table's top or apron
+void LowFaces(FrameState& s) {
+  std::vector<Plane>& planes = s.report.planes;
+  if (!s.report.floor_found) return;
+  std::vector<int>& cand = s.low_face;
+  cand.clear();
+  for (size_t i = 0; i < planes.size(); ++i) {
+    const Plane& pl = planes[i];
+    if (pl.cls != Label::kWall || s.at_edge[i] || pl.min_G.z() - s.floor_z >= 0.3 ||
+        pl.max_G.z() - s.floor_z >= kWallMinTopM || pl.max_G.z() - pl.min_G.z() < kObjectFaceMinM)
+      continue;
+    cand.push_back(static_cast<int>(i));
+  }
+  if (cand.empty()) return;
+  // Every other row and column: its own points and points on its plane above it.
+  std::vector<int>&own = s.low_face_own, &above = s.low_face_above;
+  own.assign(cand.size(), 0);
+  above.assign(cand.size(), 0);
+  const size_t W = static_cast<size_t>(std::max(1, s.cloud.width)), N = s.pts_G.size();
+  for (size_t v = 0; v * W < N; v += 2) {
+    for (size_t i = v * W; i < v * W + W && i < N; i += 2) {
+      const Eigen::Vector3f& q = s.pts_G[i];
+      if (!std::isfinite(q.z())) continue;
+      for (size_t k = 0; k < cand.size(); ++k) {
+        if (s.seg.pixel_region[i] == cand[k]) {
+          ++own[k];
+          continue;
+        }
+        const Plane& pl = planes[static_cast<size_t>(cand[k])];
+        if (q.z() <= pl.max_G.z() + kAboveM || q.z() > pl.max_G.z() + 2 * kAboveM ||
+            q.x() < pl.min_G.x() - 0.1 || q.x() > pl.max_G.x() + 0.1 ||
+            q.y() < pl.min_G.y() - 0.1 || q.y() > pl.max_G.y() + 0.1)
+          continue;
+        const double tol = std::max(0.05, 3.0 * SensorSigma(static_cast<double>(q.norm())));
+        if (std::abs(pl.normal_G.dot(q.cast<double>()) + pl.d) < tol) ++above[k];
+      }
+    }
+  }
+  for (size_t k = 0; k < cand.size(); ++k) {
+    if (8 * above[k] < own[k]) planes[static_cast<size_t>(cand[k])].cls = Label::kOther;
+  }
+}
+
 }  // namespace
 
 bool CutAlongItsSlope(const FrameState& s, size_t i) {
@@ -282,10 +372,10 @@ bool CutAlongItsSlope(const FrameState& s, size_t i) {
 
 void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
   SceneReport& r = s.report;
-  PlaneStatistics(s);
-  const size_t R = r.planes.size();
   s.cos_level = std::cos(p.horizontal_deg * M_PI / 180);
   s.sin_vertical = std::sin(p.vertical_deg * M_PI / 180);
+  PlaneStatistics(s);
+  const size_t R = r.planes.size();
   // A region is a plane only if its points lie on it within the sensor's noise (a curved
   // surface such as a person grows into a region of many nearly-planar cells).
   s.planar.assign(R, 1);
@@ -295,6 +385,7 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
     if (r.planes[i].rms_m > allowed) s.planar[i] = 0;
   }
   FindFloor(cam, s);
+  PlaneSpans(s);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (size_t i = 0; i < R; ++i) {
     Plane& pl = r.planes[i];
@@ -302,6 +393,7 @@ void Classify(const ClassifyParams& p, const CameraParams& cam, FrameState& s) {
     pl.cls = ClassOf(p, s, i);
     if (pl.cls == Label::kRamp) pl.cls = RampHolds(p, s, i);
   }
+  LowFaces(s);
   WallEnds(p, s);
   if (!r.floor_found) r.status = "no floor found";
 }

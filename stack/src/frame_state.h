@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "stack_internal.h"
@@ -54,6 +55,12 @@ struct FrameState {
   std::vector<char> planar, at_edge, at_top, at_bottom;
   std::vector<int> column_valid;   // per image column, its pixels with depth
   std::vector<char> wall_end_ref;  // classify (WallEnds): per plane, a wall whose end it seeks
+  std::vector<int> low_face, low_face_own, low_face_above;  // classify (LowFaces)
+  // classify: per region, its slot in span_values (-1: none) and its width along its plane
+  // over its points 10 cm or more above the floor (-1: not measured).
+  std::vector<int> span_slot;
+  std::vector<std::vector<std::pair<float, float>>> span_values;  // along its plane, z
+  std::vector<double> plane_span;
   // stairs -> levels, labels: per plane, the class the stair gives it (kStairTread,
   // kStairRiser) or kUnknown where it gives none; per pixel, the stair's label by height
   // (tread, riser, or floor on a landing), 0 elsewhere.

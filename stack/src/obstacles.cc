@@ -188,6 +188,41 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   std::vector<ObstacleReport> clusters;
   std::vector<int> cluster_voxels;
   Cluster(g, occupied_, voxel_count_, voxel_label_, clusters, cluster_voxels);
+  // A fragment within a larger cluster's box, grown by a voxel and a half, is of that cluster: a
+  // face seen at a grazing angle leaves voxels too sparse to connect its pieces.
+  std::vector<int>& parent = cluster_parent_;
+  parent.resize(clusters.size());
+  bool merged = false;
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    parent[c] = static_cast<int>(c);
+    for (size_t b = 0; b < clusters.size(); ++b) {
+      if (cluster_voxels[b] <= cluster_voxels[c] ||
+          (parent[c] != static_cast<int>(c) &&
+           cluster_voxels[b] <= cluster_voxels[static_cast<size_t>(parent[c])]))
+        continue;
+      if ((clusters[c].min_G.array() >= clusters[b].min_G.array() - 1.5 * g.vs).all() &&
+          (clusters[c].max_G.array() <= clusters[b].max_G.array() + 1.5 * g.vs).all())
+        parent[c] = static_cast<int>(b);
+    }
+    merged = merged || parent[c] != static_cast<int>(c);
+  }
+  if (merged) {
+    // Each to its root: a larger cluster is never inside a smaller one, so chains end.
+    for (size_t c = 0; c < clusters.size(); ++c) {
+      size_t root = c;
+      while (parent[root] != static_cast<int>(root)) root = static_cast<size_t>(parent[root]);
+      parent[c] = static_cast<int>(root);
+    }
+    for (size_t c = 0; c < clusters.size(); ++c) {
+      const size_t root = static_cast<size_t>(parent[c]);
+      if (root == c) continue;
+      cluster_voxels[root] += cluster_voxels[c];
+      clusters[root].points += clusters[c].points;
+      cluster_voxels[c] = 0;
+    }
+    for (const long v : occupied_)
+      if (voxel_label_[v] >= 0) voxel_label_[v] = parent[static_cast<size_t>(voxel_label_[v])];
+  }
   // Boxes from the cluster's points (tighter than voxel bounds), then labels.
   std::vector<Eigen::Vector3d> lo(clusters.size(), Eigen::Vector3d::Constant(1e9)),
       hi(clusters.size(), Eigen::Vector3d::Constant(-1e9));
