@@ -263,6 +263,22 @@ TEST(StageLevel, AMountingOffsetLearntOnTheFloorHoldsDownALongRamp) {
   EXPECT_EQ(ramps, frames) << "the ramp underfoot, " << tilt << " deg down";
 }
 
+// The attitude sensor reads 10 deg off (a mounting of 4 deg and an accelerometer's offset
+// on two axes): the floor underfoot corrects it from the first frames, on either side.
+TEST(StageLevel, AnAttitudeSensorTenDegreesOffIsCorrectedByTheFloor) {
+  const auto floor = Render({Floor()}, 1.3, 35);
+  for (const double off : {-10.0, 10.0}) {
+    Pipeline p(1.3);
+    for (int i = 0; i < 5; ++i) {
+      sensors::RgbdFrame g = floor;
+      g.stamp_ns = static_cast<sensors::TimestampNs>(i) * 33'333'333;
+      const SceneReport& r = p.Run(g, 35 + off, true, Upto::kClassify);
+      EXPECT_LT(UpErrorDeg(r, 35), 0.5) << off << " deg off, frame " << i;
+      EXPECT_FALSE(r.ramp.found);
+    }
+  }
+}
+
 // The attitude sensor reads 3 deg off, and no floor underfoot is in view. Stair treads (8
 // steps up from 0.8 m, risers 0.18 m, treads 0.32 m) are parallel and a riser apart: level,
 // so they set the up from the first frame. A 1:10 ramp from 1.0 m up onto a landing has no

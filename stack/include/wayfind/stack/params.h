@@ -27,7 +27,9 @@ struct CameraParams {
   // The attitude sensor's up is corrected by the floor: a floor plane within this angle of
   // the sensor's up (and at the expected height when known) measures the sensor's offset;
   // the median over the last attitude_offset_frames such frames corrects it. 0: no correction.
-  double attitude_offset_max_deg = 8.0;
+  // (A few degrees of mounting and an accelerometer's 60 mg offset, 3.4 deg, on each of two
+  // axes add up to 9 deg and more.)
+  double attitude_offset_max_deg = 12.0;
   int attitude_offset_frames = 300;
   std::string Validate() const;
 };
