@@ -2,7 +2,8 @@
 // a plane within the sensor's noise, the floor one stands on, and a first class per plane:
 // floor, wall, ceiling, ramp, unknown (not planar) or other (stairs and levels decide later).
 // A ramp must be long and wide, rise as it is tilted, leave no gap along its slope, and meet
-// the floor at an edge, not cross its height midway.
+// the floor at an edge, not cross its height midway. A wall is wide over its points above
+// the floor, and stands taller than 1.5 m where its top is in view.
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,9 +1,9 @@
 // Stage: obstacles and bumps (the obstacle paper's chain). Points above the floor (beyond
 // its noise, the model's and as measured) that no classified surface explains go into a
-// voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters;
-// their points' boxes, clear of the floor's noise, are reported as bumps (lower than
-// bumps.max_m, and not sloped ground) or obstacles, except what lies on the stair's own
-// footprint.
+// voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters,
+// a fragment inside a larger one's box joining it; their points' boxes, clear of the
+// floor's noise, are reported as bumps (lower than bumps.max_m, and not sloped ground) or
+// obstacles, except what lies on the stair's own footprint or flush on a wall.
 #include <algorithm>
 #include <cmath>
 #include <deque>
