@@ -33,6 +33,9 @@ class StackOnScenes : public ::testing::Test {
       renderer_.Upload(scenes::LoadScene(scenes::ResolveScene(scene)));
     }
     sim::CameraConfig cfg;
+    cfg.model = camera_;
+    cfg.intrinsics = sim::IntrinsicsFor(camera_);
+    cfg.noise = sim::DefaultNoiseFor(camera_);
     sim::SimCamera cam(renderer_, cfg, 42);
     cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, 0), 0, frame_);
     sensors::ImuSample imu;
@@ -45,7 +48,8 @@ class StackOnScenes : public ::testing::Test {
     if (!same_stack || !stack_) stack_ = std::make_unique<stack::Stack>(p);
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
-  bool wall_products_ = false;  // the normal method's walls by normal products
+  bool wall_products_ = false;      // the normal method's walls by normal products
+  std::string camera_ = "kinect1";  // the simulated camera, as `--camera` names it
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
   std::unique_ptr<stack::Stack> stack_;
@@ -398,6 +402,89 @@ elements:
   }
   EXPECT_EQ(walls_inside, 0);
   EXPECT_EQ(seen, 9);
+}
+
+// A wall across a corridor 1.8 m wide with a doorway 0.9 m wide off its axis: its pieces
+// jut 0.67 m and 0.21 m from the side walls. Under a RealSense's noise, 1.6-2.2 m away,
+// each piece falls into fragments, none rising from the floor out of the view's top alone.
+// Judged as one face each, and as a pair in one plane across a door's opening, they are
+// wall: no obstacle on either piece, and none in the opening.
+TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
+  const std::string scene = R"(name: doorway
+elements:
+  - type: corridor
+    position: [0, 0, 0]
+    length: 2.3
+    width: 1.794
+    height: 2.409
+    ceiling: true
+  - type: doorway
+    position: [2.3, 0, 0]
+    span: 1.794
+    clear_width: 0.903
+    offset: 0.235
+    height: 2.409
+  - type: corridor
+    position: [2.3, 0, 0]
+    length: 3
+    width: 1.794
+    height: 2.409
+    ceiling: true
+)";
+  camera_ = "realsense";
+  const double open_lo = 0.235 - 0.45, open_hi = 0.235 + 0.45;
+  int on_wall = 0;
+  for (int i = 0; i < 7; ++i) {
+    const double x = 0.1 + 0.1 * i;
+    const auto& r = See(scene, x, 0);
+    ASSERT_TRUE(r.valid) << r.status;
+    for (const auto& o : r.obstacles) {
+      if (o.min_G.x() > 2.4 - x + 0.3) continue;  // beyond the doorway
+      ++on_wall;
+      ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " from " << x
+                    << " m (opening " << open_lo << ".." << open_hi << ")";
+    }
+  }
+  EXPECT_EQ(on_wall, 0);
+}
+
+// A post 6 cm square standing in that doorway's opening, in the wall's plane: it lies behind
+// the wall's surface, within its extent, as a jamb does, but faces the camera (no deeper than
+// it is wide). It is an obstacle from every place.
+TEST_F(StackOnScenes, APostInADoorwaysOpeningIsAnObstacle) {
+  const std::string scene = R"(name: doorway_post
+elements:
+  - type: corridor
+    position: [0, 0, 0]
+    length: 2.3
+    width: 1.794
+    height: 2.409
+    ceiling: true
+  - type: doorway
+    position: [2.3, 0, 0]
+    span: 1.794
+    clear_width: 0.903
+    offset: 0.235
+    height: 2.409
+  - type: corridor
+    position: [2.3, 0, 0]
+    length: 3
+    width: 1.794
+    height: 2.409
+    ceiling: true
+  - type: box
+    size: [0.06, 0.06, 1.5]
+    position: [2.35, 0.23, 0]
+)";
+  camera_ = "realsense";
+  for (int i = 0; i < 7; ++i) {
+    const double x = 0.1 + 0.1 * i;
+    const auto& r = See(scene, x, 0);
+    ASSERT_TRUE(r.valid) << r.status;
+    bool post = false;
+    for (const auto& o : r.obstacles) post |= o.min_G.y() < 0.28 && o.max_G.y() > 0.18;
+    EXPECT_TRUE(post) << "from " << x << " m";
+  }
 }
 
 TEST_F(StackOnScenes, ALowBoxIsAnObstacleNotRoughGround) {

@@ -245,6 +245,19 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
 constexpr double kWallEndMaxM = 0.4;     // the patch's width: a wall's thickness and more
 constexpr double kWallThicknessM = 0.5;  // how far behind the wall's surface it may reach
 constexpr double kCornerPieceM = 0.6;    // how far a doorway's wall piece juts from a wall
+constexpr double kPieceDeg = 12.0;       // a noisy face's pieces' normals agree within this
+constexpr double kDoorMinM = 0.6;        // a doorway's opening: a narrow door's, at least
+constexpr double kDoorMaxM = 1.6;        // and a double door's at most
+// Two vertical planes facing alike are one when their centroids lie within tol of each other
+// along their mean normal, level (a wall stands upright: a small piece's normal, tilted by
+// noise, would carry the other's centroid off over the distance between them).
+bool Coplanar(const Plane& a, const Plane& b, double tol) {
+  const Eigen::Vector2d na = a.normal_G.head<2>(), nb = b.normal_G.head<2>();
+  const Eigen::Vector2d n = na + (na.dot(nb) < 0 ? -1.0 : 1.0) * nb;
+  if (n.norm() < 1e-9) return false;
+  return std::abs(n.normalized().dot((a.centroid_G - b.centroid_G).head<2>())) < tol;
+}
+
 void WallEnds(const ClassifyParams& p, FrameState& s) {
   std::vector<Plane>& planes = s.report.planes;
   // The walls: wide (not the part of a side wall in sight, which an object's side can be),
@@ -257,18 +270,76 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     wall[k] = w.cls == Label::kWall && (w.max_G - w.min_G).head<2>().norm() >= p.min_wall_span_m &&
               (s.at_top[k] || w.max_G.z() - s.floor_z > 1.8);
   }
-  for (size_t i = 0; i < planes.size(); ++i) {
-    Plane& pl = planes[i];
-    if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
+  // Far off, noise cuts a face into pieces, each too small to be a plane one can judge: the
+  // vertical pieces of one plane (within kPieceDeg, each centroid on the other's plane within
+  // the sensor's noise, boxes touching) are judged as one face, their boxes joined.
+  const size_t P = planes.size();
+  auto candidate = [&](size_t i) {
+    return planes[i].cls == Label::kOther && s.planar[i] &&
+           std::abs(planes[i].normal_G.z()) <= s.sin_vertical;
+  };
+  std::vector<int>& face = s.face_of;
+  face.assign(P, -1);
+  for (size_t i = 0; i < P; ++i) {
+    if (!candidate(i)) continue;
+    if (face[i] < 0) face[i] = static_cast<int>(i);
+    for (size_t j = i + 1; j < P; ++j) {
+      if (!candidate(j) || face[j] >= 0) continue;
+      const Plane &a = planes[i], &b = planes[j];
+      if (std::abs(a.normal_G.dot(b.normal_G)) < std::cos(kPieceDeg * M_PI / 180) ||
+          (a.max_G.array() < b.min_G.array() - 0.1).any() ||
+          (a.min_G.array() > b.max_G.array() + 0.1).any())
+        continue;
+      const double tol = std::max(0.03, 3.0 * SensorSigma(b.centroid_G.norm()));
+      if (Coplanar(a, b, tol)) face[j] = face[i];
+    }
+  }
+  std::vector<Plane>& joined = s.face_joined;
+  std::vector<char>& top = s.face_at_top;
+  joined.assign(P, Plane{});
+  top.assign(P, 0);
+  s.face_members.assign(P, 0);
+  for (size_t i = 0; i < P; ++i) {
+    if (face[i] < 0) continue;
+    Plane& f = joined[static_cast<size_t>(face[i])];
+    const Plane& pl = planes[i];
+    if (f.pixels == 0) {
+      f = pl;
+    } else {
+      f.min_G = f.min_G.cwiseMin(pl.min_G);
+      f.max_G = f.max_G.cwiseMax(pl.max_G);
+      if (pl.pixels > f.pixels) {
+        f.normal_G = pl.normal_G;
+        f.d = pl.d;
+        f.centroid_G = pl.centroid_G;
+      }
+      f.pixels += pl.pixels;
+    }
+    top[static_cast<size_t>(face[i])] |= s.at_top[i];
+  }
+  std::vector<int>& members = s.face_members;
+  for (size_t i = 0; i < P; ++i) {
+    if (face[i] >= 0) ++members[static_cast<size_t>(face[i])];
+  }
+  // Each piece alone, then each face of two pieces or more.
+  for (size_t u = 0; u < 2 * P; ++u) {
+    const size_t i = u % P;
+    const bool whole = u >= P;
+    if (face[i] < 0 || (whole && (face[i] != static_cast<int>(i) || members[i] < 2)) ||
+        (!whole && planes[i].cls != Label::kOther))
       continue;
+    const Plane& pl = whole ? joined[i] : planes[i];
     const bool end = (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
     // Or a wall's piece between a wall along the way and a doorway: square to that wall,
     // from it to at most kCornerPieceM out, rising from the floor out of the view's top.
-    const bool corner = s.at_top[i] && pl.min_G.z() - s.floor_z < 0.3;
+    const bool corner = (whole ? top[i] : s.at_top[i]) && pl.min_G.z() - s.floor_z < 0.3;
     if (!end && !corner) continue;
-    for (size_t k = 0; k < planes.size(); ++k) {
+    for (size_t k = 0; k < P; ++k) {
       const Plane& w = planes[k];
-      if (!wall[k] || w.pixels < 4 * pl.pixels || std::abs(w.normal_G.dot(pl.normal_G)) > 0.5)
+      // (A corner piece rising out of the view's top is no person's few noisy pixels; a
+      // doorway's face seen head-on may hold as many pixels as the wall seen along it.)
+      if (!wall[k] || w.pixels < (corner && !end ? 1 : 4) * pl.pixels ||
+          std::abs(w.normal_G.dot(pl.normal_G)) > 0.5)
         continue;
       if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
           ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
@@ -286,29 +357,67 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
           (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM)) {
         // It runs the wall's height: what the sensor left out of it above and below is
         // wall too.
-        pl.cls = Label::kWall;
-        pl.min_G.z() = std::min(pl.min_G.z(), w.min_G.z());
-        pl.max_G.z() = std::max(pl.max_G.z(), w.max_G.z());
+        for (size_t m = i; m < P; ++m) {
+          if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
+          Plane& piece = planes[m];
+          piece.cls = Label::kWall;
+          piece.min_G.z() = std::min(piece.min_G.z(), w.min_G.z());
+          piece.max_G.z() = std::max(piece.max_G.z(), w.max_G.z());
+        }
         break;
       }
     }
   }
+  // A wall across the way with a doorway in it: two faces in one plane, each rising out of
+  // the view's top, an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
+  // far each juts from the walls along the way.
+  // (Either may have been found a corner piece above.)
+  auto root_of = [&](size_t i) { return face[i] >= 0 ? static_cast<size_t>(face[i]) : i; };
+  std::vector<char>& open = s.face_open;  // per face: a piece of it not yet a wall
+  open.assign(P, 0);
+  for (size_t m = 0; m < P; ++m) {
+    if (face[m] >= 0 && planes[m].cls == Label::kOther) open[root_of(m)] = 1;
+  }
+  for (size_t i = 0; i < P; ++i) {
+    if (face[i] != static_cast<int>(i) || !top[i]) continue;
+    const Plane& a = joined[i];
+    if (a.normal_G.head<2>().norm() < 0.5) continue;
+    for (size_t j = i + 1; j < P; ++j) {
+      if (face[j] != static_cast<int>(j) || !top[j] || (!open[i] && !open[j])) continue;
+      const Plane& b = joined[j];
+      if (std::abs(a.normal_G.dot(b.normal_G)) < std::cos(kPieceDeg * M_PI / 180)) continue;
+      const double tol = std::max(0.05, 3.0 * SensorSigma(b.centroid_G.norm()));
+      if (!Coplanar(a, b, tol)) continue;
+      const auto [a0, a1] = AlongExtent(a.normal_G, a.min_G, a.max_G);
+      const auto [b0, b1] = AlongExtent(a.normal_G, b.min_G, b.max_G);
+      const double gap = std::max(b0 - a1, a0 - b1);
+      if (gap < kDoorMinM || gap > kDoorMaxM) continue;
+      for (size_t m = 0; m < P; ++m) {
+        const size_t rm = root_of(m);
+        if ((rm == i || rm == j) && planes[m].cls == Label::kOther) planes[m].cls = Label::kWall;
+      }
+      break;
+    }
+  }
   // A vertical fragment beside a wall other than the reference ones (an end or piece just
   // found, or a narrower wall), in its plane within 5 cm and 10 deg, is that wall's too: the
-  // sensor split it above and below.
-  for (size_t i = 0; i < planes.size(); ++i) {
-    Plane& pl = planes[i];
-    if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
-      continue;
-    for (size_t k = 0; k < planes.size(); ++k) {
-      const Plane& w = planes[k];
-      if (w.cls != Label::kWall || wall[k] || std::abs(w.normal_G.dot(pl.normal_G)) < 0.985 ||
-          std::abs(w.normal_G.dot(pl.centroid_G) + w.d) > 0.05 ||
-          (pl.max_G.array() < w.min_G.array() - 0.1).any() ||
-          (pl.min_G.array() > w.max_G.array() + 0.1).any())
+  // sensor split it above and below. (A fragment found so is a wall the next may join.)
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (size_t i = 0; i < planes.size(); ++i) {
+      Plane& pl = planes[i];
+      if (pl.cls != Label::kOther || !s.planar[i] || std::abs(pl.normal_G.z()) > s.sin_vertical)
         continue;
-      pl.cls = Label::kWall;
-      break;
+      for (size_t k = 0; k < planes.size(); ++k) {
+        const Plane& w = planes[k];
+        if (w.cls != Label::kWall || wall[k] || std::abs(w.normal_G.dot(pl.normal_G)) < 0.985 ||
+            !Coplanar(w, pl, 0.05) || (pl.max_G.array() < w.min_G.array() - 0.1).any() ||
+            (pl.min_G.array() > w.max_G.array() + 0.1).any())
+          continue;
+        pl.cls = Label::kWall;
+        grew = true;
+        break;
+      }
     }
   }
 }

@@ -4,6 +4,7 @@
 // frame to frame are small classes owning them; the others are functions.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <utility>
@@ -17,6 +18,17 @@ namespace wayfind::stack::internal {
 /// C's origin, where n . p + d is d).
 inline double CameraSideDistance(const Plane& pl, const Eigen::Vector3d& p_G) {
   return (pl.d >= 0 ? 1.0 : -1.0) * (pl.normal_G.dot(p_G) + pl.d);
+}
+
+/// The extent [first, second] of the box lo..hi (in G) along a vertical plane with normal
+/// `normal_G`: its corners projected on the level direction in the plane.
+inline std::pair<double, double> AlongExtent(const Eigen::Vector3d& normal_G,
+                                             const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const Eigen::Vector2d u = Eigen::Vector2d(-normal_G.y(), normal_G.x()).normalized();
+  const double p0 = u.dot(lo.head<2>()), p1 = u.dot(hi.head<2>()),
+               p2 = u.dot(Eigen::Vector2d(lo.x(), hi.y())),
+               p3 = u.dot(Eigen::Vector2d(hi.x(), lo.y()));
+  return {std::min({p0, p1, p2, p3}), std::max({p0, p1, p2, p3})};
 }
 
 /// level.cc. Rotation G <- C from an attitude sample: R_GC = Ry(pitch) Rx(roll) R_KC (the
