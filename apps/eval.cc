@@ -380,9 +380,14 @@ void AddObjects(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
           b.max_G.y() > foot_lo.y() - 0.3 && b.min_G.y() < foot_hi.y() + 0.3)
         bump_matched[q] = true;
     }
+    // A report on the object: its centre within 0.3 m of the report's box, or the report's
+    // box on its footprint (within 0.1 m), as a table's leg is.
     auto hits = [&](const stack::ObstacleReport& o) {
-      return c_G.x() > o.min_G.x() - 0.3 && c_G.x() < o.max_G.x() + 0.3 &&
-             c_G.y() > o.min_G.y() - 0.3 && c_G.y() < o.max_G.y() + 0.3;
+      const bool centre = c_G.x() > o.min_G.x() - 0.3 && c_G.x() < o.max_G.x() + 0.3 &&
+                          c_G.y() > o.min_G.y() - 0.3 && c_G.y() < o.max_G.y() + 0.3;
+      const bool on_foot = o.max_G.x() > foot_lo.x() - 0.1 && o.min_G.x() < foot_hi.x() + 0.1 &&
+                           o.max_G.y() > foot_lo.y() - 0.1 && o.min_G.y() < foot_hi.y() + 0.1;
+      return centre || on_foot;
     };
     // Any report on a true obstacle is a true positive, seen whole or not.
     for (size_t q = 0; q < r.obstacles.size(); ++q) {

@@ -117,6 +117,8 @@ add_dependencies(stack_scenes_test wayfind_scene_data)
 # Closed-loop scenario tests (simulator, stack, feedback, user or advisor).
 wayfind_unit_test(guidance_score_test guidance_score_test.cc)
 target_link_libraries(guidance_score_test PRIVATE wayfind_loop)
+wayfind_unit_test(eval_metrics_test eval_metrics_test.cc)
+target_link_libraries(eval_metrics_test PRIVATE wayfind_eval)
 wayfind_unit_test(closed_loop_test closed_loop_test.cc)
 target_link_libraries(closed_loop_test PRIVATE wayfind_loop)
 add_dependencies(closed_loop_test wayfind_scene_data)
