@@ -404,13 +404,10 @@ elements:
   EXPECT_EQ(seen, 9);
 }
 
-// A wall across a corridor 1.8 m wide with a doorway 0.9 m wide off its axis: its pieces
-// jut 0.67 m and 0.21 m from the side walls. Under a RealSense's noise, 1.6-2.2 m away,
-// each piece falls into fragments, none rising from the floor out of the view's top alone.
-// Judged as one face each, and as a pair in one plane across a door's opening, they are
-// wall: no obstacle on either piece, and none in the opening.
-TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
-  const std::string scene = R"(name: doorway
+// A wall across a corridor 1.8 m wide, 2.3 m from its start, with a doorway 0.9 m wide in it,
+// 0.235 m left of the axis; `extra` elements after it.
+std::string DoorwayScene(const std::string& extra = "") {
+  return R"(name: doorway
 elements:
   - type: corridor
     position: [0, 0, 0]
@@ -430,13 +427,20 @@ elements:
     width: 1.794
     height: 2.409
     ceiling: true
-)";
+)" + extra;
+}
+
+// That doorway's wall pieces jut 0.67 m and 0.21 m from the side walls. Under a RealSense's
+// noise, 1.6-2.2 m away, each piece falls into fragments, none rising from the floor out of
+// the view's top alone. Judged as one face each, and as a pair in one plane across a door's
+// opening, they are wall: no obstacle on either piece or its jamb, and none in the opening.
+TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
   camera_ = "realsense";
   const double open_lo = 0.235 - 0.45, open_hi = 0.235 + 0.45;
   int on_wall = 0;
   for (int i = 0; i < 7; ++i) {
     const double x = 0.1 + 0.1 * i;
-    const auto& r = See(scene, x, 0);
+    const auto& r = See(DoorwayScene(), x, 0);
     ASSERT_TRUE(r.valid) << r.status;
     for (const auto& o : r.obstacles) {
       if (o.min_G.x() > 2.4 - x + 0.3) continue;  // beyond the doorway
@@ -452,31 +456,11 @@ elements:
 // the wall's surface, within its extent, as a jamb does, but faces the camera (no deeper than
 // it is wide). It is an obstacle from every place.
 TEST_F(StackOnScenes, APostInADoorwaysOpeningIsAnObstacle) {
-  const std::string scene = R"(name: doorway_post
-elements:
-  - type: corridor
-    position: [0, 0, 0]
-    length: 2.3
-    width: 1.794
-    height: 2.409
-    ceiling: true
-  - type: doorway
-    position: [2.3, 0, 0]
-    span: 1.794
-    clear_width: 0.903
-    offset: 0.235
-    height: 2.409
-  - type: corridor
-    position: [2.3, 0, 0]
-    length: 3
-    width: 1.794
-    height: 2.409
-    ceiling: true
-  - type: box
+  camera_ = "realsense";
+  const std::string scene = DoorwayScene(R"(  - type: box
     size: [0.06, 0.06, 1.5]
     position: [2.35, 0.23, 0]
-)";
-  camera_ = "realsense";
+)");
   for (int i = 0; i < 7; ++i) {
     const double x = 0.1 + 0.1 * i;
     const auto& r = See(scene, x, 0);

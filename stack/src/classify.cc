@@ -3,7 +3,8 @@
 // floor, wall, ceiling, ramp, unknown (not planar) or other (stairs and levels decide later).
 // A ramp must be long and wide, rise as it is tilted, leave no gap along its slope, and meet
 // the floor at an edge, not cross its height midway. A wall is wide over its points above
-// the floor, and stands taller than 1.5 m where its top is in view.
+// the floor, and stands taller than 1.5 m where its top is in view; a wall's end face, a
+// corner piece, a noisy face's pieces and a wall across with a doorway are wall too.
 #include <algorithm>
 #include <cmath>
 #include <limits>
