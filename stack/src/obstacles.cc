@@ -3,12 +3,10 @@
 // voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters,
 // a fragment inside a larger one's box joining it; their points' boxes, clear of the
 // floor's noise, are reported as bumps (lower than bumps.max_m, and not sloped ground) or
-// obstacles, except what lies on the stair's own footprint, flush on a wall, or behind a
-// wall's surface as its end face (a jamb).
+// obstacles, except what lies on the stair's own footprint or flush on a wall.
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <limits>
 
 #include "stages.h"
 
@@ -247,8 +245,6 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   }
   const size_t nw = walls_.size();
   flush_.assign(clusters.size() * nw, 0);
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  beside_.assign(clusters.size() * nw, Eigen::Vector4f(kInf, -kInf, kInf, -kInf));
   for (const auto& [i, v] : candidates_) {
     if (voxel_label_[v] < 0) continue;
     const int c = voxel_label_[v];
@@ -256,12 +252,6 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     for (size_t w = 0; w < nw; ++w) {
       const double d = CameraSideDistance(r.planes[static_cast<size_t>(walls_[w])], q);
       flush_[c * nw + w] += d <= kFlushM && d >= -std::max(0.03, 3 * SensorSigma(q.norm()));
-      const Eigen::Vector3d& n = r.planes[static_cast<size_t>(walls_[w])].normal_G;
-      const float a = static_cast<float>(n.x() * q.y() - n.y() * q.x());  // along (-n.y, n.x)
-      Eigen::Vector4f& e = beside_[c * nw + w];
-      e = Eigen::Vector4f(std::min(e[0], a), std::max(e[1], a),
-                          std::min(e[2], static_cast<float>(d)),
-                          std::max(e[3], static_cast<float>(d)));
     }
     sums[c].Add(q);
     lo[c] = lo[c].cwiseMin(q);
@@ -314,12 +304,17 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     // across its doorway): seen past the wall's end, where nothing stands in the way.
     for (size_t w = 0; w < nw && !on_wall; ++w) {
       const Plane& pl = r.planes[static_cast<size_t>(walls_[w])];
-      const double norm = pl.normal_G.head<2>().norm();
-      if (norm < 0.9) continue;
-      const Eigen::Vector4f& e = beside_[c * nw + w];
-      const double c0 = e[0] / norm, c1 = e[1] / norm, d_lo = e[2], d_hi = e[3];
+      if (pl.normal_G.head<2>().norm() < 0.9) continue;
+      const auto [c0, c1] = AlongExtent(pl.normal_G, lo[c], hi[c]);
       const auto [w0, w1] = AlongExtent(pl.normal_G, pl.min_G, pl.max_G);
       if (c1 - c0 > kJambM || c0 < w0 - kJambM || c1 > w1 + kJambM) continue;
+      double d_lo = 1e9, d_hi = -1e9;
+      for (int corner = 0; corner < 4; ++corner) {
+        const Eigen::Vector3d q((corner & 1 ? hi[c] : lo[c]).x(), (corner & 2 ? hi[c] : lo[c]).y(),
+                                pl.centroid_G.z());
+        d_lo = std::min(d_lo, CameraSideDistance(pl, q));
+        d_hi = std::max(d_hi, CameraSideDistance(pl, q));
+      }
       on_wall = d_hi < 0.05 && d_lo > -kWallThickM && d_hi - d_lo >= 2 * (c1 - c0);
     }
     if (on_wall) {

@@ -104,12 +104,9 @@ class ObstacleStage {
   std::vector<long> occupied_;  // voxels holding points this frame
   // The candidate points, in order, and each one's voxel.
   std::vector<std::pair<uint32_t, long>> candidates_;
-  NoiseByRange floor_noise_;  // the floor points' heights
-  std::vector<int> walls_;    // the walls a cluster may lie flush on (plane indices)
-  std::vector<int> flush_;    // per cluster and wall, its points flush on the wall
-  // Per cluster and wall: its points' extent along the wall (min, max) and their distance
-  // from it (min, max).
-  std::vector<Eigen::Vector4f> beside_;
+  NoiseByRange floor_noise_;         // the floor points' heights
+  std::vector<int> walls_;           // the walls a cluster may lie flush on (plane indices)
+  std::vector<int> flush_;           // per cluster and wall, its points flush on the wall
   std::vector<int> cluster_parent_;  // per cluster, the cluster it is a fragment of, or itself
 };
 
