@@ -3,7 +3,8 @@
 // voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters,
 // a fragment inside a larger one's box joining it; their points' boxes, clear of the
 // floor's noise, are reported as bumps (lower than bumps.max_m, and not sloped ground) or
-// obstacles, except what lies on the stair's own footprint or flush on a wall.
+// obstacles, except what lies on the stair's own footprint, flush on a wall, or behind a
+// wall's surface as its end face (a jamb).
 #include <algorithm>
 #include <cmath>
 #include <deque>
