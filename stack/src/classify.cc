@@ -243,12 +243,11 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
 // sees it. That patch is the wall's (a jamb is no obstacle in the way). A box against a
 // wall faces the camera in front of the wall's surface and stays what it is; so does a
 // box's side behind its wide front, which classification may call a wall.
-constexpr double kWallEndMaxM = 0.4;     // the patch's width: a wall's thickness and more
-constexpr double kWallThicknessM = 0.5;  // how far behind the wall's surface it may reach
-constexpr double kCornerPieceM = 0.6;    // how far a doorway's wall piece juts from a wall
-constexpr double kPieceDeg = 12.0;       // a noisy face's pieces' normals agree within this
-constexpr double kDoorMinM = 0.6;        // a doorway's opening: a narrow door's, at least
-constexpr double kDoorMaxM = 1.6;        // and a double door's at most
+constexpr double kWallEndMaxM = 0.4;   // the patch's width: a wall's thickness and more
+constexpr double kCornerPieceM = 0.6;  // how far a doorway's wall piece juts from a wall
+constexpr double kPieceDeg = 12.0;     // a noisy face's pieces' normals agree within this
+constexpr double kDoorMinM = 0.6;      // a doorway's opening: a narrow door's, at least
+constexpr double kDoorMaxM = 1.6;      // and a double door's at most
 // Two vertical planes facing alike are one when their centroids lie within tol of each other
 // along their mean normal, level (a wall stands upright: a small piece's normal, tilted by
 // noise, would carry the other's centroid off over the distance between them).
@@ -347,13 +346,7 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
         continue;
       // Signed distance from the wall's plane, positive on the camera's side: the patch's
       // two ends.
-      auto dist = [&](const Eigen::Vector3d& q) { return CameraSideDistance(w, q); };
-      const Eigen::Vector3d a(pl.min_G.x(), pl.min_G.y(), pl.centroid_G.z()),
-          b(pl.max_G.x(), pl.max_G.y(), pl.centroid_G.z()),
-          c(pl.min_G.x(), pl.max_G.y(), pl.centroid_G.z()),
-          e(pl.max_G.x(), pl.min_G.y(), pl.centroid_G.z());
-      const double hi = std::max({dist(a), dist(b), dist(c), dist(e)});
-      const double lo = std::min({dist(a), dist(b), dist(c), dist(e)});
+      const auto [lo, hi] = SideDistanceExtent(w, pl.min_G, pl.max_G, pl.centroid_G.z());
       if ((end && hi < 0.05 && lo > -kWallThicknessM) ||
           (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM)) {
         // It runs the wall's height: what the sensor left out of it above and below is
@@ -373,11 +366,10 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   // the view's top, an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
   // far each juts from the walls along the way.
   // (Either may have been found a corner piece above.)
-  auto root_of = [&](size_t i) { return face[i] >= 0 ? static_cast<size_t>(face[i]) : i; };
   std::vector<char>& open = s.face_open;  // per face: a piece of it not yet a wall
   open.assign(P, 0);
   for (size_t m = 0; m < P; ++m) {
-    if (face[m] >= 0 && planes[m].cls == Label::kOther) open[root_of(m)] = 1;
+    if (face[m] >= 0 && planes[m].cls == Label::kOther) open[static_cast<size_t>(face[m])] = 1;
   }
   for (size_t i = 0; i < P; ++i) {
     if (face[i] != static_cast<int>(i) || !top[i]) continue;
@@ -394,8 +386,8 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
       const double gap = std::max(b0 - a1, a0 - b1);
       if (gap < kDoorMinM || gap > kDoorMaxM) continue;
       for (size_t m = 0; m < P; ++m) {
-        const size_t rm = root_of(m);
-        if ((rm == i || rm == j) && planes[m].cls == Label::kOther) planes[m].cls = Label::kWall;
+        const bool piece = face[m] == static_cast<int>(i) || face[m] == static_cast<int>(j);
+        if (piece && planes[m].cls == Label::kOther) planes[m].cls = Label::kWall;
       }
       break;
     }

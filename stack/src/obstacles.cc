@@ -18,8 +18,7 @@ namespace {
 constexpr double kFlushM = 0.1;      // how far in front of a wall a thing is flush on it
 constexpr double kWallReachM = 0.5;  // how far beyond a wall's seen extent it goes on
 constexpr int kMinWallPixels = 300;
-constexpr double kJambM = 0.1;       // a jamb's width along its wall, and its reach from the end
-constexpr double kWallThickM = 0.5;  // how far behind a wall's surface its end face goes
+constexpr double kJambM = 0.1;  // a jamb's width along its wall, and its reach past the wall's ends
 constexpr size_t kMaxWalls = 16;
 
 // The voxel grid over the ground ahead: x in [0, range), y in [-2.5, 2.5), z from the floor
@@ -309,14 +308,8 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       const auto [c0, c1] = AlongExtent(pl.normal_G, lo[c], hi[c]);
       const auto [w0, w1] = AlongExtent(pl.normal_G, pl.min_G, pl.max_G);
       if (c1 - c0 > kJambM || c0 < w0 - kJambM || c1 > w1 + kJambM) continue;
-      double d_lo = 1e9, d_hi = -1e9;
-      for (int corner = 0; corner < 4; ++corner) {
-        const Eigen::Vector3d q((corner & 1 ? hi[c] : lo[c]).x(), (corner & 2 ? hi[c] : lo[c]).y(),
-                                pl.centroid_G.z());
-        d_lo = std::min(d_lo, CameraSideDistance(pl, q));
-        d_hi = std::max(d_hi, CameraSideDistance(pl, q));
-      }
-      on_wall = d_hi < 0.05 && d_lo > -kWallThickM && d_hi - d_lo >= 2 * (c1 - c0);
+      const auto [d_lo, d_hi] = SideDistanceExtent(pl, lo[c], hi[c], pl.centroid_G.z());
+      on_wall = d_hi < 0.05 && d_lo > -kWallThicknessM && d_hi - d_lo >= 2 * (c1 - c0);
     }
     if (on_wall) {
       kind[c] = 3;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <utility>
 
@@ -30,6 +31,23 @@ inline std::pair<double, double> AlongExtent(const Eigen::Vector3d& normal_G,
                p3 = u.dot(Eigen::Vector2d(hi.x(), lo.y()));
   return {std::min({p0, p1, p2, p3}), std::max({p0, p1, p2, p3})};
 }
+
+/// The least and greatest signed distance (CameraSideDistance) from `pl` of the box lo..hi's
+/// four level corners, taken at height z.
+inline std::pair<double, double> SideDistanceExtent(const Plane& pl, const Eigen::Vector3d& lo,
+                                                    const Eigen::Vector3d& hi, double z) {
+  double d_lo = std::numeric_limits<double>::infinity(), d_hi = -d_lo;
+  for (int corner = 0; corner < 4; ++corner) {
+    const double d = CameraSideDistance(
+        pl, Eigen::Vector3d((corner & 1 ? hi : lo).x(), (corner & 2 ? hi : lo).y(), z));
+    d_lo = std::min(d_lo, d);
+    d_hi = std::max(d_hi, d);
+  }
+  return {d_lo, d_hi};
+}
+
+/// How far behind a wall's surface its end face (a jamb, a wall's thickness) may reach.
+constexpr double kWallThicknessM = 0.5;
 
 /// level.cc. Rotation G <- C from an attitude sample: R_GC = Ry(pitch) Rx(roll) R_KC (the
 /// guide paper's Formula 1 with the yaw left out, since G keeps the camera's heading).
