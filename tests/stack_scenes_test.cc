@@ -2,6 +2,7 @@
 // ../shared/data/real: what a user must be told.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -468,6 +469,75 @@ TEST_F(StackOnScenes, APostInADoorwaysOpeningIsAnObstacle) {
     bool post = false;
     for (const auto& o : r.obstacles) post |= o.min_G.y() < 0.28 && o.max_G.y() > 0.18;
     EXPECT_TRUE(post) << "from " << x << " m";
+  }
+}
+
+// With the camera pitched far down, a corridor's side walls show only in the view's top
+// corners: slivers of a few hundred pixels, too small for planes of their own, rising from
+// the floor along the way and cut by the view's side or top. They are the walls, no obstacle.
+TEST_F(StackOnScenes, ASideWallInTheViewsCornerIsNoObstacle) {
+  int views = 0;
+  for (double width : {1.5, 1.9, 2.3}) {
+    std::ostringstream scene;
+    scene << "name: corridor\nelements:\n  - type: corridor\n    position: [0, 0, 0]\n"
+          << "    length: 9\n    width: " << width << "\n    height: 2.5\n    ceiling: true\n";
+    for (double pitch : {35.0, 42.0, 49.0, 56.0, 63.0}) {
+      for (double y : {-0.2, 0.0, 0.15}) {
+        const auto& r = See(scene.str(), 2.0, y, 0, pitch);
+        ASSERT_TRUE(r.valid) << r.status;
+        views += std::any_of(r.planes.begin(), r.planes.end(),
+                             [](const auto& p) { return p.cls == stack::Label::kWall; });
+        for (const auto& o : r.obstacles) {
+          ADD_FAILURE() << "an obstacle at x " << o.min_G.x() << " y " << o.min_G.y() << ".."
+                        << o.max_G.y() << " h " << o.height_m << " in a corridor " << width
+                        << " m wide, pitched " << pitch << " deg, at y " << y;
+        }
+      }
+    }
+  }
+  EXPECT_GT(views, 0);  // a wall seen as a plane in some
+}
+
+// So on a ramp, whose walls rise from the ramp, not from the floor's level.
+TEST_F(StackOnScenes, ASideWallInTheViewsCornerOnARampIsNoObstacle) {
+  for (double pitch : {45.0, 52.0, 59.0}) {
+    for (int i = 0; i < 4; ++i) {
+      const double x = 4.4 + 0.3 * i, z0 = (x - 4) * 0.25 / 3;  // up the 1:12 ramp
+      const auto& r = See("ramps", x, 0, z0, pitch);
+      ASSERT_TRUE(r.valid) << r.status;
+      for (const auto& o : r.obstacles) {
+        ADD_FAILURE() << "an obstacle at x " << o.min_G.x() << " y " << o.min_G.y() << ".."
+                      << o.max_G.y() << " h " << o.height_m << " from " << x << " m, pitched "
+                      << pitch << " deg";
+      }
+    }
+  }
+}
+
+// A box beside the way cut by the view's side is still an obstacle: its front face is seen
+// with its side, so its points lie on no plane along the way.
+TEST_F(StackOnScenes, ABoxCutByTheViewsSideIsAnObstacle) {
+  const std::string scene = R"(name: box_beside
+elements:
+  - type: corridor
+    position: [0, 0, 0]
+    length: 9
+    width: 3.4
+    height: 2.5
+    ceiling: true
+  - type: box
+    size: [0.4, 0.4, 0.6]
+    position: [3.6, -0.95, 0]
+)";
+  for (double pitch : {25.0, 30.0, 35.0, 40.0}) {
+    for (int i = 0; i < 4; ++i) {
+      const double x = 1.9 + 0.1 * i;
+      const auto& r = See(scene, x, 0, 0, pitch);
+      ASSERT_TRUE(r.valid) << r.status;
+      bool box = false;
+      for (const auto& o : r.obstacles) box |= o.max_G.y() < -0.6 && o.seen_right_m == 0;
+      EXPECT_TRUE(box) << "from " << x << " m, pitched " << pitch << " deg";
+    }
   }
 }
 

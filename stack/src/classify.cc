@@ -62,6 +62,8 @@ void PlaneStatistics(FrameState& s) {
   size_t u_lo = 0, u_hi = static_cast<size_t>(width) - 1;
   while (u_lo < u_hi && valid[u_lo] * 20 < static_cast<int>(rows)) ++u_lo;
   while (u_hi > u_lo && valid[u_hi] * 20 < static_cast<int>(rows)) --u_hi;
+  s.col_lo = static_cast<int>(u_lo);
+  s.col_hi = static_cast<int>(u_hi);
   for (size_t i = 0; i < N; ++i) {
     const int reg = s.seg.pixel_region[i];
     if (reg < 0) continue;
@@ -363,7 +365,8 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     }
   }
   // A wall across the way with a doorway in it: two faces in one plane, each rising out of
-  // the view's top, an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
+  // the view's top (or as high as the other from the floor, where the sensor left the top
+  // rows out), an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
   // far each juts from the walls along the way.
   // (Either may have been found a corner piece above.)
   std::vector<char>& open = s.face_open;  // per face: a piece of it not yet a wall
@@ -375,9 +378,12 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     if (face[i] != static_cast<int>(i) || !top[i]) continue;
     const Plane& a = joined[i];
     if (a.normal_G.head<2>().norm() < 0.5) continue;
-    for (size_t j = i + 1; j < P; ++j) {
-      if (face[j] != static_cast<int>(j) || !top[j] || (!open[i] && !open[j])) continue;
+    for (size_t j = 0; j < P; ++j) {
+      if (j == i || face[j] != static_cast<int>(j) || (!open[i] && !open[j])) continue;
       const Plane& b = joined[j];
+      if (top[j] ? j < i
+                 : std::abs(b.max_G.z() - a.max_G.z()) > 0.05 || b.min_G.z() - s.floor_z > 0.3)
+        continue;
       if (std::abs(a.normal_G.dot(b.normal_G)) < std::cos(kPieceDeg * M_PI / 180)) continue;
       const double tol = std::max(0.05, 3.0 * SensorSigma(b.centroid_G.norm()));
       if (!Coplanar(a, b, tol)) continue;

@@ -3,8 +3,9 @@
 // voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters,
 // a fragment inside a larger one's box joining it; their points' boxes, clear of the
 // floor's noise, are reported as bumps (lower than bumps.max_m, and not sloped ground) or
-// obstacles, except what lies on the stair's own footprint, flush on a wall, or behind a
-// wall's surface as its end face (a jamb).
+// obstacles, except what lies on the stair's own footprint (or, beyond stairs going up,
+// across their width), flush on a wall, behind a wall's surface as its end face (a jamb),
+// or is a side wall's sliver in the view's corner.
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -141,6 +142,23 @@ void Cluster(const VoxelGrid& g, const std::vector<long>& occupied,
   }
 }
 
+// The ground's height under a box in G: the floor's, or a ramp's beneath it (its plane at
+// the box's middle, where the ramp's extent holds it).
+double GroundZ(const SceneReport& r, double floor_z, const Eigen::Vector3d& lo,
+               const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d mid = (lo + hi) / 2;
+  double z = floor_z;
+  for (const Plane& pl : r.planes) {
+    if (pl.cls != Label::kRamp || std::abs(pl.normal_G.z()) < 0.5 ||
+        (hi.head<2>().array() < pl.min_G.head<2>().array() - 0.3).any() ||
+        (lo.head<2>().array() > pl.max_G.head<2>().array() + 0.3).any())
+      continue;
+    const double rz = -(pl.normal_G.head<2>().dot(mid.head<2>()) + pl.d) / pl.normal_G.z();
+    if (std::abs(rz - lo.z()) < std::abs(z - lo.z())) z = rz;
+  }
+  return z;
+}
+
 }  // namespace
 
 void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const CameraParams& cam,
@@ -232,6 +250,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
   const int W = s.cloud.width;
   std::vector<int> col_lo(clusters.size(), W), col_hi(clusters.size(), -1);
   std::vector<double> row_sum(clusters.size(), 0.0);
+  std::vector<int> row_lo(clusters.size(), 1 << 30);
   std::vector<int> pixels(clusters.size(), 0);
   // And the sums of its points, for the plane they fit.
   std::vector<Sums> sums(clusters.size());
@@ -260,6 +279,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     col_lo[c] = std::min(col_lo[c], u);
     col_hi[c] = std::max(col_hi[c], u);
     row_sum[c] += static_cast<double>(i / W);
+    row_lo[c] = std::min(row_lo[c], static_cast<int>(i / W));
     ++pixels[c];
   }
   const sensors::Intrinsics& k = s.cloud.intrinsics;
@@ -284,10 +304,15 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     if (r.stairs.found && (mid.array() > stair_lo.array() - 0.1).all() &&
         (mid.array() < stair_hi.array() + 0.1).all())
       continue;
-    // Beyond the first edge of stairs going up, across their width, lies more stair.
-    if (r.stairs.found && r.stairs.up && lo[c].x() > r.stairs.distance_m - 0.1 &&
-        lo[c].y() > stair_lo.y() - 0.1 && hi[c].y() < stair_hi.y() + 0.1)
-      continue;
+    // Beyond the first edge of stairs going up, across their width, lies more stair: a
+    // cluster within it, or half of it or more (a flight seen at an angle, or wider than
+    // its treads seen so far).
+    if (r.stairs.found && r.stairs.up && lo[c].x() > r.stairs.distance_m - 0.1) {
+      const double across = std::min(hi[c].y(), stair_hi.y()) - std::max(lo[c].y(), stair_lo.y());
+      if ((lo[c].y() > stair_lo.y() - 0.1 && hi[c].y() < stair_hi.y() + 0.1) ||
+          across >= 0.5 * (hi[c].y() - lo[c].y()))
+        continue;
+    }
     // A thin thing flush on a wall, within the wall's reach, is the wall's: the strips its
     // plane left out (noise at range, a corner's rounding), a skirting, a pipe. Nothing
     // that deep stands in the way.
@@ -311,6 +336,19 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       const auto [d_lo, d_hi] = SideDistanceExtent(pl, lo[c], hi[c], pl.centroid_G.z());
       on_wall = d_hi < 0.05 && d_lo > -kWallThicknessM && d_hi - d_lo >= 2 * (c1 - c0);
     }
+    // Or the part of a side wall in the view's corner, too small for a plane of its own
+    // (seen with the camera pitched far down): its points on a plane upright within 20 deg
+    // and along the way within 27, rising from the ground (the floor, or a ramp), and cut by
+    // the view's side on its own side or by its top.
+    const bool at_left = col_lo[c] <= s.col_lo + 1, at_right = col_hi[c] >= s.col_hi - 1;
+    if (!on_wall && sums[c].n >= 20 && lo[c].z() - GroundZ(r, s.floor_z, lo[c], hi[c]) < 0.15 &&
+        ((at_left && lo[c].y() > 0) || (at_right && hi[c].y() < 0) || row_lo[c] <= 1)) {
+      const PlaneFit f = Fit(sums[c]);
+      const double range = ((lo[c] + hi[c]) / 2).norm();
+      on_wall = std::abs(f.normal.z()) < 0.35 &&
+                std::abs(f.normal.y()) > 2 * std::abs(f.normal.x()) &&
+                std::sqrt(f.mse) < std::max(0.01, 2 * SensorSigma(range));
+    }
     if (on_wall) {
       kind[c] = 3;
       continue;
@@ -323,13 +361,14 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     ob.width_m = hi[c].y() - lo[c].y();
     ob.distance_m = std::max(0.0, lo[c].x());
     ob.bearing_rad = std::atan2(ob.center_G.y(), ob.center_G.x());
-    // Within a pixel of the image's border, it goes on out of view.
+    // Within a pixel of the image's side (its outermost columns with depth), it goes on out
+    // of view.
     const double row = row_sum[c] / std::max(1, pixels[c]);
     const double near_x = std::max(lo[c].x(), 0.1);
     ob.seen_left_m =
-        col_lo[c] <= 1 ? 0.0 : std::max(0.0, near_x * border_slope(0, row) - hi[c].y());
+        at_left ? 0.0 : std::max(0.0, near_x * border_slope(s.col_lo, row) - hi[c].y());
     ob.seen_right_m =
-        col_hi[c] >= W - 2 ? 0.0 : std::max(0.0, lo[c].y() - near_x * border_slope(W - 1, row));
+        at_right ? 0.0 : std::max(0.0, lo[c].y() - near_x * border_slope(s.col_hi, row));
     // A bump or an obstacle must stand clear of the floor's noise at its range: depth noise
     // is correlated over tens of pixels, so a patch of floor can rise a few sigma as a whole.
     // The depth quantisation step (a whole patch can sit one step off) counts too.
