@@ -38,7 +38,8 @@ class StackOnScenes : public ::testing::Test {
     cfg.intrinsics = sim::IntrinsicsFor(camera_);
     cfg.noise = sim::DefaultNoiseFor(camera_);
     sim::SimCamera cam(renderer_, cfg, 42);
-    cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, 0), 0, frame_);
+    cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg), 0,
+                frame_);
     sensors::ImuSample imu;
     imu.rpy_rad = Eigen::Vector3d(0, (pitch_deg + imu_offset_deg_) * kDeg, 0);
     stack::StackParams p;
@@ -51,6 +52,7 @@ class StackOnScenes : public ::testing::Test {
   }
   bool wall_products_ = false;      // the normal method's walls by normal products
   double imu_offset_deg_ = 0;       // the attitude sensor's pitch, off the camera's
+  double yaw_deg_ = 0;              // the camera's heading (0: along +x)
   std::string camera_ = "kinect1";  // the simulated camera, as `--camera` names it
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
@@ -248,6 +250,32 @@ TEST_F(StackOnScenes, StairsGoingUpWithRiserAndTread) {
   EXPECT_NEAR(r.stairs.distance_m, 2.0, 0.12);
   EXPECT_NEAR(r.stairs.tread_m, 0.29, 0.06);
   EXPECT_TRUE(r.obstacles.empty()) << "the stair itself is not an obstacle";
+}
+
+// The same stair approached at an angle, and from its side (the camera turned 10-25 deg,
+// 0.3 m off its axis): what lies beyond its first edge across its width, its far treads and
+// risers seen askew, is more stair, not an obstacle.
+TEST_F(StackOnScenes, StairsGoingUpSeenAtAnAngleAreNoObstacle) {
+  int found = 0, obstacles = 0;
+  for (double yaw : {-25.0, -15.0, 10.0, 20.0}) {
+    yaw_deg_ = yaw;
+    for (int i = 0; i < 4; ++i) {
+      const double x = 1.6 + 0.2 * i, y = yaw > 0 ? -0.3 : 0.3;
+      const auto& r = See("stairs_up", x, y);
+      ASSERT_TRUE(r.valid) << r.status;
+      if (!r.stairs.found) continue;
+      ++found;
+      EXPECT_TRUE(r.stairs.up);
+      for (const auto& o : r.obstacles) {
+        ++obstacles;
+        ADD_FAILURE() << "an obstacle at x " << o.min_G.x() << ".." << o.max_G.x() << " y "
+                      << o.min_G.y() << ".." << o.max_G.y() << " h " << o.height_m << " from " << x
+                      << " m, turned " << yaw << " deg (stairs at " << r.stairs.distance_m << " m)";
+      }
+    }
+  }
+  EXPECT_GE(found, 8);
+  EXPECT_EQ(obstacles, 0);
 }
 
 // A stair's count is called whole (the one the guide says aloud) only when it is: walking

@@ -374,8 +374,7 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     }
   }
   // A wall across the way with a doorway in it: two faces in one plane, each rising out of
-  // the view's top (or as high as the other from the floor, where the sensor left the top
-  // rows out), an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
+  // the view's top, an opening kDoorMinM-kDoorMaxM wide between them. Both are wall, however
   // far each juts from the walls along the way.
   // (Either may have been found a corner piece above.)
   std::vector<char>& open = s.face_open;  // per face: a piece of it not yet a wall
@@ -387,12 +386,9 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     if (face[i] != static_cast<int>(i) || !top[i]) continue;
     const Plane& a = joined[i];
     if (a.normal_G.head<2>().norm() < 0.5) continue;
-    for (size_t j = 0; j < P; ++j) {
-      if (j == i || face[j] != static_cast<int>(j) || (!open[i] && !open[j])) continue;
+    for (size_t j = i + 1; j < P; ++j) {
+      if (face[j] != static_cast<int>(j) || !top[j] || (!open[i] && !open[j])) continue;
       const Plane& b = joined[j];
-      if (top[j] ? j < i
-                 : std::abs(b.max_G.z() - a.max_G.z()) > 0.05 || b.min_G.z() - s.floor_z > 0.3)
-        continue;
       if (std::abs(a.normal_G.dot(b.normal_G)) < std::cos(kPieceDeg * M_PI / 180)) continue;
       const double tol = std::max(0.05, 3.0 * SensorSigma(b.centroid_G.norm()));
       if (!Coplanar(a, b, tol)) continue;
