@@ -41,7 +41,7 @@ class StackOnScenes : public ::testing::Test {
     cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg), 0,
                 frame_);
     sensors::ImuSample imu;
-    imu.rpy_rad = Eigen::Vector3d(0, (pitch_deg + imu_offset_deg_) * kDeg, 0);
+    imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
     stack::StackParams p;
     p.camera.height_m = 1.3;
     p.color_floor.enabled = color_floor;
@@ -51,7 +51,6 @@ class StackOnScenes : public ::testing::Test {
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
   bool wall_products_ = false;      // the normal method's walls by normal products
-  double imu_offset_deg_ = 0;       // the attitude sensor's pitch, off the camera's
   double yaw_deg_ = 0;              // the camera's heading (0: along +x)
   std::string camera_ = "kinect1";  // the simulated camera, as `--camera` names it
   sim::Renderer renderer_;
@@ -568,40 +567,6 @@ elements:
       EXPECT_TRUE(box) << "from " << x << " m, pitched " << pitch << " deg";
     }
   }
-}
-
-// At the top of stairs going down with the camera level, only the floor below them is in
-// view, 0.48 m lower than the floor one stands on: no floor to measure the attitude sensor's
-// offset (3-5 deg here) by, so a plane's tilt is as much the offset's as its own. The lower
-// floor is no ramp.
-TEST_F(StackOnScenes, WithTheLevelUnmeasuredTheFloorBelowStairsIsNoRamp) {
-  const std::string scene = R"(name: stair_top
-elements:
-  - type: corridor
-    position: [0, 0, 0]
-    length: 2
-    width: 2
-    height: 2.5
-    ceiling: false
-  - {type: stairs, position: [2, 0, 0], count: 4, riser: 0.12, tread: 0.32, width: 2, direction: down, landing: 0.05}
-  - {type: corridor, position: [2, 0, -0.48], length: 6, width: 2, height: 3, floor: true, ceiling: false}
-)";
-  int ramps = 0;
-  for (double offset : {-5.0, -3.0, 3.0, 5.0}) {
-    imu_offset_deg_ = offset;
-    for (int i = 0; i < 8; ++i) {
-      const double x = 1.6 + 0.1 * (i % 4), pitch = i < 4 ? 0 : 6;
-      const auto& r = See(scene, x, 0, 0, pitch);
-      ASSERT_TRUE(r.valid) << r.status;
-      ramps += r.ramp.found;
-      if (r.ramp.found) {
-        ADD_FAILURE() << "a ramp " << r.ramp.slope_deg << " deg at " << r.ramp.distance_m
-                      << " m from " << x << " m, pitched " << pitch << " deg, the sensor " << offset
-                      << " deg off";
-      }
-    }
-  }
-  EXPECT_EQ(ramps, 0);
 }
 
 TEST_F(StackOnScenes, ALowBoxIsAnObstacleNotRoughGround) {

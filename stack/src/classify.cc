@@ -157,16 +157,7 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   }
   // A ramp is a surface one can use: wide enough across and long enough along; tilted strips
   // where the floor meets a wall or an object are not.
-  // (With no floor in view and the attitude sensor's offset not yet measured, a plane's tilt
-  // is as much that offset's as its own: only a plane whose near edge lies at the floor's
-  // height may be a ramp, not a lower floor seen beyond stairs or an edge.)
   const double min_along = CutAlongItsSlope(s, i) ? p.ramp_min_along_cut_m : p.ramp_min_along_m;
-  if (r.floor_assumed && !s.level_measured && std::abs(pl.normal_G.z()) > 1e-6) {
-    const double near_z =
-        -(pl.normal_G.x() * pl.min_G.x() + pl.normal_G.y() * pl.centroid_G.y() + pl.d) /
-        pl.normal_G.z();
-    if (std::abs(near_z - s.floor_z) > 0.1) return Label::kOther;
-  }
   if (tilt_deg >= p.ramp_min_deg && tilt_deg <= p.ramp_max_deg && r.floor_found &&
       pl.min_G.z() - s.floor_z < 0.3 && pl.max_G.z() - s.floor_z > -0.3 &&
       std::max(ext_xy.x(), ext_xy.y()) > p.ramp_min_across_m &&

@@ -38,9 +38,6 @@ struct FrameState {
   std::vector<PlaneFit> fits;
   // level's own scratch: per region, its pixels in the image's bottom third; the median's.
   std::vector<int> level_low_px;
-  // level -> classify. Whether the level is measured: the attitude sensor's offset learnt
-  // from a floor (or not to be learnt), or the level taken from a floor plane.
-  bool level_measured = true;
   std::vector<double> level_median;
   // level -> classify and every later stage. The cloud in G (NaN stays NaN).
   std::vector<Eigen::Vector3f> pts_G;
