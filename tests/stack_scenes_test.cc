@@ -500,18 +500,25 @@ TEST_F(StackOnScenes, APostInADoorwaysOpeningIsAnObstacle) {
   }
 }
 
+// A corridor 9 m long and 2.5 m high of `width`, with a ceiling; `extra` elements after it.
+std::string CorridorScene(double width, const std::string& extra = "") {
+  std::ostringstream y;
+  y << "name: corridor\nelements:\n  - {type: corridor, position: [0, 0, 0], length: 9, width: "
+    << width << ", height: 2.5, ceiling: true}\n"
+    << extra;
+  return y.str();
+}
+
 // With the camera pitched far down, a corridor's side walls show only in the view's top
 // corners: slivers of a few hundred pixels, too small for planes of their own, rising from
 // the floor along the way and cut by the view's side or top. They are the walls, no obstacle.
 TEST_F(StackOnScenes, ASideWallInTheViewsCornerIsNoObstacle) {
   int views = 0;
   for (double width : {1.5, 1.9, 2.3}) {
-    std::ostringstream scene;
-    scene << "name: corridor\nelements:\n  - type: corridor\n    position: [0, 0, 0]\n"
-          << "    length: 9\n    width: " << width << "\n    height: 2.5\n    ceiling: true\n";
+    const std::string scene = CorridorScene(width);
     for (double pitch : {35.0, 42.0, 49.0, 56.0, 63.0}) {
       for (double y : {-0.2, 0.0, 0.15}) {
-        const auto& r = See(scene.str(), 2.0, y, 0, pitch);
+        const auto& r = See(scene, 2.0, y, 0, pitch);
         ASSERT_TRUE(r.valid) << r.status;
         views += std::any_of(r.planes.begin(), r.planes.end(),
                              [](const auto& p) { return p.cls == stack::Label::kWall; });
@@ -545,18 +552,10 @@ TEST_F(StackOnScenes, ASideWallInTheViewsCornerOnARampIsNoObstacle) {
 // A box beside the way cut by the view's side is still an obstacle: its front face is seen
 // with its side, so its points lie on no plane along the way.
 TEST_F(StackOnScenes, ABoxCutByTheViewsSideIsAnObstacle) {
-  const std::string scene = R"(name: box_beside
-elements:
-  - type: corridor
-    position: [0, 0, 0]
-    length: 9
-    width: 3.4
-    height: 2.5
-    ceiling: true
-  - type: box
+  const std::string scene = CorridorScene(3.4, R"(  - type: box
     size: [0.4, 0.4, 0.6]
     position: [3.6, -0.95, 0]
-)";
+)");
   for (double pitch : {25.0, 30.0, 35.0, 40.0}) {
     for (int i = 0; i < 4; ++i) {
       const double x = 1.9 + 0.1 * i;
