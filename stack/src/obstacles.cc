@@ -341,8 +341,9 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     // and along the way within 27, rising from the ground (the floor, or a ramp), and cut by
     // the view's side on its own side or by its top.
     const bool at_left = col_lo[c] <= s.col_lo + 1, at_right = col_hi[c] >= s.col_hi - 1;
-    if (!on_wall && sums[c].n >= 20 && lo[c].z() - GroundZ(r, s.floor_z, lo[c], hi[c]) < 0.15 &&
-        ((at_left && lo[c].y() > 0) || (at_right && hi[c].y() < 0) || row_lo[c] <= 1)) {
+    if (!on_wall && sums[c].n >= 20 &&
+        ((at_left && lo[c].y() > 0) || (at_right && hi[c].y() < 0) || row_lo[c] <= 1) &&
+        lo[c].z() - GroundZ(r, s.floor_z, lo[c], hi[c]) < 0.15) {
       const PlaneFit f = Fit(sums[c]);
       const double range = ((lo[c] + hi[c]) / 2).norm();
       on_wall = std::abs(f.normal.z()) < 0.35 &&
