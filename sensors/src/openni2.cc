@@ -236,13 +236,7 @@ class OpenNi2Source final : public RgbdSource {
   }
 
   void Close() {
-    if (recording_) {
-      recorder_.stop();
-      recorder_.destroy();
-      recording_ = false;
-      std::error_code ec;
-      fs::rename(record_tmp_, opt_.record_oni, ec);
-    }
+    if (recording_) recorder_.stop();
     dframe_.release();
     cframe_.release();
     // The Dummy driver's frame threads set their running flag only once they have started
@@ -253,6 +247,14 @@ class OpenNi2Source final : public RgbdSource {
     if (color_.isValid()) color_.stop();
     if (depth_.isValid()) depth_.stop();
     if (dummy) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    // The recorder goes once no frame can reach it: destroyed while a driver's thread still
+    // delivered one, OpenNI2 deadlocked (its recorder's lock against the stream's).
+    if (recording_) {
+      recorder_.destroy();
+      recording_ = false;
+      std::error_code ec;
+      fs::rename(record_tmp_, opt_.record_oni, ec);
+    }
     if (color_.isValid()) color_.destroy();
     if (depth_.isValid()) depth_.destroy();
     if (device_.isValid()) device_.close();
