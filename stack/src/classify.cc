@@ -147,12 +147,12 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
   if (std::abs(pl.normal_G.z()) <= s.sin_vertical) {
     // Walls are wide; a narrow vertical patch (a person, a post, a box face) is an object,
     // unless it runs along the way, rising from the floor out of the view's top or side: the
-    // part of a side wall in sight. (Objects in the way face the camera.)
+    // part of a side wall in sight.
     const double span = s.plane_span[i] >= 0 ? s.plane_span[i] : ext_xy.norm();
     // (Rising from the floor, or from below the view's bottom where the floor is out of view.)
     const bool from_floor = pl.min_G.z() - s.floor_z < 0.3 || s.at_bottom[i];
-    const bool side_wall = s.at_edge[i] && r.floor_found && from_floor &&
-                           std::abs(pl.normal_G.y()) > 2 * std::abs(pl.normal_G.x());
+    const bool side_wall =
+        s.at_edge[i] && r.floor_found && from_floor && RunsAlongTheWay(pl.normal_G);
     return span >= p.min_wall_span_m || side_wall ? Label::kWall : Label::kOther;  // risers later
   }
   // A ramp is a surface one can use: wide enough across and long enough along; tilted strips

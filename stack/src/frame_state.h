@@ -54,7 +54,8 @@ struct FrameState {
   // top; its bottom (the part nearer the camera is out of view; ramps reads it too).
   std::vector<char> planar, at_edge, at_top, at_bottom;
   std::vector<int> column_valid;   // per image column, its pixels with depth
-  int col_lo = 0, col_hi = 0;      // the image's sides: its outermost columns with depth
+  int col_lo = 0, col_hi = 0;      // classify -> obstacles: the image's sides, its outermost
+                                   // columns with depth in a twentieth of the rows
   std::vector<char> wall_end_ref;  // classify (WallEnds): per plane, a wall whose end it seeks
   std::vector<int> face_of;        // classify (WallEnds): per plane, its face's first piece
   std::vector<Plane> face_joined;  // classify (WallEnds): per face, its pieces joined

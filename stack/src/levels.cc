@@ -20,7 +20,7 @@ bool ARampEndsOn(const SceneReport& r, const Plane& level) {
     for (const double x : {q.min_G.x(), q.max_G.x()}) {
       if (x < level.min_G.x() - 0.15 || x > level.max_G.x() + 0.15) continue;
       const double y = std::clamp(level.centroid_G.y(), q.min_G.y(), q.max_G.y());
-      const double z = -(q.normal_G.x() * x + q.normal_G.y() * y + q.d) / q.normal_G.z();
+      const double z = PlaneZAt(q, x, y);
       if (std::abs(z - level.centroid_G.z()) < 0.03) return true;
     }
   }

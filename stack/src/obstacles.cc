@@ -153,7 +153,7 @@ double GroundZ(const SceneReport& r, double floor_z, const Eigen::Vector3d& lo,
         (hi.head<2>().array() < pl.min_G.head<2>().array() - 0.3).any() ||
         (lo.head<2>().array() > pl.max_G.head<2>().array() + 0.3).any())
       continue;
-    const double rz = -(pl.normal_G.head<2>().dot(mid.head<2>()) + pl.d) / pl.normal_G.z();
+    const double rz = PlaneZAt(pl, mid.x(), mid.y());
     if (std::abs(rz - lo.z()) < std::abs(z - lo.z())) z = rz;
   }
   return z;
@@ -346,8 +346,7 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
         lo[c].z() - GroundZ(r, s.floor_z, lo[c], hi[c]) < 0.15) {
       const PlaneFit f = Fit(sums[c]);
       const double range = ((lo[c] + hi[c]) / 2).norm();
-      on_wall = std::abs(f.normal.z()) < 0.35 &&
-                std::abs(f.normal.y()) > 2 * std::abs(f.normal.x()) &&
+      on_wall = std::abs(f.normal.z()) < 0.35 && RunsAlongTheWay(f.normal) &&
                 std::sqrt(f.mse) < std::max(0.01, 2 * SensorSigma(range));
     }
     if (on_wall) {

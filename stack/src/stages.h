@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -19,6 +20,17 @@ namespace wayfind::stack::internal {
 /// C's origin, where n . p + d is d).
 inline double CameraSideDistance(const Plane& pl, const Eigen::Vector3d& p_G) {
   return (pl.d >= 0 ? 1.0 : -1.0) * (pl.normal_G.dot(p_G) + pl.d);
+}
+
+/// The height (z in G) of a plane that is not vertical at (x, y) in G.
+inline double PlaneZAt(const Plane& pl, double x, double y) {
+  return -(pl.normal_G.x() * x + pl.normal_G.y() * y + pl.d) / pl.normal_G.z();
+}
+
+/// Whether an upright plane with normal `n` (G) runs along the way: it faces sideways more
+/// than twice as much as it faces the camera (objects in the way face the camera).
+inline bool RunsAlongTheWay(const Eigen::Vector3d& n) {
+  return std::abs(n.y()) > 2 * std::abs(n.x());
 }
 
 /// The extent [first, second] of the box lo..hi (in G) along a vertical plane with normal
