@@ -37,13 +37,14 @@ class StackOnScenes : public ::testing::Test {
     cfg.model = camera_;
     cfg.intrinsics = sim::IntrinsicsFor(camera_);
     cfg.noise = sim::DefaultNoiseFor(camera_);
-    sim::SimCamera cam(renderer_, cfg, 42);
-    cam.Capture(sim::CameraPoseFromBody({x, y, z0 + 1.3}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg), 0,
-                frame_);
+    sim::SimCamera cam(renderer_, cfg, noise_seed_);
+    cam.Capture(
+        sim::CameraPoseFromBody({x, y, z0 + height_m_}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg), 0,
+        frame_);
     sensors::ImuSample imu;
     imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
     stack::StackParams p;
-    p.camera.height_m = 1.3;
+    p.camera.height_m = height_m_;
     p.color_floor.enabled = color_floor;
     p.planes.method = method;
     p.planes.normal_wall_products = wall_products_;
@@ -52,6 +53,8 @@ class StackOnScenes : public ::testing::Test {
   }
   bool wall_products_ = false;      // the normal method's walls by normal products
   double yaw_deg_ = 0;              // the camera's heading (0: along +x)
+  double height_m_ = 1.3;           // the camera's height above z0
+  uint64_t noise_seed_ = 42;        // the simulated camera's noise
   std::string camera_ = "kinect1";  // the simulated camera, as `--camera` names it
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
@@ -603,6 +606,35 @@ TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
       EXPECT_TRUE(bump) << "no bump " << d << " m ahead; bumps at" << seen;
     }
   }
+}
+
+// A bare floor seen 2-3 m ahead under a Kinect v1's noise: among its thousands of grid cells
+// a few, a patch of 5-10 cm, rise past the noise threshold somewhere in one frame of 30
+// (before: 8 of 240). From 2.4 m on (1.7 s ahead at a walking pace: a real bump will be seen
+// nearer, under less noise) that is no bump; nearer, a frame or two may still show one.
+TEST_F(StackOnScenes, AFloorsNoiseFarAheadIsNoBump) {
+  const std::string scene =
+      "name: bare_floor\nseed: 5\nelements:\n"
+      "  - {type: floor, position: [5, 0, 0], size: [12, 5, 0]}\n";
+  int frames = 0;
+  std::string seen;
+  for (double height : {1.0, 1.3, 1.6}) {
+    height_m_ = height;
+    for (double pitch : {14.0, 20.0, 26.0, 32.0}) {
+      for (int k = 0; k < 20; ++k) {
+        noise_seed_ = 100 + k;
+        const auto& r = See(scene, 0.1 * k, 0, 0, pitch);
+        ASSERT_TRUE(r.valid) << r.status;
+        ++frames;
+        for (const auto& b : r.bumps) {
+          if (b.distance_m < 2.4 || b.distance_m > 3.0) continue;
+          seen += " (" + std::to_string(b.center_G.x()) + ", " + std::to_string(b.center_G.y()) +
+                  ") h " + std::to_string(b.height_m) + " pitched " + std::to_string(pitch) + ";";
+        }
+      }
+    }
+  }
+  EXPECT_EQ(seen, "") << "bumps on a bare floor, " << frames << " frames";
 }
 
 // A 3.3 cm cable lying askew 1-3.2 m ahead, seen pitched 34 deg down: past 2.4 m the depth

@@ -355,8 +355,12 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       const HeightNoise n = HeightNoiseAt(range, s.floor_z, cam.quant_m_per_m2);
       // Four times the floor cells' noise as measured at this range, too: another sensor's,
       // or one whose noise is correlated over more than a cell.
-      if (top <
-          std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m, 4.0 * cell_noise_.At(range)}))
+      // A few cells of noise clear that somewhere in a grid of thousands, frame after frame.
+      // Beyond 2.4 m (1.7 s ahead at a walking pace; a bump there is seen again nearer, under
+      // less noise) a patch smaller than a cable's 0.6 m across the way clears it by a third.
+      const double small = comp.size() < 12 && b.min_G.x() - g.cell_m / 2 > 2.4 ? 1.3 : 1.0;
+      if (top < small * std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m,
+                                  4.0 * cell_noise_.At(range)}))
         continue;
       b.height_m = std::min(top, bumps.max_m);
       b.max_G.z() = s.floor_z + b.height_m;
