@@ -610,8 +610,9 @@ TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
 
 // A bare floor seen 2-3 m ahead under a Kinect v1's noise: among its thousands of grid cells
 // a few, a patch of 5-10 cm, rise past the noise threshold somewhere in one frame of 30
-// (before: 8 of 240). From 2.4 m on (1.7 s ahead at a walking pace: a real bump will be seen
-// nearer, under less noise) that is no bump; nearer, a frame or two may still show one.
+// (before: 8 bumps in these 240 views, 6 of them 2.4 m or more ahead). From 2.4 m on (1.7 s
+// ahead at a walking pace: a real bump will be seen nearer, under less noise) that is no
+// bump; nearer, a frame or two may still show one.
 TEST_F(StackOnScenes, AFloorsNoiseFarAheadIsNoBump) {
   const std::string scene =
       "name: bare_floor\nseed: 5\nelements:\n"

@@ -354,11 +354,12 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       const double range = std::max(0.3, mid.norm());
       const HeightNoise n = HeightNoiseAt(range, s.floor_z, cam.quant_m_per_m2);
       // Four times the floor cells' noise as measured at this range, too: another sensor's,
-      // or one whose noise is correlated over more than a cell.
-      // A few cells of noise clear that somewhere in a grid of thousands, frame after frame.
-      // Beyond 2.4 m (1.7 s ahead at a walking pace; a bump there is seen again nearer, under
-      // less noise) a patch smaller than a cable's 0.6 m across the way clears it by a third.
-      const double small = comp.size() < 12 && b.min_G.x() - g.cell_m / 2 > 2.4 ? 1.3 : 1.0;
+      // or one whose noise is correlated over more than a cell. A few cells of noise clear
+      // that somewhere in a grid of thousands, frame after frame: beyond 2.4 m (1.7 s ahead at
+      // a walking pace; a bump there is seen again nearer, under less noise) a patch smaller
+      // than a cable's 0.6 m across the way must clear it by a third.
+      b.distance_m = std::max(0.0, b.min_G.x() - g.cell_m / 2);
+      const double small = comp.size() < 12 && b.distance_m > 2.4 ? 1.3 : 1.0;
       if (top < small * std::max({bumps.min_m, 1.5 * n.sigma_m + 0.5 * n.step_m,
                                   4.0 * cell_noise_.At(range)}))
         continue;
@@ -366,7 +367,6 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       b.max_G.z() = s.floor_z + b.height_m;
       b.center_G = (b.min_G + b.max_G) / 2;
       b.width_m = b.max_G.y() - b.min_G.y() + g.cell_m;
-      b.distance_m = std::max(0.0, b.min_G.x() - g.cell_m / 2);
       b.bearing_rad = std::atan2(b.center_G.y(), b.center_G.x());
       b.points = static_cast<int>(comp.size());
       bool dup = false;  // already reported by the voxel stage
