@@ -173,25 +173,41 @@ void AddColorFloor(const FrameTruth& f, const stack::SceneReport& r, Totals& T) 
 
 namespace {
 
-// The steps of a true stair in view from the truth labels back-projected: the farthest level
-// seen within 4 m (what the stack should count), and the levels seen within 3 m.
+// The steps of a true stair in view from the truth labels back-projected, counting only
+// pixels over the stair's own footprint (its width, from its first edge to 1.5 m past its
+// last): the farthest level seen within 4 m (what the stack should count), and the levels
+// seen within 3 m. A level is seen by its tread (the landing or the lower floor for the
+// last) or by the riser that leads to it, as one sees a stair's top step from below.
 void VisibleSteps(const FrameTruth& f, const scenes::StairTruth& st, int& visible, int& visible3) {
   const sensors::Intrinsics& k = f.frame->intrinsics;
   std::map<int, int> level_px;
   const double base_z = st.first_edge_W.z();
+  const Eigen::Vector3d side_W = Eigen::Vector3d::UnitZ().cross(st.direction_W);
+  const double length = st.steps * st.tread_m + 1.5, half_width = st.width_m / 2 + 0.1;
   for (int v = 0; v < k.height; v += 2) {
     for (int u = 0; u < k.width; u += 2) {
       const size_t i = static_cast<size_t>(v) * k.width + u;
       const int tc = f.labels->rgb[3 * i];
-      if (tc != 5 && tc != 1) continue;
+      const bool riser = tc == static_cast<int>(sensors::LabelId::kStairRiser);
+      if (tc != 5 && tc != 1 && !riser) continue;
       const double z = f.frame->depth.mm[i] * 1e-3;
       if (z <= 0) continue;
       const Eigen::Vector3d p_W =
           f.X_WC * Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+      const Eigen::Vector3d rel = p_W - st.first_edge_W;
+      const double s = rel.dot(st.direction_W);
+      if (s < -0.1 || s > length || std::abs(rel.dot(side_W)) > half_width) continue;
       const Eigen::Vector3d pg = f.ToG(p_W);
       const double dist = std::hypot(pg.x(), pg.y());
       if (dist > 4.0) continue;
-      const int lvl = static_cast<int>(std::lround((p_W.z() - base_z) / st.riser_m));
+      const double h = (p_W.z() - base_z) / st.riser_m;
+      int lvl = static_cast<int>(std::lround(h));
+      if (riser) {
+        // A riser's middle: between levels k - 1 and k going up, -(k - 1) and -k going down.
+        const double frac = h - std::floor(h);
+        if (frac < 0.2 || frac > 0.8) continue;
+        lvl = st.up ? static_cast<int>(std::ceil(h)) : static_cast<int>(std::floor(h));
+      }
       if ((st.up && lvl >= 1) || (!st.up && lvl <= -1)) level_px[lvl * 2 + (dist <= 3.0 ? 1 : 0)]++;
     }
   }
@@ -205,7 +221,7 @@ void VisibleSteps(const FrameTruth& f, const scenes::StairTruth& st, int& visibl
   visible = 0;
   visible3 = 0;
   for (const auto& [lvl, px] : within4) {
-    if (px >= 40) visible = std::max(visible, std::abs(lvl));
+    if (px >= 40) visible = std::min(std::max(visible, std::abs(lvl)), st.steps);
   }
   for (const auto& [lvl, px] : within3) visible3 += px >= 40;
 }
@@ -215,36 +231,56 @@ void VisibleSteps(const FrameTruth& f, const scenes::StairTruth& st, int& visibl
 Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
                   std::ostream* verbose) {
   Counter seq;
+  struct InView {
+    const scenes::StairTruth* st;
+    int visible, visible3;
+    double dist;
+  };
+  std::vector<InView> stairs;
   for (const auto& st : f.truth->stairs) {
-    const Eigen::Vector3d edge_G = f.ToG(st.first_edge_W);
-    int visible = 0, visible3 = 0;
-    VisibleSteps(f, st, visible, visible3);
-    const double truth_dist = edge_G.x();
-    if (visible3 >= 2 && truth_dist > 0) {
+    InView s{&st, 0, 0, f.ToG(st.first_edge_W).x()};
+    VisibleSteps(f, st, s.visible, s.visible3);
+    stairs.push_back(s);
+  }
+  // The report is judged against the stair in view it lies nearest to (a walk may see two).
+  const InView* judged = nullptr;
+  for (const auto& s : stairs) {
+    if (s.visible3 < 2 || s.dist <= 0) continue;
+    if (!judged ||
+        std::abs(s.dist - r.stairs.distance_m) < std::abs(judged->dist - r.stairs.distance_m)) {
+      judged = &s;
+    }
+  }
+  for (const auto& s : stairs) {
+    const scenes::StairTruth& st = *s.st;
+    if (s.visible3 >= 2 && s.dist > 0) {
       T.stairs_detect.total++;
       if (r.stairs.found) {
         T.stairs_detect.hit++;
-        T.stairs_direction.total++;
-        T.stairs_direction.hit += r.stairs.up == st.up;
-        T.stairs_count_visible.total++;
-        T.stairs_count_visible.hit += r.stairs.steps == visible;
-        if (r.stairs.complete) {
-          T.stairs_whole.total++;
-          T.stairs_whole.hit += r.stairs.steps == st.steps;
+        if (&s == judged) {
+          T.stairs_direction.total++;
+          T.stairs_direction.hit += r.stairs.up == st.up;
+          T.stairs_count_visible.total++;
+          T.stairs_count_visible.hit += r.stairs.steps == s.visible;
+          if (r.stairs.complete) {
+            T.stairs_whole.total++;
+            T.stairs_whole.hit += r.stairs.steps == st.steps;
+          }
+          T.riser_err.Add(std::abs(r.stairs.riser_m - st.riser_m));
+          if (r.stairs.tread_m > 0) T.tread_err.Add(std::abs(r.stairs.tread_m - st.tread_m));
+          T.stair_dist_err.Add(std::abs(r.stairs.distance_m - s.dist));
         }
-        T.riser_err.Add(std::abs(r.stairs.riser_m - st.riser_m));
-        if (r.stairs.tread_m > 0) T.tread_err.Add(std::abs(r.stairs.tread_m - st.tread_m));
-        T.stair_dist_err.Add(std::abs(r.stairs.distance_m - truth_dist));
       }
       seq.total++;
       seq.hit += r.stairs.found;
     }
     if (verbose) {
-      *verbose << f.name << " " << f.stamp << " stairs truth " << visible << " visible "
-               << (st.up ? "up" : "down") << " at " << truth_dist << " m; found " << r.stairs.found
-               << " " << r.stairs.steps << " " << (r.stairs.up ? "up" : "down") << " riser "
-               << r.stairs.riser_m << " tread " << r.stairs.tread_m << " at " << r.stairs.distance_m
-               << " m" << (r.stairs.complete ? " whole" : "") << "\n";
+      *verbose << f.name << " " << f.stamp << " stairs truth " << s.visible << " visible of "
+               << st.steps << " " << (st.up ? "up" : "down") << " at " << s.dist << " m; found "
+               << r.stairs.found << " " << r.stairs.steps << " " << (r.stairs.up ? "up" : "down")
+               << " riser " << r.stairs.riser_m << " tread " << r.stairs.tread_m << " at "
+               << r.stairs.distance_m << " m" << (r.stairs.complete ? " whole" : "")
+               << (&s == judged ? " judged" : "") << "\n";
     }
   }
   return seq;

@@ -320,6 +320,66 @@ TEST_F(StackOnScenes, AStairsCountIsCalledWholeOnlyWhenItIs) {
   }
 }
 
+// A flight higher than the eye: its top treads are out of sight, their risers are not.
+// Nine steps of 17 cm (1.53 m) seen by a camera 1.1 m high, pitched 10 deg, from where the
+// whole flight lies within 3.5 m; a short landing then a wall, which is no tenth step.
+TEST_F(StackOnScenes, AFlightUpHigherThanTheEyeIsCountedByItsRisers) {
+  constexpr int kSteps = 9;
+  std::ostringstream y;
+  y << "name: nine_up\nelements:\n"
+    << "  - {type: corridor, position: [0, 0, 0], length: 4, width: 1.6, height: 3.4, "
+       "ceiling: false}\n"
+    << "  - {type: stairs, position: [4, 0, 0], count: " << kSteps
+    << ", riser: 0.17, tread: 0.29, width: 1.6, direction: up, landing: 0.4, end_wall: true}\n"
+    << "  - {type: corridor, position: [4, 0, 0], length: " << (kSteps - 1) * 0.29 + 0.4
+    << ", width: 1.6, height: 3.4, floor: false, ceiling: false}\n";
+  height_m_ = 1.1;
+  int frames = 0;
+  for (uint64_t seed : {1, 2, 3}) {
+    noise_seed_ = seed;
+    for (double d : {0.9, 1.0, 1.1}) {
+      const auto& r = See(y.str(), 4.0 - d, 0, 0, 10);
+      ASSERT_TRUE(r.valid) << r.status;
+      ASSERT_TRUE(r.stairs.found) << d << " m before, seed " << seed;
+      EXPECT_TRUE(r.stairs.up);
+      EXPECT_EQ(r.stairs.steps, kSteps) << d << " m before, seed " << seed;
+      EXPECT_NEAR(r.stairs.distance_m, d, 0.12);
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 9);
+}
+
+// Eleven steps of 19 cm down (2.09 m, past the 1.6 m the level histogram once spanned),
+// seen 0.4-0.5 m before the edge by a camera 1.35 m high pitched 36 deg: every tread and
+// the floor below are in view (the floor before the edge is not: its distance is the
+// nearest the view could show).
+TEST_F(StackOnScenes, ADeepFlightDownIsCountedToItsFoot) {
+  constexpr int kSteps = 11;
+  const double drop = kSteps * 0.19;
+  std::ostringstream y;
+  y << "name: eleven_down\nelements:\n"
+    << "  - {type: corridor, position: [0, 0, 0], length: 4, width: 1.4, height: 2.6, "
+       "ceiling: false}\n"
+    << "  - {type: stairs, position: [4, 0, 0], count: " << kSteps
+    << ", riser: 0.19, tread: 0.255, width: 1.4, direction: down, landing: 1.5}\n"
+    << "  - {type: corridor, position: [4, 0, " << -drop
+    << "], length: " << (kSteps - 1) * 0.255 + 1.5
+    << ", width: 1.4, height: 5.0, floor: false, ceiling: false}\n";
+  height_m_ = 1.35;
+  for (uint64_t seed : {1, 2, 3}) {
+    noise_seed_ = seed;
+    for (double d : {0.4, 0.5}) {
+      const auto& r = See(y.str(), 4.0 - d, 0, 0, 36);
+      ASSERT_TRUE(r.valid) << r.status;
+      ASSERT_TRUE(r.stairs.found) << d << " m before, seed " << seed;
+      EXPECT_FALSE(r.stairs.up);
+      EXPECT_EQ(r.stairs.steps, kSteps) << d << " m before, seed " << seed;
+      EXPECT_NEAR(r.stairs.distance_m, d, 0.2);
+    }
+  }
+}
+
 TEST_F(StackOnScenes, StairsGoingUpFromTheirFootAndFromTheFirstTread) {
   // 0.4 m before the first riser the floor and the first two treads are below the image;
   // standing on the first tread (x = 4.15, 0.17 m up) the next ones are ahead. Both times the

@@ -17,7 +17,7 @@ namespace wayfind::stack::internal {
 namespace {
 
 constexpr double kBin = 0.01;
-constexpr int kHalf = 160;  // the histogram spans +-1.6 m around the floor
+constexpr int kHalf = 330;  // the histogram spans +-3.3 m around the floor: 16 risers of 20 cm
 // When the floor is assumed (out of view, as one stands right before or on stairs going
 // up), the first levels may be hidden below the image too: the walk may then begin up to
 // kMaxHidden + 1 risers up.
@@ -215,10 +215,17 @@ void Support(const StairParams& p, double range_m, const FrameState& s, double r
     }
     return acc;
   };
+  // A level counts with a plane at it or a peak of a hundredth of the lane's points; past
+  // the second, a peak of a quarter of the level before it does (each tread farther down a
+  // flight shows fewer points, however many the near floor has).
   st.supported = 0;
-  while (st.supported < st.lv.size() &&
-         (st.level_plane[st.supported] >= 0 ||
-          peak_mass(st.lv[st.supported]) >= std::max(60.0, 0.01 * st.total))) {
+  double prev_mass = 0;
+  while (st.supported < st.lv.size()) {
+    const double mass = peak_mass(st.lv[st.supported]);
+    if (st.level_plane[st.supported] < 0 && mass < std::max(60.0, 0.01 * st.total) &&
+        !(st.supported >= 2 && mass >= std::max(60.0, 0.25 * prev_mass)))
+      break;
+    prev_mass = mass;
     ++st.supported;
   }
   if (st.supported == 1 && st.up && OneStepAtViewsEnd(p, range_m, s, st)) {
@@ -345,6 +352,76 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
       std::atan2(st.ls[0].ysum / std::max(1, st.ls[0].n), std::max(0.1, sr.distance_m));
 }
 
+// Steps up past the last level walked whose treads are out of sight (at or above the eye,
+// or too thin at a grazing angle): each shows as a riser facing the camera, a tread past
+// the one before. A riser counts when the lane's points in its middle heights stand at one
+// distance along the way (a vertical face), 0.2-0.5 m past the riser before, across half a
+// metre, and the face does not go on up (a wall behind a landing does).
+int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const StairSearch& st) {
+  if (!st.up || st.supported < 2) return 0;
+  constexpr double kBinX = 0.02, kFace = 0.04, kMinPoints = 60;
+  const SceneReport& r = s.report;
+  const double riser = MeanSpacing(st.lv, st.supported);
+  double top = st.lv[st.supported - 1], x_prev = st.ls[st.supported - 1].xmin;
+  int extra = 0;
+  std::vector<int> bins;
+  for (int guard = 0; guard < 16; ++guard) {
+    const double lo = top + 0.2 * riser, hi = top + 0.8 * riser;
+    const double x0 = x_prev + 0.1, x1 = std::min(range_m, x_prev + 0.55);
+    if (x1 <= x0) break;
+    bins.assign(static_cast<size_t>((x1 - x0) / kBinX) + 1, 0);
+    int band = 0;
+    auto usable = [&](size_t i) {
+      const int reg = s.seg.pixel_region[i];
+      if (reg < 0) return true;
+      const Plane& pl = r.planes[reg];
+      return pl.cls != Label::kCeiling && std::abs(pl.normal_G.y()) < 0.5 &&
+             std::abs(pl.normal_G.z()) < s.sin_vertical;
+    };
+    for (size_t i = 0; i < s.pts_G.size(); ++i) {
+      const Eigen::Vector3f& q = s.pts_G[i];
+      if (!InLane(p, range_m, q)) continue;
+      const double h = q.z() - s.floor_z;
+      if (h < lo || h > hi || q.x() < x0 - kFace || q.x() > x1 + kFace || !usable(i)) continue;
+      ++band;
+      const int b = static_cast<int>((q.x() - x0) / kBinX);
+      if (b >= 0 && b < static_cast<int>(bins.size())) ++bins[b];
+    }
+    const int win = static_cast<int>(kFace / kBinX);
+    int best = -1, best_n = 0;
+    for (int b = 0; b < static_cast<int>(bins.size()); ++b) {
+      int n = 0;
+      for (int k = -win; k <= win; ++k) {
+        if (b + k >= 0 && b + k < static_cast<int>(bins.size())) n += bins[b + k];
+      }
+      if (n > best_n) {
+        best_n = n;
+        best = b;
+      }
+    }
+    if (best < 0 || best_n < kMinPoints || best_n < 0.6 * band) break;
+    const double xf = x0 + (best + 0.5) * kBinX;
+    double y0 = 1e9, y1 = -1e9;
+    int above = 0;
+    for (size_t i = 0; i < s.pts_G.size(); ++i) {
+      const Eigen::Vector3f& q = s.pts_G[i];
+      if (!InLane(p, range_m, q) || std::abs(q.x() - xf) > kFace) continue;
+      const double h = q.z() - s.floor_z;
+      if (h >= lo && h <= hi) {
+        y0 = std::min<double>(y0, q.y());
+        y1 = std::max<double>(y1, q.y());
+      } else if (h >= lo + riser && h <= hi + riser && usable(i)) {
+        ++above;
+      }
+    }
+    if (y1 - y0 < 0.5 || above > 0.5 * best_n) break;
+    ++extra;
+    top += riser;
+    x_prev = xf;
+  }
+  return extra;
+}
+
 // Pixels of the stair by height: at a level - tread; between levels - riser; a level much
 // deeper than a tread is a landing, floor at another level.
 void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
@@ -447,6 +524,11 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       MeasureLevels(p, cam.range_m, s, st);
       r.stairs.complete = EndsInLanding(st);
       MeasureEdges(cam.range_m, s, st);
+      const int extra = RisersAbove(p, cam.range_m, s, st);
+      if (extra > 0) {
+        r.stairs.steps += extra;
+        r.stairs.complete = false;
+      }
       if (RampExplains(p, s, st)) {
         r.stairs = StairReport{};
         s.stair_class.assign(r.planes.size(), Label::kUnknown);
