@@ -215,17 +215,10 @@ void Support(const StairParams& p, double range_m, const FrameState& s, double r
     }
     return acc;
   };
-  // A level counts with a plane at it or a peak of a hundredth of the lane's points; past
-  // the second, a peak of a quarter of the level before it does (each tread farther down a
-  // flight shows fewer points, however many the near floor has).
   st.supported = 0;
-  double prev_mass = 0;
-  while (st.supported < st.lv.size()) {
-    const double mass = peak_mass(st.lv[st.supported]);
-    if (st.level_plane[st.supported] < 0 && mass < std::max(60.0, 0.01 * st.total) &&
-        !(st.supported >= 2 && mass >= std::max(60.0, 0.25 * prev_mass)))
-      break;
-    prev_mass = mass;
+  while (st.supported < st.lv.size() &&
+         (st.level_plane[st.supported] >= 0 ||
+          peak_mass(st.lv[st.supported]) >= std::max(60.0, 0.01 * st.total))) {
     ++st.supported;
   }
   if (st.supported == 1 && st.up && OneStepAtViewsEnd(p, range_m, s, st)) {
