@@ -1,13 +1,15 @@
 // Stage: stairs. The height histogram of level surfaces in a lane ahead (the guide paper's),
 // walked up and down from the floor in riser-sized steps; each level checked against a level
 // plane or a strong peak, stairs going up against a riser facing the camera (one step up
-// counts when the next level is out of view). Then the stair's extent, riser, tread,
+// counts when the next level is out of view), and past the last level, the risers of steps
+// whose treads are out of sight. Then the stair's extent, riser, tread,
 // distance (going down with the floor out of view: within the view's nearest floor) and
 // bearing, the class of its planes and of its pixels by height. Levels going down that a
 // ramp spans, with no tread between them, are that ramp's heights (going up too, when the
 // floor is assumed). Under an assumed floor, levels going up are measured by their spacing,
 // and on a flight just seen going up that spacing stands for the riser not in view.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "stages.h"
@@ -347,9 +349,10 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
 
 // Steps up past the last level walked whose treads are out of sight (at or above the eye,
 // or too thin at a grazing angle): each shows as a riser facing the camera, a tread past
-// the one before. A riser counts when the lane's points in its middle heights stand at one
-// distance along the way (a vertical face), 0.2-0.5 m past the riser before, across half a
-// metre, and the face does not go on up (a wall behind a landing does).
+// the one before. A riser counts when most of the lane's points at its middle heights stand
+// at one distance along the way (a vertical face) 0.1-0.55 m past the riser before (a tread,
+// give or take a far edge's noise), across half a metre, and the face does not go on up (a
+// wall behind a landing does). Side walls and ceilings take no part.
 int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const StairSearch& st) {
   if (!st.up || st.supported < 2) return 0;
   constexpr double kBinX = 0.02, kFace = 0.04, kMinPoints = 60;
@@ -357,12 +360,13 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
   const double riser = MeanSpacing(st.lv, st.supported);
   double top = st.lv[st.supported - 1], x_prev = st.ls[st.supported - 1].xmin;
   int extra = 0;
-  std::vector<int> bins;
+  std::array<int, 32> bins;
   for (int guard = 0; guard < 16; ++guard) {
     const double lo = top + 0.2 * riser, hi = top + 0.8 * riser;
     const double x0 = x_prev + 0.1, x1 = std::min(range_m, x_prev + 0.55);
     if (x1 <= x0) break;
-    bins.assign(static_cast<size_t>((x1 - x0) / kBinX) + 1, 0);
+    const int nb = static_cast<int>((x1 - x0) / kBinX) + 1;
+    bins.fill(0);
     int band = 0;
     auto usable = [&](size_t i) {
       const int reg = s.seg.pixel_region[i];
@@ -378,14 +382,14 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
       if (h < lo || h > hi || q.x() < x0 - kFace || q.x() > x1 + kFace || !usable(i)) continue;
       ++band;
       const int b = static_cast<int>((q.x() - x0) / kBinX);
-      if (b >= 0 && b < static_cast<int>(bins.size())) ++bins[b];
+      if (b >= 0 && b < nb) ++bins[b];
     }
     const int win = static_cast<int>(kFace / kBinX);
     int best = -1, best_n = 0;
-    for (int b = 0; b < static_cast<int>(bins.size()); ++b) {
+    for (int b = 0; b < nb; ++b) {
       int n = 0;
       for (int k = -win; k <= win; ++k) {
-        if (b + k >= 0 && b + k < static_cast<int>(bins.size())) n += bins[b + k];
+        if (b + k >= 0 && b + k < nb) n += bins[b + k];
       }
       if (n > best_n) {
         best_n = n;
@@ -398,12 +402,12 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
     int above = 0;
     for (size_t i = 0; i < s.pts_G.size(); ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
-      if (!InLane(p, range_m, q) || std::abs(q.x() - xf) > kFace) continue;
+      if (!InLane(p, range_m, q) || std::abs(q.x() - xf) > kFace || !usable(i)) continue;
       const double h = q.z() - s.floor_z;
       if (h >= lo && h <= hi) {
         y0 = std::min<double>(y0, q.y());
         y1 = std::max<double>(y1, q.y());
-      } else if (h >= lo + riser && h <= hi + riser && usable(i)) {
+      } else if (h >= lo + riser && h <= hi + riser) {
         ++above;
       }
     }
@@ -517,7 +521,7 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       MeasureLevels(p, cam.range_m, s, st);
       r.stairs.complete = EndsInLanding(st);
       MeasureEdges(cam.range_m, s, st);
-      const int extra = RisersAbove(p, cam.range_m, s, st);
+      const int extra = r.stairs.complete ? 0 : RisersAbove(p, cam.range_m, s, st);
       if (extra > 0) {
         r.stairs.steps += extra;
         r.stairs.complete = false;
