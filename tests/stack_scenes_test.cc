@@ -51,6 +51,18 @@ class StackOnScenes : public ::testing::Test {
     if (!same_stack || !stack_) stack_ = std::make_unique<stack::Stack>(p);
     return with_imu ? stack_->Process(frame_, imu) : stack_->Process(frame_, std::nullopt);
   }
+  // Sees `scene` from `d` m before its first edge at x = 4 (pitch in deg) with noise `seed`:
+  // a flight of `steps` going `up`, `d` m ahead within `dist_tol`.
+  void ExpectFlight(const std::string& scene, uint64_t seed, double d, double pitch_deg, int steps,
+                    bool up, double dist_tol) {
+    noise_seed_ = seed;
+    const auto& r = See(scene, 4.0 - d, 0, 0, pitch_deg);
+    ASSERT_TRUE(r.valid) << r.status;
+    ASSERT_TRUE(r.stairs.found) << d << " m before, seed " << seed;
+    EXPECT_EQ(r.stairs.up, up);
+    EXPECT_EQ(r.stairs.steps, steps) << d << " m before, seed " << seed;
+    EXPECT_NEAR(r.stairs.distance_m, d, dist_tol) << "seed " << seed;
+  }
   bool wall_products_ = false;      // the normal method's walls by normal products
   double yaw_deg_ = 0;              // the camera's heading (0: along +x)
   double height_m_ = 1.3;           // the camera's height above z0
@@ -334,20 +346,9 @@ TEST_F(StackOnScenes, AFlightUpHigherThanTheEyeIsCountedByItsRisers) {
     << "  - {type: corridor, position: [4, 0, 0], length: " << (kSteps - 1) * 0.29 + 0.4
     << ", width: 1.6, height: 3.4, floor: false, ceiling: false}\n";
   height_m_ = 1.1;
-  int frames = 0;
   for (uint64_t seed : {1, 2, 3}) {
-    noise_seed_ = seed;
-    for (double d : {0.9, 1.0, 1.1}) {
-      const auto& r = See(y.str(), 4.0 - d, 0, 0, 10);
-      ASSERT_TRUE(r.valid) << r.status;
-      ASSERT_TRUE(r.stairs.found) << d << " m before, seed " << seed;
-      EXPECT_TRUE(r.stairs.up);
-      EXPECT_EQ(r.stairs.steps, kSteps) << d << " m before, seed " << seed;
-      EXPECT_NEAR(r.stairs.distance_m, d, 0.12);
-      ++frames;
-    }
+    for (double d : {0.9, 1.0, 1.1}) ExpectFlight(y.str(), seed, d, 10, kSteps, true, 0.12);
   }
-  EXPECT_EQ(frames, 9);
 }
 
 // Eleven steps of 19 cm down (2.09 m, past the 1.6 m the level histogram once spanned),
@@ -368,15 +369,7 @@ TEST_F(StackOnScenes, ADeepFlightDownIsCountedToItsFoot) {
     << ", width: 1.4, height: 5.0, floor: false, ceiling: false}\n";
   height_m_ = 1.35;
   for (uint64_t seed : {1, 2, 3}) {
-    noise_seed_ = seed;
-    for (double d : {0.4, 0.5}) {
-      const auto& r = See(y.str(), 4.0 - d, 0, 0, 36);
-      ASSERT_TRUE(r.valid) << r.status;
-      ASSERT_TRUE(r.stairs.found) << d << " m before, seed " << seed;
-      EXPECT_FALSE(r.stairs.up);
-      EXPECT_EQ(r.stairs.steps, kSteps) << d << " m before, seed " << seed;
-      EXPECT_NEAR(r.stairs.distance_m, d, 0.2);
-    }
+    for (double d : {0.4, 0.5}) ExpectFlight(y.str(), seed, d, 36, kSteps, false, 0.2);
   }
 }
 
