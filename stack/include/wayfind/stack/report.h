@@ -35,7 +35,7 @@ struct Plane {
 struct StairReport {
   bool found = false;
   bool up = true;
-  int steps = 0;  // levels seen beyond the floor
+  int steps = 0;  // steps seen beyond the floor: levels, and risers whose treads are out of sight
   double riser_m = 0.0;
   double tread_m = 0.0;     // 0 when it could not be measured
   double distance_m = 0.0;  // to the first edge
