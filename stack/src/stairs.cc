@@ -31,10 +31,11 @@ constexpr double kLandingMargin = 0.3;
 
 // What the stages of the stair search hand each other.
 struct StairSearch {
-  std::vector<double> hist;   // counts per height bin above the floor
-  std::vector<double> peaks;  // heights of the smoothed histogram's peaks
-  double total = 0;           // points in the histogram
-  std::vector<double> lv;     // the levels walked, heights above the floor
+  std::vector<double> hist;        // counts per height bin above the floor
+  std::vector<double> peaks;       // heights of the smoothed histogram's peaks
+  std::vector<double> weak_peaks;  // ... below a 500th of its points: far treads of a flight
+  double total = 0;                // points in the histogram
+  std::vector<double> lv;          // the levels walked, heights above the floor
   bool up = true;
   int skipped = 0;               // hidden first levels
   std::vector<int> level_plane;  // per level, the largest level plane at it (-1 none)
@@ -85,9 +86,10 @@ void Histogram(const StairParams& p, double range_m, const FrameState& s, StairS
   st.total = 0;
   for (double h : st.hist) st.total += h;
   st.peaks.clear();
+  st.weak_peaks.clear();
   for (int i = 1; i + 1 < nb; ++i) {
-    if (sm[i] >= sm[i - 1] && sm[i] > sm[i + 1] && sm[i] > std::max(8.0, 0.002 * st.total))
-      st.peaks.push_back((i - kHalf) * kBin);
+    if (sm[i] < sm[i - 1] || sm[i] <= sm[i + 1] || sm[i] <= 8.0) continue;
+    (sm[i] > 0.002 * st.total ? st.peaks : st.weak_peaks).push_back((i - kHalf) * kBin);
   }
 }
 
@@ -99,13 +101,19 @@ double MeanSpacing(const std::vector<double>& levels, size_t n) {
 // Walks the levels from the floor in riser-sized steps, up (sign +1) or down (-1);
 // `skipped` counts the hidden first levels.
 std::vector<double> Chain(const StairParams& p, bool floor_assumed,
-                          const std::vector<double>& peaks, int sign, int& skipped) {
+                          const std::vector<double>& strong, const std::vector<double>& weak,
+                          int sign, int& skipped) {
   std::vector<double> levels;
   double last = 0;
   skipped = 0;
+  std::vector<double> both = strong;
+  both.insert(both.end(), weak.begin(), weak.end());
   for (int guard = 0; guard < 30; ++guard) {
     double best = 0;
     bool found = false;
+    // Going down past the second level, the flight's spacing is known: weak peaks (far
+    // treads) may go on with it. (Going up, far treads turn edge-on: RisersAbove counts them.)
+    const std::vector<double>& peaks = sign < 0 && levels.size() >= 2 ? both : strong;
     for (double pk : peaks) {
       const double dz = sign * (pk - last);
       // Hidden first levels: the fewest risers of a valid height that make up dz.
@@ -132,7 +140,7 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
     // Nor is any riser measured when a level lies between the first and the second: the
     // first is then no step of this flight.
     if (levels.size() == 1 && floor_assumed && sign > 0 &&
-        std::any_of(peaks.begin(), peaks.end(),
+        std::any_of(strong.begin(), strong.end(),
                     [&](double pk) { return pk > last + 0.02 && pk < best - 0.02; }))
       break;
     if (levels.empty() && sign * best > p.riser_max_m)
@@ -148,7 +156,7 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
     const double spacing = MeanSpacing(levels, levels.size());
     skipped = std::clamp(static_cast<int>(std::lround(std::abs(levels.front()) / spacing)) - 1, 0,
                          kMaxHidden);
-    for (double pk : peaks) {
+    for (double pk : strong) {
       if (std::abs(levels.front() - spacing - pk) < 0.04) skipped = 0;
     }
   }
@@ -217,10 +225,17 @@ void Support(const StairParams& p, double range_m, const FrameState& s, double r
     }
     return acc;
   };
+  // A level counts with a plane at it or a peak of a hundredth of the lane's points; past
+  // the second, a peak of a quarter of the level before it does (each tread farther down a
+  // flight shows fewer points, however many the near floor has).
   st.supported = 0;
-  while (st.supported < st.lv.size() &&
-         (st.level_plane[st.supported] >= 0 ||
-          peak_mass(st.lv[st.supported]) >= std::max(60.0, 0.01 * st.total))) {
+  double prev_mass = 0;
+  while (st.supported < st.lv.size()) {
+    const double mass = peak_mass(st.lv[st.supported]);
+    if (st.level_plane[st.supported] < 0 && mass < std::max(60.0, 0.01 * st.total) &&
+        !(st.supported >= 2 && mass >= std::max(40.0, 0.25 * prev_mass)))
+      break;
+    prev_mass = mass;
     ++st.supported;
   }
   if (st.supported == 1 && st.up && OneStepAtViewsEnd(p, range_m, s, st)) {
@@ -503,8 +518,8 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
     StairSearch st;
     Histogram(p, cam.range_m, s, st);
     int skipped_up = 0, skipped_down = 0;
-    std::vector<double> up = Chain(p, r.floor_assumed, st.peaks, +1, skipped_up);
-    std::vector<double> down = Chain(p, r.floor_assumed, st.peaks, -1, skipped_down);
+    std::vector<double> up = Chain(p, r.floor_assumed, st.peaks, st.weak_peaks, +1, skipped_up);
+    std::vector<double> down = Chain(p, r.floor_assumed, st.peaks, st.weak_peaks, -1, skipped_down);
     st.up = up.size() >= down.size();
     st.lv = st.up ? std::move(up) : std::move(down);
     st.skipped = st.up ? skipped_up : skipped_down;
