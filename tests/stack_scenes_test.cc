@@ -373,6 +373,24 @@ TEST_F(StackOnScenes, ADeepFlightDownIsCountedToItsFoot) {
   }
 }
 
+// Six steps of 16 cm down, 2.1 m ahead of a camera 1.3 m high pitched 15 or 25 deg: the
+// far treads show a few hundred points against the near floor's thousands, and still count.
+TEST_F(StackOnScenes, AFlightDownsFarTreadsCount) {
+  constexpr int kSteps = 6;
+  std::ostringstream y;
+  y << "name: six_down\nelements:\n"
+    << "  - {type: corridor, position: [0, 0, 0], length: 4, width: 1.6, height: 2.6, "
+       "ceiling: false}\n"
+    << "  - {type: stairs, position: [4, 0, 0], count: " << kSteps
+    << ", riser: 0.16, tread: 0.3, width: 1.6, direction: down, landing: 2.0}\n"
+    << "  - {type: corridor, position: [4, 0, " << -kSteps * 0.16
+    << "], length: " << (kSteps - 1) * 0.3 + 2.0
+    << ", width: 1.6, height: 4.0, floor: false, ceiling: false}\n";
+  for (uint64_t seed : {1, 2, 3}) {
+    for (double pitch : {15.0, 25.0}) ExpectFlight(y.str(), seed, 2.1, pitch, kSteps, false, 0.12);
+  }
+}
+
 TEST_F(StackOnScenes, StairsGoingUpFromTheirFootAndFromTheFirstTread) {
   // 0.4 m before the first riser the floor and the first two treads are below the image;
   // standing on the first tread (x = 4.15, 0.17 m up) the next ones are ahead. Both times the
