@@ -97,15 +97,13 @@ struct TwoFlights {
       }
     }
     for (double x : {2.0, 6.0}) {
-      scenes::StairTruth st;
-      st.steps = 4;
-      st.riser_m = 0.17;
-      st.tread_m = 0.3;
-      st.width_m = 1.2;
-      st.up = false;
-      st.first_edge_W = Eigen::Vector3d(x, 0, 0);
-      st.direction_W = Eigen::Vector3d::UnitX();
-      truth.stairs.push_back(st);
+      truth.stairs.push_back({.steps = 4,
+                              .riser_m = 0.17,
+                              .tread_m = 0.3,
+                              .width_m = 1.2,
+                              .up = false,
+                              .first_edge_W = Eigen::Vector3d(x, 0, 0),
+                              .direction_W = Eigen::Vector3d::UnitX()});
     }
     f.frame = &frame;
     f.labels = &labels;
