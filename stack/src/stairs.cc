@@ -106,33 +106,34 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
   std::vector<double> levels;
   double last = 0;
   skipped = 0;
-  std::vector<double> both = strong;
-  both.insert(both.end(), weak.begin(), weak.end());
   for (int guard = 0; guard < 30; ++guard) {
     double best = 0;
     bool found = false;
     // Going down past the second level, the flight's spacing is known: weak peaks (far
     // treads) may go on with it. (Going up, far treads turn edge-on: RisersAbove counts them.)
-    const std::vector<double>& peaks = sign < 0 && levels.size() >= 2 ? both : strong;
-    for (double pk : peaks) {
-      const double dz = sign * (pk - last);
-      // Hidden first levels: the fewest risers of a valid height that make up dz.
-      const int hidden = static_cast<int>(std::ceil(dz / p.riser_max_m - 1e-9)) - 1;
-      const bool gap = levels.empty() && floor_assumed && hidden >= 1 && hidden <= kMaxHidden &&
-                       dz / (hidden + 1) >= p.riser_min_m;
-      if ((dz >= p.riser_min_m && dz <= p.riser_max_m) || gap) {
-        // An assumed floor's height is off by the tilt's error times the distance (a few
-        // cm at a metre): the first level up is then no measure of the riser. (Going down,
-        // a first level a little below an assumed floor is most often the floor itself.)
-        if (!levels.empty() && (levels.size() >= 2 || !floor_assumed || sign < 0)) {
-          const double prev = levels.size() >= 2
-                                  ? std::abs(levels.back() - levels[levels.size() - 2])
-                                  : std::abs(levels.back()) / (1 + skipped);
-          if (std::abs(dz - prev) > 0.04) continue;
-        }
-        if (!found || std::abs(pk - last) < std::abs(best - last)) {
-          best = pk;
-          found = true;
+    const bool with_weak = sign < 0 && levels.size() >= 2;
+    for (const std::vector<double>* peaks : {&strong, &weak}) {
+      if (peaks == &weak && !with_weak) continue;
+      for (double pk : *peaks) {
+        const double dz = sign * (pk - last);
+        // Hidden first levels: the fewest risers of a valid height that make up dz.
+        const int hidden = static_cast<int>(std::ceil(dz / p.riser_max_m - 1e-9)) - 1;
+        const bool gap = levels.empty() && floor_assumed && hidden >= 1 && hidden <= kMaxHidden &&
+                         dz / (hidden + 1) >= p.riser_min_m;
+        if ((dz >= p.riser_min_m && dz <= p.riser_max_m) || gap) {
+          // An assumed floor's height is off by the tilt's error times the distance (a few
+          // cm at a metre): the first level up is then no measure of the riser. (Going down,
+          // a first level a little below an assumed floor is most often the floor itself.)
+          if (!levels.empty() && (levels.size() >= 2 || !floor_assumed || sign < 0)) {
+            const double prev = levels.size() >= 2
+                                    ? std::abs(levels.back() - levels[levels.size() - 2])
+                                    : std::abs(levels.back()) / (1 + skipped);
+            if (std::abs(dz - prev) > 0.04) continue;
+          }
+          if (!found || std::abs(pk - last) < std::abs(best - last)) {
+            best = pk;
+            found = true;
+          }
         }
       }
     }
@@ -374,6 +375,13 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
   const SceneReport& r = s.report;
   const double riser = MeanSpacing(st.lv, st.supported);
   double top = st.lv[st.supported - 1], x_prev = st.ls[st.supported - 1].xmin;
+  auto usable = [&](size_t i) {
+    const int reg = s.seg.pixel_region[i];
+    if (reg < 0) return true;
+    const Plane& pl = r.planes[reg];
+    return pl.cls != Label::kCeiling && std::abs(pl.normal_G.y()) < 0.5 &&
+           std::abs(pl.normal_G.z()) < s.sin_vertical;
+  };
   int extra = 0;
   std::array<int, 32> bins;
   for (int guard = 0; guard < 16; ++guard) {
@@ -383,13 +391,6 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
     const int nb = static_cast<int>((x1 - x0) / kBinX) + 1;
     bins.fill(0);
     int band = 0;
-    auto usable = [&](size_t i) {
-      const int reg = s.seg.pixel_region[i];
-      if (reg < 0) return true;
-      const Plane& pl = r.planes[reg];
-      return pl.cls != Label::kCeiling && std::abs(pl.normal_G.y()) < 0.5 &&
-             std::abs(pl.normal_G.z()) < s.sin_vertical;
-    };
     for (size_t i = 0; i < s.pts_G.size(); ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!InLane(p, range_m, q)) continue;
@@ -536,11 +537,8 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       MeasureLevels(p, cam.range_m, s, st);
       r.stairs.complete = EndsInLanding(st);
       MeasureEdges(cam.range_m, s, st);
-      const int extra = r.stairs.complete ? 0 : RisersAbove(p, cam.range_m, s, st);
-      if (extra > 0) {
-        r.stairs.steps += extra;
-        r.stairs.complete = false;
-      }
+      // (Sought only when no landing ended the flight: such a count is never whole.)
+      if (!r.stairs.complete) r.stairs.steps += RisersAbove(p, cam.range_m, s, st);
       if (RampExplains(p, s, st)) {
         r.stairs = StairReport{};
         s.stair_class.assign(r.planes.size(), Label::kUnknown);
