@@ -263,6 +263,44 @@ TEST(StageLevel, AMountingOffsetLearntOnTheFloorHoldsDownALongRamp) {
   EXPECT_EQ(ramps, frames) << "the ramp underfoot, " << tilt << " deg down";
 }
 
+// A walk that starts on a 1:10 ramp down a corridor 1.8 m wide (camera 1.3 m above it,
+// pitched 25 deg): the first floor underfoot is the ramp, and side walls alone cannot tell
+// it from a level floor (the ramp's normal is square to them). Once the wall at the
+// corridor's end is in view, the walls' up (across a side wall and the end wall) says the
+// floor is not level: within three frames the up is theirs and holds, whether the end wall
+// shows from the first frame or after 20 frames of ramp, and whether the attitude sensor
+// reads true or 3 deg off. (Before: the ramp was the level, 5.7 deg off, throughout.)
+TEST(StageLevel, WallsStandPlumbWhenTheFirstFloorUnderfootIsARamp) {
+  const double slope = 0.1, tilt = std::atan(slope) / kDeg, h = 1.3;
+  const std::vector<Solid> corridor{{{-1, -0.9, -3}, {12, 0.9, 0.1}, -slope},
+                                    {{-1, -1.1, -3}, {12, -0.9, 3}},
+                                    {{-1, 0.9, -3}, {12, 1.1, 3}}};
+  std::vector<Solid> closed = corridor;
+  closed.push_back({{3.5, -1.1, -3}, {3.7, 1.1, 3}});
+  const double vertical_h = h / std::cos(tilt * kDeg);
+  const auto open_view = Render(corridor, vertical_h, 25),
+             end_view = Render(closed, vertical_h, 25);
+  for (const int ramp_frames : {0, 20}) {
+    for (const double off : {0.0, 3.0}) {
+      Pipeline p(h);
+      int frame = 0;
+      auto run = [&](const sensors::RgbdFrame& f) -> const SceneReport& {
+        sensors::RgbdFrame g = f;
+        g.stamp_ns = static_cast<sensors::TimestampNs>(frame++) * 33'333'333;
+        return p.Run(g, 25 + off, true, Upto::kClassify);
+      };
+      for (int i = 0; i < ramp_frames; ++i) run(open_view);
+      for (int i = 0; i < 30; ++i) {
+        const SceneReport& r = run(end_view);
+        if (i >= 2) {
+          EXPECT_LT(UpErrorDeg(r, 25), 0.5)
+              << ramp_frames << " frames of ramp first, " << off << " deg off, frame " << i;
+        }
+      }
+    }
+  }
+}
+
 // The attitude sensor reads 10 deg off (a mounting of 4 deg and an accelerometer's offset
 // on two axes): the floor underfoot corrects it from the first frames, on either side.
 TEST(StageLevel, AnAttitudeSensorTenDegreesOffIsCorrectedByTheFloor) {

@@ -95,12 +95,14 @@ struct FrameState {
 ///
 /// Written by level, read by GravityHint: the attitude sensor's offset against the camera (a
 /// mounting offset, an accelerometer offset), as rotation vectors in C that turn the sensor's
-/// up onto the floor's normal (or two parallel levels' one), one per frame with a floor (a ring of
-/// at most CameraParams::attitude_offset_frames), each with how many others lie within 1 deg of it;
+/// up onto the floor's normal (or the walls' up, or two parallel levels' one), one per frame with
+/// a floor or walls (a ring of at most CameraParams::attitude_offset_frames), each with how many
+/// others lie within 1 deg of it and whether walls or a level pair vouched for it;
 /// the estimate is the median of one such cluster, kept until another has been the largest
 /// for 30 s and holds twice its frames. The floor under the feet is level most of the time: a
 /// ramp walked for a while forms its own cluster (the ring may hold nothing else by its end),
-/// and an estimate taken on one is left once the level floor has been the larger for 30 s.
+/// and an estimate taken on one is left once the level floor has been the larger for 30 s,
+/// or at once when walls vouch for another in 3 frames and never did for it.
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;
@@ -108,6 +110,7 @@ struct StackMemory {
   int64_t down_ramp_stamp_ns = -1;
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
   std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
+  std::vector<char> up_evidence;            // per sample: walls or a level pair vouched for it
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

@@ -69,14 +69,21 @@ double Median(std::vector<double>& v) {
 // taken for the floor. A ramp under the feet does: the estimate is the median of a cluster
 // of the kept frames' measures (within kAgreeRad of one another), the first one until
 // another has held twice as many for kSwitchS, applied from the first such frame when the
-// height is known, else from the kMinOffsetFrames-th. With no such floor in view, two
-// parallel level planes a riser or more apart are the measure (LevelPair).
+// height is known, else from the kMinOffsetFrames-th. Walls stand plumb whatever the floor
+// does: when two large upright planes facing different ways are in view (LevelWalls), their
+// up is the measure if the floor's disagrees (a ramp underfoot), or with no floor in view;
+// else two parallel level planes a riser or more apart are (LevelPair). Such frames vouch
+// for their measure, and a cluster vouched for in kMinEvidenceFrames frames takes over at
+// once from one never vouched for: a walk that began on a ramp.
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
 // A ramp runs 9.1 m at most between landings (ADA 405.6); a wheelchair takes it at 0.4 m/s
 // (the advisor's limit on a ramp) in 23 s.
 constexpr double kSwitchS = 30.0;
+// Walls' up and the floor's disagree beyond this when the floor is not level.
+constexpr double kWallsAgreeRad = 2.0 * M_PI / 180.0;
+constexpr int kMinEvidenceFrames = 3;
 
 // A plane facing up within the allowed angle of the sensor's up (cos_max), 0.3 m or more
 // below the camera.
@@ -124,6 +131,42 @@ std::optional<Eigen::Vector3d> LevelPair(const FrameState& s, double cos_max) {
   return up;
 }
 
+// Two large upright planes facing ways 45 deg or more apart (a side wall and the wall at the
+// corridor's end, a doorway's wall, a corner, a box): walls stand plumb whatever the floor
+// under the feet does, so the up lies along both. The pair with the most pixels; none when
+// there is no such pair.
+std::optional<Eigen::Vector3d> LevelWalls(const FrameState& s, double cos_max) {
+  const double sin_max = std::sqrt(std::max(0.0, 1 - cos_max * cos_max));
+  const double min_px = s.cloud.width * s.cloud.height / 40.0;
+  const double cos_apart = std::cos(45.0 * M_PI / 180.0);
+  // Spread (the fit's middle eigenvalue) of a plane 0.7 m across its narrower way: no riser,
+  // kerb or strip.
+  constexpr double kMinSpread2 = 0.7 * 0.7 / 12;
+  const size_t n = s.fits.size();
+  auto upright = [&](size_t i) {
+    const PlaneFit& f = s.fits[i];
+    return static_cast<double>(s.seg.regions[i].n) >= min_px && f.second >= kMinSpread2 &&
+           std::abs(f.normal.dot(s.imu_up_C)) <= sin_max &&
+           std::sqrt(f.mse) <= std::max(0.01, 1.5 * SensorSigma(f.mean.norm()));
+  };
+  double best = 0;
+  std::optional<Eigen::Vector3d> up;
+  for (size_t i = 0; i < n; ++i) {
+    if (!upright(i)) continue;
+    for (size_t j = i + 1; j < n; ++j) {
+      if (!upright(j) || std::abs(s.fits[i].normal.dot(s.fits[j].normal)) > cos_apart) continue;
+      Eigen::Vector3d u = s.fits[i].normal.cross(s.fits[j].normal).normalized();
+      if (u.dot(s.imu_up_C) < 0) u = -u;
+      const double px = static_cast<double>(std::min(s.seg.regions[i].n, s.seg.regions[j].n));
+      if (u.dot(s.imu_up_C) >= cos_max && px > best) {
+        best = px;
+        up = u;
+      }
+    }
+  }
+  return up;
+}
+
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
   const size_t nreg = s.fits.size();
@@ -148,18 +191,36 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       fi = static_cast<int>(i);
     }
   }
-  const std::optional<Eigen::Vector3d> up_seen =
-      fi >= 0 ? std::optional<Eigen::Vector3d>(s.fits[fi].normal) : LevelPair(s, cos_max);
+  // The floor's measure, unless the walls in view say it is not level (a ramp underfoot):
+  // then theirs. Walls or a level pair are evidence of the level; the floor alone is not.
+  const std::optional<Eigen::Vector3d> walls = LevelWalls(s, cos_max);
+  std::optional<Eigen::Vector3d> up_seen;
+  bool evidence = false;
+  if (fi >= 0) {
+    up_seen = s.fits[fi].normal;
+    if (walls) {
+      evidence = true;
+      if (Between(*walls, *up_seen).norm() > kWallsAgreeRad) up_seen = walls;
+    }
+  } else if (walls) {
+    up_seen = walls;
+    evidence = true;
+  } else {
+    up_seen = LevelPair(s, cos_max);
+    evidence = up_seen.has_value();
+  }
   if (!up_seen) return;
   const Eigen::Vector3d w = Between(s.imu_up_C, *up_seen);
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;
+  auto& ev = m.up_evidence;
   const double r2 = kAgreeRad * kAgreeRad;
   size_t slot = o.size();
   if (o.size() < cap) {
     o.push_back(w);
     nb.push_back(0);
+    ev.push_back(evidence);
   } else {  // the oldest sample leaves, with its share of its neighbours' counts
     slot = m.up_offsets_next % cap;
     for (size_t j = 0; j < o.size(); ++j) {
@@ -167,6 +228,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
     o[slot] = w;
     nb[slot] = 0;
+    ev[slot] = evidence;
   }
   for (size_t j = 0; j < o.size(); ++j) {
     if (j != slot && (w - o[j]).squaredNorm() < r2) {
@@ -195,7 +257,26 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
     const bool lasting = m.up_rival_since_ns >= 0 &&
                          static_cast<double>(now - m.up_rival_since_ns) * 1e-9 >= kSwitchS;
-    if (nb[best_i] + 1 <= 2 * current || !lasting) {
+    // A cluster the walls (or a level pair) vouch for in kMinEvidenceFrames frames takes over
+    // at once from one they never did: the first floor walked was a ramp.
+    int current_ev = 0;
+    for (size_t j = 0; j < o.size(); ++j)
+      current_ev += ev[j] && (o[j] - m.up_offset).squaredNorm() < r2;
+    int vouched = -1, vouched_n = 0;
+    for (size_t i = 0; current_ev == 0 && i < o.size(); ++i) {
+      if (!ev[i]) continue;
+      int k = 0;
+      for (size_t j = 0; j < o.size(); ++j) k += ev[j] && (o[j] - o[i]).squaredNorm() < r2;
+      if (k > vouched_n) {
+        vouched_n = k;
+        vouched = static_cast<int>(i);
+      }
+    }
+    if (vouched >= 0 && vouched_n >= kMinEvidenceFrames) {
+      center = o[static_cast<size_t>(vouched)];
+      m.up_established = false;
+      m.up_rival_since_ns = -1;
+    } else if (nb[best_i] + 1 <= 2 * current || !lasting) {
       center = m.up_offset;
       // Kept, once it has had a cluster's worth of frames it moves only with that many of
       // its own: the few frames of a ramp's crease, halfway between, do not carry it off
