@@ -342,6 +342,29 @@ TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
   }
 }
 
+// The same flight, no floor underfoot in view. In the first frame the attitude sensor reads
+// 3 deg off the camera (a jolt of the step on the accelerometer), so that frame's level pair
+// measures an offset 3 deg off; every frame after reads true. One frame is no cluster: the
+// treads' later frames, vouched for by their pairs too, take over by the third. (Before: the
+// first measure stayed for 30 s, the up 3 deg off.)
+TEST(StageLevel, AFirstLevelPairOffByAJoltGivesWayToTheNext) {
+  std::vector<Solid> flight{Floor(-1, 0.8)};
+  for (int i = 1; i <= 8; ++i) {
+    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
+    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
+  }
+  const auto view = Render(flight, 1.65, 35);
+  Pipeline p(1.65);
+  for (int i = 0; i < 20; ++i) {
+    sensors::RgbdFrame g = view;
+    g.stamp_ns = static_cast<sensors::TimestampNs>(i) * 33'333'333;
+    const SceneReport& r = p.Run(g, i == 0 ? 38 : 35, true, Upto::kClassify);
+    if (i >= 3) {
+      EXPECT_LT(UpErrorDeg(r, 35), 0.5) << "frame " << i;
+    }
+  }
+}
+
 // A low camera (0.85 m, pitched 4 deg) at the top of a flight going down: the floor
 // underfoot and the treads are out of view; the landing 0.5 m below, from 2.2 m on, is the
 // only surface facing up. The ceiling, 2.4 m up, is parallel to it: level, so the pair sets

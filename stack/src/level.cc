@@ -237,9 +237,12 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
-  // The cluster in use stays until another has been the largest for kSwitchS and holds twice
-  // its frames: walking a ramp for longer than the level floor before it (or for longer than
-  // the kept frames span) does not make the ramp the level.
+  // The cluster in use, once it has held kMinOffsetFrames frames, stays until another has
+  // been the largest for kSwitchS and holds twice its frames: walking a ramp for longer than
+  // the level floor before it (or for longer than the kept frames span) does not make the
+  // ramp the level. A cluster of fewer than kMinEvidenceFrames frames gives way to a larger
+  // one that walls or level pairs vouch for more often (a first pair off by noise does not
+  // stay; a floor seen briefly before a ramp does).
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
   bool move = true;  // the estimate follows its cluster's median
@@ -259,14 +262,16 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
                          static_cast<double>(now - m.up_rival_since_ns) * 1e-9 >= kSwitchS;
     // A cluster the walls (or a level pair) vouch for in kMinEvidenceFrames frames takes over
     // at once from one they never did: the first floor walked was a ramp.
-    int current_ev = 0;
-    for (size_t j = 0; j < o.size(); ++j)
-      current_ev += ev[j] && (o[j] - m.up_offset).squaredNorm() < r2;
+    auto evidence_near = [&](const Eigen::Vector3d& c) {
+      int k = 0;
+      for (size_t j = 0; j < o.size(); ++j) k += ev[j] && (o[j] - c).squaredNorm() < r2;
+      return k;
+    };
+    const int current_ev = evidence_near(m.up_offset);
     int vouched = -1, vouched_n = 0;
     for (size_t i = 0; current_ev == 0 && i < o.size(); ++i) {
       if (!ev[i]) continue;
-      int k = 0;
-      for (size_t j = 0; j < o.size(); ++j) k += ev[j] && (o[j] - o[i]).squaredNorm() < r2;
+      const int k = evidence_near(o[i]);
       if (k > vouched_n) {
         vouched_n = k;
         vouched = static_cast<int>(i);
@@ -276,7 +281,9 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       center = o[static_cast<size_t>(vouched)];
       m.up_established = false;
       m.up_rival_since_ns = -1;
-    } else if (nb[best_i] + 1 <= 2 * current || !lasting) {
+    } else if (m.up_established || current >= kMinEvidenceFrames
+                   ? nb[best_i] + 1 <= 2 * current || !lasting
+                   : nb[best_i] + 1 <= current || evidence_near(o[best_i]) <= current_ev) {
       center = m.up_offset;
       // Kept, once it has had a cluster's worth of frames it moves only with that many of
       // its own: the few frames of a ramp's crease, halfway between, do not carry it off
