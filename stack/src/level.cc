@@ -142,12 +142,16 @@ std::optional<Eigen::Vector3d> LevelWalls(const FrameState& s, double cos_max) {
   // Spread (the fit's middle eigenvalue) of a plane 0.7 m across its narrower way: no riser,
   // kerb or strip.
   constexpr double kMinSpread2 = 0.7 * 0.7 / 12;
+  // And its noise small against its spread (rms / spread <= 0.03): a far wall's normal,
+  // through noise of centimetres, may be off by degrees.
+  constexpr double kMaxTilt2 = 0.03 * 0.03;
   const size_t n = s.fits.size();
   auto upright = [&](size_t i) {
     const PlaneFit& f = s.fits[i];
     return static_cast<double>(s.seg.regions[i].n) >= min_px && f.second >= kMinSpread2 &&
            std::abs(f.normal.dot(s.imu_up_C)) <= sin_max &&
-           std::sqrt(f.mse) <= std::max(0.01, 1.5 * SensorSigma(f.mean.norm()));
+           std::sqrt(f.mse) <= std::max(0.01, 1.5 * SensorSigma(f.mean.norm())) &&
+           f.mse <= kMaxTilt2 * f.second;
   };
   double best = 0;
   std::optional<Eigen::Vector3d> up;
