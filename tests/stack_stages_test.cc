@@ -106,6 +106,16 @@ std::vector<Solid> FiveSteps(double x0, bool up) {
   return s;
 }
 
+// Eight steps up from x = 0.8 m (risers 0.18 m, treads 0.32 m, 1.8 m wide), a landing after.
+std::vector<Solid> EightStepsUp() {
+  std::vector<Solid> flight{Floor(-1, 0.8)};
+  for (int i = 1; i <= 8; ++i) {
+    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
+    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
+  }
+  return flight;
+}
+
 // Runs the stages in Process's order up to and including `last` on one frame.
 enum class Upto { kClassify, kStairs, kLabels, kObstacles, kDropoffs, kTerrain, kFree };
 
@@ -323,11 +333,7 @@ TEST(StageLevel, AnAttitudeSensorTenDegreesOffIsCorrectedByTheFloor) {
 // parallel twin at another height, and is not taken for level: the up stays the sensor's.
 // (Without the rule the stairs' up is 3 deg off.)
 TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
-  std::vector<Solid> flight{Floor(-1, 0.8)};
-  for (int i = 1; i <= 8; ++i) {
-    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
-    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
-  }
+  const std::vector<Solid> flight = EightStepsUp();
   const double rise = 0.18;  // 1:10 over 1.8 m, the floor before it out of view
   const std::vector<Solid> ramp{Floor(-1, 1.0),
                                 {{1.0, -0.9, -1}, {2.8, 0.9, 0.0}, rise / 1.8},
@@ -348,11 +354,7 @@ TEST(StageLevel, ParallelLevelsApartSetTheUpAndARampDoesNot) {
 // treads' later frames, vouched for by their pairs too, take over by the third. (Before: the
 // first measure stayed for 30 s, the up 3 deg off.)
 TEST(StageLevel, AFirstLevelPairOffByAJoltGivesWayToTheNext) {
-  std::vector<Solid> flight{Floor(-1, 0.8)};
-  for (int i = 1; i <= 8; ++i) {
-    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
-    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
-  }
+  const std::vector<Solid> flight = EightStepsUp();
   const auto view = Render(flight, 1.65, 35);
   Pipeline p(1.65);
   for (int i = 0; i < 20; ++i) {
@@ -581,11 +583,7 @@ TEST(StageStairs, OneStepUpAtTheViewsFarEndIsAStairAndABoxTopIsNot) {
 // edge. (Without the rule that an assumed floor's first level is no measure of the riser:
 // no stairs at either offset.)
 TEST(StageStairs, StairsUpSeenWithTheFloorOutOfViewAndTheTiltOffAreStairs) {
-  std::vector<Solid> flight{Floor(-1, 0.8)};
-  for (int i = 1; i <= 8; ++i) {
-    const double x1 = i < 8 ? 0.8 + i * 0.32 : 0.8 + 10;
-    flight.push_back({{0.8 + (i - 1) * 0.32, -0.9, -1}, {x1, 0.9, i * 0.18}});
-  }
+  const std::vector<Solid> flight = EightStepsUp();
   const auto f = Render(flight, 1.65, 35);
   for (const double off : {-3.5, 3.5}) {
     Pipeline p(1.65);
