@@ -25,8 +25,9 @@ struct CameraParams {
   double quant_m_per_m2 = 0.0035;  // depth quantisation step / z^2 (Kinect v1: 1/8 px)
   double range_m = 4.0;  // stairs, obstacles (the pass-through) and drop-offs look this far ahead
   // The attitude sensor's up is corrected by the floor: a floor plane within this angle of
-  // the sensor's up (and at the expected height when known) measures the sensor's offset;
-  // the median over the last attitude_offset_frames such frames corrects it. 0: no correction.
+  // the sensor's up (and at the expected height when known) measures the sensor's offset, or
+  // two walls facing apart when they disagree with it or no floor is in view; the median over
+  // the last attitude_offset_frames such frames corrects it. 0: no correction.
   // (A few degrees of mounting and an accelerometer's 60 mg offset, 3.4 deg, on each of two
   // axes add up to 9 deg and more.)
   double attitude_offset_max_deg = 12.0;
