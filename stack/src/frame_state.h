@@ -36,9 +36,11 @@ struct FrameState {
   Segmentation seg;
   // planes -> level, classify. The plane fit of each region (C).
   std::vector<PlaneFit> fits;
-  // level's own scratch: per region, its pixels in the image's bottom third; the median's.
+  // level's own scratch: per region, its pixels in the image's bottom third; the median's;
+  // the regions that may stand for a wall.
   std::vector<int> level_low_px;
   std::vector<double> level_median;
+  std::vector<size_t> level_walls;
   // level -> classify and every later stage. The cloud in G (NaN stays NaN).
   std::vector<Eigen::Vector3f> pts_G;
   // classify -> stairs, levels, labels, obstacles, dropoffs, terrain: the floor one stands
@@ -102,7 +104,8 @@ struct FrameState {
 /// for 30 s and holds twice its frames. The floor under the feet is level most of the time: a
 /// ramp walked for a while forms its own cluster (the ring may hold nothing else by its end),
 /// and an estimate taken on one is left once the level floor has been the larger for 30 s,
-/// or at once when walls vouch for another in 3 frames and never did for it.
+/// or at once when walls vouch for another in 3 frames and never did for it. (An estimate of
+/// fewer than 3 frames gives way to a larger cluster vouched for more often.)
 struct StackMemory {
   double recent_up_riser_m = 0;
   int64_t recent_up_stamp_ns = 0;

@@ -135,7 +135,7 @@ std::optional<Eigen::Vector3d> LevelPair(const FrameState& s, double cos_max) {
 // corridor's end, a doorway's wall, a corner, a box): walls stand plumb whatever the floor
 // under the feet does, so the up lies along both. The pair with the most pixels; none when
 // there is no such pair.
-std::optional<Eigen::Vector3d> LevelWalls(const FrameState& s, double cos_max) {
+std::optional<Eigen::Vector3d> LevelWalls(FrameState& s, double cos_max) {
   const double sin_max = std::sqrt(std::max(0.0, 1 - cos_max * cos_max));
   const double min_px = s.cloud.width * s.cloud.height / 40.0;
   const double cos_apart = std::cos(45.0 * M_PI / 180.0);
@@ -145,20 +145,23 @@ std::optional<Eigen::Vector3d> LevelWalls(const FrameState& s, double cos_max) {
   // And its noise small against its spread (rms / spread <= 0.03): a far wall's normal,
   // through noise of centimetres, may be off by degrees.
   constexpr double kMaxTilt2 = 0.03 * 0.03;
-  const size_t n = s.fits.size();
-  auto upright = [&](size_t i) {
+  std::vector<size_t>& walls = s.level_walls;
+  walls.clear();
+  for (size_t i = 0; i < s.fits.size(); ++i) {
     const PlaneFit& f = s.fits[i];
-    return static_cast<double>(s.seg.regions[i].n) >= min_px && f.second >= kMinSpread2 &&
-           std::abs(f.normal.dot(s.imu_up_C)) <= sin_max &&
-           std::sqrt(f.mse) <= std::max(0.01, 1.5 * SensorSigma(f.mean.norm())) &&
-           f.mse <= kMaxTilt2 * f.second;
-  };
+    if (static_cast<double>(s.seg.regions[i].n) >= min_px && f.second >= kMinSpread2 &&
+        std::abs(f.normal.dot(s.imu_up_C)) <= sin_max &&
+        std::sqrt(f.mse) <= std::max(0.01, 1.5 * SensorSigma(f.mean.norm())) &&
+        f.mse <= kMaxTilt2 * f.second)
+      walls.push_back(i);
+  }
   double best = 0;
   std::optional<Eigen::Vector3d> up;
-  for (size_t i = 0; i < n; ++i) {
-    if (!upright(i)) continue;
-    for (size_t j = i + 1; j < n; ++j) {
-      if (!upright(j) || std::abs(s.fits[i].normal.dot(s.fits[j].normal)) > cos_apart) continue;
+  for (size_t a = 0; a < walls.size(); ++a) {
+    const size_t i = walls[a];
+    for (size_t b = a + 1; b < walls.size(); ++b) {
+      const size_t j = walls[b];
+      if (std::abs(s.fits[i].normal.dot(s.fits[j].normal)) > cos_apart) continue;
       Eigen::Vector3d u = s.fits[i].normal.cross(s.fits[j].normal).normalized();
       if (u.dot(s.imu_up_C) < 0) u = -u;
       const double px = static_cast<double>(std::min(s.seg.regions[i].n, s.seg.regions[j].n));
@@ -241,12 +244,12 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   m.up_offsets_next = (m.up_offsets_next + 1) % cap;
-  // The cluster in use, once it has held kMinOffsetFrames frames, stays until another has
-  // been the largest for kSwitchS and holds twice its frames: walking a ramp for longer than
-  // the level floor before it (or for longer than the kept frames span) does not make the
-  // ramp the level. A cluster of fewer than kMinEvidenceFrames frames gives way to a larger
-  // one that walls or level pairs vouch for more often (a first pair off by noise does not
-  // stay; a floor seen briefly before a ramp does).
+  // The cluster in use stays until another has been the largest for kSwitchS and holds twice
+  // its frames: walking a ramp for longer than the level floor before it (or for longer than
+  // the kept frames span) does not make the ramp the level. Only one of fewer than
+  // kMinEvidenceFrames frames, not yet established, gives way at once to a larger one that
+  // walls or level pairs vouch for more often (a first pair off by noise does not stay; a
+  // floor seen briefly before a ramp does).
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
   bool move = true;  // the estimate follows its cluster's median
