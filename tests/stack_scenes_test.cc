@@ -555,6 +555,53 @@ TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
   EXPECT_EQ(on_wall, 0);
 }
 
+// A wall across a corridor 2.3 m wide with a doorway 0.9 m wide, 0.25 m left of the axis:
+// its pieces are 0.45 m and 0.95 m wide. Seen 0.9-1.7 m before it by a camera 1.2 m high
+// and nearly level, a Kinect v1's, each piece rises out of the view's top and bottom and
+// the side walls beside them are out of view: one piece with its jamb, or both, or the wider
+// alone. They are wall, not an obstacle as tall as the view; a box 1 m high and as wide as
+// the narrower piece standing in the opening, as near, is an obstacle.
+TEST_F(StackOnScenes, ADoorwaysWallPiecesSeenCloseAreNoObstacle) {
+  height_m_ = 1.2;
+  const std::string corridor = R"(name: doorway
+elements:
+  - {type: corridor, position: [0, 0, 0], length: 2.4, width: 2.3, height: 2.4}
+)";
+  const std::string doorway =
+      R"(  - {type: doorway, position: [2.4, 0, 0], span: 2.3, clear_width: 0.9, offset: 0.25, height: 2.4}
+  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.3, height: 2.4}
+)";
+  const std::string box = R"(  - {type: box, size: [0.4, 0.45, 1.0], position: [2.6, 0.25, 0]}
+  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.3, height: 2.4}
+)";
+  int seen = 0;
+  for (uint64_t seed : {1, 2}) {
+    noise_seed_ = seed;
+    for (double before : {0.9, 1.3, 1.7}) {
+      for (double y : {-0.15, 0.25, 0.5}) {
+        const auto& r = See(corridor + doorway, 2.4 - before, y, 0, 1);
+        ASSERT_TRUE(r.valid) << r.status;
+        for (const auto& o : r.obstacles) {
+          // (Beyond the doorway; or a jamb seen from aside, the wall beside it out of view,
+          // a sliver of points a few millimetres across: that case is not yet solved.)
+          if (o.min_G.x() > before + 0.3 || o.max_G.y() - o.min_G.y() < 0.02) continue;
+          ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " h "
+                        << o.height_m << ", " << before << " m before the doorway at y " << y
+                        << ", seed " << seed;
+        }
+        const auto& b = See(corridor + box, 2.4 - before, y, 0, 1);
+        bool found = false;
+        for (const auto& o : b.obstacles)
+          found |= std::abs(o.distance_m - before) < 0.15 && o.max_G.y() > 0.1 - y &&
+                   o.min_G.y() < 0.4 - y;
+        EXPECT_TRUE(found) << "the box " << before << " m ahead, from y " << y << ", seed " << seed;
+        ++seen;
+      }
+    }
+  }
+  EXPECT_EQ(seen, 18);
+}
+
 // A post 6 cm square standing in that doorway's opening, in the wall's plane: it lies behind
 // the wall's surface, within its extent, as a jamb does, but faces the camera (no deeper than
 // it is wide). It is an obstacle from every place.

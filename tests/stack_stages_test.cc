@@ -799,7 +799,7 @@ TEST(StageClassify, ASideWallReachingTheSensorsDeadBandIsAWall) {
 
 // Facing the end of a corridor 1.3 m ahead, the camera level at 1.78 m: the floor is out
 // of view, and the side walls rise from below the view's bottom. They are walls, not two
-// obstacles as tall as the view.
+// obstacles as tall as the view; so is every piece of the end wall.
 TEST(StageClassify, SideWallsRisingFromBelowTheViewAreWalls) {
   const std::vector<Solid> scene = {Floor(-1, 12),
                                     {{-1, 0.6, 0}, {1.35, 0.8, 2.6}},
@@ -808,7 +808,9 @@ TEST(StageClassify, SideWallsRisingFromBelowTheViewAreWalls) {
   Pipeline p(1.78);
   const SceneReport& r = p.Run(Render(scene, 1.78, 3), 3, true, Upto::kObstacles);
   ASSERT_TRUE(r.floor_assumed);
-  EXPECT_EQ(PlanesOf(r, Label::kWall), 3);
+  // The three walls, and the end wall's fragments in its corners are its own.
+  EXPECT_GE(PlanesOf(r, Label::kWall), 3);
+  for (const auto& pl : r.planes) EXPECT_EQ(pl.cls, Label::kWall) << pl.pixels << " px";
   EXPECT_TRUE(r.obstacles.empty());
 }
 

@@ -34,6 +34,7 @@ void PlaneStatistics(FrameState& s) {
   s.at_edge.assign(R, 0);
   s.at_top.assign(R, 0);
   s.at_bottom.assign(R, 0);
+  s.at_side.assign(R, 0);
   // For PlaneSpans, a vertical region's points (along its plane, z): for regions of up to
   // kSpanMaxPixels, the larger being walls by any measure.
   constexpr double kSpanMaxPixels = 4000;
@@ -75,6 +76,7 @@ void PlaneStatistics(FrameState& s) {
     const size_t u = i % width;
     const bool top = i < 3 * static_cast<size_t>(width);
     if (top) s.at_top[reg] = 1;
+    if (u < u_lo + 3 || u + 3 > u_hi) s.at_side[reg] = 1;
     if (top || u < u_lo + 3 || u + 3 > u_hi) s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
     if (s.span_slot[reg] >= 0) {
@@ -245,11 +247,16 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
 // sees it. That patch is the wall's (a jamb is no obstacle in the way). A box against a
 // wall faces the camera in front of the wall's surface and stays what it is; so does a
 // box's side behind its wide front, which classification may call a wall.
-constexpr double kWallEndMaxM = 0.4;   // the patch's width: a wall's thickness and more
-constexpr double kCornerPieceM = 0.6;  // how far a doorway's wall piece juts from a wall
-constexpr double kPieceDeg = 12.0;     // a noisy face's pieces' normals agree within this
-constexpr double kDoorMinM = 0.6;      // a doorway's opening: a narrow door's, at least
-constexpr double kDoorMaxM = 1.6;      // and a double door's at most
+constexpr double kWallEndMaxM = 0.4;     // the patch's width: a wall's thickness and more
+constexpr double kCornerPieceM = 0.6;    // how far a doorway's wall piece juts from a wall
+constexpr double kCornerSeenM = 1.3;     // a wall piece cut at both ends is seen this high
+constexpr double kTallMinM = 0.8;        // and this much of its height
+constexpr int kTallMinPixels = 500;      // in this many pixels
+constexpr double kTallMinWidthM = 0.25;  // and wider than a pole
+constexpr double kPieceDeg = 12.0;       // a noisy face's pieces' normals agree within this
+constexpr double kDoorMinM = 0.6;        // a doorway's opening: a narrow door's, at least
+constexpr double kDoorMaxM = 1.6;        // and a double door's at most
+constexpr double kDoorTopTolM = 0.1;     // two faces' tops cut by the view's top line
 // Two vertical planes facing alike are one when their centroids lie within tol of each other
 // along their mean normal, level (a wall stands upright: a small piece's normal, tilted by
 // noise, would carry the other's centroid off over the distance between them).
@@ -298,8 +305,12 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   }
   std::vector<Plane>& joined = s.face_joined;
   std::vector<char>& top = s.face_at_top;
+  std::vector<char>& bottom = s.face_at_bottom;
+  std::vector<char>& side = s.face_at_side;
   joined.assign(P, Plane{});
   top.assign(P, 0);
+  bottom.assign(P, 0);
+  side.assign(P, 0);
   s.face_members.assign(P, 0);
   for (size_t i = 0; i < P; ++i) {
     if (face[i] < 0) continue;
@@ -318,15 +329,29 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
       f.pixels += pl.pixels;
     }
     top[static_cast<size_t>(face[i])] |= s.at_top[i];
+    bottom[static_cast<size_t>(face[i])] |= s.at_bottom[i];
+    side[static_cast<size_t>(face[i])] |= s.at_side[i];
   }
   std::vector<int>& members = s.face_members;
   for (size_t i = 0; i < P; ++i) {
     if (face[i] >= 0) ++members[static_cast<size_t>(face[i])];
   }
-  // Each piece alone, then each face of two pieces or more.
-  for (size_t u = 0; u < 2 * P; ++u) {
+  // A piece of wall in view that stands taller than any object's face rising out of the
+  // view (a jamb, a doorway's wall piece beside it): not a wall for its width, but a corner
+  // against it is a wall's too, and so is an end behind it.
+  std::vector<char>& tall = s.wall_tall;
+  tall.assign(P, 0);
+  auto stands_tall = [&](size_t k) {
+    const Plane& w = planes[k];
+    return w.cls == Label::kWall && s.planar[k] && s.at_top[k] && w.pixels >= kTallMinPixels &&
+           w.max_G.z() - s.floor_z >= kCornerSeenM && w.max_G.z() - w.min_G.z() >= kTallMinM;
+  };
+  for (size_t k = 0; k < P; ++k) tall[k] = !wall[k] && stands_tall(k);
+  // Each piece alone, then each face of two pieces or more; twice, as a piece found a wall's
+  // may be what another stands against.
+  for (size_t u = 0; u < 4 * P; ++u) {
     const size_t i = u % P;
-    const bool whole = u >= P;
+    const bool whole = u % (2 * P) >= P;
     if (face[i] < 0 || (whole && (face[i] != static_cast<int>(i) || members[i] < 2)) ||
         (!whole && planes[i].cls != Label::kOther))
       continue;
@@ -334,23 +359,45 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     const bool end = (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
     // Or a wall's piece between a wall along the way and a doorway: square to that wall,
     // from it to at most kCornerPieceM out, rising from the floor out of the view's top.
-    const bool corner = (whole ? top[i] : s.at_top[i]) && pl.min_G.z() - s.floor_z < 0.3;
+    // (Or from below the view's bottom, when what is in view stands higher than any box's
+    // top that rises out of the view: a steep view cuts a box's face at both.)
+    const bool corner =
+        (whole ? top[i] : s.at_top[i]) &&
+        (pl.min_G.z() - s.floor_z < 0.3 ||
+         ((whole ? bottom[i] : s.at_bottom[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM));
+    // Or a face standing taller than any object's face that rises out of the view, running
+    // out of it at its top and its side too: a wall's piece whose ends are out of view.
+    // (Corner's bounds hold it: cut at the view's bottom too, or standing on the floor.)
+    if (corner && (whole ? side[i] : s.at_side[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
+        (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM) {
+      for (size_t m = i; m < P; ++m) {
+        if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
+        planes[m].cls = Label::kWall;
+        tall[m] = !wall[m] && stands_tall(m);
+      }
+      continue;
+    }
     if (!end && !corner) continue;
     for (size_t k = 0; k < P; ++k) {
       const Plane& w = planes[k];
       // (A corner piece rising out of the view's top is no person's few noisy pixels; a
-      // doorway's face seen head-on may hold as many pixels as the wall seen along it.)
-      if (!wall[k] || w.pixels < (corner && !end ? 1 : 4) * pl.pixels ||
-          std::abs(w.normal_G.dot(pl.normal_G)) > 0.5)
+      // doorway's face seen head-on may hold twice the pixels of the wall seen along it. A
+      // piece standing tall serves whatever its pixels, an end behind it if it holds more.)
+      if (wall[k] ? 2 * w.pixels < (corner && !end ? 1 : 8) * pl.pixels
+                  : !tall[k] || (end && w.pixels < pl.pixels))
         continue;
+      if (std::abs(w.normal_G.dot(pl.normal_G)) > 0.5) continue;
       if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
           ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
         continue;
       // Signed distance from the wall's plane, positive on the camera's side: the patch's
       // two ends.
       const auto [lo, hi] = SideDistanceExtent(w, pl.min_G, pl.max_G, pl.centroid_G.z());
+      // (Against a jamb, a doorway's wall piece runs away from the camera's side of it: the
+      // wall's corner at the opening.)
       if ((end && hi < 0.05 && lo > -kWallThicknessM) ||
-          (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM)) {
+          (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM) ||
+          (corner && tall[k] && std::abs(hi) < 0.05 && lo > -p.min_wall_span_m)) {
         // It runs the wall's height: what the sensor left out of it above and below is
         // wall too.
         for (size_t m = i; m < P; ++m) {
@@ -359,6 +406,7 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
           piece.cls = Label::kWall;
           piece.min_G.z() = std::min(piece.min_G.z(), w.min_G.z());
           piece.max_G.z() = std::max(piece.max_G.z(), w.max_G.z());
+          tall[m] = !wall[m] && stands_tall(m);
         }
         break;
       }
@@ -373,13 +421,19 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   for (size_t m = 0; m < P; ++m) {
     if (face[m] >= 0 && planes[m].cls == Label::kOther) open[static_cast<size_t>(face[m])] = 1;
   }
+  // (The other face may be wide enough to be a wall already: the wider of the two.)
   for (size_t i = 0; i < P; ++i) {
     if (face[i] != static_cast<int>(i) || !top[i]) continue;
     const Plane& a = joined[i];
     if (a.normal_G.head<2>().norm() < 0.5) continue;
-    for (size_t j = i + 1; j < P; ++j) {
-      if (face[j] != static_cast<int>(j) || !top[j] || (!open[i] && !open[j])) continue;
-      const Plane& b = joined[j];
+    for (size_t j = 0; j < P; ++j) {
+      const bool is_wall = face[j] < 0 && wall[j];
+      if (j == i || (!is_wall && (face[j] != static_cast<int>(j) || (top[j] && j < i))) ||
+          (!open[i] && !open[j]))
+        continue;
+      const Plane& b = is_wall ? planes[j] : joined[j];
+      // (The other may stop a few rows short of the view's top, as high as this one.)
+      if (!is_wall && !top[j] && b.max_G.z() < a.max_G.z() - kDoorTopTolM) continue;
       if (std::abs(a.normal_G.dot(b.normal_G)) < std::cos(kPieceDeg * M_PI / 180)) continue;
       const double tol = std::max(0.05, 3.0 * SensorSigma(b.centroid_G.norm()));
       if (!Coplanar(a, b, tol)) continue;

@@ -54,16 +54,19 @@ struct FrameState {
   double cos_level = 1, sin_vertical = 0;
   // classify: per region, within the noise of a plane; reaches the image's top or side; its
   // top; its bottom (the part nearer the camera is out of view; ramps reads it too).
-  std::vector<char> planar, at_edge, at_top, at_bottom;
-  std::vector<int> column_valid;   // per image column, its pixels with depth
-  int col_lo = 0, col_hi = 0;      // classify -> obstacles: the image's sides, its outermost
-                                   // columns with depth in a twentieth of the rows
-  std::vector<char> wall_end_ref;  // classify (WallEnds): per plane, a wall whose end it seeks
-  std::vector<int> face_of;        // classify (WallEnds): per plane, its face's first piece
-  std::vector<Plane> face_joined;  // classify (WallEnds): per face, its pieces joined
-  std::vector<char> face_at_top;   // classify (WallEnds): per face, a piece at the view's top
-  std::vector<int> face_members;   // classify (WallEnds): per face, its pieces
-  std::vector<char> face_open;     // classify (WallEnds): per face, a piece not yet a wall
+  std::vector<char> planar, at_edge, at_top, at_bottom, at_side;
+  std::vector<int> column_valid;     // per image column, its pixels with depth
+  int col_lo = 0, col_hi = 0;        // classify -> obstacles: the image's sides, its outermost
+                                     // columns with depth in a twentieth of the rows
+  std::vector<char> wall_end_ref;    // classify (WallEnds): per plane, a wall whose end it seeks
+  std::vector<int> face_of;          // classify (WallEnds): per plane, its face's first piece
+  std::vector<Plane> face_joined;    // classify (WallEnds): per face, its pieces joined
+  std::vector<char> face_at_top;     // classify (WallEnds): per face, a piece at the view's top
+  std::vector<char> face_at_bottom;  // and a piece at the view's bottom
+  std::vector<char> face_at_side;    // and a piece at the view's left or right side
+  std::vector<char> wall_tall;       // classify (WallEnds): a wall's piece standing tall
+  std::vector<int> face_members;     // classify (WallEnds): per face, its pieces
+  std::vector<char> face_open;       // classify (WallEnds): per face, a piece not yet a wall
   std::vector<int> low_face, low_face_own, low_face_above;  // classify (LowFaces)
   // classify: per region, its slot in span_values (-1: none) and its width along its plane
   // over its points 10 cm or more above the floor (-1: not measured).
