@@ -630,6 +630,34 @@ std::string CorridorScene(double width, const std::string& extra = "") {
   return y.str();
 }
 
+// What stands in a corridor as tall as the view, but is no wall: a person (a cylinder 0.2 m
+// and 0.28 m in radius, 1.75 m tall, the head above the view's top) and a cabinet face
+// 0.5 m wide and 1.35 m high, 1.0-1.6 m ahead of a camera 1.3 m high pitched 20 deg; each is
+// an obstacle, found where it stands.
+TEST_F(StackOnScenes, APersonOrACabinetAsTallAsTheViewIsAnObstacle) {
+  const std::vector<std::string> things = {
+      "{type: cylinder, position: [X, 0.1, 0], radius: 0.2, height: 1.75}",
+      "{type: cylinder, position: [X, 0.1, 0], radius: 0.28, height: 1.75}",
+      "{type: box, size: [0.4, 0.5, 1.35], position: [X, 0.1, 0]}"};
+  for (const std::string& thing : things) {
+    for (double ahead : {1.0, 1.3, 1.6}) {
+      for (uint64_t seed : {1, 2}) {
+        noise_seed_ = seed;
+        std::string t = thing;
+        std::ostringstream x;
+        x << 2.0 + ahead;
+        t.replace(t.find('X'), 1, x.str());
+        const auto& r = See(CorridorScene(2.2, "  - " + t + "\n"), 2.0, 0);
+        ASSERT_TRUE(r.valid) << r.status;
+        bool found = false;
+        for (const auto& o : r.obstacles)
+          found |= o.min_G.y() < 0.25 && o.max_G.y() > -0.05 && o.distance_m < ahead + 0.15;
+        EXPECT_TRUE(found) << t << " " << ahead << " m ahead, seed " << seed;
+      }
+    }
+  }
+}
+
 // With the camera pitched far down, a corridor's side walls show only in the view's top
 // corners: slivers of a few hundred pixels, too small for planes of their own, rising from
 // the floor along the way and cut by the view's side or top. They are the walls, no obstacle.

@@ -34,7 +34,6 @@ void PlaneStatistics(FrameState& s) {
   s.at_edge.assign(R, 0);
   s.at_top.assign(R, 0);
   s.at_bottom.assign(R, 0);
-  s.at_side.assign(R, 0);
   // For PlaneSpans, a vertical region's points (along its plane, z): for regions of up to
   // kSpanMaxPixels, the larger being walls by any measure.
   constexpr double kSpanMaxPixels = 4000;
@@ -76,7 +75,6 @@ void PlaneStatistics(FrameState& s) {
     const size_t u = i % width;
     const bool top = i < 3 * static_cast<size_t>(width);
     if (top) s.at_top[reg] = 1;
-    if (u < u_lo + 3 || u + 3 > u_hi) s.at_side[reg] = 1;
     if (top || u < u_lo + 3 || u + 3 > u_hi) s.at_edge[reg] = 1;
     if (i + 3 * static_cast<size_t>(width) >= N) s.at_bottom[reg] = 1;
     if (s.span_slot[reg] >= 0) {
@@ -249,7 +247,7 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
 // box's side behind its wide front, which classification may call a wall.
 constexpr double kWallEndMaxM = 0.4;     // the patch's width: a wall's thickness and more
 constexpr double kCornerPieceM = 0.6;    // how far a doorway's wall piece juts from a wall
-constexpr double kCornerSeenM = 1.3;     // a wall piece cut at both ends is seen this high
+constexpr double kCornerSeenM = 1.4;     // a wall piece rising out of view is seen this high
 constexpr double kTallMinM = 0.8;        // and this much of its height
 constexpr int kTallMinPixels = 500;      // in this many pixels
 constexpr double kTallMinWidthM = 0.25;  // and wider than a pole
@@ -306,11 +304,9 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   std::vector<Plane>& joined = s.face_joined;
   std::vector<char>& top = s.face_at_top;
   std::vector<char>& bottom = s.face_at_bottom;
-  std::vector<char>& side = s.face_at_side;
   joined.assign(P, Plane{});
   top.assign(P, 0);
   bottom.assign(P, 0);
-  side.assign(P, 0);
   s.face_members.assign(P, 0);
   for (size_t i = 0; i < P; ++i) {
     if (face[i] < 0) continue;
@@ -330,7 +326,6 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
     }
     top[static_cast<size_t>(face[i])] |= s.at_top[i];
     bottom[static_cast<size_t>(face[i])] |= s.at_bottom[i];
-    side[static_cast<size_t>(face[i])] |= s.at_side[i];
   }
   std::vector<int>& members = s.face_members;
   for (size_t i = 0; i < P; ++i) {
@@ -365,10 +360,11 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
         (whole ? top[i] : s.at_top[i]) &&
         (pl.min_G.z() - s.floor_z < 0.3 ||
          ((whole ? bottom[i] : s.at_bottom[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM));
-    // Or a face standing taller than any object's face that rises out of the view, running
-    // out of it at its top and its side too: a wall's piece whose ends are out of view.
-    // (Corner's bounds hold it: cut at the view's bottom too, or standing on the floor.)
-    if (corner && (whole ? side[i] : s.at_side[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
+    // Or a plane wider than a pole, rising out of the view's top and seen higher than the
+    // furniture one walks around: a wall's piece (a doorway's beside its opening, a
+    // partition), whoever stands by it. A person is no plane that wide. (Corner's bounds
+    // hold too: standing on the floor, or cut at the view's bottom.)
+    if (corner && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
         (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM) {
       for (size_t m = i; m < P; ++m) {
         if (whole ? face[m] != static_cast<int>(i) : m != i) continue;

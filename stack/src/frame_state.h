@@ -54,7 +54,7 @@ struct FrameState {
   double cos_level = 1, sin_vertical = 0;
   // classify: per region, within the noise of a plane; reaches the image's top or side; its
   // top; its bottom (the part nearer the camera is out of view; ramps reads it too).
-  std::vector<char> planar, at_edge, at_top, at_bottom, at_side;
+  std::vector<char> planar, at_edge, at_top, at_bottom;
   std::vector<int> column_valid;     // per image column, its pixels with depth
   int col_lo = 0, col_hi = 0;        // classify -> obstacles: the image's sides, its outermost
                                      // columns with depth in a twentieth of the rows
@@ -63,7 +63,6 @@ struct FrameState {
   std::vector<Plane> face_joined;    // classify (WallEnds): per face, its pieces joined
   std::vector<char> face_at_top;     // classify (WallEnds): per face, a piece at the view's top
   std::vector<char> face_at_bottom;  // and a piece at the view's bottom
-  std::vector<char> face_at_side;    // and a piece at the view's left or right side
   std::vector<char> wall_tall;       // classify (WallEnds): a wall's piece standing tall
   std::vector<int> face_members;     // classify (WallEnds): per face, its pieces
   std::vector<char> face_open;       // classify (WallEnds): per face, a piece not yet a wall
