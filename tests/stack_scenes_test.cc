@@ -602,6 +602,32 @@ elements:
   EXPECT_EQ(seen, 18);
 }
 
+// A doorway 0.93 m wide in a wall across a corridor 2 m wide, seen 1.1-1.3 m before it by a
+// camera 1.4 m high pitched 6 deg: each of the wall's pieces shows as a strip 0.1-0.3 m wide
+// between its jamb and the view's side. The jambs face each other across the opening: both
+// are the wall's, and so are the strips beside them; no obstacle.
+TEST_F(StackOnScenes, AJambFacingItsPairAcrossTheOpeningIsNoObstacle) {
+  height_m_ = 1.4;
+  const std::string scene = R"(name: doorway
+elements:
+  - {type: corridor, position: [0, 0, 0], length: 2.4, width: 2.0, height: 2.5}
+  - {type: doorway, position: [2.4, 0, 0], span: 2.0, clear_width: 0.93, offset: -0.085, height: 2.5}
+  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.0, height: 2.5}
+)";
+  for (uint64_t seed : {1, 2, 3}) {
+    noise_seed_ = seed;
+    for (double before : {1.1, 1.2, 1.3}) {
+      const auto& r = See(scene, 2.4 - before, 0, 0, 6);
+      ASSERT_TRUE(r.valid) << r.status;
+      for (const auto& o : r.obstacles) {
+        if (o.min_G.x() > before + 0.3 || o.max_G.y() - o.min_G.y() < 0.02) continue;
+        ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " h "
+                      << o.height_m << ", " << before << " m before the doorway, seed " << seed;
+      }
+    }
+  }
+}
+
 // A post 6 cm square standing in that doorway's opening, in the wall's plane: it lies behind
 // the wall's surface, within its extent, as a jamb does, but faces the camera (no deeper than
 // it is wide). It is an obstacle from every place.

@@ -7,6 +7,8 @@
 // corner piece, a noisy face's pieces and a wall across with a doorway are wall too.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "stages.h"
@@ -251,6 +253,7 @@ constexpr double kCornerSeenM = 1.4;     // a wall piece rising out of view is s
 constexpr double kTallMinM = 0.8;        // and this much of its height
 constexpr int kTallMinPixels = 500;      // in this many pixels
 constexpr double kTallMinWidthM = 0.25;  // and wider than a pole
+constexpr double kJambMinM = 0.6;        // a jamb near is seen this much of its height
 constexpr double kPieceDeg = 12.0;       // a noisy face's pieces' normals agree within this
 constexpr double kDoorMinM = 0.6;        // a doorway's opening: a narrow door's, at least
 constexpr double kDoorMaxM = 1.6;        // and a double door's at most
@@ -440,6 +443,44 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
       for (size_t m = 0; m < P; ++m) {
         const bool piece = face[m] == static_cast<int>(i) || face[m] == static_cast<int>(j);
         if (piece && planes[m].cls == Label::kOther) planes[m].cls = Label::kWall;
+      }
+      break;
+    }
+  }
+  // A doorway's jambs face each other across its opening. A narrow upright face (a wall's
+  // thickness) seen higher than any box, facing a jamb that stands tall across kDoorMinM-
+  // kDoorMaxM, level with it along the way, is the other jamb; and a narrow face square to
+  // it, at or behind its surface, is the wall's piece beside it (the rest out of view).
+  auto narrow = [&](const Plane& pl) {
+    return (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
+  };
+  for (size_t i = 0; i < P; ++i) {
+    Plane& a = planes[i];
+    if (a.cls != Label::kOther || !s.planar[i] || std::abs(a.normal_G.z()) > s.sin_vertical ||
+        !narrow(a) || a.max_G.z() - s.floor_z < kCornerSeenM ||
+        a.max_G.z() - a.min_G.z() < kJambMinM)
+      continue;
+    for (size_t j = 0; j < P; ++j) {
+      const Plane& b = planes[j];
+      if (!tall[j] || !narrow(b) || b.normal_G.dot(a.normal_G) > -std::cos(kPieceDeg * M_PI / 180))
+        continue;
+      const double gap = CameraSideDistance(b, a.centroid_G);
+      if (gap < kDoorMinM || gap > kDoorMaxM || CameraSideDistance(a, b.centroid_G) < kDoorMinM)
+        continue;
+      const auto [a0, a1] = AlongExtent(a.normal_G, a.min_G, a.max_G);
+      const auto [b0, b1] = AlongExtent(a.normal_G, b.min_G, b.max_G);
+      if (std::min(a1, b1) - std::max(a0, b0) < 0.5 * std::min(a1 - a0, b1 - b0)) continue;
+      a.cls = Label::kWall;
+      for (size_t m = 0; m < P; ++m) {
+        Plane& piece = planes[m];
+        if (piece.cls != Label::kOther || !s.planar[m] ||
+            std::abs(piece.normal_G.z()) > s.sin_vertical || !narrow(piece) ||
+            std::abs(piece.normal_G.dot(a.normal_G)) > 0.5 ||
+            (piece.max_G.array() < a.min_G.array() - 0.1).any() ||
+            (piece.min_G.array() > a.max_G.array() + 0.1).any())
+          continue;
+        const auto [lo, hi] = SideDistanceExtent(a, piece.min_G, piece.max_G, piece.centroid_G.z());
+        if (hi < 0.05 && lo > -kWallThicknessM) piece.cls = Label::kWall;
       }
       break;
     }
