@@ -533,6 +533,20 @@ elements:
 )" + extra;
 }
 
+// Fails for each obstacle in `r` nearer than `beyond_x` (G) and `min_width` m wide or more
+// (what lies before a doorway's wall, `where` it was seen from); returns how many.
+int ObstaclesBefore(const stack::SceneReport& r, double beyond_x, double min_width,
+                    const std::string& where) {
+  int n = 0;
+  for (const auto& o : r.obstacles) {
+    if (o.min_G.x() > beyond_x || o.max_G.y() - o.min_G.y() < min_width) continue;
+    ++n;
+    ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " h " << o.height_m
+                  << ", " << where;
+  }
+  return n;
+}
+
 // That doorway's wall pieces jut 0.67 m and 0.21 m from the side walls. Under a RealSense's
 // noise, 1.6-2.2 m away, each piece falls into fragments, none rising from the floor out of
 // the view's top alone. Judged as one face each, and as a pair in one plane across a door's
@@ -545,14 +559,28 @@ TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
     const double x = 0.1 + 0.1 * i;
     const auto& r = See(DoorwayScene(), x, 0);
     ASSERT_TRUE(r.valid) << r.status;
-    for (const auto& o : r.obstacles) {
-      if (o.min_G.x() > 2.4 - x + 0.3) continue;  // beyond the doorway
-      ++on_wall;
-      ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " from " << x
-                    << " m (opening " << open_lo << ".." << open_hi << ")";
-    }
+    std::ostringstream where;
+    where << "from " << x << " m (opening " << open_lo << ".." << open_hi << ")";
+    on_wall += ObstaclesBefore(r, 2.4 - x + 0.3, 0, where.str());
   }
   EXPECT_EQ(on_wall, 0);
+}
+
+// A corridor `width` m wide and `height` m high, 2.4 m long then 3 m more, with `between`
+// (a YAML element, its height the corridor's) where they meet.
+std::string TwoCorridors(double width, double height, std::string between) {
+  if (between.find("doorway") != std::string::npos) {
+    std::ostringstream h;
+    h << ", height: " << height << "}";
+    between.replace(between.rfind('}'), 1, h.str());
+  }
+  std::ostringstream y;
+  y << "name: two corridors\nelements:\n"
+    << "  - {type: corridor, position: [0, 0, 0], length: 2.4, width: " << width
+    << ", height: " << height << "}\n  - " << between << "\n"
+    << "  - {type: corridor, position: [2.4, 0, 0], length: 3, width: " << width
+    << ", height: " << height << "}\n";
+  return y.str();
 }
 
 // A wall across a corridor 2.3 m wide with a doorway 0.9 m wide, 0.25 m left of the axis:
@@ -563,33 +591,24 @@ TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
 // the narrower piece standing in the opening, as near, is an obstacle.
 TEST_F(StackOnScenes, ADoorwaysWallPiecesSeenCloseAreNoObstacle) {
   height_m_ = 1.2;
-  const std::string corridor = R"(name: doorway
-elements:
-  - {type: corridor, position: [0, 0, 0], length: 2.4, width: 2.3, height: 2.4}
-)";
-  const std::string doorway =
-      R"(  - {type: doorway, position: [2.4, 0, 0], span: 2.3, clear_width: 0.9, offset: 0.25, height: 2.4}
-  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.3, height: 2.4}
-)";
-  const std::string box = R"(  - {type: box, size: [0.4, 0.45, 1.0], position: [2.6, 0.25, 0]}
-  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.3, height: 2.4}
-)";
+  const std::string doorway = TwoCorridors(
+      2.3, 2.4,
+      "{type: doorway, position: [2.4, 0, 0], span: 2.3, clear_width: 0.9, offset: 0.25}");
+  const std::string box =
+      TwoCorridors(2.3, 2.4, "{type: box, size: [0.4, 0.45, 1.0], position: [2.6, 0.25, 0]}");
   int seen = 0;
   for (uint64_t seed : {1, 2}) {
     noise_seed_ = seed;
     for (double before : {0.9, 1.3, 1.7}) {
       for (double y : {-0.15, 0.25, 0.5}) {
-        const auto& r = See(corridor + doorway, 2.4 - before, y, 0, 1);
+        const auto& r = See(doorway, 2.4 - before, y, 0, 1);
         ASSERT_TRUE(r.valid) << r.status;
-        for (const auto& o : r.obstacles) {
-          // (Beyond the doorway; or a jamb seen from aside, the wall beside it out of view,
-          // a sliver of points a few millimetres across: that case is not yet solved.)
-          if (o.min_G.x() > before + 0.3 || o.max_G.y() - o.min_G.y() < 0.02) continue;
-          ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " h "
-                        << o.height_m << ", " << before << " m before the doorway at y " << y
-                        << ", seed " << seed;
-        }
-        const auto& b = See(corridor + box, 2.4 - before, y, 0, 1);
+        // (A jamb seen from aside, the wall beside it out of view, may leave a sliver of
+        // points a few millimetres across: that case is not yet solved.)
+        std::ostringstream where;
+        where << before << " m before the doorway at y " << y << ", seed " << seed;
+        ObstaclesBefore(r, before + 0.3, 0.02, where.str());
+        const auto& b = See(box, 2.4 - before, y, 0, 1);
         bool found = false;
         for (const auto& o : b.obstacles)
           found |= std::abs(o.distance_m - before) < 0.15 && o.max_G.y() > 0.1 - y &&
@@ -608,22 +627,17 @@ elements:
 // are the wall's, and so are the strips beside them; no obstacle.
 TEST_F(StackOnScenes, AJambFacingItsPairAcrossTheOpeningIsNoObstacle) {
   height_m_ = 1.4;
-  const std::string scene = R"(name: doorway
-elements:
-  - {type: corridor, position: [0, 0, 0], length: 2.4, width: 2.0, height: 2.5}
-  - {type: doorway, position: [2.4, 0, 0], span: 2.0, clear_width: 0.93, offset: -0.085, height: 2.5}
-  - {type: corridor, position: [2.4, 0, 0], length: 3, width: 2.0, height: 2.5}
-)";
+  const std::string scene = TwoCorridors(
+      2.0, 2.5,
+      "{type: doorway, position: [2.4, 0, 0], span: 2.0, clear_width: 0.93, offset: -0.085}");
   for (uint64_t seed : {1, 2, 3}) {
     noise_seed_ = seed;
     for (double before : {1.1, 1.2, 1.3}) {
       const auto& r = See(scene, 2.4 - before, 0, 0, 6);
       ASSERT_TRUE(r.valid) << r.status;
-      for (const auto& o : r.obstacles) {
-        if (o.min_G.x() > before + 0.3 || o.max_G.y() - o.min_G.y() < 0.02) continue;
-        ADD_FAILURE() << "an obstacle y " << o.min_G.y() << ".." << o.max_G.y() << " h "
-                      << o.height_m << ", " << before << " m before the doorway, seed " << seed;
-      }
+      std::ostringstream where;
+      where << before << " m before the doorway, seed " << seed;
+      ObstaclesBefore(r, before + 0.3, 0.02, where.str());
     }
   }
 }
