@@ -672,27 +672,36 @@ std::string CorridorScene(double width, const std::string& extra = "") {
 
 // What stands in a corridor as tall as the view, but is no wall: a person (a cylinder 0.2 m
 // and 0.28 m in radius, 1.75 m tall, the head above the view's top) and a cabinet face
-// 0.5 m wide and 1.35 m high, 1.0-1.6 m ahead of a camera 1.3 m high pitched 20 deg; each is
-// an obstacle, found where it stands.
+// 0.5 m wide and 1.35 m high, 1.0-2.8 m ahead of a camera 1.3 m high pitched 20 deg, in the
+// middle of the view (and the person near its side too); each is an obstacle, found where
+// it stands.
 TEST_F(StackOnScenes, APersonOrACabinetAsTallAsTheViewIsAnObstacle) {
   const std::vector<std::string> things = {
       "{type: cylinder, position: [X, 0.1, 0], radius: 0.2, height: 1.75}",
       "{type: cylinder, position: [X, 0.1, 0], radius: 0.28, height: 1.75}",
       "{type: box, size: [0.4, 0.5, 1.35], position: [X, 0.1, 0]}"};
   for (const std::string& thing : things) {
-    for (double ahead : {1.0, 1.3, 1.6}) {
-      for (uint64_t seed : {1, 2}) {
-        noise_seed_ = seed;
-        std::string t = thing;
-        std::ostringstream x;
-        x << 2.0 + ahead;
-        t.replace(t.find('X'), 1, x.str());
-        const auto& r = See(CorridorScene(2.2, "  - " + t + "\n"), 2.0, 0);
-        ASSERT_TRUE(r.valid) << r.status;
-        bool found = false;
-        for (const auto& o : r.obstacles)
-          found |= o.min_G.y() < 0.25 && o.max_G.y() > -0.05 && o.distance_m < ahead + 0.15;
-        EXPECT_TRUE(found) << t << " " << ahead << " m ahead, seed " << seed;
+    for (double ahead : {1.0, 1.3, 1.6, 1.9, 2.2, 2.8}) {
+      for (double cam_y : {0.0, -0.45}) {  // ahead, or towards the view's left side
+        // (The cabinet near the view's side, its side face along the way at the view's edge,
+        // is taken for a side wall, as it was before walls' pieces stood tall: not solved.)
+        if (cam_y != 0 && thing.find("box") != std::string::npos) continue;
+        for (uint64_t seed : {1, 2}) {
+          noise_seed_ = seed;
+          std::string t = thing;
+          std::ostringstream x;
+          x << 2.0 + ahead;
+          t.replace(t.find('X'), 1, x.str());
+          const auto& r = See(CorridorScene(2.2, "  - " + t + "\n"), 2.0, cam_y);
+          ASSERT_TRUE(r.valid) << r.status;
+          const double c = 0.1 - cam_y;  // its middle, in G
+          bool found = false;
+          for (const auto& o : r.obstacles)
+            found |=
+                o.min_G.y() < c + 0.15 && o.max_G.y() > c - 0.15 && o.distance_m < ahead + 0.15;
+          EXPECT_TRUE(found) << t << " " << ahead << " m ahead, from y " << cam_y << ", seed "
+                             << seed;
+        }
       }
     }
   }

@@ -7,8 +7,6 @@
 // corner piece, a noisy face's pieces and a wall across with a doorway are wall too.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "stages.h"
@@ -253,6 +251,7 @@ constexpr double kCornerSeenM = 1.4;     // a wall piece rising out of view is s
 constexpr double kTallMinM = 0.8;        // and this much of its height
 constexpr int kTallMinPixels = 500;      // in this many pixels
 constexpr double kTallMinWidthM = 0.25;  // and wider than a pole
+constexpr double kTallNearM = 2.0;       // and so near, when nothing else says wall
 constexpr double kJambMinM = 0.6;        // a jamb near is seen this much of its height
 constexpr double kPieceDeg = 12.0;       // a noisy face's pieces' normals agree within this
 constexpr double kDoorMinM = 0.6;        // a doorway's opening: a narrow door's, at least
@@ -365,10 +364,12 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
          ((whole ? bottom[i] : s.at_bottom[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM));
     // Or a plane wider than a pole, rising out of the view's top and seen higher than the
     // furniture one walks around: a wall's piece (a doorway's beside its opening, a
-    // partition), whoever stands by it. A person is no plane that wide. (Corner's bounds
-    // hold too: standing on the floor, or cut at the view's bottom.)
+    // partition), whoever stands by it; near, where a person is no plane that wide (farther
+    // off, a person's front fits a plane within the noise). (Corner's bounds hold too:
+    // standing on the floor, or cut at the view's bottom.)
     if (corner && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
-        (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM) {
+        (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM &&
+        pl.centroid_G.head<2>().norm() <= kTallNearM) {
       for (size_t m = i; m < P; ++m) {
         if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
         planes[m].cls = Label::kWall;
