@@ -566,14 +566,9 @@ TEST_F(StackOnScenes, AWallAcrossWithADoorwayIsNoObstacle) {
   EXPECT_EQ(on_wall, 0);
 }
 
-// A corridor `width` m wide and `height` m high, 2.4 m long then 3 m more, with `between`
-// (a YAML element, its height the corridor's) where they meet.
-std::string TwoCorridors(double width, double height, std::string between) {
-  if (between.find("doorway") != std::string::npos) {
-    std::ostringstream h;
-    h << ", height: " << height << "}";
-    between.replace(between.rfind('}'), 1, h.str());
-  }
+// A corridor `width` m wide and `height` m high, 2.4 m long then 3 m more, with `between` (a
+// YAML element) where they meet.
+std::string TwoCorridors(double width, double height, const std::string& between) {
   std::ostringstream y;
   y << "name: two corridors\nelements:\n"
     << "  - {type: corridor, position: [0, 0, 0], length: 2.4, width: " << width
@@ -591,9 +586,9 @@ std::string TwoCorridors(double width, double height, std::string between) {
 // the narrower piece standing in the opening, as near, is an obstacle.
 TEST_F(StackOnScenes, ADoorwaysWallPiecesSeenCloseAreNoObstacle) {
   height_m_ = 1.2;
-  const std::string doorway = TwoCorridors(
-      2.3, 2.4,
-      "{type: doorway, position: [2.4, 0, 0], span: 2.3, clear_width: 0.9, offset: 0.25}");
+  const std::string doorway = TwoCorridors(2.3, 2.4,
+                                           "{type: doorway, position: [2.4, 0, 0], span: 2.3, "
+                                           "clear_width: 0.9, offset: 0.25, height: 2.4}");
   const std::string box =
       TwoCorridors(2.3, 2.4, "{type: box, size: [0.4, 0.45, 1.0], position: [2.6, 0.25, 0]}");
   int seen = 0;
@@ -627,9 +622,9 @@ TEST_F(StackOnScenes, ADoorwaysWallPiecesSeenCloseAreNoObstacle) {
 // are the wall's, and so are the strips beside them; no obstacle.
 TEST_F(StackOnScenes, AJambFacingItsPairAcrossTheOpeningIsNoObstacle) {
   height_m_ = 1.4;
-  const std::string scene = TwoCorridors(
-      2.0, 2.5,
-      "{type: doorway, position: [2.4, 0, 0], span: 2.0, clear_width: 0.93, offset: -0.085}");
+  const std::string scene = TwoCorridors(2.0, 2.5,
+                                         "{type: doorway, position: [2.4, 0, 0], span: 2.0, "
+                                         "clear_width: 0.93, offset: -0.085, height: 2.5}");
   for (uint64_t seed : {1, 2, 3}) {
     noise_seed_ = seed;
     for (double before : {1.1, 1.2, 1.3}) {

@@ -344,71 +344,80 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
            w.max_G.z() - s.floor_z >= kCornerSeenM && w.max_G.z() - w.min_G.z() >= kTallMinM;
   };
   for (size_t k = 0; k < P; ++k) tall[k] = !wall[k] && stands_tall(k);
-  // Each piece alone, then each face of two pieces or more; twice, as a piece found a wall's
-  // may be what another stands against.
-  for (size_t u = 0; u < 4 * P; ++u) {
-    const size_t i = u % P;
-    const bool whole = u % (2 * P) >= P;
-    if (face[i] < 0 || (whole && (face[i] != static_cast<int>(i) || members[i] < 2)) ||
-        (!whole && planes[i].cls != Label::kOther))
-      continue;
-    const Plane& pl = whole ? joined[i] : planes[i];
-    const bool end = (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
-    // Or a wall's piece between a wall along the way and a doorway: square to that wall,
-    // from it to at most kCornerPieceM out, rising from the floor out of the view's top.
-    // (Or from below the view's bottom, when what is in view stands higher than any box's
-    // top that rises out of the view: a steep view cuts a box's face at both.)
-    const bool corner =
-        (whole ? top[i] : s.at_top[i]) &&
-        (pl.min_G.z() - s.floor_z < 0.3 ||
-         ((whole ? bottom[i] : s.at_bottom[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM));
-    // Or a plane wider than a pole, rising out of the view's top and seen higher than the
-    // furniture one walks around: a wall's piece (a doorway's beside its opening, a
-    // partition), whoever stands by it; near, where a person is no plane that wide (farther
-    // off, a person's front fits a plane within the noise). (Corner's bounds hold too:
-    // standing on the floor, or cut at the view's bottom.)
-    if (corner && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
-        (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM &&
-        pl.centroid_G.head<2>().norm() <= kTallNearM) {
-      for (size_t m = i; m < P; ++m) {
-        if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
-        planes[m].cls = Label::kWall;
-        tall[m] = !wall[m] && stands_tall(m);
+  auto narrow = [&](const Plane& pl) {
+    return (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
+  };
+  // Piece i, or every piece of face i, is a wall's; given the wall `w` it stands against,
+  // it runs the wall's height (what the sensor left out of it above and below is wall too).
+  bool marked = false;
+  auto mark = [&](size_t i, bool whole, const Plane* w) {
+    for (size_t m = i; m < P; ++m) {
+      if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
+      Plane& piece = planes[m];
+      piece.cls = Label::kWall;
+      if (w != nullptr) {
+        piece.min_G.z() = std::min(piece.min_G.z(), w->min_G.z());
+        piece.max_G.z() = std::max(piece.max_G.z(), w->max_G.z());
       }
-      continue;
+      tall[m] = !wall[m] && stands_tall(m);
     }
-    if (!end && !corner) continue;
-    for (size_t k = 0; k < P; ++k) {
-      const Plane& w = planes[k];
-      // (A corner piece rising out of the view's top is no person's few noisy pixels; a
-      // doorway's face seen head-on may hold twice the pixels of the wall seen along it. A
-      // piece standing tall serves whatever its pixels, an end behind it if it holds more.)
-      if (wall[k] ? 2 * w.pixels < (corner && !end ? 1 : 8) * pl.pixels
-                  : !tall[k] || (end && w.pixels < pl.pixels))
+    marked = true;
+  };
+  // Each piece alone, then each face of two pieces or more; again when that marked any, as a
+  // piece found a wall's may be what another stands against (an unchanged pass changes
+  // nothing).
+  for (int pass = 0; pass < 2 && (pass == 0 || marked); ++pass) {
+    for (size_t u = 0; u < 2 * P; ++u) {
+      const size_t i = u % P;
+      const bool whole = u >= P;
+      if (face[i] < 0 || (whole && (face[i] != static_cast<int>(i) || members[i] < 2)) ||
+          (!whole && planes[i].cls != Label::kOther))
         continue;
-      if (std::abs(w.normal_G.dot(pl.normal_G)) > 0.5) continue;
-      if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
-          ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
+      const Plane& pl = whole ? joined[i] : planes[i];
+      const bool end = narrow(pl);
+      // Or a wall's piece between a wall along the way and a doorway: square to that wall,
+      // from it to at most kCornerPieceM out, rising from the floor out of the view's top.
+      // (Or from below the view's bottom, when what is in view stands higher than any box's
+      // top that rises out of the view: a steep view cuts a box's face at both.)
+      const bool corner =
+          (whole ? top[i] : s.at_top[i]) &&
+          (pl.min_G.z() - s.floor_z < 0.3 ||
+           ((whole ? bottom[i] : s.at_bottom[i]) && pl.max_G.z() - s.floor_z >= kCornerSeenM));
+      // Or a plane wider than a pole, rising out of the view's top and seen higher than the
+      // furniture one walks around: a wall's piece (a doorway's beside its opening, a
+      // partition), whoever stands by it; near, where a person is no plane that wide (farther
+      // off, a person's front fits a plane within the noise). (Corner's bounds hold too:
+      // standing on the floor, or cut at the view's bottom.)
+      if (corner && pl.max_G.z() - s.floor_z >= kCornerSeenM &&
+          (pl.max_G - pl.min_G).head<2>().norm() >= kTallMinWidthM &&
+          pl.centroid_G.head<2>().norm() <= kTallNearM) {
+        mark(i, whole, nullptr);
         continue;
-      // Signed distance from the wall's plane, positive on the camera's side: the patch's
-      // two ends.
-      const auto [lo, hi] = SideDistanceExtent(w, pl.min_G, pl.max_G, pl.centroid_G.z());
-      // (Against a jamb, a doorway's wall piece runs away from the camera's side of it: the
-      // wall's corner at the opening.)
-      if ((end && hi < 0.05 && lo > -kWallThicknessM) ||
-          (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM) ||
-          (corner && tall[k] && std::abs(hi) < 0.05 && lo > -p.min_wall_span_m)) {
-        // It runs the wall's height: what the sensor left out of it above and below is
-        // wall too.
-        for (size_t m = i; m < P; ++m) {
-          if (whole ? face[m] != static_cast<int>(i) : m != i) continue;
-          Plane& piece = planes[m];
-          piece.cls = Label::kWall;
-          piece.min_G.z() = std::min(piece.min_G.z(), w.min_G.z());
-          piece.max_G.z() = std::max(piece.max_G.z(), w.max_G.z());
-          tall[m] = !wall[m] && stands_tall(m);
+      }
+      if (!end && !corner) continue;
+      for (size_t k = 0; k < P; ++k) {
+        const Plane& w = planes[k];
+        // (A corner piece rising out of the view's top is no person's few noisy pixels; a
+        // doorway's face seen head-on may hold twice the pixels of the wall seen along it. A
+        // piece standing tall serves whatever its pixels, an end behind it if it holds more.)
+        if (wall[k] ? 2 * w.pixels < (corner && !end ? 1 : 8) * pl.pixels
+                    : !tall[k] || (end && w.pixels < pl.pixels))
+          continue;
+        if (std::abs(w.normal_G.dot(pl.normal_G)) > 0.5) continue;
+        if (((pl.max_G.head<2>().array() < w.min_G.head<2>().array() - 0.1).any()) ||
+            ((pl.min_G.head<2>().array() > w.max_G.head<2>().array() + 0.1).any()))
+          continue;
+        // Signed distance from the wall's plane, positive on the camera's side: the patch's
+        // two ends.
+        const auto [lo, hi] = SideDistanceExtent(w, pl.min_G, pl.max_G, pl.centroid_G.z());
+        // (Against a jamb, a doorway's wall piece runs away from the camera's side of it: the
+        // wall's corner at the opening.)
+        if ((end && hi < 0.05 && lo > -kWallThicknessM) ||
+            (corner && std::abs(lo) < 0.05 && hi < kCornerPieceM) ||
+            (corner && tall[k] && std::abs(hi) < 0.05 && lo > -p.min_wall_span_m)) {
+          mark(i, whole, &w);
+          break;
         }
-        break;
       }
     }
   }
@@ -452,9 +461,6 @@ void WallEnds(const ClassifyParams& p, FrameState& s) {
   // thickness) seen higher than any box, facing a jamb that stands tall across kDoorMinM-
   // kDoorMaxM, level with it along the way, is the other jamb; and a narrow face square to
   // it, at or behind its surface, is the wall's piece beside it (the rest out of view).
-  auto narrow = [&](const Plane& pl) {
-    return (pl.max_G - pl.min_G).head<2>().norm() <= kWallEndMaxM;
-  };
   for (size_t i = 0; i < P; ++i) {
     Plane& a = planes[i];
     if (a.cls != Label::kOther || !s.planar[i] || std::abs(a.normal_G.z()) > s.sin_vertical ||
