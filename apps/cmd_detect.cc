@@ -66,6 +66,11 @@ std::string DescribeReport(const stack::SceneReport& r) {
   for (const auto& b : r.bumps) {
     o << "bump " << b.distance_m << " m ahead, " << b.height_m << " m high\n";
   }
+  // One frame cannot confirm a bump (the stack reports one a second frame finds too).
+  for (const auto& b : r.unconfirmed_bumps) {
+    o << "bump, unconfirmed (one frame), " << b.distance_m << " m ahead, " << b.height_m
+      << " m high\n";
+  }
   for (const auto& g : r.rough) {
     o << "rough ground " << g.distance_m << " m ahead, bearing " << Deg(g.bearing_rad) << " deg, "
       << g.area_m2 << " m^2" << (g.in_path ? ", in the path" : "") << "\n";

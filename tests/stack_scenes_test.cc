@@ -39,8 +39,8 @@ class StackOnScenes : public ::testing::Test {
     cfg.noise = sim::DefaultNoiseFor(camera_);
     sim::SimCamera cam(renderer_, cfg, noise_seed_);
     cam.Capture(
-        sim::CameraPoseFromBody({x, y, z0 + height_m_}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg), 0,
-        frame_);
+        sim::CameraPoseFromBody({x, y, z0 + height_m_}, 0, pitch_deg * kDeg, yaw_deg_ * kDeg),
+        stamp_ns_, frame_);
     sensors::ImuSample imu;
     imu.rpy_rad = Eigen::Vector3d(0, pitch_deg * kDeg, 0);
     stack::StackParams p;
@@ -67,6 +67,7 @@ class StackOnScenes : public ::testing::Test {
   double yaw_deg_ = 0;              // the camera's heading (0: along +x)
   double height_m_ = 1.3;           // the camera's height above z0
   uint64_t noise_seed_ = 42;        // the simulated camera's noise
+  int64_t stamp_ns_ = 0;            // the frame's time
   std::string camera_ = "kinect1";  // the simulated camera, as `--camera` names it
   sim::Renderer renderer_;
   sensors::RgbdFrame frame_;
@@ -778,9 +779,19 @@ TEST_F(StackOnScenes, ALowBoxIsAnObstacleNotRoughGround) {
 TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
   // From 1.6 m the cable is at the image's lower edge: never an obstacle; a bump from 1.8 m
   // to 2.4 m (2 s ahead at a walking pace). At 2.8 m it is never an obstacle, but it stands
-  // within the depth's quantisation steps there, so whether it is a bump is not asked.
+  // within the depth's quantisation steps there, so whether it is a bump is not asked. A
+  // bump is reported from the second frame that finds it: each view is the second of a walk
+  // at 1.2 m/s, 30 frames a second; the first alone reports none.
   for (double d : {1.6, 1.8, 2.0, 2.4, 2.8}) {
-    const auto& r = See("obstacles", 7.0 - d, 0.05);
+    stamp_ns_ = 0;
+    noise_seed_ = 41;
+    const auto& first = See("obstacles", 7.0 - d - 0.04, 0.05);
+    ASSERT_TRUE(first.valid) << first.status;
+    EXPECT_TRUE(first.bumps.empty()) << "a bump in the first frame, " << d << " m before";
+    stamp_ns_ = 33'333'333;
+    noise_seed_ = 42;
+    const auto& r = See("obstacles", 7.0 - d, 0.05, 0, 20, false, stack::PlaneMethod::kCells, true,
+                        /*same_stack=*/true);
     ASSERT_TRUE(r.valid) << r.status;
     for (const auto& ob : r.obstacles) {
       EXPECT_FALSE(ob.min_G.x() < d + 0.1 && ob.max_G.x() > d - 0.1 &&
@@ -795,30 +806,38 @@ TEST_F(StackOnScenes, TwoCentimetreCableIsABumpNeverAnObstacle) {
     if (d >= 1.8 && d <= 2.4) {
       EXPECT_TRUE(bump) << "no bump " << d << " m ahead; bumps at" << seen;
     }
+    if (d == 2.0) {  // seen again after a second's gap: a first sight again
+      stamp_ns_ = 1'033'333'333;
+      const auto& later = See("obstacles", 7.0 - d, 0.05, 0, 20, false, stack::PlaneMethod::kCells,
+                              true, /*same_stack=*/true);
+      EXPECT_TRUE(later.bumps.empty());
+      EXPECT_FALSE(later.unconfirmed_bumps.empty());
+    }
   }
 }
 
-// A bare floor seen 2-3 m ahead under a Kinect v1's noise: among its thousands of grid cells
-// a few, a patch of 5-10 cm, rise past the noise threshold somewhere in one frame of 30
-// (before: 8 bumps in these 240 views, 6 of them 2.4 m or more ahead). From 2.4 m on (1.7 s
-// ahead at a walking pace: a real bump will be seen nearer, under less noise) that is no
-// bump; nearer, a frame or two may still show one.
-TEST_F(StackOnScenes, AFloorsNoiseFarAheadIsNoBump) {
+// A bare floor walked at 1 m/s, 10 frames a second, under a Kinect v1's noise: among its
+// thousands of grid cells a few, a patch of 5-10 cm, rise past the noise threshold somewhere
+// in one frame of 30 (single frames: 8 bumps in these 240 views, 6 of them 2.4 m or more
+// ahead), rarely in the same place in two frames running: no bump is reported.
+TEST_F(StackOnScenes, AFloorsNoiseIsNoBump) {
   const std::string scene =
       "name: bare_floor\nseed: 5\nelements:\n"
       "  - {type: floor, position: [5, 0, 0], size: [12, 5, 0]}\n";
-  int frames = 0;
+  int frames = 0, alone = 0;
   std::string seen;
   for (double height : {1.0, 1.3, 1.6}) {
     height_m_ = height;
     for (double pitch : {14.0, 20.0, 26.0, 32.0}) {
       for (int k = 0; k < 20; ++k) {
         noise_seed_ = 100 + k;
-        const auto& r = See(scene, 0.1 * k, 0, 0, pitch);
+        stamp_ns_ = k * 100'000'000LL;
+        const auto& r = See(scene, 0.1 * k, 0, 0, pitch, false, stack::PlaneMethod::kCells, true,
+                            /*same_stack=*/k > 0);
         ASSERT_TRUE(r.valid) << r.status;
         ++frames;
+        alone += static_cast<int>(r.unconfirmed_bumps.size());
         for (const auto& b : r.bumps) {
-          if (b.distance_m < 2.4 || b.distance_m > 3.0) continue;
           seen += " (" + std::to_string(b.center_G.x()) + ", " + std::to_string(b.center_G.y()) +
                   ") h " + std::to_string(b.height_m) + " pitched " + std::to_string(pitch) + ";";
         }
@@ -826,6 +845,8 @@ TEST_F(StackOnScenes, AFloorsNoiseFarAheadIsNoBump) {
     }
   }
   EXPECT_EQ(seen, "") << "bumps on a bare floor, " << frames << " frames";
+  // The noise does clear the bar in single frames (else this walk would ask nothing).
+  EXPECT_GT(alone, 0);
 }
 
 // A 3.3 cm cable lying askew 1-3.2 m ahead, seen pitched 34 deg down: past 2.4 m the depth

@@ -123,6 +123,12 @@ struct StackMemory {
   Eigen::Vector3d up_rival = Eigen::Vector3d::Zero();  // another cluster, the largest
   int64_t up_rival_since_ns = -1;                      // since then (-1: none)
   bool up_established = false;  // the cluster in use has held kMinOffsetFrames frames
+  // ConfirmBumps: the bumps found (before confirmation) in the last frames, G, and when.
+  struct SeenBump {
+    Eigen::Vector3d lo, hi;
+    int64_t stamp_ns;
+  };
+  std::vector<SeenBump> recent_bumps;
 };
 
 }  // namespace wayfind::stack::internal

@@ -142,7 +142,10 @@ const SceneReport& Stack::Process(const sensors::RgbdFrame& frame,
   Timed(T.labels_ms, [&] { internal::AssignLabels(s); });
   Timed(T.obstacles_ms, [&] { m.obstacles.Run(P.obstacles, P.bumps, P.camera, s); });
   Timed(T.dropoffs_ms, [&] { m.dropoffs.Run(P.dropoffs, P.camera, s); });
-  Timed(T.terrain_ms, [&] { m.terrain.Run(P.terrain, P.bumps, P.classify, P.camera, s); });
+  Timed(T.terrain_ms, [&] {
+    m.terrain.Run(P.terrain, P.bumps, P.classify, P.camera, s);
+    internal::ConfirmBumps(s, m.memory);
+  });
   Timed(T.free_ms, [&] { internal::FindFreeDirections(P.free, s); });
   Timed(T.smoothness_ms, [&] { m.smoothness.Run(P.smoothness, P.ramps, P.camera, s); });
   T.total_ms = Ms(t_all);  // the range stack; the colour floor is timed apart

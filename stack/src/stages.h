@@ -115,6 +115,12 @@ void RecallRampUnderfoot(FrameState& s, StackMemory& memory);
 /// risers up. Reads report.planes, stair_class, floor_z, cos_level, memory. Writes level_floor.
 void FindOtherLevels(const LevelParams& p, FrameState& s, const StackMemory& memory);
 
+/// terrain.cc. After the terrain stage: a bump is reported only where a frame within the
+/// last 0.5 s found one too (allowing for the way one walks or turns in between): noise that
+/// clears a bump's bar in one frame rarely does in the next, a cable does. The rest go to
+/// report.unconfirmed_bumps. Reads and writes report.bumps and `memory`.
+void ConfirmBumps(FrameState& s, StackMemory& memory);
+
 /// labels.cc. Each plane's final class (stairs' and levels' decisions over classify's) and a
 /// label per pixel from its plane, then the stair's pixels by height. Reads seg,
 /// stair_class, level_floor, stair_pixel. Writes report.planes[].cls and report.labels.

@@ -4,10 +4,12 @@
 // noisier sensor); the connected averaging mask and the second gradient map for ramps; then
 // the bumps the voxel stage cannot see (a 2 cm cable is within the noise of single points)
 // from the grid's averaged heights, unless higher than a bump or sloped ground
-// (SlopedGround).
+// (SlopedGround). ConfirmBumps then keeps the bumps a recent frame found too.
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "stages.h"
 
@@ -374,6 +376,45 @@ void TerrainStage::GridBumps(const BumpParams& bumps, const CameraParams& cam, F
       if (!dup && b.distance_m < 3.0) r.bumps.push_back(b);
     }
   }
+}
+
+void ConfirmBumps(FrameState& s, StackMemory& m) {
+  // A bump's box found within kWindowS before, grown by how far the camera (and its G frame)
+  // can have moved in between (a brisk walk's 1.5 m/s, a turn of 90 deg/s) and by noise,
+  // must meet one found now.
+  constexpr double kSpeedMps = 1.5, kTurnRadps = M_PI / 2, kSlackM = 0.1, kWindowS = 0.5;
+  // Across the way, a cable's pieces: noise cuts a thin thing in different places each frame.
+  constexpr double kAlongM = 0.5;
+  std::vector<ObstacleReport>& bumps = s.report.bumps;
+  const int64_t now = s.frame->stamp_ns;
+  std::vector<StackMemory::SeenBump>& seen = m.recent_bumps;
+  std::erase_if(seen, [&](const StackMemory::SeenBump& q) {
+    return q.stamp_ns >= now || (now - q.stamp_ns) * 1e-9 > kWindowS;
+  });
+  auto confirmed = [&](const ObstacleReport& b) {
+    for (const StackMemory::SeenBump& q : seen) {
+      if (q.stamp_ns == now) continue;  // this frame's own
+      const double dt = (now - q.stamp_ns) * 1e-9;
+      const double reach = std::max(std::abs(q.lo.y()), std::abs(q.hi.y())) + q.hi.x();
+      const double grow_x = kSlackM + dt * kSpeedMps, grow_y = kAlongM + dt * kTurnRadps * reach;
+      if (b.max_G.x() > q.lo.x() - grow_x && b.min_G.x() < q.hi.x() + grow_x &&
+          b.max_G.y() > q.lo.y() - grow_y && b.min_G.y() < q.hi.y() + grow_y)
+        return true;
+    }
+    return false;
+  };
+  for (const ObstacleReport& b : bumps) seen.push_back({b.min_G, b.max_G, now});
+  std::vector<ObstacleReport>& alone = s.report.unconfirmed_bumps;
+  alone.clear();
+  size_t kept = 0;
+  for (size_t i = 0; i < bumps.size(); ++i) {
+    if (confirmed(bumps[i])) {
+      bumps[kept++] = bumps[i];
+    } else {
+      alone.push_back(bumps[i]);
+    }
+  }
+  bumps.resize(kept);
 }
 
 }  // namespace wayfind::stack::internal

@@ -168,7 +168,11 @@ struct SceneReport {
   StairReport stairs;
   RampReport ramp;
   std::vector<ObstacleReport> obstacles;
+  // Bumps found in this frame and in one within the last 0.5 s, about where this one is:
+  // noise clears a bump's bar in one frame, rarely in two, a cable in both. The others
+  // found in this frame alone are unconfirmed (a single frame, or a bump's first sight).
   std::vector<ObstacleReport> bumps;
+  std::vector<ObstacleReport> unconfirmed_bumps;
   DropoffReport dropoff;
   DrivabilityGrid grid;
   FreeDirections free;
