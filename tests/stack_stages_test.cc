@@ -311,6 +311,37 @@ TEST(StageLevel, WallsStandPlumbWhenTheFirstFloorUnderfootIsARamp) {
   }
 }
 
+// A walk at 1 m/s (10 frames a second) that begins 1.4 m before a 1:12 ramp down a corridor
+// 1.8 m wide, the camera 1.3 m up pitched 10 deg: the floor underfoot is out of view, so the
+// first floor seen is the ramp, its distance sweeping up to the camera's height as its crest
+// nears. Then 3 m of ramp and 11 s on the level floor below, the walls parallel (no end in
+// view), the attitude sensor 2 deg off. The floor walked on, its distance staying at the
+// height, takes over from the ramp's once it has held twice the ramp's frames. (Before: the
+// ramp's was the level, 4.8 deg off, to the end: a rival had to last 30 s.)
+TEST(StageLevel, AFirstFloorSweepingIntoTheHeightGivesWayToTheFloorWalkedOn) {
+  const double slope = 1.0 / 12, h = 1.3, pitch = 10;
+  const double crest = 1.4, foot = crest + 3.0, drop = 3.0 * slope;
+  auto ground = [&](double x) { return x < crest ? 0.0 : x < foot ? -(x - crest) * slope : -drop; };
+  Pipeline p(h);
+  double last_err = 0;
+  for (int i = 0; i <= 150; ++i) {
+    const double x = 0.1 * i;
+    const std::vector<Solid> corridor{{{-1 - x, -0.9, -3}, {crest - x, 0.9, 0}},
+                                      {{crest - x, -0.9, -3}, {foot - x, 0.9, 0}, -slope},
+                                      {{foot - x, -0.9, -3}, {30 - x, 0.9, -drop}},
+                                      {{-1 - x, -1.1, -3}, {30 - x, -0.9, 3}},
+                                      {{-1 - x, 0.9, -3}, {30 - x, 1.1, 3}}};
+    const SceneReport& r = p.Run(
+        Render(corridor, ground(x) + h, pitch, static_cast<sensors::TimestampNs>(i) * 100'000'000),
+        pitch + 2, true, Upto::kClassify);
+    last_err = UpErrorDeg(r, pitch);
+    if (x >= 13.0) {
+      EXPECT_LT(last_err, 0.5) << x << " m along";
+    }
+  }
+  EXPECT_LT(last_err, 0.5);
+}
+
 // The attitude sensor reads 10 deg off (a mounting of 4 deg and an accelerometer's offset
 // on two axes): the floor underfoot corrects it from the first frames, on either side.
 TEST(StageLevel, AnAttitudeSensorTenDegreesOffIsCorrectedByTheFloor) {

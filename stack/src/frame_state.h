@@ -40,6 +40,7 @@ struct FrameState {
   // the regions that may stand for a wall.
   std::vector<int> level_low_px;
   std::vector<double> level_median;
+  std::vector<std::pair<int64_t, double>> level_recent;  // a cluster's (time, distance off)
   std::vector<size_t> level_walls;
   // level -> classify and every later stage. The cloud in G (NaN stays NaN).
   std::vector<Eigen::Vector3f> pts_G;
@@ -116,6 +117,15 @@ struct StackMemory {
   std::vector<Eigen::Vector3d> up_offsets;  // ring buffer
   std::vector<int> up_neighbours;           // per sample: others within kAgreeRad
   std::vector<char> up_evidence;            // per sample: walls or a level pair vouched for it
+  std::vector<double> up_d;                 // per sample: the floor's distance off the height
+  std::vector<int64_t> up_stamp;            // per sample: its frame's time
+  bool up_swept = false;  // the cluster in use came sweeping into the height (CameSweeping)
+  struct Miss {           // a plane passed over for its distance, in the last frames
+    Eigen::Vector3d w;    // its offset from the sensor's up, as up_offsets
+    double d_off;         // its distance off the camera's height
+    int64_t stamp_ns;
+  };
+  std::vector<Miss> up_misses;
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

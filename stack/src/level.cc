@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "stages.h"
@@ -74,7 +76,9 @@ double Median(std::vector<double>& v) {
 // up is the measure if the floor's disagrees (a ramp underfoot), or with no floor in view;
 // else two parallel level planes a riser or more apart are (LevelPair). Such frames vouch
 // for their measure, and a cluster vouched for in kMinEvidenceFrames frames takes over at
-// once from one never vouched for: a walk that began on a ramp.
+// once from one never vouched for: a walk that began on a ramp. So does, later, a floor
+// walked on at the camera's height from one whose first floor was a plane walked towards
+// (CameSweeping: a walk that began before a ramp, the floor underfoot out of view).
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
@@ -174,6 +178,28 @@ std::optional<Eigen::Vector3d> LevelWalls(FrameState& s, double cos_max) {
   return up;
 }
 
+// A plane the floor measure passed over for its distance alone (within kMissM of the
+// camera's height, not kHeightTol), in the frames of the last kSweepS: a plane ahead. When
+// a cluster takes over with such a plane's normal, and its distance came nearer the height
+// frame after frame (by kApproachM or more, on one side) and on into the floor now taken
+// (within kStepM of the last miss: no riser between), that cluster's first floor was a plane
+// walked towards (a ramp, its crest nearing), not the floor the walk began on.
+constexpr double kSweepS = 1.5, kMissM = 0.3, kApproachM = 0.02, kStepM = 0.05;
+// The gait's bob: the floor walked on lies this near the camera's height.
+constexpr double kBobM = 0.03;
+
+bool CameSweeping(const StackMemory& m, const Eigen::Vector3d& c, double d_now) {
+  const StackMemory::Miss *first = nullptr, *last = nullptr;
+  for (const StackMemory::Miss& q : m.up_misses) {
+    if ((q.w - c).squaredNorm() >= kAgreeRad * kAgreeRad) continue;
+    if (!first || q.stamp_ns < first->stamp_ns) first = &q;
+    if (!last || q.stamp_ns > last->stamp_ns) last = &q;
+  }
+  if (!first || !std::isfinite(d_now) || (first->d_off < 0) != (d_now < 0)) return false;
+  return std::abs(d_now) <= std::abs(first->d_off) - kApproachM &&
+         std::abs(d_now - last->d_off) <= kStepM;
+}
+
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
   const size_t nreg = s.fits.size();
@@ -187,12 +213,18 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     }
   }
   const int min_low = std::max(200, W * (H / 3) / 20);
-  int best = 0;
-  int fi = -1;
+  int best = 0, best_miss = 0;
+  int fi = -1, miss = -1;
   for (size_t i = 0; i < nreg; ++i) {
     const PlaneFit& f = s.fits[i];
     if (low[i] < min_low || !FacesUp(f, s.imu_up_C, cos_max)) continue;
-    if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > kHeightTol) continue;
+    if (cam.height_m > 0 && std::abs(f.d - cam.height_m) > kHeightTol) {
+      if (std::abs(f.d - cam.height_m) <= kMissM && low[i] > best_miss) {
+        best_miss = low[i];
+        miss = static_cast<int>(i);
+      }
+      continue;
+    }
     if (low[i] > best) {
       best = low[i];
       fi = static_cast<int>(i);
@@ -216,7 +248,18 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     up_seen = LevelPair(s, cos_max);
     evidence = up_seen.has_value();
   }
+  const int64_t now = s.frame->stamp_ns;
+  std::erase_if(m.up_misses, [&](const StackMemory::Miss& q) {
+    return q.stamp_ns > now || (now - q.stamp_ns) * 1e-9 > kSweepS;
+  });
+  if (miss >= 0) {
+    m.up_misses.push_back(
+        {Between(s.imu_up_C, s.fits[miss].normal), s.fits[miss].d - cam.height_m, now});
+  }
   if (!up_seen) return;
+  // The floor's distance off the camera's height (NaN: no floor measured this frame).
+  const double d_off = fi >= 0 && cam.height_m > 0 ? s.fits[fi].d - cam.height_m
+                                                   : std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector3d w = Between(s.imu_up_C, *up_seen);
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   auto& o = m.up_offsets;
@@ -228,6 +271,8 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     o.push_back(w);
     nb.push_back(0);
     ev.push_back(evidence);
+    m.up_d.push_back(d_off);
+    m.up_stamp.push_back(now);
   } else {  // the oldest sample leaves, with its share of its neighbours' counts
     slot = m.up_offsets_next % cap;
     for (size_t j = 0; j < o.size(); ++j) {
@@ -236,6 +281,8 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     o[slot] = w;
     nb[slot] = 0;
     ev[slot] = evidence;
+    m.up_d[slot] = d_off;
+    m.up_stamp[slot] = now;
   }
   for (size_t j = 0; j < o.size(); ++j) {
     if (j != slot && (w - o[j]).squaredNorm() < r2) {
@@ -252,11 +299,11 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   // floor seen briefly before a ramp does).
   const size_t best_i = static_cast<size_t>(std::max_element(nb.begin(), nb.end()) - nb.begin());
   Eigen::Vector3d center = o[best_i];
-  bool move = true;  // the estimate follows its cluster's median
+  bool move = true;                  // the estimate follows its cluster's median
+  bool changed = !m.has_up_cluster;  // another cluster is in use from this frame
   if (m.has_up_cluster) {
     int current = 0;
     for (size_t j = 0; j < o.size(); ++j) current += (o[j] - m.up_offset).squaredNorm() < r2;
-    const int64_t now = s.frame->stamp_ns;
     if ((o[best_i] - m.up_offset).squaredNorm() < r2) {
       m.up_rival_since_ns = -1;
     } else {
@@ -275,6 +322,26 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       return k;
     };
     const int current_ev = evidence_near(m.up_offset);
+    // A cluster whose first floor came sweeping into the camera's height (CameSweeping: the
+    // first floor seen was a plane ahead) gives way, unvouched, to one of kMinOffsetFrames
+    // frames, twice its own, whose last kMinEvidenceFrames floors lie at the height within
+    // the gait's bob: the floor one walks on.
+    bool swept_out = false;
+    if (m.up_swept && current_ev == 0 && static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames &&
+        nb[best_i] + 1 > 2 * current && (o[best_i] - m.up_offset).squaredNorm() >= r2) {
+      std::vector<std::pair<int64_t, double>>& recent = s.level_recent;
+      recent.clear();
+      for (size_t j = 0; j < o.size(); ++j) {
+        if ((o[j] - o[best_i]).squaredNorm() < r2) recent.emplace_back(m.up_stamp[j], m.up_d[j]);
+      }
+      std::sort(recent.begin(), recent.end());
+      int steady = 0;
+      for (size_t j = recent.size(); j-- > 0 && steady < kMinEvidenceFrames;) {
+        if (!(std::abs(recent[j].second) <= kBobM)) break;
+        ++steady;
+      }
+      swept_out = steady >= kMinEvidenceFrames;
+    }
     int vouched = -1, vouched_n = 0;
     for (size_t i = 0; current_ev == 0 && i < o.size(); ++i) {
       if (!ev[i]) continue;
@@ -288,9 +355,11 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
       center = o[static_cast<size_t>(vouched)];
       m.up_established = false;
       m.up_rival_since_ns = -1;
-    } else if (m.up_established || current >= kMinEvidenceFrames
-                   ? nb[best_i] + 1 <= 2 * current || !lasting
-                   : nb[best_i] + 1 <= current || evidence_near(o[best_i]) <= current_ev) {
+      changed = true;
+    } else if (!swept_out &&
+               (m.up_established || current >= kMinEvidenceFrames
+                    ? nb[best_i] + 1 <= 2 * current || !lasting
+                    : nb[best_i] + 1 <= current || evidence_near(o[best_i]) <= current_ev)) {
       center = m.up_offset;
       // Kept, once it has had a cluster's worth of frames it moves only with that many of
       // its own: the few frames of a ramp's crease, halfway between, do not carry it off
@@ -300,6 +369,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     } else {  // the rival takes over
       m.up_established = static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames;
       m.up_rival_since_ns = -1;
+      changed = true;
     }
   }
   std::vector<double>& c = s.level_median;
@@ -311,6 +381,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     if (c.empty()) c.push_back(center[k]);
     m.up_offset[k] = Median(c);
   }
+  if (changed) m.up_swept = CameSweeping(m, m.up_offset, d_off);
   m.has_up_cluster = true;
   m.has_up_offset = cam.height_m > 0 || m.up_offsets.size() >= kMinOffsetFrames;
 }
