@@ -393,7 +393,6 @@ void ConfirmBumps(FrameState& s, StackMemory& m) {
   });
   auto confirmed = [&](const ObstacleReport& b) {
     for (const StackMemory::SeenBump& q : seen) {
-      if (q.stamp_ns == now) continue;  // this frame's own
       const double dt = (now - q.stamp_ns) * 1e-9;
       const double reach = std::max(std::abs(q.lo.y()), std::abs(q.hi.y())) + q.hi.x();
       const double grow_x = kSlackM + dt * kSpeedMps, grow_y = kAlongM + dt * kTurnRadps * reach;
@@ -403,7 +402,6 @@ void ConfirmBumps(FrameState& s, StackMemory& m) {
     }
     return false;
   };
-  for (const ObstacleReport& b : bumps) seen.push_back({b.min_G, b.max_G, now});
   std::vector<ObstacleReport>& alone = s.report.unconfirmed_bumps;
   alone.clear();
   size_t kept = 0;
@@ -415,6 +413,10 @@ void ConfirmBumps(FrameState& s, StackMemory& m) {
     }
   }
   bumps.resize(kept);
+  // This frame's, confirmed or not, for the frames to come.
+  for (const auto* list : {&bumps, &alone}) {
+    for (const ObstacleReport& b : *list) seen.push_back({b.min_G, b.max_G, now});
+  }
 }
 
 }  // namespace wayfind::stack::internal
