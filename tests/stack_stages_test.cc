@@ -342,6 +342,71 @@ TEST(StageLevel, AFirstFloorSweepingIntoTheHeightGivesWayToTheFloorWalkedOn) {
   EXPECT_LT(last_err, 0.5);
 }
 
+// A walk at 1 m/s (10 frames a second) down a corridor 1.8 m wide, the camera 1.1 m up
+// pitched 35 deg, the attitude sensor 2 deg off, no wall across the way in view: `run` holds
+// each stretch's slope (1:12 down is -1/12) and length. The level recurs (the floors before
+// and after a ramp are parallel), a ramp walked first does not: a walk begun on a 1:12 ramp
+// down, then 2 m of floor, a 1:14 ramp up and 4 m of floor, takes the floor's up once it is
+// walked on again, the last 2.5 m within 0.5 deg (before: the first ramp's, 4.8 deg off, for
+// 30 s). A walk begun on the floor, up two 1:12 ramps with a landing between, keeps the floor's
+// up on both ramps: they recur too, but no more often than the level.
+TEST(StageLevel, ALevelWalkedOnAgainAfterARampTakesOverFromARampWalkedFirst) {
+  const double h = 1.1, pitch = 35;
+  struct Stretch {
+    double slope, length;
+  };
+  auto walk = [&](const std::vector<Stretch>& run, double check_from, double ramps_from,
+                  const char* what) {
+    std::vector<Solid> corridor;
+    double x = 0, z = 0;
+    std::vector<std::pair<double, double>> starts;  // x, z at each stretch's start
+    for (const Stretch& st : run) {
+      starts.emplace_back(x, z);
+      if (st.slope == 0) {
+        corridor.push_back({{x, -0.9, z - 3}, {x + st.length, 0.9, z}});
+      } else {
+        corridor.push_back({{x, -0.9, z - 3}, {x + st.length, 0.9, z}, st.slope});
+      }
+      x += st.length;
+      z += st.slope * st.length;
+    }
+    corridor.push_back({{-1, -0.9, -6}, {0, 0.9, 0}});
+    const double end = x;
+    corridor.push_back({{end, -0.9, z - 3}, {end + 30, 0.9, z}});
+    corridor.push_back({{-1, -1.1, -6}, {end + 30, -0.9, 6}});
+    corridor.push_back({{-1, 0.9, -6}, {end + 30, 1.1, 6}});
+    auto ground = [&](double at) {
+      for (size_t k = run.size(); k-- > 0;) {
+        if (at >= starts[k].first) return starts[k].second + run[k].slope * (at - starts[k].first);
+      }
+      return 0.0;
+    };
+    Pipeline p(h);
+    int worst_ramp_frame = 0;
+    for (int i = 0; 0.1 * i <= end; ++i) {
+      const double at = 0.1 * i;
+      std::vector<Solid> moved = corridor;
+      for (Solid& sd : moved) {
+        sd.lo.x() -= at;
+        sd.hi.x() -= at;
+      }
+      // The camera stands upright (the walker's body), its height along the vertical.
+      const SceneReport& r = p.Run(
+          Render(moved, ground(at) + h, pitch, static_cast<sensors::TimestampNs>(i) * 100'000'000),
+          pitch + 2, true, Upto::kClassify);
+      const double err = UpErrorDeg(r, pitch);
+      if (at >= check_from) {
+        EXPECT_LT(err, 0.5) << what << ", " << at << " m along";
+      }
+      if (at >= ramps_from && err >= 0.5) ++worst_ramp_frame;
+    }
+    EXPECT_EQ(worst_ramp_frame, 0) << what;
+  };
+  walk({{-1.0 / 12, 4.0}, {0, 2.0}, {1.0 / 14, 3.0}, {0, 4.0}}, 10.5, 1e9, "begun on a ramp");
+  walk({{0, 3.0}, {1.0 / 12, 3.0}, {0, 2.0}, {1.0 / 12, 3.0}, {0, 2.0}}, 1.5, 1.5,
+       "begun on the floor");
+}
+
 // The attitude sensor reads 10 deg off (a mounting of 4 deg and an accelerometer's offset
 // on two axes): the floor underfoot corrects it from the first frames, on either side.
 TEST(StageLevel, AnAttitudeSensorTenDegreesOffIsCorrectedByTheFloor) {

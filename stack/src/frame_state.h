@@ -107,7 +107,8 @@ struct FrameState {
 /// for 30 s and holds twice its frames. The floor under the feet is level most of the time: a
 /// ramp walked for a while forms its own cluster (the ring may hold nothing else by its end),
 /// and an estimate taken on one is left once the level floor has been the larger for 30 s,
-/// or at once when walls vouch for another in 3 frames and never did for it. (An estimate of
+/// or at once when walls vouch for another in 3 frames and never did for it, or when the
+/// floor walked on now was walked in more separate stretches (up_visits) than it. (An estimate of
 /// fewer than 3 frames gives way to a larger cluster vouched for more often.)
 struct StackMemory {
   double recent_up_riser_m = 0;
@@ -126,6 +127,12 @@ struct StackMemory {
     int64_t stamp_ns;
   };
   std::vector<Miss> up_misses;
+  struct Visit {        // a stretch of frames whose floor measures agreed, oldest first
+    Eigen::Vector3d w;  // their mean offset, as up_offsets
+    int64_t last_ns;
+    int n;
+  };
+  std::vector<Visit> up_visits;  // at most kMaxVisits (level.cc)
   size_t up_offsets_next = 0;
   Eigen::Vector3d up_offset = Eigen::Vector3d::Zero();
   bool has_up_offset = false;

@@ -78,7 +78,9 @@ double Median(std::vector<double>& v) {
 // for their measure, and a cluster vouched for in kMinEvidenceFrames frames takes over at
 // once from one never vouched for: a walk that began on a ramp. So does, later, a floor
 // walked on at the camera's height from one whose first floor was a plane walked towards
-// (CameSweeping: a walk that began before a ramp, the floor underfoot out of view).
+// (CameSweeping: a walk that began before a ramp, the floor underfoot out of view), and at
+// once one walked on again after a ramp from one walked only at first (Visits: a walk that
+// began on a ramp).
 constexpr size_t kMinOffsetFrames = 15;
 constexpr double kHeightTol = 0.06;
 constexpr double kAgreeRad = 1.0 * M_PI / 180.0;
@@ -200,6 +202,49 @@ bool CameSweeping(const StackMemory& m, const Eigen::Vector3d& c, double d_now) 
          std::abs(d_now - last->d_off) <= kStepM;
 }
 
+// The floors walked on, stretch by stretch: a floor measure joins the last stretch when
+// within kAgreeRad of its mean and kVisitGapS of its last frame, else begins another. The
+// level recurs: the floors before and after a ramp are parallel. Of two orientations a and
+// b, a walked on in two stretches with a third orientation walked between them (a second
+// ramp: levels are parallel, so at most one of the three is level) is the level rather than
+// b, unless b recurs so too; a ramp then a landing then a ramp again is no such evidence, as
+// the stretch between them is b's.
+constexpr size_t kMaxVisits = 64;
+constexpr double kVisitGapS = 2.0;
+
+void AddVisit(StackMemory& m, const Eigen::Vector3d& w, int64_t now) {
+  auto& v = m.up_visits;
+  if (!v.empty() && (w - v.back().w).squaredNorm() < kAgreeRad * kAgreeRad &&
+      now >= v.back().last_ns && (now - v.back().last_ns) * 1e-9 <= kVisitGapS) {
+    StackMemory::Visit& b = v.back();
+    ++b.n;
+    b.w += (w - b.w) / b.n;
+    b.last_ns = now;
+    return;
+  }
+  if (v.size() >= kMaxVisits) v.erase(v.begin());
+  v.push_back({w, now, 1});
+}
+
+// How many separate stretches walked on lie within kAgreeRad of c, each of
+// kMinEvidenceFrames frames or more; two are separate when a stretch kAgreeRad * 2 or more
+// from both c and `other` lies between them.
+int Visits(const StackMemory& m, const Eigen::Vector3d& c, const Eigen::Vector3d& other) {
+  const double r2 = kAgreeRad * kAgreeRad;
+  int count = 0;
+  bool on = false;
+  for (const StackMemory::Visit& q : m.up_visits) {
+    if (q.n < kMinEvidenceFrames) continue;
+    if ((q.w - c).squaredNorm() < r2) {
+      count += !on;
+      on = true;
+    } else if ((q.w - c).squaredNorm() >= 4 * r2 && (q.w - other).squaredNorm() >= 4 * r2) {
+      on = false;
+    }
+  }
+  return count;
+}
+
 void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double cos_max = std::cos(cam.attitude_offset_max_deg * M_PI / 180.0);
   const size_t nreg = s.fits.size();
@@ -261,6 +306,7 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
   const double d_off = fi >= 0 && cam.height_m > 0 ? s.fits[fi].d - cam.height_m
                                                    : std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector3d w = Between(s.imu_up_C, *up_seen);
+  if (std::isfinite(d_off)) AddVisit(m, w, now);
   const size_t cap = static_cast<size_t>(cam.attitude_offset_frames);
   auto& o = m.up_offsets;
   auto& nb = m.up_neighbours;
@@ -326,22 +372,32 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     // first floor seen was a plane ahead) gives way, unvouched, to one of kMinOffsetFrames
     // frames, twice its own, whose last kMinEvidenceFrames floors lie at the height within
     // the gait's bob: the floor one walks on.
-    bool swept_out = false;
-    if (m.up_swept && current_ev == 0 && static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames &&
-        nb[best_i] + 1 > 2 * current && (o[best_i] - m.up_offset).squaredNorm() >= r2) {
+    // (Whether the last kMinEvidenceFrames floors of the cluster around c lie at the height.)
+    auto steady = [&](const Eigen::Vector3d& c) {
       std::vector<std::pair<int64_t, double>>& recent = s.level_recent;
       recent.clear();
       for (size_t j = 0; j < o.size(); ++j) {
-        if ((o[j] - o[best_i]).squaredNorm() < r2) recent.emplace_back(m.up_stamp[j], m.up_d[j]);
+        if ((o[j] - c).squaredNorm() < r2) recent.emplace_back(m.up_stamp[j], m.up_d[j]);
       }
       std::sort(recent.begin(), recent.end());
-      int steady = 0;
-      for (size_t j = recent.size(); j-- > 0 && steady < kMinEvidenceFrames;) {
+      int k = 0;
+      for (size_t j = recent.size(); j-- > 0 && k < kMinEvidenceFrames;) {
         if (!(std::abs(recent[j].second) <= kBobM)) break;
-        ++steady;
+        ++k;
       }
-      swept_out = steady >= kMinEvidenceFrames;
-    }
+      return k >= kMinEvidenceFrames;
+    };
+    const bool swept_out = m.up_swept && current_ev == 0 &&
+                           static_cast<size_t>(nb[best_i]) + 1 >= kMinOffsetFrames &&
+                           nb[best_i] + 1 > 2 * current &&
+                           (o[best_i] - m.up_offset).squaredNorm() >= r2 && steady(o[best_i]);
+    // Unvouched, it gives way at once to this frame's floor when that orientation has been
+    // walked on in more separate stretches than it (Visits: the level recurs, a ramp walked
+    // first does not), its last floors at the height.
+    const int here = Visits(m, w, m.up_offset);
+    const bool recurred = current_ev == 0 && std::isfinite(d_off) &&
+                          (w - m.up_offset).squaredNorm() >= 4 * r2 && here >= 2 &&
+                          here > Visits(m, m.up_offset, w) && steady(w);
     int vouched = -1, vouched_n = 0;
     for (size_t i = 0; current_ev == 0 && i < o.size(); ++i) {
       if (!ev[i]) continue;
@@ -354,6 +410,11 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     if (vouched >= 0 && vouched_n >= kMinEvidenceFrames) {
       center = o[static_cast<size_t>(vouched)];
       m.up_established = false;
+      m.up_rival_since_ns = -1;
+      changed = true;
+    } else if (recurred) {
+      center = w;
+      m.up_established = true;
       m.up_rival_since_ns = -1;
       changed = true;
     } else if (!swept_out &&
