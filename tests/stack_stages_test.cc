@@ -835,6 +835,42 @@ TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
   EXPECT_EQ(near.Run(f, 30, true, Upto::kObstacles).obstacles.size(), 1u) << "its front face";
 }
 
+// Seen from the foot of a flight (camera 1.3 m up, pitched 30 deg), a landing 0.5 m up at
+// 2-2.3 m and a 1:12 ramp rising on from it to 6 m: the ramp's plane, too high above the
+// floor to be a ramp one can step onto here, is ground one can walk, no obstacle; a box on
+// it is one. (Before: its surface was an obstacle across the way, 2.3-4 m ahead.)
+TEST(StageObstacles, ARampBeyondALandingIsNoObstacleAndABoxOnItIsOne) {
+  const double slope = 1.0 / 12;
+  const std::vector<Solid> scene = {Floor(-1, 2.0),
+                                    {{2.0, -3, -1}, {2.3, 3, 0.5}},
+                                    {{2.3, -3, -1}, {6.0, 3, 0.5}, slope},
+                                    {{6.0, -3, -1}, {12, 3, 0.5 + 3.7 * slope}}};
+  const double at = 3.0, base = 0.5 + (at - 2.3) * slope;
+  for (const bool noisy : {false, true}) {
+    for (const bool box : {false, true}) {
+      std::vector<Solid> s = scene;
+      if (box) s.push_back({{at, -0.2, base - 0.1}, {at + 0.3, 0.2, base + 0.3}});
+      sensors::RgbdFrame f = Render(s, 1.3, 30);
+      std::mt19937 rng(7);
+      if (noisy) AddKinectNoise(f, rng);
+      Pipeline p(1.3);
+      const SceneReport& r = p.Run(f, 30, true, Upto::kObstacles);
+      int on_ramp = 0, on_box = 0;
+      for (const ObstacleReport& o : r.obstacles) {
+        if (o.min_G.x() < 2.25) continue;  // the landing's face is another matter
+        const bool in_box = o.min_G.x() > at - 0.1 && o.max_G.x() < at + 0.45 &&
+                            o.min_G.y() > -0.3 && o.max_G.y() < 0.3;
+        (in_box ? on_box : on_ramp) += 1;
+      }
+      const char* what = box ? "with the box" : "without a box";
+      EXPECT_EQ(on_ramp, 0) << what << (noisy ? ", noisy" : "");
+      if (box) {
+        EXPECT_GE(on_box, 1) << (noisy ? "noisy" : "");
+      }
+    }
+  }
+}
+
 // A doorway 0.9 m wide in a wall 15 cm thick across the way, 3 m ahead: its jambs (the
 // wall's faces across its thickness) are the wall's, not obstacles. A 50 cm box against the
 // side wall 2 m ahead, narrower than a wall, is still an obstacle.

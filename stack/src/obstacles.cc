@@ -2,8 +2,8 @@
 // its noise, the model's and as measured) that no classified surface explains go into a
 // voxel grid in G (pass-through ahead); connected voxels (26-neighbourhood) are clusters,
 // a fragment inside a larger one's box joining it; their points' boxes, clear of the
-// floor's noise, are reported as bumps (lower than bumps.max_m, and not sloped ground) or
-// obstacles, except what lies on the stair's own footprint (or, beyond stairs going up,
+// floor's noise, are reported as bumps (lower than bumps.max_m) or obstacles, unless sloped
+// ground, except what lies on the stair's own footprint (or, beyond stairs going up,
 // across their width), flush on a wall, behind a wall's surface as its end face (a jamb),
 // or is a side wall's sliver in the view's corner.
 #include <algorithm>
@@ -36,7 +36,21 @@ struct VoxelGrid {
   size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
 };
 
-// Whether point i is a candidate: ahead, above the floor, and not on a classified surface.
+// Sloped ground no class took (a ramp beyond a landing, seen from the stairs below it, too
+// high above the floor to be a ramp one steps onto): a plane within the sensor's noise,
+// rising 1.5-12 deg (as SlopedGround), 0.5 m or more each way. Ground one may walk: what
+// stands on it, or its face towards the camera, is in the way; its surface is not.
+bool SlopedPlane(const FrameState& s, size_t k) {
+  const Plane& pl = s.report.planes[k];
+  const double up = std::abs(pl.normal_G.z());
+  if (!s.planar[k] || up < std::cos(12 * M_PI / 180) || up > std::cos(1.5 * M_PI / 180))
+    return false;
+  const Eigen::Vector3d ext = pl.max_G - pl.min_G;
+  return ext.x() >= 0.5 && ext.y() >= 0.5;
+}
+
+// Whether point i is a candidate: ahead, above the floor, and not on a classified surface
+// (or sloped ground, SlopedPlane).
 class Candidates {
  public:
   Candidates(const BumpParams& bumps, double near_m, double far_m, const NoiseByRange& noise,
@@ -44,8 +58,10 @@ class Candidates {
       : bumps_(bumps), near_m_(near_m), far_m_(far_m), noise_(noise), s_(s) {
     // Points near a classified plane (within its extent) are that surface, not an obstacle.
     // The planes are tested in float: the tolerance is centimetres at metres.
-    for (const auto& pl : s.report.planes) {
-      if (pl.cls == Label::kUnknown || pl.cls == Label::kOther || pl.cls == Label::kCeiling)
+    for (size_t k = 0; k < s.report.planes.size(); ++k) {
+      const Plane& pl = s.report.planes[k];
+      if (pl.cls == Label::kUnknown || pl.cls == Label::kCeiling ||
+          (pl.cls == Label::kOther && !SlopedPlane(s, k)))
         continue;
       Surface w;
       w.lo = (pl.min_G.array() - 0.1).cast<float>();
@@ -386,6 +402,16 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
     }
     // Low and sloped along the way: a ramp's foot, not a bump.
     if (kind[c] == 1 && SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m)) continue;
+    // Or sloped ground no ramp plane took, above the floor (a ramp beyond a landing, seen
+    // from the stairs below it; a ramp's far part, its plane split off): ground one may
+    // walk, not a thing in the way; what stands on it or its face towards the camera is.
+    // (Its plane within twice the height noise at its range.)
+    if (kind[c] == 2) {
+      const double range = std::max(0.3, ob.center_G.norm());
+      const double rms =
+          std::max(0.005, 2.0 * HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2).sigma_m);
+      if (SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m, rms)) continue;
+    }
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);
   }
   for (const auto& [i, v] : candidates_) {

@@ -136,18 +136,19 @@ class NoiseByRange {
   std::array<float, kBins> sigma_{};
 };
 
-/// Whether a low patch of ground points (G) is sloped ground, a ramp's foot that no ramp
-/// plane took, rather than a bump: 0.1 m deep and 0.5 m wide or more, its plane (Fit) rising
-/// 1.5-12 deg along the way (more than across it) within 5 mm rms in height. A cable or a
-/// threshold is level, or fits no plane.
-inline bool SlopedGround(const Sums& pts, double depth_m, double width_m) {
+/// Whether a patch of ground points (G) is sloped ground that no ramp plane took (a ramp's
+/// foot, a ramp beyond a landing), rather than a bump or an obstacle: 0.1 m deep and 0.5 m wide or
+/// more, its plane (Fit) rising 1.5-12 deg along the way (more than across it) within 5 mm rms in
+/// height. A cable or a threshold is level, or fits no plane. (rms_m: the bound, for ground seen
+/// where the noise is larger.)
+inline bool SlopedGround(const Sums& pts, double depth_m, double width_m, double rms_m = 0.005) {
   if (depth_m < 0.1 || width_m < 0.5 || pts.n < 20) return false;
   const PlaneFit f = Fit(pts);
   const double up = std::abs(f.normal.z());
   if (up < 1e-6) return false;
   const double rise = std::abs(f.normal.x()) / up, across = std::abs(f.normal.y()) / up;
   return rise > std::tan(1.5 * M_PI / 180) && rise < std::tan(12 * M_PI / 180) && across < rise &&
-         std::sqrt(f.mse) / up < 0.005;
+         std::sqrt(f.mse) / up < rms_m;
 }
 
 /// The depth noise (one sigma) and quantisation step at `range` (m from the camera) as
