@@ -36,14 +36,17 @@ struct VoxelGrid {
   size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
 };
 
-// Sloped ground no class took (a ramp beyond a landing, seen from the stairs below it, too
-// high above the floor to be a ramp one steps onto): a plane within the sensor's noise,
-// rising 1.5-12 deg (as SlopedGround), 0.5 m or more each way. Ground one may walk: what
-// stands on it, or its face towards the camera, is in the way; its surface is not.
+// Sloped ground no class took (a ramp beyond a landing, seen from the stairs below it): a
+// plane within the sensor's noise, rising 1.5-12 deg (as SlopedGround), 0.5 m or more each
+// way, wholly 0.3 m or more above the floor (too high for a ramp one steps onto from here:
+// Classify's bound; nearer the floor, a tilted plane may be a low box's top fit with the
+// floor behind it). Ground one may walk: what stands on it, or its face towards the camera,
+// is in the way; its surface is not.
 bool SlopedPlane(const FrameState& s, size_t k) {
   const Plane& pl = s.report.planes[k];
   const double up = std::abs(pl.normal_G.z());
-  if (!s.planar[k] || up < std::cos(12 * M_PI / 180) || up > std::cos(1.5 * M_PI / 180))
+  if (!s.planar[k] || up < std::cos(12 * M_PI / 180) || up > std::cos(1.5 * M_PI / 180) ||
+      pl.min_G.z() - s.floor_z < 0.3)
     return false;
   const Eigen::Vector3d ext = pl.max_G - pl.min_G;
   return ext.x() >= 0.5 && ext.y() >= 0.5;
