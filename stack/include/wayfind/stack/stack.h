@@ -9,7 +9,9 @@
 // Process() still allocates is small and bounded (lists of planes, clusters, stair levels).
 // Keeps a little state between frames: stairs going up seen in the last 3 s (their riser),
 // so that from on them the landing stays floor; the attitude sensor's offset as learnt off
-// the floor (clusters of the last frames' measures); the bumps found in the last 0.5 s, as
+// the floor (clusters of the last frames' measures, and the last 64 stretches of floor
+// walked, each one orientation: a level walked again after a ramp is the level); the bumps
+// found in the last 0.5 s, as
 // a bump is reported once a second frame finds it (SceneReport::unconfirmed_bumps: the rest).
 #pragma once
 
