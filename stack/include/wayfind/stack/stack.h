@@ -11,8 +11,8 @@
 // so that from on them the landing stays floor; the attitude sensor's offset as learnt off
 // the floor (clusters of the last frames' measures, and the last 64 stretches of floor
 // walked, each one orientation: a level walked again after a ramp is the level); the bumps
-// found in the last 0.5 s, as
-// a bump is reported once a second frame finds it (SceneReport::unconfirmed_bumps: the rest).
+// found in the last 0.5 s, as a bump is reported once a second frame finds it
+// (SceneReport::unconfirmed_bumps: the rest).
 #pragma once
 
 #include <memory>
