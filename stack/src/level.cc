@@ -394,10 +394,12 @@ void LearnUpOffset(const CameraParams& cam, FrameState& s, StackMemory& m) {
     // Unvouched, it gives way at once to this frame's floor when that orientation has been
     // walked on in more separate stretches than it (Visits: the level recurs, a ramp walked
     // first does not), its last floors at the height.
-    const int here = Visits(m, w, m.up_offset);
-    const bool recurred = current_ev == 0 && std::isfinite(d_off) &&
-                          (w - m.up_offset).squaredNorm() >= 4 * r2 && here >= 2 &&
-                          here > Visits(m, m.up_offset, w) && steady(w);
+    bool recurred =
+        current_ev == 0 && std::isfinite(d_off) && (w - m.up_offset).squaredNorm() >= 4 * r2;
+    if (recurred) {
+      const int here = Visits(m, w, m.up_offset);
+      recurred = here >= 2 && here > Visits(m, m.up_offset, w) && steady(w);
+    }
     int vouched = -1, vouched_n = 0;
     for (size_t i = 0; current_ev == 0 && i < o.size(); ++i) {
       if (!ev[i]) continue;

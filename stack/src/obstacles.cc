@@ -45,8 +45,8 @@ struct VoxelGrid {
 bool SlopedPlane(const FrameState& s, size_t k) {
   const Plane& pl = s.report.planes[k];
   const double up = std::abs(pl.normal_G.z());
-  if (!s.planar[k] || up < std::cos(12 * M_PI / 180) || up > std::cos(1.5 * M_PI / 180) ||
-      pl.min_G.z() - s.floor_z < 0.3)
+  if (!s.planar[k] || up < std::cos(kSlopedMaxDeg * M_PI / 180) ||
+      up > std::cos(kSlopedMinDeg * M_PI / 180) || pl.min_G.z() - s.floor_z < 0.3)
     return false;
   const Eigen::Vector3d ext = pl.max_G - pl.min_G;
   return ext.x() >= 0.5 && ext.y() >= 0.5;
@@ -402,17 +402,12 @@ void ObstacleStage::Run(const ObstacleParams& p, const BumpParams& bumps, const 
       // Its top is its highest point, raised by the noise (about two sigma over a cluster's
       // points): a 3 cm cable at 3 m stands 6 cm. Bump or obstacle is judged without that.
       kind[c] = ob.height_m - 2.0 * sigma < bumps.max_m ? 1 : 2;
-    }
-    // Low and sloped along the way: a ramp's foot, not a bump.
-    if (kind[c] == 1 && SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m)) continue;
-    // Or sloped ground no ramp plane took, above the floor (a ramp beyond a landing, seen
-    // from the stairs below it; a ramp's far part, its plane split off): ground one may
-    // walk, not a thing in the way; what stands on it or its face towards the camera is.
-    // (Its plane within twice the height noise at its range.)
-    if (kind[c] == 2) {
-      const double range = std::max(0.3, ob.center_G.norm());
-      const double rms =
-          std::max(0.005, 2.0 * HeightNoiseAt(range, ob.center_G.z(), cam.quant_m_per_m2).sigma_m);
+      // Sloped along the way, ground no ramp plane took: low, a ramp's foot, not a bump;
+      // higher, a ramp beyond a landing seen from the stairs below it or a ramp's far part,
+      // its plane split off: ground one may walk, not a thing in the way (what stands on it
+      // or its face towards the camera is). An obstacle's plane is judged within twice the
+      // model's height noise at its range.
+      const double rms = kind[c] == 1 ? kSlopedRmsM : std::max(kSlopedRmsM, 2.0 * n.sigma_m);
       if (SlopedGround(sums[c], hi[c].x() - lo[c].x(), ob.width_m, rms)) continue;
     }
     (kind[c] == 1 ? r.bumps : r.obstacles).push_back(ob);

@@ -136,18 +136,22 @@ class NoiseByRange {
   std::array<float, kBins> sigma_{};
 };
 
+/// Sloped ground's rise (deg) and its plane's rms in height (m) where the noise is low.
+constexpr double kSlopedMinDeg = 1.5, kSlopedMaxDeg = 12.0, kSlopedRmsM = 0.005;
 /// Whether a patch of ground points (G) is sloped ground that no ramp plane took (a ramp's
 /// foot, a ramp beyond a landing), rather than a bump or an obstacle: 0.1 m deep and 0.5 m wide or
 /// more, its plane (Fit) rising 1.5-12 deg along the way (more than across it) within 5 mm rms in
 /// height. A cable or a threshold is level, or fits no plane. (rms_m: the bound, for ground seen
 /// where the noise is larger.)
-inline bool SlopedGround(const Sums& pts, double depth_m, double width_m, double rms_m = 0.005) {
+inline bool SlopedGround(const Sums& pts, double depth_m, double width_m,
+                         double rms_m = kSlopedRmsM) {
   if (depth_m < 0.1 || width_m < 0.5 || pts.n < 20) return false;
   const PlaneFit f = Fit(pts);
   const double up = std::abs(f.normal.z());
   if (up < 1e-6) return false;
   const double rise = std::abs(f.normal.x()) / up, across = std::abs(f.normal.y()) / up;
-  return rise > std::tan(1.5 * M_PI / 180) && rise < std::tan(12 * M_PI / 180) && across < rise &&
+  return rise > std::tan(kSlopedMinDeg * M_PI / 180) &&
+         rise < std::tan(kSlopedMaxDeg * M_PI / 180) && across < rise &&
          std::sqrt(f.mse) / up < rms_m;
 }
 
