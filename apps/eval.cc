@@ -242,6 +242,29 @@ Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
     VisibleSteps(f, st, s.visible, s.visible3);
     stairs.push_back(s);
   }
+  // False stairs: frames with no stair near ahead (its first edge within 4 m, its last
+  // behind no more than 0.5 m) and hardly a stair pixel in view.
+  bool stair_near = false;
+  for (const auto& st : f.truth->stairs) {
+    const double d0 = f.ToG(st.first_edge_W).x();
+    const double d1 = f.ToG(st.first_edge_W + st.direction_W * (st.steps * st.tread_m)).x();
+    if (std::min(d0, d1) < 4.0 && std::max(d0, d1) > -0.5) stair_near = true;
+  }
+  long stair_px = 0;
+  for (size_t i = 0; i < f.frame->depth.mm.size() && !stair_near; i += 4) {
+    const int tc = f.labels->rgb[3 * i];
+    stair_px += (tc == static_cast<int>(sensors::LabelId::kStairTread) ||
+                 tc == static_cast<int>(sensors::LabelId::kStairRiser)) &&
+                f.frame->depth.mm[i] > 0;
+  }
+  if (!stair_near && stair_px < 50) {
+    T.stairs_false.total++;
+    T.stairs_false.hit += r.stairs.found;
+    if (verbose && r.stairs.found) {
+      *verbose << f.name << " " << f.stamp << " false stairs " << r.stairs.steps << " "
+               << (r.stairs.up ? "up" : "down") << " at " << r.stairs.distance_m << " m\n";
+    }
+  }
   // The report is judged against the stair in view it lies nearest to (a walk may see two).
   const InView* judged = nullptr;
   for (const auto& s : stairs) {
@@ -545,7 +568,9 @@ json Metrics(const Totals& T, bool color_floor) {
                    {"riser_error_m_mean", T.riser_err.Mean()},
                    {"riser_error_m_p95", T.riser_err.Quantile(0.95)},
                    {"tread_error_m_mean", T.tread_err.Mean()},
-                   {"distance_error_m_mean", T.stair_dist_err.Mean()}};
+                   {"distance_error_m_mean", T.stair_dist_err.Mean()},
+                   {"frames_without_stairs", T.stairs_false.total},
+                   {"false_stairs_rate", T.stairs_false.Rate()}};
   out["ramps"] = {{"frames_within_3m", T.ramps_detect.total},
                   {"detection_rate", T.ramps_detect.Rate()},
                   {"slope_error_deg_mean", T.slope_err.Mean()},
@@ -669,6 +694,10 @@ void PrintMetrics(const json& out, const Totals& T, double within_m, const std::
       << "), direction " << T.stairs_direction.Rate() << ", riser err " << T.riser_err.Mean()
       << " m (p95 " << T.riser_err.Quantile(0.95) << "), tread err " << T.tread_err.Mean()
       << " m, distance err " << T.stair_dist_err.Mean() << " m\n";
+  }
+  if (T.stairs_false.total > 0) {
+    o << "           false stairs in " << T.stairs_false.Rate() << " of " << T.stairs_false.total
+      << " frames with none within 4 m\n";
   }
   o << "ramps     ";
   if (T.ramps_detect.total == 0) {

@@ -38,6 +38,9 @@ struct Totals {
       frames_valid;
   // Frames with no ramp (no drop-off) within 4 m ahead: `hit` counts those reporting one.
   Counter ramps_false, dropoffs_false;
+  // Frames with no stair within 4 m ahead nor stair pixels in view: `hit` counts those
+  // reporting stairs.
+  Counter stairs_false;
   // Frames whose stairs report calls its count whole (StairReport::complete, the count the
   // guide says aloud): `hit` counts those where it is the stair's true number of steps.
   Counter stairs_whole;

@@ -135,5 +135,29 @@ TEST(EvalStairs, AFlightsStepsInViewAreItsOwn) {
   EXPECT_EQ(U.stairs_count_visible.hit, 0);
 }
 
+// Stairs reported where none is near (no stair within 4 m ahead, no stair pixel in view)
+// are false stairs; where a flight lies ahead in view they are not judged so.
+TEST(EvalStairs, StairsReportedWithNoneNearAreFalseStairs) {
+  Level L;
+  sensors::ColorImage labels;
+  labels.Resize(L.frame.intrinsics.width, L.frame.intrinsics.height);
+  L.frame.depth.Resize(L.frame.intrinsics.width, L.frame.intrinsics.height);
+  L.f.labels = &labels;
+  stack::SceneReport r;
+  Totals T;
+  AddStairs(L.f, r, T, nullptr);
+  EXPECT_EQ(T.stairs_false.total, 1);
+  EXPECT_EQ(T.stairs_false.hit, 0);
+  r.stairs.found = true;
+  r.stairs.steps = 3;
+  AddStairs(L.f, r, T, nullptr);
+  EXPECT_EQ(T.stairs_false.total, 2);
+  EXPECT_EQ(T.stairs_false.hit, 1);
+  TwoFlights F;
+  Totals U;
+  AddStairs(F.f, r, U, nullptr);
+  EXPECT_EQ(U.stairs_false.total, 0) << "a flight 2 m ahead";
+}
+
 }  // namespace
 }  // namespace wayfind::apps::eval

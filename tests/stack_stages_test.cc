@@ -813,6 +813,98 @@ TEST(StageStairs, AFlatFloorHasNoStairs) {
   EXPECT_EQ(p.memory.recent_up_riser_m, 0);
 }
 
+// `n` steps from x = x0 (risers `riser`, treads `tread`, `width` wide), up or down, the floor
+// at the other level after the last.
+std::vector<Solid> Flight(double x0, int n, double riser, double tread, double width, bool up) {
+  std::vector<Solid> s{Floor(-1, x0)};
+  for (int i = 1; i <= n; ++i) {
+    const double x1 = i < n ? x0 + i * tread : x0 + 20;
+    const double z = (up ? 1 : -1) * i * riser;
+    s.push_back({{x0 + (i - 1) * tread, -width / 2, up ? -1.0 : z - 3}, {x1, width / 2, z}});
+  }
+  return s;
+}
+
+// A flight up higher than the eye, nearly level in view: 14 steps of 10.6 cm risers and
+// 26.5 cm treads, 1.25 m wide, walked towards from 1.5 m to 0.3 m by a camera 1.04 m high
+// pitched 2 deg down, Kinect v1 noise, the floor underfoot out of view. Its far steps, at a
+// grazing angle, fit as planes tilted 8-16 deg, not as risers; a step a few centimetres off
+// the riser summed from the levels seen puts the band of one riser and the band above it on
+// one face. Counted by its risers within the 4 m the stack looks, the count is exact in
+// most frames, and never off by more than one. (Without the rules: short by 2-6 steps.)
+TEST(StageStairs, AFlightUpPastTheEyeIsCountedByItsRisersAsFarAsTheStackLooks) {
+  std::mt19937 rng(3);
+  Pipeline p(1.04);
+  int frames = 0, exact = 0;
+  for (int i = 0; i <= 12; ++i) {
+    const double x0 = 1.5 - 0.1 * i;
+    auto f = Render(Flight(x0, 14, 0.106, 0.265, 1.25, true), 1.04, 2,
+                    static_cast<sensors::TimestampNs>(i) * 100'000'000);
+    AddKinectNoise(f, rng);
+    const SceneReport& r = p.Run(f, 2, true, Upto::kStairs);
+    int truth = 0;  // risers whose face lies within 4 m (one straddling it may count)
+    while (truth < 14 && x0 + truth * 0.265 < 4.0) ++truth;
+    ++frames;
+    ASSERT_TRUE(r.stairs.found) << x0;
+    EXPECT_TRUE(r.stairs.up) << x0;
+    EXPECT_LE(r.stairs.steps, truth + 1) << x0;
+    EXPECT_GE(r.stairs.steps, truth - 1) << x0;
+    EXPECT_NEAR(r.stairs.riser_m, 0.106, 0.015) << x0;
+    exact += r.stairs.steps == truth;
+  }
+  EXPECT_GE(exact, frames * 3 / 4) << "of " << frames;
+}
+
+// Standing before a flight going down with the floor out of view (camera 0.9 m high pitched
+// 16.6 deg: the nearest floor in view is 1.1 m out), 0.25-0.35 m from its edge: 13 steps of
+// 10.9 cm and 27.7 cm treads. The first level seen lies some risers below the floor
+// assumed; the flight's own spacing says how many are hidden, and its treads how far the
+// edge is. (Without the rules: every other level, a 22 cm riser, 7 steps, 1.1 m off.)
+TEST(StageStairs, StairsDownFromTheirEdgeAreCountedInTheirOwnRisersAndTreads) {
+  std::mt19937 rng(4);
+  for (const double edge : {0.25, 0.3, 0.35}) {
+    auto f = Render(Flight(edge, 13, 0.109, 0.277, 2.75, false), 0.9, 16.6);
+    AddKinectNoise(f, rng);
+    Pipeline p(0.9);
+    const SceneReport& r = p.Run(f, 16.6, true, Upto::kStairs);
+    ASSERT_TRUE(r.floor_assumed) << edge;
+    ASSERT_TRUE(r.stairs.found) << edge;
+    EXPECT_FALSE(r.stairs.up) << edge;
+    EXPECT_NEAR(r.stairs.riser_m, 0.109, 0.015) << edge;
+    // The levels whose treads lie within 4 m: 13 (the lower floor's 14th beyond).
+    EXPECT_GE(r.stairs.steps, 12) << edge;
+    EXPECT_LE(r.stairs.steps, 13) << edge;
+    EXPECT_NEAR(r.stairs.distance_m, edge, 0.2) << edge;
+  }
+}
+
+// Two steps up (13.6 cm, 35 cm treads), a 1.5 m landing, then five steps up (16.7 cm,
+// 27.5 cm): from 1.2-1.6 m before the first, a camera 1.54 m high pitched 32 deg sees the
+// landing and the second flight's first steps. The flight ahead is two steps, whole; the
+// levels past the landing are the next flight's. (Without the rule: 3-5 steps, not whole.)
+TEST(StageStairs, TwoStepsToALandingAreTwoStepsWholeThoughAFlightGoesOnPastIt) {
+  std::mt19937 rng(5);
+  for (const double x0 : {1.2, 1.4, 1.6}) {
+    const double second = x0 + 0.7 + 1.5;
+    std::vector<Solid> scene{Floor(-1, x0),
+                             {{x0, -1.1, -1}, {x0 + 0.35, 1.1, 0.136}},
+                             {{x0 + 0.35, -1.1, -1}, {second, 1.1, 0.272}}};
+    for (int i = 1; i <= 5; ++i) {
+      const double a = second + (i - 1) * 0.275;
+      scene.push_back({{a, -1.1, -1}, {i < 5 ? a + 0.275 : a + 10, 1.1, 0.272 + i * 0.167}});
+    }
+    auto f = Render(scene, 1.54, 32);
+    AddKinectNoise(f, rng);
+    Pipeline p(1.54);
+    const SceneReport& r = p.Run(f, 32, true, Upto::kStairs);
+    ASSERT_TRUE(r.stairs.found) << x0;
+    EXPECT_TRUE(r.stairs.up) << x0;
+    EXPECT_EQ(r.stairs.steps, 2) << x0;
+    EXPECT_TRUE(r.stairs.complete) << x0;
+    EXPECT_NEAR(r.stairs.distance_m, x0, 0.1) << x0;
+  }
+}
+
 TEST(StageObstacles, ABoxOnTheFloorIsAnObstacleWhereItStands) {
   const auto f = Render({Floor(), {{2.0, 0.1, 0}, {2.4, 0.5, 0.3}}}, 1.3, 30);
   Pipeline p(1.3);

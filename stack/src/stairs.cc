@@ -4,10 +4,12 @@
 // counts when the next level is out of view), and past the last level, the risers of steps
 // whose treads are out of sight. Then the stair's extent, riser, tread,
 // distance (going down with the floor out of view: within the view's nearest floor) and
-// bearing, the class of its planes and of its pixels by height. Levels going down that a
+// bearing, the class of its planes and of its pixels by height. The count ends at a landing
+// (the levels past it are the next flight's, still stair pixels). Levels going down that a
 // ramp spans, with no tread between them, are that ramp's heights (going up too, when the
-// floor is assumed). Under an assumed floor, levels going up are measured by their spacing,
-// and on a flight just seen going up that spacing stands for the riser not in view.
+// floor is assumed). Under an assumed floor, levels going up (or down past hidden ones) are
+// measured by their spacing, and on a flight just seen going up that spacing stands for the
+// riser not in view.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -29,6 +31,9 @@ constexpr double kLandingM = 0.6;
 // ... and this much deeper than the stair's treads measured the same way.
 constexpr double kLandingMargin = 0.3;
 
+// A level's depth is measured in bins this long along the way.
+constexpr double kLevelBinM = 0.05;
+
 // What the stages of the stair search hand each other.
 struct StairSearch {
   std::vector<double> hist;        // counts per height bin above the floor
@@ -44,6 +49,7 @@ struct StairSearch {
   struct LevelStats {
     double xmin = 1e9, xmax = -1e9, ysum = 0, hsum = 0;
     int n = 0;
+    std::array<uint16_t, 160> xbins{};  // points per kLevelBinM along the way, from 0
   };
   std::vector<LevelStats> ls;  // per supported level, from the lane's points at its height
 };
@@ -123,8 +129,10 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
         if ((dz >= p.riser_min_m && dz <= p.riser_max_m) || gap) {
           // An assumed floor's height is off by the tilt's error times the distance (a few
           // cm at a metre): the first level up is then no measure of the riser. (Going down,
-          // a first level a little below an assumed floor is most often the floor itself.)
-          if (!levels.empty() && (levels.size() >= 2 || !floor_assumed || sign < 0)) {
+          // a first level a little below an assumed floor is most often the floor itself,
+          // unless levels are hidden above it: it is then no measure of the riser either.)
+          if (!levels.empty() &&
+              (levels.size() >= 2 || !floor_assumed || (sign < 0 && skipped == 0))) {
             const double prev = levels.size() >= 2
                                     ? std::abs(levels.back() - levels[levels.size() - 2])
                                     : std::abs(levels.back()) / (1 + skipped);
@@ -149,16 +157,19 @@ std::vector<double> Chain(const StairParams& p, bool floor_assumed,
     levels.push_back(best);
     last = best;
   }
-  // Under an assumed floor, the levels up hidden below the view are counted in the flight's
-  // own risers (the levels' spacing), not in the first level's height above that floor.
-  // A level a riser below the first one, short of a riser itself, is the floor, seen off
-  // the height assumed: nothing is hidden.
-  if (floor_assumed && sign > 0 && levels.size() >= 2) {
+  // Under an assumed floor, the levels hidden below the view (up, or down past levels
+  // hidden) are counted in the flight's own risers (the levels' spacing), not in the first
+  // level's height from that floor. A level a riser nearer the floor than the first one,
+  // short of a riser itself, is the floor, seen off the height assumed: nothing is hidden.
+  if (floor_assumed && (sign > 0 || skipped > 0) && levels.size() >= 2) {
     const double spacing = MeanSpacing(levels, levels.size());
-    skipped = std::clamp(static_cast<int>(std::lround(std::abs(levels.front()) / spacing)) - 1, 0,
-                         kMaxHidden);
+    // (The first level lies within kMaxHidden + 1 of the highest risers: of the flight's
+    // own, as many as that height holds.)
+    const int most = static_cast<int>((kMaxHidden + 1) * p.riser_max_m / p.riser_min_m);
+    skipped =
+        std::clamp(static_cast<int>(std::lround(std::abs(levels.front()) / spacing)) - 1, 0, most);
     for (double pk : strong) {
-      if (std::abs(levels.front() - spacing - pk) < 0.04) skipped = 0;
+      if (std::abs(levels.front() - sign * spacing - pk) < 0.04) skipped = 0;
     }
   }
   return levels;
@@ -277,6 +288,8 @@ void MeasureLevels(const StairParams& p, double range_m, FrameState& s, StairSea
       L.ysum += q.y();
       L.hsum += h;
       ++L.n;
+      const int b = static_cast<int>(q.x() / kLevelBinM);
+      if (b < static_cast<int>(L.xbins.size())) ++L.xbins[b];
     }
   }
   auto height = [&](size_t k) {
@@ -317,13 +330,13 @@ void MeasureLevels(const StairParams& p, double range_m, FrameState& s, StairSea
 void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
   StairReport& sr = s.report.stairs;
   std::vector<double> edges;
+  double fmax = -1e9;
   if (st.up) {
     for (size_t k = 0; k < st.supported; ++k) edges.push_back(st.ls[k].xmin);
     sr.distance_m = edges.front();
   } else {
     // The floor's own points (of a plane classed floor): a person on the flight has points
     // at the floor's height too (their legs), farther than its edge.
-    double fmax = -1e9;
     for (size_t i = 0; i < s.pts_G.size(); ++i) {
       const Eigen::Vector3f& q = s.pts_G[i];
       if (!std::isfinite(q.z()) || std::abs(q.y()) > 0.5 || q.x() > range_m) continue;
@@ -355,10 +368,17 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
     std::nth_element(diffs.begin(), diffs.begin() + diffs.size() / 2, diffs.end());
     sr.tread_m = diffs[diffs.size() / 2];
   }
-  // Hidden first levels: their edges lie a tread each nearer than the first one seen.
+  // Hidden first levels: their edges lie a tread each nearer than the first one seen. Going
+  // down with the floor out of view, the first level's far edge (no nearer level hides it)
+  // lies a tread past its own near edge and one per hidden level past the flight's.
   if (st.skipped && st.up)
     sr.distance_m =
         std::max(0.0, sr.distance_m - st.skipped * (sr.tread_m > 0 ? sr.tread_m : 0.29));
+  // (0.29 m: a common tread, where none was measured.)
+  if (!st.up && fmax <= 0 && s.report.floor_assumed) {
+    const double tread = sr.tread_m > 0 ? sr.tread_m : 0.29;
+    sr.distance_m = std::clamp(st.ls[0].xmax - (st.skipped + 1) * tread, 0.0, sr.distance_m);
+  }
   sr.bearing_rad =
       std::atan2(st.ls[0].ysum / std::max(1, st.ls[0].n), std::max(0.1, sr.distance_m));
 }
@@ -368,22 +388,26 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
 // the one before. A riser counts when most of the lane's points at its middle heights stand
 // at one distance along the way (a vertical face) 0.1-0.55 m past the riser before (a tread,
 // give or take a far edge's noise), across half a metre, and the face does not go on up (a
-// wall behind a landing does). Side walls and ceilings take no part.
+// wall behind a landing does). Side walls, ceilings and level planes take no part; far
+// steps fitted as one sloped plane do (their points still stand on the risers).
 int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const StairSearch& st) {
-  if (!st.up || st.supported < 2) return 0;
-  constexpr double kBinX = 0.02, kFace = 0.04, kMinPoints = 60;
+  // (One step at the view's end: its height above a floor in view is the riser.)
+  const bool one = st.one_step && !s.report.floor_assumed;
+  if (!st.up || (st.supported < 2 && !one)) return 0;
+  constexpr double kBinX = 0.02, kBinH = 0.01, kFace = 0.04, kMinPoints = 60;
   const SceneReport& r = s.report;
-  const double riser = MeanSpacing(st.lv, st.supported);
+  const double riser = one ? st.lv[0] : MeanSpacing(st.lv, st.supported);
   double top = st.lv[st.supported - 1], x_prev = st.ls[st.supported - 1].xmin;
   auto usable = [&](size_t i) {
     const int reg = s.seg.pixel_region[i];
     if (reg < 0) return true;
     const Plane& pl = r.planes[reg];
     return pl.cls != Label::kCeiling && std::abs(pl.normal_G.y()) < 0.5 &&
-           std::abs(pl.normal_G.z()) < s.sin_vertical;
+           std::abs(pl.normal_G.z()) < s.cos_level;
   };
   int extra = 0;
   std::array<int, 32> bins;
+  std::array<int, 64> foot;  // heights at a face, kBinH bins
   for (int guard = 0; guard < 16; ++guard) {
     const double lo = top + 0.2 * riser, hi = top + 0.8 * riser;
     const double x0 = x_prev + 0.1, x1 = std::min(range_m, x_prev + 0.55);
@@ -414,6 +438,26 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
     }
     if (best < 0 || best_n < kMinPoints || best_n < 0.6 * band) break;
     const double xf = x0 + (best + 0.5) * kBinX;
+    // The face's foot (the 10th percentile of its heights from half a riser below `top`,
+    // moving `top` by a quarter riser at most): `top` summed from an estimated riser drifts
+    // a centimetre a step, and a few steps on both bands would lie on one face.
+    foot.fill(0);
+    const double f0 = top - 0.5 * riser;
+    int face_n = 0;
+    for (size_t i = 0; i < s.pts_G.size(); ++i) {
+      const Eigen::Vector3f& q = s.pts_G[i];
+      if (!InLane(p, range_m, q) || std::abs(q.x() - xf) > kFace || !usable(i)) continue;
+      const int b = static_cast<int>((q.z() - s.floor_z - f0) / kBinH);
+      if (b < 0 || b >= static_cast<int>(foot.size()) || b * kBinH > 1.5 * riser) continue;
+      ++foot[b];
+      ++face_n;
+    }
+    for (int b = 0, acc = 0; b < static_cast<int>(foot.size()) && face_n >= kMinPoints; ++b) {
+      acc += foot[b];
+      if (acc < 0.1 * face_n) continue;
+      top = std::clamp(f0 + (b + 0.5) * kBinH, top - 0.25 * riser, top + 0.25 * riser);
+      break;
+    }
     double y0 = 1e9, y1 = -1e9;
     int above = 0;
     for (size_t i = 0; i < s.pts_G.size(); ++i) {
@@ -423,7 +467,7 @@ int RisersAbove(const StairParams& p, double range_m, const FrameState& s, const
       if (h >= lo && h <= hi) {
         y0 = std::min<double>(y0, q.y());
         y1 = std::max<double>(y1, q.y());
-      } else if (h >= lo + riser && h <= hi + riser) {
+      } else if (h >= top + 1.2 * riser && h <= top + 1.8 * riser) {
         ++above;
       }
     }
@@ -472,17 +516,50 @@ void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
   }
 }
 
-// Whether the last level walked is where the flight ends: a landing (or the floor at the
-// other level), deeper along the way than a landing's minimum and clearly deeper than the
-// treads before it (an approach at an angle stretches every level alike).
-bool EndsInLanding(const StairSearch& st) {
-  if (st.supported < 2) return false;  // one step seen: what follows is out of view
-  auto depth = [&](size_t k) { return st.ls[k].xmax - st.ls[k].xmin; };
-  std::vector<double> treads;
-  for (size_t k = 0; k + 1 < st.supported; ++k) treads.push_back(depth(k));
-  std::nth_element(treads.begin(), treads.begin() + treads.size() / 2, treads.end());
-  const double last = depth(st.supported - 1);
-  return last >= kLandingM && last >= treads[treads.size() / 2] + kLandingMargin;
+// The levels of the flight up to where it ends: the first level past a tread that is a
+// landing (or the floor at the other level), deeper along the way than a landing's minimum
+// and clearly deeper than the treads before it (an approach at an angle stretches every
+// level alike); 0 when no level is (one step seen: what follows is out of view). Levels
+// past a landing are the next flight's.
+size_t FlightEnd(const StairSearch& st) {
+  // A level's depth: its longest run of bins with points (2 or more; a bin short bridged),
+  // not its extent: stray points at its height (a wall's foot beyond, a far outlier) would
+  // make a tread a landing.
+  auto depth = [&](size_t k) {
+    const auto& bins = st.ls[k].xbins;
+    int best = 0, run = 0, gap = 0;
+    for (uint16_t c : bins) {
+      if (c >= 2) {
+        run += 1 + gap;
+        gap = 0;
+      } else if (run > 0 && gap == 0) {
+        gap = 1;
+      } else {
+        run = 0;
+        gap = 0;
+      }
+      best = std::max(best, run);
+    }
+    return best * kLevelBinM;
+  };
+  // The last level is compared with the median of the treads before it; a level between
+  // flights, with its neighbours: a landing is deeper than the treads on both sides of it
+  // (at an angle, the near treads are stretched and the far ones cut by the view's sides,
+  // so a median of them is no measure of a near one).
+  std::array<double, 32> treads;
+  for (size_t k = 1; k < st.supported; ++k) {
+    double ref = 0;
+    if (k + 1 < st.supported) {
+      ref = std::max(depth(k - 1), depth(k + 1));
+    } else {
+      const size_t n = std::min(k, treads.size());
+      for (size_t j = 0; j < n; ++j) treads[j] = depth(j);
+      std::nth_element(treads.begin(), treads.begin() + n / 2, treads.begin() + n);
+      ref = treads[n / 2];
+    }
+    if (depth(k) >= kLandingM && depth(k) >= ref + kLandingMargin) return k + 1;
+  }
+  return 0;
 }
 
 // Levels going down with no tread between them, spanned by a plane classed ramp across the
@@ -535,7 +612,9 @@ void DetectStairs(const StairParams& p, const CameraParams& cam, FrameState& s,
       r.stairs.up = st.up;
       r.stairs.steps = static_cast<int>(st.supported) + st.skipped;
       MeasureLevels(p, cam.range_m, s, st);
-      r.stairs.complete = EndsInLanding(st);
+      const size_t flight = FlightEnd(st);
+      r.stairs.complete = flight > 0;
+      if (flight > 0) r.stairs.steps = static_cast<int>(flight) + st.skipped;
       MeasureEdges(cam.range_m, s, st);
       // (Sought only when no landing ended the flight: such a count is never whole.)
       if (!r.stairs.complete) r.stairs.steps += RisersAbove(p, cam.range_m, s, st);
