@@ -375,7 +375,7 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
     sr.distance_m =
         std::max(0.0, sr.distance_m - st.skipped * (sr.tread_m > 0 ? sr.tread_m : 0.29));
   // (0.29 m: a common tread, where none was measured.)
-  if (!st.up && fmax <= 0 && s.report.floor_assumed) {
+  if (!st.up && fmax <= 0 && s.report.floor_assumed && st.ls[0].n > 0) {
     const double tread = sr.tread_m > 0 ? sr.tread_m : 0.29;
     sr.distance_m = std::clamp(st.ls[0].xmax - (st.skipped + 1) * tread, 0.0, sr.distance_m);
   }
