@@ -574,32 +574,6 @@ TEST(StageRamps, AFloorPatchTiltedAboutItsMiddleIsNoRamp) {
   }
 }
 
-// Camera 0.85 m high pitched 4.4 deg, 1 m from a 0.48 m drop: the floor underfoot is out of
-// view, so it is assumed, and the attitude sensor reads 3.4 deg off, its mounting offset
-// never measured against a floor. The lower floor then looks tilted 3.4 deg: no ramp.
-// After 10 frames with the floor in view the offset is known: a 1:12 ramp down from the
-// same edge, the floor again out of view, is a ramp. (Without the rule: a ramp, 3.4 deg.)
-TEST(StageRamps, ALevelSeenWithTheSensorsOffsetNeverMeasuredIsNoRamp) {
-  Pipeline p(0.85);
-  const auto drop = Render({Floor(-1, 1.0), Floor(1.0, 12, -0.48)}, 0.85, 4.4);
-  const SceneReport& r = p.Run(drop, 4.4 - 3.4, true, Upto::kLabels);
-  ASSERT_TRUE(r.floor_assumed);
-  EXPECT_FALSE(r.ramp.found) << r.ramp.slope_deg << " deg at " << r.ramp.distance_m << " m";
-  for (int i = 0; i < 10; ++i) {
-    const auto floor = Render({Floor()}, 0.85, 30, static_cast<sensors::TimestampNs>(i) * 1e8);
-    p.Run(floor, 30 - 3.4, true, Upto::kLabels);
-  }
-  const double slope = -1.0 / 12;
-  const auto ramp =
-      Render({Floor(-1, 1.0), {{1.0, -1, -3}, {4.0, 1, 0}, slope}, Floor(4.0, 12, 3 * slope)}, 0.85,
-             4.4, 1'100'000'000);
-  const SceneReport& q = p.Run(ramp, 4.4 - 3.4, true, Upto::kLabels);
-  ASSERT_TRUE(q.floor_assumed);
-  ASSERT_TRUE(q.ramp.found);
-  EXPECT_FALSE(q.ramp.up);
-  EXPECT_NEAR(q.ramp.slope_deg, std::atan(-slope) / kDeg, 0.7);
-}
-
 // Cells whose side is not a multiple of 4 take the scalar path of the pixel tests and sums
 // (the others take the SSE2 one): the same ramp, slope and distance either way.
 TEST(StageRamps, TheRampIsTheSameWithCellsOfSixPixelsAsOfEight) {

@@ -174,10 +174,6 @@ Label ClassOf(const ClassifyParams& p, const FrameState& s, size_t i) {
 // show is noise. (Whether it meets the floor one stands on is not asked: a ramp after a
 // landing or another ramp meets that level instead.) Its class: kRamp when it holds, kFloor
 // when it is a patch of the floor tilted by noise, else kOther.
-// How near the floor assumed (from the camera's height, tilted by the sensor's error times
-// the distance) a ramp's end lies, when the sensor's offset was never measured.
-constexpr double kMeetsAssumedFloorM = 0.15;
-
 Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
   const Plane& pl = s.report.planes[i];
   const Eigen::Vector2d n = pl.normal_G.head<2>();
@@ -223,17 +219,6 @@ Label RampHolds(const ClassifyParams& p, FrameState& s, size_t i) {
   if (gap_m >= p.ramp_max_gap_m && gap_m >= 0.3 * along) return Label::kOther;
   const double h_lo = pct(h, 0.02), h_hi = pct(h, 0.98);
   const double tilt = std::acos(std::min(1.0, std::abs(pl.normal_G.z())));
-  // No floor in view and none ever measured to learn the attitude sensor's mounting offset:
-  // a tilt within that offset's bound may be the sensor's own, and a level below or above
-  // (the floor below a flight seen from its top) looks a ramp. One whose near end meets the
-  // floor assumed, as a ramp one walks onto does, still is one.
-  if (s.report.floor_assumed && tilt * 180 / M_PI <= s.up_unmeasured_deg) {
-    const double rise = std::tan(tilt);
-    const double a_c = up.dot(pl.centroid_G.head<2>()), h_c = pl.centroid_G.z() - s.floor_z;
-    const bool rises_away = a_c > 0;  // its foot is its near end
-    const double near_h = rises_away ? h_c - (a_c - a_lo) * rise : h_c + (a_hi - a_c) * rise;
-    if (std::abs(near_h) > kMeetsAssumedFloorM) return Label::kOther;
-  }
   const bool rises = h_hi - h_lo > 0.5 * along * std::tan(tilt);
   // A ramp meets the floor at an edge: its foot, or its top when it goes down. A patch of a
   // floor in view (half its size or less) whose plane crosses the floor's height between 20%

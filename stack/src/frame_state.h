@@ -44,9 +44,6 @@ struct FrameState {
   std::vector<size_t> level_walls;
   // level -> classify and every later stage. The cloud in G (NaN stays NaN).
   std::vector<Eigen::Vector3f> pts_G;
-  // level -> classify: how far (deg) up may be off when the attitude sensor's mounting
-  // offset has never been measured against a floor (0 once it has, or with no sensor).
-  double up_unmeasured_deg = 0;
   // classify -> stairs, levels, labels, obstacles, dropoffs, terrain: the floor one stands
   // on, as z in G (NaN when none), and the cosine / sine bounds by which planes were called
   // level (|n_z| >= cos_level) and vertical (|n_z| <= sin_vertical).

@@ -464,14 +464,12 @@ void GravityHint(const CameraParams& cam, FrameState& s, const StackMemory& m) {
 
 bool Level(const CameraParams& cam, FrameState& s, StackMemory& m) {
   SceneReport& r = s.report;
-  s.up_unmeasured_deg = 0;
   if (s.imu) {
     r.R_GC = LevelFromImu(*s.imu);
     r.tilt_from_imu = true;
     if (cam.attitude_offset_max_deg > 0) {
       LearnUpOffset(cam, s, m);
       if (m.has_up_offset) r.R_GC = LevelFromUp(Rot(m.up_offset) * s.imu_up_C);
-      if (m.up_offsets.empty()) s.up_unmeasured_deg = cam.attitude_offset_max_deg;
     }
   } else {
     // The largest plane facing up-ish (within 60 deg of the image's up, -y of C).
