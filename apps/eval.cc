@@ -173,6 +173,20 @@ void AddColorFloor(const FrameTruth& f, const stack::SceneReport& r, Totals& T) 
 
 namespace {
 
+// Pixels with depth labelled `a` or `b` in the truth, every fourth one sampled.
+long SampledLabelPixels(const FrameTruth& f, sensors::LabelId a, sensors::LabelId b) {
+  long n = 0;
+  for (size_t i = 0; i < f.frame->depth.mm.size(); i += 4) {
+    const int tc = f.labels->rgb[3 * i];
+    n += (tc == static_cast<int>(a) || tc == static_cast<int>(b)) && f.frame->depth.mm[i] > 0;
+  }
+  return n;
+}
+
+// Whether a stretch along the way from d0 to d1 (G, x) lies near ahead, as false stairs and
+// false ramps count it: within 4 m, and behind no more than 0.5 m.
+bool NearAhead(double d0, double d1) { return std::min(d0, d1) < 4.0 && std::max(d0, d1) > -0.5; }
+
 // The steps of a true stair in view from the truth labels back-projected, counting only
 // pixels over the stair's own footprint (its width, from its first edge to 1.5 m past its
 // last): the farthest level seen within 4 m (what the stack should count), and the levels
@@ -248,16 +262,10 @@ Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
   for (const auto& st : f.truth->stairs) {
     const double d0 = f.ToG(st.first_edge_W).x();
     const double d1 = f.ToG(st.first_edge_W + st.direction_W * (st.steps * st.tread_m)).x();
-    if (std::min(d0, d1) < 4.0 && std::max(d0, d1) > -0.5) stair_near = true;
+    stair_near = stair_near || NearAhead(d0, d1);
   }
-  long stair_px = 0;
-  for (size_t i = 0; i < f.frame->depth.mm.size() && !stair_near; i += 4) {
-    const int tc = f.labels->rgb[3 * i];
-    stair_px += (tc == static_cast<int>(sensors::LabelId::kStairTread) ||
-                 tc == static_cast<int>(sensors::LabelId::kStairRiser)) &&
-                f.frame->depth.mm[i] > 0;
-  }
-  if (!stair_near && stair_px < 50) {
+  if (!stair_near &&
+      SampledLabelPixels(f, sensors::LabelId::kStairTread, sensors::LabelId::kStairRiser) < 50) {
     T.stairs_false.total++;
     T.stairs_false.hit += r.stairs.found;
     if (verbose && r.stairs.found) {
@@ -311,9 +319,7 @@ Counter AddStairs(const FrameTruth& f, const stack::SceneReport& r, Totals& T,
 
 void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::ostream* verbose) {
   // Ramps within 3 m with ramp pixels in view.
-  long ramp_px = 0;
-  for (size_t i = 0; i < f.frame->depth.mm.size(); i += 4)
-    ramp_px += f.labels->rgb[3 * i] == 4 && f.frame->depth.mm[i] > 0;
+  const long ramp_px = SampledLabelPixels(f, sensors::LabelId::kRamp, sensors::LabelId::kRamp);
   // A frame counts when a ramp reaches within 3 m ahead; the slope is compared with the true
   // ramp the report lies on (nearest along the walk), which may be another one.
   bool ramp_ahead = false;
@@ -333,10 +339,8 @@ void AddRamps(const FrameTruth& f, const stack::SceneReport& r, Totals& T, std::
   }
   // False ramps: frames with no ramp in view within 4 m ahead.
   bool ramp_near = false;
-  for (const auto& rt : f.truth->ramps) {
-    const Eigen::Vector3d s0 = f.ToG(rt.start_W), s1 = f.ToG(rt.end_W);
-    if (std::min(s0.x(), s1.x()) < 4.0 && std::max(s0.x(), s1.x()) > -0.5) ramp_near = true;
-  }
+  for (const auto& rt : f.truth->ramps)
+    ramp_near = ramp_near || NearAhead(f.ToG(rt.start_W).x(), f.ToG(rt.end_W).x());
   if (!ramp_near && ramp_px < 50) {
     T.ramps_false.total++;
     T.ramps_false.hit += r.ramp.found;

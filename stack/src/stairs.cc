@@ -33,6 +33,8 @@ constexpr double kLandingMargin = 0.3;
 
 // A level's depth is measured in bins this long along the way.
 constexpr double kLevelBinM = 0.05;
+// A common tread, for hidden levels where none was measured.
+constexpr double kCommonTreadM = 0.29;
 
 // What the stages of the stair search hand each other.
 struct StairSearch {
@@ -373,10 +375,9 @@ void MeasureEdges(double range_m, FrameState& s, const StairSearch& st) {
   // lies a tread past its own near edge and one per hidden level past the flight's.
   if (st.skipped && st.up)
     sr.distance_m =
-        std::max(0.0, sr.distance_m - st.skipped * (sr.tread_m > 0 ? sr.tread_m : 0.29));
-  // (0.29 m: a common tread, where none was measured.)
+        std::max(0.0, sr.distance_m - st.skipped * (sr.tread_m > 0 ? sr.tread_m : kCommonTreadM));
   if (!st.up && fmax <= 0 && s.report.floor_assumed && st.ls[0].n > 0) {
-    const double tread = sr.tread_m > 0 ? sr.tread_m : 0.29;
+    const double tread = sr.tread_m > 0 ? sr.tread_m : kCommonTreadM;
     sr.distance_m = std::clamp(st.ls[0].xmax - (st.skipped + 1) * tread, 0.0, sr.distance_m);
   }
   sr.bearing_rad =
@@ -524,11 +525,12 @@ void StairPixels(const StairParams& p, FrameState& s, const StairSearch& st) {
 size_t FlightEnd(const StairSearch& st) {
   // A level's depth: its longest run of bins with points (2 or more; a bin short bridged),
   // not its extent: stray points at its height (a wall's foot beyond, a far outlier) would
-  // make a tread a landing.
-  auto depth = [&](size_t k) {
-    const auto& bins = st.ls[k].xbins;
+  // make a tread a landing. (Chain walks at most 30 levels.)
+  std::array<double, 32> depth{}, treads;
+  const size_t n_lv = std::min(st.supported, depth.size());
+  for (size_t k = 0; k < n_lv; ++k) {
     int best = 0, run = 0, gap = 0;
-    for (uint16_t c : bins) {
+    for (uint16_t c : st.ls[k].xbins) {
       if (c >= 2) {
         run += 1 + gap;
         gap = 0;
@@ -540,24 +542,22 @@ size_t FlightEnd(const StairSearch& st) {
       }
       best = std::max(best, run);
     }
-    return best * kLevelBinM;
-  };
+    depth[k] = best * kLevelBinM;
+  }
   // The last level is compared with the median of the treads before it; a level between
   // flights, with its neighbours: a landing is deeper than the treads on both sides of it
   // (at an angle, the near treads are stretched and the far ones cut by the view's sides,
   // so a median of them is no measure of a near one).
-  std::array<double, 32> treads;
-  for (size_t k = 1; k < st.supported; ++k) {
+  for (size_t k = 1; k < n_lv; ++k) {
     double ref = 0;
-    if (k + 1 < st.supported) {
-      ref = std::max(depth(k - 1), depth(k + 1));
+    if (k + 1 < n_lv) {
+      ref = std::max(depth[k - 1], depth[k + 1]);
     } else {
-      const size_t n = std::min(k, treads.size());
-      for (size_t j = 0; j < n; ++j) treads[j] = depth(j);
-      std::nth_element(treads.begin(), treads.begin() + n / 2, treads.begin() + n);
-      ref = treads[n / 2];
+      std::copy(depth.begin(), depth.begin() + k, treads.begin());
+      std::nth_element(treads.begin(), treads.begin() + k / 2, treads.begin() + k);
+      ref = treads[k / 2];
     }
-    if (depth(k) >= kLandingM && depth(k) >= ref + kLandingMargin) return k + 1;
+    if (depth[k] >= kLandingM && depth[k] >= ref + kLandingMargin) return k + 1;
   }
   return 0;
 }
